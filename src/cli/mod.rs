@@ -1,0 +1,50 @@
+//! Subcommands. Each parses its inputs through the library's validated types, calls library
+//! functions and prints the result; nothing here computes physics.
+
+use clap::{Parser, Subcommand};
+
+/// Exit code for input the program rejected (bad file, bad value, unphysical request).
+pub const EXIT_BAD_INPUT: u8 = 2;
+/// Exit code for everything else that went wrong.
+pub const EXIT_FAILURE: u8 = 1;
+
+#[derive(Debug, Parser)]
+#[command(
+    name = "rotorphase",
+    version,
+    about = "Tonal noise of multirotors and the rotor phases that steer it"
+)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum Command {}
+
+/// A failed run: the one-line message for stderr and the process exit code.
+#[derive(Debug)]
+pub struct Failure {
+    pub message: String,
+    pub exit_code: u8,
+}
+
+impl Failure {
+    pub fn bad_input(message: impl std::fmt::Display) -> Self {
+        Failure {
+            message: message.to_string(),
+            exit_code: EXIT_BAD_INPUT,
+        }
+    }
+
+    pub fn other(error: anyhow::Error) -> Self {
+        Failure {
+            message: format!("{error:#}"),
+            exit_code: EXIT_FAILURE,
+        }
+    }
+}
+
+pub fn run(cli: Cli) -> Result<(), Failure> {
+    match cli.command {}
+}

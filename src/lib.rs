@@ -1,0 +1,6 @@
+//! rotorphase: tonal noise of electric multirotors and the rotor phase angles that steer it.
+//!
+//! The physics modules are pure functions of typed values; files, JSON and the command line stay in
+//! `case`, `report` and the binary. See ARCHITECTURE.md for the map.
+
+pub mod atmosphere;
