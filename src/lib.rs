@@ -3,4 +3,8 @@
 //! The physics modules are pure functions of typed values; files, JSON and the command line stay in
 //! `case`, `report` and the binary. See ARCHITECTURE.md for the map.
 
+pub mod acoustics;
 pub mod atmosphere;
+pub mod case;
+pub mod interp;
+pub mod report;

@@ -3,6 +3,8 @@
 
 use clap::{Parser, Subcommand};
 
+mod fwh;
+
 /// Exit code for input the program rejected (bad file, bad value, unphysical request).
 pub const EXIT_BAD_INPUT: u8 = 2;
 /// Exit code for everything else that went wrong.
@@ -20,7 +22,10 @@ pub struct Cli {
 }
 
 #[derive(Debug, Subcommand)]
-pub enum Command {}
+pub enum Command {
+    /// Acoustic solver alone: compact F1A on prescribed blade loads, JSON in and out.
+    Fwh(fwh::FwhArgs),
+}
 
 /// A failed run: the one-line message for stderr and the process exit code.
 #[derive(Debug)]
@@ -45,6 +50,14 @@ impl Failure {
     }
 }
 
+impl From<anyhow::Error> for Failure {
+    fn from(error: anyhow::Error) -> Self {
+        Failure::other(error)
+    }
+}
+
 pub fn run(cli: Cli) -> Result<(), Failure> {
-    match cli.command {}
+    match cli.command {
+        Command::Fwh(args) => fwh::run(args),
+    }
 }

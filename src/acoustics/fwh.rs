@@ -1,0 +1,341 @@
+//! The FW-H solver: source-time-dominant evaluation of compact F1A for every element sample,
+//! reception times in closed form, resampling onto a uniform observer-time grid, parallel over
+//! observers.
+
+use super::AcousticsError;
+use super::f1a::{Received, compact_f1a, reception_delay};
+use super::signal::{self, Harmonics};
+use super::source::{CompactRotor, ElementTable};
+use crate::interp::lagrange4;
+use nalgebra::Vector3;
+use rayon::prelude::*;
+
+/// Still air the sound travels through.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Medium {
+    pub density_kg_m3: f64,
+    pub speed_of_sound_m_s: f64,
+}
+
+/// A point observer translating at constant velocity in the medium frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Observer {
+    /// Position at t = 0 [m].
+    pub position_m: Vector3<f64>,
+    /// Constant velocity [m/s]; zero for an observer fixed in the medium.
+    pub velocity_m_s: Vector3<f64>,
+}
+
+/// A uniform observer-time grid `t_i = start + i·duration/samples`, i = 0..samples.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ObserverTime {
+    pub start_s: f64,
+    pub duration_s: f64,
+    pub samples: usize,
+}
+
+impl ObserverTime {
+    pub fn step_s(&self) -> f64 {
+        self.duration_s / self.samples as f64
+    }
+
+    pub fn times(&self) -> impl Iterator<Item = f64> + '_ {
+        (0..self.samples).map(move |i| self.start_s + i as f64 * self.step_s())
+    }
+}
+
+/// Everything the solver needs: medium, rotors, observers, resolution.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FwhProblem {
+    pub medium: Medium,
+    pub rotors: Vec<CompactRotor>,
+    pub observers: Vec<Observer>,
+    /// Uniform source-time samples per revolution (default 256 in the JSON contract).
+    pub source_samples_per_revolution: usize,
+    /// Common observer-time grid; `None`: one revolution of the first rotor from the moment every
+    /// element's signal has arrived, sampled like the source.
+    pub observer_time: Option<ObserverTime>,
+}
+
+/// Thickness, loading and total harmonics of a periodic signal.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SignalHarmonics {
+    pub thickness: Harmonics,
+    pub loading: Harmonics,
+    pub total: Harmonics,
+}
+
+/// Acoustic pressure at one observer.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ObserverSignal {
+    pub time_s: Vec<f64>,
+    pub thickness_pa: Vec<f64>,
+    pub loading_pa: Vec<f64>,
+    pub total_pa: Vec<f64>,
+    /// Shaft-order harmonics over exactly one revolution, when the signal is periodic (observer
+    /// moving with every hub, all rotors at one speed).
+    pub harmonics: Option<SignalHarmonics>,
+}
+
+impl ObserverSignal {
+    /// Mean-square of the fluctuating pressure [Pa²]: from the harmonics when periodic, else from
+    /// the time series with its mean removed.
+    pub fn mean_square_pa2(&self) -> f64 {
+        match &self.harmonics {
+            Some(h) => h.total.mean_square_pa2(),
+            None => signal::fluctuation_mean_square_pa2(&self.total_pa),
+        }
+    }
+
+    /// Root-mean-square pressure [Pa].
+    pub fn p_rms_pa(&self) -> f64 {
+        self.mean_square_pa2().sqrt()
+    }
+
+    pub fn oaspl_db(&self) -> f64 {
+        signal::level_db(self.mean_square_pa2())
+    }
+
+    /// A-weighted OASPL [dB(A)]: per shaft order when periodic; otherwise the window is treated as
+    /// one period of its own and weighted per FFT bin.
+    pub fn oaspl_a_db(&self) -> f64 {
+        let weighted = match &self.harmonics {
+            Some(h) => h.total.a_weighted_mean_square_pa2(),
+            None => {
+                let n = self.total_pa.len();
+                let duration = if n > 1 { (self.time_s[1] - self.time_s[0]) * n as f64 } else { 1.0 };
+                Harmonics::from_one_period(&self.total_pa, self.time_s[0], duration).a_weighted_mean_square_pa2()
+            }
+        };
+        signal::level_db(weighted)
+    }
+}
+
+/// Minimum source–observer distance below which an observer counts as sitting on a source [m].
+const ON_SOURCE_DISTANCE_M: f64 = 1e-6;
+
+impl FwhProblem {
+    fn validate(&self) -> Result<(), AcousticsError> {
+        let Medium { density_kg_m3: rho, speed_of_sound_m_s: c } = self.medium;
+        if !(rho.is_finite() && rho > 0.0 && c.is_finite() && c > 0.0) {
+            return Err(AcousticsError::InvalidProblem("density and speed of sound must be positive".into()));
+        }
+        if self.rotors.is_empty() || self.observers.is_empty() {
+            return Err(AcousticsError::InvalidProblem("at least one rotor and one observer are needed".into()));
+        }
+        if self.source_samples_per_revolution < 8 {
+            return Err(AcousticsError::InvalidProblem("at least 8 source samples per revolution are needed".into()));
+        }
+        for (i, o) in self.observers.iter().enumerate() {
+            if !o.position_m.iter().chain(o.velocity_m_s.iter()).all(|x| x.is_finite()) {
+                return Err(AcousticsError::InvalidProblem(format!("observer {i}: position and velocity must be finite")));
+            }
+            if o.velocity_m_s.norm() >= c {
+                return Err(AcousticsError::InvalidProblem(format!("observer {i} moves at or above the speed of sound")));
+            }
+        }
+        if let Some(w) = self.observer_time {
+            if !(w.start_s.is_finite() && w.duration_s.is_finite() && w.duration_s > 0.0 && w.samples >= 2) {
+                return Err(AcousticsError::InvalidProblem(
+                    "observer time needs a finite start, a positive duration and at least 2 samples".into(),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// Common revolution period when every rotor turns at the same speed [s].
+    fn common_period_s(&self) -> Option<f64> {
+        let t0 = self.rotors[0].motion.period_s();
+        self.rotors.iter().all(|r| (r.motion.period_s() - t0).abs() <= 1e-12 * t0).then_some(t0)
+    }
+
+    fn is_periodic_at(&self, observer: &Observer) -> bool {
+        let tolerance = 1e-12 * self.medium.speed_of_sound_m_s;
+        self.common_period_s().is_some()
+            && self.rotors.iter().all(|r| (r.motion.velocity_m_s - observer.velocity_m_s).norm() <= tolerance)
+    }
+}
+
+/// Pressure histories at every observer (parallel over observers).
+pub fn solve(problem: &FwhProblem) -> Result<Vec<ObserverSignal>, AcousticsError> {
+    problem.validate()?;
+    let Medium { density_kg_m3: rho, speed_of_sound_m_s: c } = problem.medium;
+    let n = problem.source_samples_per_revolution;
+    let tables = problem
+        .rotors
+        .iter()
+        .enumerate()
+        .map(|(k, rotor)| rotor.element_tables(k, n, rho, c))
+        .collect::<Result<Vec<_>, _>>()?
+        .concat();
+    problem
+        .observers
+        .par_iter()
+        .enumerate()
+        .map(|(index, observer)| observe(problem, &tables, index, observer))
+        .collect()
+}
+
+/// Element signal at one observer as a sequence of received samples indexed like the source.
+struct ReceivedSeries {
+    /// Received samples for source indices `first..first + values.len()`.
+    first: i64,
+    values: Vec<Received>,
+    /// With a period: the series repeats every `values.len()` indices, shifted by it in time.
+    period_s: Option<f64>,
+}
+
+impl ReceivedSeries {
+    #[inline]
+    fn node(&self, j: i64) -> (f64, f64, f64) {
+        match self.period_s {
+            Some(period) => {
+                let n = self.values.len() as i64;
+                let r = &self.values[j.rem_euclid(n) as usize];
+                (r.t_s + j.div_euclid(n) as f64 * period, r.thickness_pa, r.loading_pa)
+            }
+            None => {
+                let r = &self.values[(j - self.first) as usize];
+                (r.t_s, r.thickness_pa, r.loading_pa)
+            }
+        }
+    }
+
+    /// Index J of the node with t_J ≤ t < t_{J+1}.
+    fn bracket(&self, t: f64) -> i64 {
+        let n = self.values.len() as i64;
+        match self.period_s {
+            Some(period) => {
+                let turns = ((t - self.values[0].t_s) / period).floor();
+                let local = t - turns * period;
+                let k = self.values.partition_point(|r| r.t_s <= local) as i64 - 1;
+                let mut j = turns as i64 * n + k;
+                // Rounding in `local` can leave the bracket one node off.
+                while self.node(j).0 > t {
+                    j -= 1;
+                }
+                while self.node(j + 1).0 <= t {
+                    j += 1;
+                }
+                j
+            }
+            None => self.first + self.values.partition_point(|r| r.t_s <= t) as i64 - 1,
+        }
+    }
+
+    /// Adds the cubic interpolant of the series at each grid time to `thickness` and `loading`.
+    fn accumulate(&self, grid: &ObserverTime, thickness: &mut [f64], loading: &mut [f64]) {
+        let mut j = self.bracket(grid.start_s);
+        for (i, t) in grid.times().enumerate() {
+            while self.node(j + 1).0 <= t {
+                j += 1;
+            }
+            let nodes = [self.node(j - 1), self.node(j), self.node(j + 1), self.node(j + 2)];
+            let w = lagrange4([nodes[0].0, nodes[1].0, nodes[2].0, nodes[3].0], t);
+            thickness[i] += w[0] * nodes[0].1 + w[1] * nodes[1].1 + w[2] * nodes[2].1 + w[3] * nodes[3].1;
+            loading[i] += w[0] * nodes[0].2 + w[1] * nodes[1].2 + w[2] * nodes[2].2 + w[3] * nodes[3].2;
+        }
+    }
+}
+
+fn observe(
+    problem: &FwhProblem,
+    tables: &[ElementTable],
+    index: usize,
+    observer: &Observer,
+) -> Result<ObserverSignal, AcousticsError> {
+    let c = problem.medium.speed_of_sound_m_s;
+    let n = problem.source_samples_per_revolution;
+    let period = problem.rotors[0].motion.period_s();
+    let periodic = problem.is_periodic_at(observer);
+    let position_at = |tau: f64| observer.position_m + observer.velocity_m_s * tau;
+    let arrival = |table: &ElementTable, j: i64| {
+        let s = table.sample(j);
+        s.tau_s + reception_delay(position_at(s.tau_s) - s.y, observer.velocity_m_s, c)
+    };
+
+    let window = problem.observer_time.unwrap_or_else(|| ObserverTime {
+        start_s: tables.iter().map(|t| arrival(t, 0)).fold(f64::NEG_INFINITY, f64::max),
+        duration_s: period,
+        samples: n,
+    });
+    let one_revolution = periodic && (window.duration_s - period).abs() <= 1e-9 * period;
+    let spectrum_grid = (periodic && !one_revolution)
+        .then_some(ObserverTime { start_s: window.start_s, duration_s: period, samples: n });
+
+    let mut thickness = vec![0.0; window.samples];
+    let mut loading = vec![0.0; window.samples];
+    let spectrum_len = spectrum_grid.map_or(0, |g| g.samples);
+    let mut spectrum_thickness = vec![0.0; spectrum_len];
+    let mut spectrum_loading = vec![0.0; spectrum_len];
+    let t_last = window.start_s + (window.samples - 1) as f64 * window.step_s();
+
+    for table in tables {
+        let (first, count) = if periodic {
+            (0, n as i64)
+        } else {
+            let (lo, hi) = covering_range(|j| arrival(table, j), window.start_s, t_last, n, period);
+            (lo - 1, hi - lo + 3)
+        };
+        let mut values = Vec::with_capacity(count as usize);
+        for j in first..first + count {
+            let s = table.sample(j);
+            let r = compact_f1a(&s, table.constants, position_at(s.tau_s), observer.velocity_m_s, c);
+            if !(r.mach_r.abs() < 1.0) {
+                return Err(AcousticsError::SupersonicSource {
+                    observer: index,
+                    rotor: table.rotor,
+                    blade: table.blade,
+                    section: table.section,
+                    mach_r: r.mach_r,
+                });
+            }
+            if !(r.distance_m > ON_SOURCE_DISTANCE_M) {
+                return Err(AcousticsError::ObserverOnSource {
+                    observer: index,
+                    rotor: table.rotor,
+                    blade: table.blade,
+                    section: table.section,
+                });
+            }
+            values.push(r);
+        }
+        let series = ReceivedSeries { first, values, period_s: periodic.then_some(period) };
+        series.accumulate(&window, &mut thickness, &mut loading);
+        if let Some(grid) = spectrum_grid {
+            series.accumulate(&grid, &mut spectrum_thickness, &mut spectrum_loading);
+        }
+    }
+
+    let total: Vec<f64> = thickness.iter().zip(&loading).map(|(a, b)| a + b).collect();
+    let harmonics = periodic.then(|| {
+        let (grid, th, lo) = match spectrum_grid {
+            Some(grid) => (grid, spectrum_thickness.as_slice(), spectrum_loading.as_slice()),
+            None => (window, thickness.as_slice(), loading.as_slice()),
+        };
+        let tot: Vec<f64> = th.iter().zip(lo).map(|(a, b)| a + b).collect();
+        SignalHarmonics {
+            thickness: Harmonics::from_one_period(th, grid.start_s, period),
+            loading: Harmonics::from_one_period(lo, grid.start_s, period),
+            total: Harmonics::from_one_period(&tot, grid.start_s, period),
+        }
+    });
+    Ok(ObserverSignal { time_s: window.times().collect(), thickness_pa: thickness, loading_pa: loading, total_pa: total, harmonics })
+}
+
+/// Source indices `(lo, hi)` with `t(lo) ≤ t_first` and `t(hi) ≥ t_last` for a reception time
+/// `t(j)` that increases with j (subsonic source), starting from the guess of a delay at j = 0.
+fn covering_range(t: impl Fn(i64) -> f64, t_first: f64, t_last: f64, n: usize, period: f64) -> (i64, i64) {
+    let dtau = period / n as f64;
+    let delay0 = t(0);
+    let mut lo = ((t_first - delay0) / dtau).floor() as i64;
+    while t(lo) > t_first {
+        lo -= (t(lo) - t_first).div_euclid(dtau).max(1.0) as i64;
+    }
+    let mut hi = ((t_last - delay0) / dtau).ceil() as i64;
+    while t(hi) < t_last {
+        hi += (t_last - t(hi)).div_euclid(dtau).max(1.0) as i64;
+    }
+    (lo, hi.max(lo + 1))
+}

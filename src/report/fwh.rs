@@ -1,0 +1,70 @@
+//! The JSON output of `rotorphase fwh` (field names are a contract).
+
+use crate::acoustics::{ObserverSignal, signal};
+use serde::Serialize;
+
+#[derive(Debug, Clone, Serialize)]
+pub struct FwhReport {
+    pub observers: Vec<ObserverReport>,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct ObserverReport {
+    pub position_m: [f64; 3],
+    pub moves_with_rotor: bool,
+    pub periodic: bool,
+    pub time_s: Vec<f64>,
+    pub thickness_pa: Vec<f64>,
+    pub loading_pa: Vec<f64>,
+    pub total_pa: Vec<f64>,
+    pub p_rms_pa: f64,
+    pub oaspl_db: f64,
+    pub oaspl_a_db: f64,
+    /// Shaft orders over one revolution; empty when the signal is not periodic.
+    pub harmonics: Vec<HarmonicReport>,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct HarmonicReport {
+    pub order: usize,
+    pub frequency_hz: f64,
+    /// Peak amplitude of the order [Pa].
+    pub amplitude_pa: f64,
+    /// `20·log10(amplitude/√2 / 20 µPa)`; null for an amplitude of exactly zero.
+    pub spl_db: Option<f64>,
+}
+
+impl ObserverReport {
+    pub fn new(position_m: [f64; 3], moves_with_rotor: bool, s: &ObserverSignal) -> Self {
+        let harmonics = s
+            .harmonics
+            .as_ref()
+            .map(|h| {
+                (1..=h.total.coefficients.len())
+                    .map(|n| {
+                        let amplitude_pa = h.total.amplitude_pa(n);
+                        HarmonicReport {
+                            order: n,
+                            frequency_hz: n as f64 * h.total.fundamental_hz,
+                            amplitude_pa,
+                            spl_db: (amplitude_pa > 0.0).then(|| signal::tone_spl_db(amplitude_pa)),
+                        }
+                    })
+                    .collect()
+            })
+            .unwrap_or_default();
+        ObserverReport {
+            position_m,
+            moves_with_rotor,
+            periodic: s.harmonics.is_some(),
+            time_s: s.time_s.clone(),
+            thickness_pa: s.thickness_pa.clone(),
+            loading_pa: s.loading_pa.clone(),
+            total_pa: s.total_pa.clone(),
+            p_rms_pa: s.p_rms_pa(),
+            oaspl_db: s.oaspl_db(),
+            oaspl_a_db: s.oaspl_a_db(),
+            harmonics,
+        }
+    }
+}

@@ -1,0 +1,3 @@
+//! Result documents: the JSON shapes of the command-line and HTTP contracts.
+
+pub mod fwh;
