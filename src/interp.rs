@@ -99,17 +99,21 @@ impl PeriodicSpline {
     }
 }
 
-/// Weights of the cubic through four nodes `x` evaluated at `at` (Lagrange form).
+/// Weights of the cubic through four distinct nodes `x` evaluated at `at` (Lagrange form, one
+/// division).
 #[inline]
 pub fn lagrange4(x: [f64; 4], at: f64) -> [f64; 4] {
     let d = [at - x[0], at - x[1], at - x[2], at - x[3]];
     let (x01, x02, x03) = (x[0] - x[1], x[0] - x[2], x[0] - x[3]);
     let (x12, x13, x23) = (x[1] - x[2], x[1] - x[3], x[2] - x[3]);
+    let den = [x01 * x02 * x03, -x01 * x12 * x13, x02 * x12 * x23, -x03 * x13 * x23];
+    let (p01, p23) = (den[0] * den[1], den[2] * den[3]);
+    let inv = 1.0 / (p01 * p23);
     [
-        d[1] * d[2] * d[3] / (x01 * x02 * x03),
-        -d[0] * d[2] * d[3] / (x01 * x12 * x13),
-        d[0] * d[1] * d[3] / (x02 * x12 * x23),
-        -d[0] * d[1] * d[2] / (x03 * x13 * x23),
+        d[1] * d[2] * d[3] * den[1] * p23 * inv,
+        d[0] * d[2] * d[3] * den[0] * p23 * inv,
+        d[0] * d[1] * d[3] * den[3] * p01 * inv,
+        d[0] * d[1] * d[2] * den[2] * p01 * inv,
     ]
 }
 

@@ -177,64 +177,52 @@ pub fn solve(problem: &FwhProblem) -> Result<Vec<ObserverSignal>, AcousticsError
         .collect()
 }
 
-/// Element signal at one observer as a sequence of received samples indexed like the source.
-struct ReceivedSeries {
-    /// Received samples for source indices `first..first + values.len()`.
-    first: i64,
-    values: Vec<Received>,
-    /// With a period: the series repeats every `values.len()` indices, shifted by it in time.
+/// Received thickness and loading pressure of one element at one reception time.
+#[derive(Debug, Clone, Copy, Default)]
+struct Node {
+    t_s: f64,
+    thickness_pa: f64,
+    loading_pa: f64,
+}
+
+/// One element's received signal as nodes increasing in time, resampled by a four-point cubic.
+///
+/// Periodic: `nodes[k]` is source sample k − 1 for k = 0..N + 3, the ends wrapped by one period, so
+/// a time reduced into the first period finds its stencil without index arithmetic. Otherwise the
+/// nodes cover the requested window with two nodes to spare at either end.
+struct ReceivedSeries<'a> {
+    nodes: &'a [Node],
     period_s: Option<f64>,
 }
 
-impl ReceivedSeries {
-    #[inline]
-    fn node(&self, j: i64) -> (f64, f64, f64) {
-        match self.period_s {
-            Some(period) => {
-                let n = self.values.len() as i64;
-                let r = &self.values[j.rem_euclid(n) as usize];
-                (r.t_s + j.div_euclid(n) as f64 * period, r.thickness_pa, r.loading_pa)
-            }
-            None => {
-                let r = &self.values[(j - self.first) as usize];
-                (r.t_s, r.thickness_pa, r.loading_pa)
-            }
-        }
-    }
-
-    /// Index J of the node with t_J ≤ t < t_{J+1}.
-    fn bracket(&self, t: f64) -> i64 {
-        let n = self.values.len() as i64;
-        match self.period_s {
-            Some(period) => {
-                let turns = ((t - self.values[0].t_s) / period).floor();
-                let local = t - turns * period;
-                let k = self.values.partition_point(|r| r.t_s <= local) as i64 - 1;
-                let mut j = turns as i64 * n + k;
-                // Rounding in `local` can leave the bracket one node off.
-                while self.node(j).0 > t {
-                    j -= 1;
-                }
-                while self.node(j + 1).0 <= t {
-                    j += 1;
-                }
-                j
-            }
-            None => self.first + self.values.partition_point(|r| r.t_s <= t) as i64 - 1,
-        }
-    }
-
+impl ReceivedSeries<'_> {
     /// Adds the cubic interpolant of the series at each grid time to `thickness` and `loading`.
     fn accumulate(&self, grid: &ObserverTime, thickness: &mut [f64], loading: &mut [f64]) {
-        let mut j = self.bracket(grid.start_s);
-        for (i, t) in grid.times().enumerate() {
-            while self.node(j + 1).0 <= t {
+        let nodes = self.nodes;
+        let dt = grid.step_s();
+        // Periodic: times are reduced into [t₀, t₀ + T) with t₀ the arrival of source sample 0.
+        let first = nodes[1].t_s;
+        let period = self.period_s.unwrap_or(0.0);
+        let mut shift = match self.period_s {
+            Some(period) => ((grid.start_s - first) / period).floor() * period,
+            None => 0.0,
+        };
+        let bracket = |t: f64| nodes.partition_point(|n| n.t_s <= t).clamp(2, nodes.len() - 2) - 1;
+        let mut j = bracket(grid.start_s - shift);
+        for i in 0..grid.samples {
+            let mut t = grid.start_s + i as f64 * dt - shift;
+            if self.period_s.is_some() && t >= first + period {
+                shift += period;
+                t -= period;
+                j = bracket(t);
+            }
+            while nodes[j + 1].t_s <= t {
                 j += 1;
             }
-            let nodes = [self.node(j - 1), self.node(j), self.node(j + 1), self.node(j + 2)];
-            let w = lagrange4([nodes[0].0, nodes[1].0, nodes[2].0, nodes[3].0], t);
-            thickness[i] += w[0] * nodes[0].1 + w[1] * nodes[1].1 + w[2] * nodes[2].1 + w[3] * nodes[3].1;
-            loading[i] += w[0] * nodes[0].2 + w[1] * nodes[1].2 + w[2] * nodes[2].2 + w[3] * nodes[3].2;
+            let [a, b, c, d] = [nodes[j - 1], nodes[j], nodes[j + 1], nodes[j + 2]];
+            let w = lagrange4([a.t_s, b.t_s, c.t_s, d.t_s], t);
+            thickness[i] += w[0] * a.thickness_pa + w[1] * b.thickness_pa + w[2] * c.thickness_pa + w[3] * d.thickness_pa;
+            loading[i] += w[0] * a.loading_pa + w[1] * b.loading_pa + w[2] * c.loading_pa + w[3] * d.loading_pa;
         }
     }
 }
@@ -271,17 +259,20 @@ fn observe(
     let mut spectrum_loading = vec![0.0; spectrum_len];
     let t_last = window.start_s + (window.samples - 1) as f64 * window.step_s();
 
+    if periodic {
+        on_a_blade_path(problem, index, observer)?;
+    }
+    let mut nodes: Vec<Node> = Vec::with_capacity(n + 3);
     for table in tables {
-        let (first, count) = if periodic {
-            (0, n as i64)
-        } else {
-            let (lo, hi) = covering_range(|j| arrival(table, j), window.start_s, t_last, n, period);
-            (lo - 1, hi - lo + 3)
-        };
-        let mut values = Vec::with_capacity(count as usize);
-        for j in first..first + count {
-            let s = table.sample(j);
-            let r = compact_f1a(&s, table.constants, position_at(s.tau_s), observer.velocity_m_s, c);
+        let check = |r: &Received| {
+            if !(r.distance_m > ON_SOURCE_DISTANCE_M) {
+                return Err(AcousticsError::ObserverOnSource {
+                    observer: index,
+                    rotor: table.rotor,
+                    blade: table.blade,
+                    section: table.section,
+                });
+            }
             if !(r.mach_r.abs() < 1.0) {
                 return Err(AcousticsError::SupersonicSource {
                     observer: index,
@@ -291,17 +282,26 @@ fn observe(
                     mach_r: r.mach_r,
                 });
             }
-            if !(r.distance_m > ON_SOURCE_DISTANCE_M) {
-                return Err(AcousticsError::ObserverOnSource {
-                    observer: index,
-                    rotor: table.rotor,
-                    blade: table.blade,
-                    section: table.section,
-                });
+            Ok(Node { t_s: r.t_s, thickness_pa: r.thickness_pa, loading_pa: r.loading_pa })
+        };
+        nodes.clear();
+        if periodic {
+            nodes.push(Node::default());
+            for s in &table.samples {
+                nodes.push(check(&compact_f1a(s, table.constants, position_at(s.tau_s), observer.velocity_m_s, c))?);
             }
-            values.push(r);
+            let shifted = |node: Node, by: f64| Node { t_s: node.t_s + by, ..node };
+            let (last, second, third) = (nodes[n], nodes[1], nodes[2]);
+            nodes[0] = shifted(last, -period);
+            nodes.extend([shifted(second, period), shifted(third, period)]);
+        } else {
+            let (lo, hi) = covering_range(|j| arrival(table, j), window.start_s, t_last, n, period);
+            for j in lo - 1..=hi + 2 {
+                let s = table.sample(j);
+                nodes.push(check(&compact_f1a(&s, table.constants, position_at(s.tau_s), observer.velocity_m_s, c))?);
+            }
         }
-        let series = ReceivedSeries { first, values, period_s: periodic.then_some(period) };
+        let series = ReceivedSeries { nodes: &nodes, period_s: periodic.then_some(period) };
         series.accumulate(&window, &mut thickness, &mut loading);
         if let Some(grid) = spectrum_grid {
             series.accumulate(&grid, &mut spectrum_thickness, &mut spectrum_loading);
@@ -322,6 +322,23 @@ fn observe(
         }
     });
     Ok(ObserverSignal { time_s: window.times().collect(), thickness_pa: thickness, loading_pa: loading, total_pa: total, harmonics })
+}
+
+/// With the observer moving with the hubs, every element sweeps a fixed circle around it: the
+/// observer must not lie on one (the sampled distance check alone can step over the circle).
+fn on_a_blade_path(problem: &FwhProblem, index: usize, observer: &Observer) -> Result<(), AcousticsError> {
+    for (k, rotor) in problem.rotors.iter().enumerate() {
+        let m = &rotor.motion;
+        let offset = observer.position_m - m.hub_m;
+        let axial = offset.dot(&m.axis);
+        let in_plane = (offset - m.axis * axial).norm();
+        for (section, &radius) in rotor.sections.radius_m.iter().enumerate() {
+            if (in_plane - radius).hypot(axial) <= ON_SOURCE_DISTANCE_M {
+                return Err(AcousticsError::ObserverOnSource { observer: index, rotor: k, blade: 0, section });
+            }
+        }
+    }
+    Ok(())
 }
 
 /// Source indices `(lo, hi)` with `t(lo) ≤ t_first` and `t(hi) ≥ t_last` for a reception time

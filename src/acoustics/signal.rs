@@ -84,11 +84,13 @@ mod tests {
     use super::*;
     use std::f64::consts::TAU;
 
-    /// IEC 61672-1 table 3 (class-1 design goals), to the 0.1 dB given there.
+    /// IEC 61672-1 table 3, to the 0.1 dB given there, at the exact base-10 mid-band frequencies
+    /// 1000·10^(k/10) Hz of the nominal 31.5, 63, 100, 1000, 4000 and 10000 Hz bands.
     #[test]
     fn a_weighting_matches_iec_table() {
-        for (f, a) in [(31.5, -39.4), (63.0, -26.2), (100.0, -19.1), (1000.0, 0.0), (4000.0, 1.0), (10000.0, -2.5)] {
-            assert!((a_weighting_db(f) - a).abs() < 0.06, "{f} Hz: {}", a_weighting_db(f));
+        for (k, a) in [(-15, -39.4), (-12, -26.2), (-10, -19.1), (0, 0.0), (6, 1.0), (10, -2.5)] {
+            let f = 1000.0 * 10f64.powf(k as f64 / 10.0);
+            assert!((a_weighting_db(f) - a).abs() < 0.05, "{f} Hz: {}", a_weighting_db(f));
         }
         assert!(a_weighting_db(1000.0).abs() < 3e-3);
     }

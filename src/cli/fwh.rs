@@ -15,7 +15,7 @@ pub struct FwhArgs {
     /// Machine-readable JSON on stdout (the default; kept for symmetry with other subcommands).
     #[arg(long, conflicts_with = "table")]
     pub json: bool,
-    /// A table per observer (OASPL, dB(A), BPF level) instead of JSON.
+    /// A table per observer (p_rms, OASPL, A-weighted OASPL) instead of JSON.
     #[arg(long)]
     pub table: bool,
 }

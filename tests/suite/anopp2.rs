@@ -91,6 +91,7 @@ fn compare(samples_per_revolution: usize) -> Vec<Outcome> {
             let start_s = ks_max(&arrivals, 30.0 / (4.0 * bpf_period));
             let ours = run(Some(ObserverTime { start_s, duration_s: bpf_period * 128.0 / 127.0, samples: 128 }));
             assert!(ours.harmonics.is_none(), "a fixed observer and a moving hub give no periodic signal");
+            assert!(ours.thickness_pa.iter().chain(&ours.loading_pa).all(|p| p.is_finite()), "{name}: non-finite pressure");
             let error = |column: usize, mine: &[f64]| {
                 let theirs: Vec<f64> = ours.time_s.iter().map(|&t| interpolate(&reference, column, t)).collect();
                 let (lo, hi) = theirs.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| (a.min(x), b.max(x)));
