@@ -59,20 +59,20 @@ impl ElementConstants {
 /// Reception delay t − τ of a signal emitted at τ from a point at `r0` = x(τ) − y(τ) relative to an
 /// observer moving at constant `observer_velocity` (subsonic), in a medium at rest:
 /// `t − τ = (|r|/c)·(M_or + √(M_or² + 1 − M_o²))/(1 − M_o²)`.
-#[inline]
+#[inline(always)]
 pub fn reception_delay(r0: Vector3<f64>, observer_velocity: Vector3<f64>, c: f64) -> f64 {
-    let r = r0.norm();
-    if r == 0.0 {
-        return 0.0;
-    }
-    let mo2 = observer_velocity.norm_squared() / (c * c);
-    let mor = observer_velocity.dot(&r0) / (r * c);
-    (r / c) * (mor + (mor * mor + 1.0 - mo2).sqrt()) / (1.0 - mo2)
+    // The root of (c² − v²)Δt² − 2(r·v)Δt − |r|² = 0 taken without normalising r first.
+    let rv = r0.dot(&observer_velocity);
+    let a = c * c - observer_velocity.norm_squared();
+    (rv + (rv * rv + a * r0.norm_squared()).sqrt()) / a
 }
 
 /// Pressure from one compact element sample at the observer that sits at `observer_at_tau` at the
 /// emission time and moves at `observer_velocity`.
-#[inline]
+///
+/// The vector derivatives of r̂ only ever appear dotted with the source velocity or the load, so
+/// everything reduces to scalar products of r̂ with y', y'', y''', f, f' and of y' with y'', f.
+#[inline(always)]
 pub fn compact_f1a(
     s: &SourceSample,
     k: ElementConstants,
@@ -86,17 +86,25 @@ pub fn compact_f1a(
     let r = c * delay;
     let inv_r = 1.0 / r;
     let rhat = rv * inv_r;
-
-    // rv' = −y', rv'' = −y'' at fixed observer position.
-    let r1 = -rhat.dot(&s.y1);
-    let r2 = (s.y1.norm_squared() - rv.dot(&s.y2) - r1 * r1) * inv_r;
-    let rhat1 = (-s.y1 - rhat * r1) * inv_r;
-    let rhat2 = (rv * (2.0 * r1 * r1 * inv_r) - rv * r2 + s.y1 * (2.0 * r1) - s.y2 * r) * (inv_r * inv_r);
-
     let inv_c = 1.0 / c;
-    let mr = s.y1.dot(&rhat) * inv_c;
-    let mr1 = (s.y2.dot(&rhat) + s.y1.dot(&rhat1)) * inv_c;
-    let mr2 = (s.y3.dot(&rhat) + 2.0 * s.y2.dot(&rhat1) + s.y1.dot(&rhat2)) * inv_c;
+
+    let (ra, rb, rj) = (rhat.dot(&s.y1), rhat.dot(&s.y2), rhat.dot(&s.y3));
+    let (aa, ab) = (s.y1.norm_squared(), s.y1.dot(&s.y2));
+    let (fr, f1r, fa) = (rhat.dot(&s.f), rhat.dot(&s.f1), s.f.dot(&s.y1));
+
+    // With rv' = −y' and rv'' = −y'' at a fixed observer point: r' = −r̂·y',
+    // r'' = (|y'|² − rv·y'' − r'²)/r, r̂' = (−y' + r̂ (r̂·y'))/r.
+    let r1 = -ra;
+    let r2 = (aa - r * rb - ra * ra) * inv_r;
+    let a_rhat1 = (ra * ra - aa) * inv_r;
+    let b_rhat1 = (rb * ra - ab) * inv_r;
+    let f_rhat1 = (fr * ra - fa) * inv_r;
+    // y'·r̂'' from r̂'' = (2 r'² r̂ − r r'' r̂ + 2 r' y' − r y'')/r².
+    let a_rhat2 = (2.0 * r1 * r1 * ra - r * r2 * ra + 2.0 * r1 * aa - r * ab) * inv_r * inv_r;
+
+    let mr = ra * inv_c;
+    let mr1 = (rb + a_rhat1) * inv_c;
+    let mr2 = (rj + 2.0 * b_rhat1 + a_rhat2) * inv_c;
 
     // R_nm = r^−n (1 − M_r)^−m and their τ-derivatives.
     let r01 = 1.0 / (1.0 - mr);
@@ -110,11 +118,101 @@ pub fn compact_f1a(
     let r11dd = (-r10d * r1 - inv_r * r2 + r01d * mr1 + r01 * mr2) * r11 + g * r11d;
 
     let thickness = k.thickness * (r02 * r11dd + r01 * r01d * r11d);
-    let d1a = rhat * (r01 * r11);
-    let e1a = (rhat * r11d + rhat1 * r11) * r01 + rhat * (c * r21);
-    let loading = k.loading * (s.f1.dot(&d1a) + s.f.dot(&e1a));
+    let loading = k.loading * (f1r * r01 * r11 + r01 * (r11d * fr + r11 * f_rhat1) + c * r21 * fr);
 
     Received { t_s: s.tau_s + delay, thickness_pa: thickness, loading_pa: loading, mach_r: mr, distance_m: r }
+}
+
+/// Source samples of one element stored column-wise, so the kernel runs across samples in SIMD
+/// lanes for one observer.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct SampleColumns {
+    tau: Vec<f64>,
+    /// Components of y, y′, y″, y‴, f, f′: `v[3·q + axis]` for quantity q.
+    v: [Vec<f64>; 18],
+}
+
+/// Received signals of every sample of one element, column-wise.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct ReceivedColumns {
+    pub t_s: Vec<f64>,
+    pub thickness_pa: Vec<f64>,
+    pub loading_pa: Vec<f64>,
+    pub mach_r: Vec<f64>,
+    pub distance_m: Vec<f64>,
+}
+
+impl SampleColumns {
+    pub fn new(samples: &[SourceSample]) -> Self {
+        let mut columns = SampleColumns { tau: samples.iter().map(|s| s.tau_s).collect(), ..Default::default() };
+        for (q, column) in columns.v.iter_mut().enumerate() {
+            *column = samples.iter().map(|s| [s.y, s.y1, s.y2, s.y3, s.f, s.f1][q / 3][q % 3]).collect();
+        }
+        columns
+    }
+
+    pub fn len(&self) -> usize {
+        self.tau.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.tau.is_empty()
+    }
+
+    /// [`compact_f1a`] for every sample at the observer that sits at `observer_at_zero` at t = 0,
+    /// written into `out` (resized to the sample count). Bit-identical on every instruction set.
+    pub fn receive_all(
+        &self,
+        k: ElementConstants,
+        observer_at_zero: Vector3<f64>,
+        observer_velocity: Vector3<f64>,
+        c: f64,
+        out: &mut ReceivedColumns,
+    ) {
+        let n = self.len();
+        for column in [&mut out.t_s, &mut out.thickness_pa, &mut out.loading_pa, &mut out.mach_r, &mut out.distance_m] {
+            column.resize(n, 0.0);
+        }
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU supports AVX2, checked just above.
+            unsafe { self.receive_all_avx2(k, observer_at_zero, observer_velocity, c, out) };
+            return;
+        }
+        self.receive_all_portable(k, observer_at_zero, observer_velocity, c, out);
+    }
+
+    /// The same loop compiled for AVX2: four samples per instruction. No fused multiply-add is
+    /// enabled, so results equal the portable path's bit for bit.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn receive_all_avx2(&self, k: ElementConstants, x0: Vector3<f64>, v: Vector3<f64>, c: f64, out: &mut ReceivedColumns) {
+        self.receive_all_portable(k, x0, v, c, out);
+    }
+
+    #[inline(always)]
+    fn receive_all_portable(&self, k: ElementConstants, x0: Vector3<f64>, v: Vector3<f64>, c: f64, out: &mut ReceivedColumns) {
+        let n = self.len();
+        let col = |q: usize| &self.v[q][..n];
+        let tau = &self.tau[..n];
+        let quantity = |q: usize| [col(3 * q), col(3 * q + 1), col(3 * q + 2)];
+        let (y, y1, y2, y3, f, f1) = (quantity(0), quantity(1), quantity(2), quantity(3), quantity(4), quantity(5));
+        let t_s = &mut out.t_s[..n];
+        let thickness = &mut out.thickness_pa[..n];
+        let loading = &mut out.loading_pa[..n];
+        let mach = &mut out.mach_r[..n];
+        let distance = &mut out.distance_m[..n];
+        for j in 0..n {
+            let at = |a: [&[f64]; 3]| Vector3::new(a[0][j], a[1][j], a[2][j]);
+            let sample = SourceSample { tau_s: tau[j], y: at(y), y1: at(y1), y2: at(y2), y3: at(y3), f: at(f), f1: at(f1) };
+            let r = compact_f1a(&sample, k, x0 + v * tau[j], v, c);
+            t_s[j] = r.t_s;
+            thickness[j] = r.thickness_pa;
+            loading[j] = r.loading_pa;
+            mach[j] = r.mach_r;
+            distance[j] = r.distance_m;
+        }
+    }
 }
 
 #[cfg(test)]

@@ -3,7 +3,7 @@
 //! observers.
 
 use super::AcousticsError;
-use super::f1a::{Received, compact_f1a, reception_delay};
+use super::f1a::{Received, ReceivedColumns, compact_f1a, reception_delay};
 use super::signal::{self, Harmonics};
 use super::source::{CompactRotor, ElementTable};
 use crate::interp::lagrange4;
@@ -263,6 +263,7 @@ fn observe(
         on_a_blade_path(problem, index, observer)?;
     }
     let mut nodes: Vec<Node> = Vec::with_capacity(n + 3);
+    let mut received = ReceivedColumns::default();
     for table in tables {
         let check = |r: &Received| {
             if !(r.distance_m > ON_SOURCE_DISTANCE_M) {
@@ -286,9 +287,16 @@ fn observe(
         };
         nodes.clear();
         if periodic {
+            table.columns.receive_all(table.constants, observer.position_m, observer.velocity_m_s, c, &mut received);
             nodes.push(Node::default());
-            for s in &table.samples {
-                nodes.push(check(&compact_f1a(s, table.constants, position_at(s.tau_s), observer.velocity_m_s, c))?);
+            for j in 0..n {
+                nodes.push(check(&Received {
+                    t_s: received.t_s[j],
+                    thickness_pa: received.thickness_pa[j],
+                    loading_pa: received.loading_pa[j],
+                    mach_r: received.mach_r[j],
+                    distance_m: received.distance_m[j],
+                })?);
             }
             let shifted = |node: Node, by: f64| Node { t_s: node.t_s + by, ..node };
             let (last, second, third) = (nodes[n], nodes[1], nodes[2]);

@@ -1,7 +1,7 @@
 //! Compact blade sections and their loads, sampled over one revolution into F1A source samples.
 
 use super::AcousticsError;
-use super::f1a::{ElementConstants, SourceSample};
+use super::f1a::{ElementConstants, SampleColumns, SourceSample};
 use super::kinematics::RotorMotion;
 use crate::interp::PeriodicKnots;
 use nalgebra::Vector3;
@@ -51,6 +51,8 @@ pub struct ElementTable {
     pub constants: ElementConstants,
     /// Uniform source times τ_j = j·T/N, j = 0..N.
     pub samples: Vec<SourceSample>,
+    /// The same samples column-wise, for the vectorised kernel.
+    pub columns: SampleColumns,
     /// Displacement of the element over one revolution (hub velocity × period) [m].
     pub shift_per_revolution_m: Vector3<f64>,
     pub period_s: f64,
@@ -170,8 +172,9 @@ impl CompactRotor {
                             f1,
                         }
                     })
-                    .collect();
+                    .collect::<Vec<_>>();
                 tables.push(ElementTable {
+                    columns: SampleColumns::new(&samples),
                     rotor: rotor_index,
                     blade,
                     section,
