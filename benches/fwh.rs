@@ -23,7 +23,8 @@ fn problem() -> FwhProblem {
     let chord = 0.168;
     let area = vec![0.6851 * 0.1 * chord * chord; SECTIONS];
     let azimuth: Vec<f64> = (0..72).map(|i| TAU * i as f64 / 72.0).collect();
-    let thrust = azimuth.iter().map(|a| r.iter().map(|x| 700.0 * x / radius * (1.0 - 0.3 * a.sin())).collect()).collect();
+    let thrust =
+        azimuth.iter().map(|a| r.iter().map(|x| 700.0 * x / radius * (1.0 - 0.3 * a.sin())).collect()).collect();
     let drag = azimuth.iter().map(|_| r.iter().map(|x| 40.0 * x / radius).collect()).collect();
     let rotor = CompactRotor {
         motion: RotorMotion {

@@ -49,8 +49,8 @@ pub fn isa(altitude_m: f64, offset_k: f64) -> Result<Air, AtmosphereError> {
     if !offset_k.is_finite() || temperature_k <= 0.0 {
         return Err(AtmosphereError::NonPhysicalTemperature { offset_k });
     }
-    let pressure_pa = SEA_LEVEL_PRESSURE_PA
-        * (1.0 - LAPSE_RATE_K_M * altitude_m / SEA_LEVEL_TEMPERATURE_K).powf(BAROMETRIC_EXPONENT);
+    let pressure_pa =
+        SEA_LEVEL_PRESSURE_PA * (1.0 - LAPSE_RATE_K_M * altitude_m / SEA_LEVEL_TEMPERATURE_K).powf(BAROMETRIC_EXPONENT);
     Ok(Air {
         temperature_k,
         pressure_pa,

@@ -186,12 +186,26 @@ impl SampleColumns {
     /// enabled, so results equal the portable path's bit for bit.
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
-    fn receive_all_avx2(&self, k: ElementConstants, x0: Vector3<f64>, v: Vector3<f64>, c: f64, out: &mut ReceivedColumns) {
+    fn receive_all_avx2(
+        &self,
+        k: ElementConstants,
+        x0: Vector3<f64>,
+        v: Vector3<f64>,
+        c: f64,
+        out: &mut ReceivedColumns,
+    ) {
         self.receive_all_portable(k, x0, v, c, out);
     }
 
     #[inline(always)]
-    fn receive_all_portable(&self, k: ElementConstants, x0: Vector3<f64>, v: Vector3<f64>, c: f64, out: &mut ReceivedColumns) {
+    fn receive_all_portable(
+        &self,
+        k: ElementConstants,
+        x0: Vector3<f64>,
+        v: Vector3<f64>,
+        c: f64,
+        out: &mut ReceivedColumns,
+    ) {
         let n = self.len();
         let col = |q: usize| &self.v[q][..n];
         let tau = &self.tau[..n];
@@ -204,7 +218,8 @@ impl SampleColumns {
         let distance = &mut out.distance_m[..n];
         for j in 0..n {
             let at = |a: [&[f64]; 3]| Vector3::new(a[0][j], a[1][j], a[2][j]);
-            let sample = SourceSample { tau_s: tau[j], y: at(y), y1: at(y1), y2: at(y2), y3: at(y3), f: at(f), f1: at(f1) };
+            let sample =
+                SourceSample { tau_s: tau[j], y: at(y), y1: at(y1), y2: at(y2), y3: at(y3), f: at(f), f1: at(f1) };
             let r = compact_f1a(&sample, k, x0 + v * tau[j], v, c);
             t_s[j] = r.t_s;
             thickness[j] = r.thickness_pa;

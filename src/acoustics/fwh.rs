@@ -3,7 +3,7 @@
 //! observers.
 
 use super::AcousticsError;
-use super::f1a::{Received, ReceivedColumns, compact_f1a, reception_delay};
+use super::f1a::{ReceivedColumns, compact_f1a, reception_delay};
 use super::signal::{self, Harmonics};
 use super::source::{CompactRotor, ElementTable};
 use crate::interp::lagrange4;
@@ -128,18 +128,22 @@ impl FwhProblem {
         }
         for (i, o) in self.observers.iter().enumerate() {
             if !o.position_m.iter().chain(o.velocity_m_s.iter()).all(|x| x.is_finite()) {
-                return Err(AcousticsError::InvalidProblem(format!("observer {i}: position and velocity must be finite")));
+                return Err(AcousticsError::InvalidProblem(format!(
+                    "observer {i}: position and velocity must be finite"
+                )));
             }
             if o.velocity_m_s.norm() >= c {
-                return Err(AcousticsError::InvalidProblem(format!("observer {i} moves at or above the speed of sound")));
+                return Err(AcousticsError::InvalidProblem(format!(
+                    "observer {i} moves at or above the speed of sound"
+                )));
             }
         }
-        if let Some(w) = self.observer_time {
-            if !(w.start_s.is_finite() && w.duration_s.is_finite() && w.duration_s > 0.0 && w.samples >= 2) {
-                return Err(AcousticsError::InvalidProblem(
-                    "observer time needs a finite start, a positive duration and at least 2 samples".into(),
-                ));
-            }
+        if let Some(w) = self.observer_time
+            && !(w.start_s.is_finite() && w.duration_s.is_finite() && w.duration_s > 0.0 && w.samples >= 2)
+        {
+            return Err(AcousticsError::InvalidProblem(
+                "observer time needs a finite start, a positive duration and at least 2 samples".into(),
+            ));
         }
         Ok(())
     }
@@ -197,7 +201,7 @@ struct ReceivedSeries<'a> {
 
 impl ReceivedSeries<'_> {
     /// Adds the cubic interpolant of the series at each grid time to `thickness` and `loading`.
-    fn accumulate(&self, grid: &ObserverTime, thickness: &mut [f64], loading: &mut [f64]) {
+    fn accumulate(&self, grid: &ObserverTime, scratch: &mut Stencils, thickness: &mut [f64], loading: &mut [f64]) {
         let nodes = self.nodes;
         let dt = grid.step_s();
         // Periodic: times are reduced into [t₀, t₀ + T) with t₀ the arrival of source sample 0.
@@ -209,6 +213,8 @@ impl ReceivedSeries<'_> {
         };
         let bracket = |t: f64| nodes.partition_point(|n| n.t_s <= t).clamp(2, nodes.len() - 2) - 1;
         let mut j = bracket(grid.start_s - shift);
+        scratch.first.clear();
+        scratch.local_t.clear();
         for i in 0..grid.samples {
             let mut t = grid.start_s + i as f64 * dt - shift;
             if self.period_s.is_some() && t >= first + period {
@@ -219,11 +225,48 @@ impl ReceivedSeries<'_> {
             while nodes[j + 1].t_s <= t {
                 j += 1;
             }
-            let [a, b, c, d] = [nodes[j - 1], nodes[j], nodes[j + 1], nodes[j + 2]];
-            let w = lagrange4([a.t_s, b.t_s, c.t_s, d.t_s], t);
-            thickness[i] += w[0] * a.thickness_pa + w[1] * b.thickness_pa + w[2] * c.thickness_pa + w[3] * d.thickness_pa;
-            loading[i] += w[0] * a.loading_pa + w[1] * b.loading_pa + w[2] * c.loading_pa + w[3] * d.loading_pa;
+            scratch.first.push(j - 1);
+            scratch.local_t.push(t);
         }
+        interpolate(nodes, scratch, thickness, loading);
+    }
+}
+
+/// Per grid time, the first of its four stencil nodes and the time reduced into the nodes' range.
+#[derive(Debug, Default)]
+struct Stencils {
+    first: Vec<usize>,
+    local_t: Vec<f64>,
+}
+
+/// Four-point Lagrange interpolation at every stencil, added to the outputs.
+fn interpolate(nodes: &[Node], stencils: &Stencils, thickness: &mut [f64], loading: &mut [f64]) {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU supports AVX2, checked just above.
+        unsafe { interpolate_avx2(nodes, stencils, thickness, loading) };
+        return;
+    }
+    interpolate_portable(nodes, stencils, thickness, loading);
+}
+
+/// The same loop compiled for AVX2 (gathers, four lanes); no FMA, so bit-identical results.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn interpolate_avx2(nodes: &[Node], stencils: &Stencils, thickness: &mut [f64], loading: &mut [f64]) {
+    interpolate_portable(nodes, stencils, thickness, loading);
+}
+
+#[inline(always)]
+fn interpolate_portable(nodes: &[Node], stencils: &Stencils, thickness: &mut [f64], loading: &mut [f64]) {
+    let m = stencils.first.len();
+    let (first, local_t) = (&stencils.first[..m], &stencils.local_t[..m]);
+    let (thickness, loading) = (&mut thickness[..m], &mut loading[..m]);
+    for i in 0..m {
+        let [a, b, c, d] = [nodes[first[i]], nodes[first[i] + 1], nodes[first[i] + 2], nodes[first[i] + 3]];
+        let w = lagrange4([a.t_s, b.t_s, c.t_s, d.t_s], local_t[i]);
+        thickness[i] += w[0] * a.thickness_pa + w[1] * b.thickness_pa + w[2] * c.thickness_pa + w[3] * d.thickness_pa;
+        loading[i] += w[0] * a.loading_pa + w[1] * b.loading_pa + w[2] * c.loading_pa + w[3] * d.loading_pa;
     }
 }
 
@@ -249,8 +292,11 @@ fn observe(
         samples: n,
     });
     let one_revolution = periodic && (window.duration_s - period).abs() <= 1e-9 * period;
-    let spectrum_grid = (periodic && !one_revolution)
-        .then_some(ObserverTime { start_s: window.start_s, duration_s: period, samples: n });
+    let spectrum_grid = (periodic && !one_revolution).then_some(ObserverTime {
+        start_s: window.start_s,
+        duration_s: period,
+        samples: n,
+    });
 
     let mut thickness = vec![0.0; window.samples];
     let mut loading = vec![0.0; window.samples];
@@ -264,55 +310,58 @@ fn observe(
     }
     let mut nodes: Vec<Node> = Vec::with_capacity(n + 3);
     let mut received = ReceivedColumns::default();
+    let mut stencils = Stencils::default();
     for table in tables {
-        let check = |r: &Received| {
-            if !(r.distance_m > ON_SOURCE_DISTANCE_M) {
-                return Err(AcousticsError::ObserverOnSource {
+        let violation = |distance_m: f64, mach_r: f64| {
+            if distance_m.is_nan() || distance_m <= ON_SOURCE_DISTANCE_M {
+                Some(AcousticsError::ObserverOnSource {
                     observer: index,
                     rotor: table.rotor,
                     blade: table.blade,
                     section: table.section,
-                });
-            }
-            if !(r.mach_r.abs() < 1.0) {
-                return Err(AcousticsError::SupersonicSource {
+                })
+            } else if mach_r.is_nan() || mach_r.abs() >= 1.0 {
+                Some(AcousticsError::SupersonicSource {
                     observer: index,
                     rotor: table.rotor,
                     blade: table.blade,
                     section: table.section,
-                    mach_r: r.mach_r,
-                });
+                    mach_r,
+                })
+            } else {
+                None
             }
-            Ok(Node { t_s: r.t_s, thickness_pa: r.thickness_pa, loading_pa: r.loading_pa })
         };
         nodes.clear();
         if periodic {
-            table.columns.receive_all(table.constants, observer.position_m, observer.velocity_m_s, c, &mut received);
-            nodes.push(Node::default());
-            for j in 0..n {
-                nodes.push(check(&Received {
-                    t_s: received.t_s[j],
-                    thickness_pa: received.thickness_pa[j],
-                    loading_pa: received.loading_pa[j],
-                    mach_r: received.mach_r[j],
-                    distance_m: received.distance_m[j],
-                })?);
+            let r = &mut received;
+            table.columns.receive_all(table.constants, observer.position_m, observer.velocity_m_s, c, r);
+            if let Some(e) = r.distance_m.iter().zip(&r.mach_r).find_map(|(&d, &m)| violation(d, m)) {
+                return Err(e);
             }
-            let shifted = |node: Node, by: f64| Node { t_s: node.t_s + by, ..node };
-            let (last, second, third) = (nodes[n], nodes[1], nodes[2]);
-            nodes[0] = shifted(last, -period);
-            nodes.extend([shifted(second, period), shifted(third, period)]);
+            let node = |j: usize, shift: f64| Node {
+                t_s: r.t_s[j] + shift,
+                thickness_pa: r.thickness_pa[j],
+                loading_pa: r.loading_pa[j],
+            };
+            nodes.push(node(n - 1, -period));
+            nodes.extend((0..n).map(|j| node(j, 0.0)));
+            nodes.extend([node(0, period), node(1, period)]);
         } else {
             let (lo, hi) = covering_range(|j| arrival(table, j), window.start_s, t_last, n, period);
             for j in lo - 1..=hi + 2 {
                 let s = table.sample(j);
-                nodes.push(check(&compact_f1a(&s, table.constants, position_at(s.tau_s), observer.velocity_m_s, c))?);
+                let r = compact_f1a(&s, table.constants, position_at(s.tau_s), observer.velocity_m_s, c);
+                if let Some(e) = violation(r.distance_m, r.mach_r) {
+                    return Err(e);
+                }
+                nodes.push(Node { t_s: r.t_s, thickness_pa: r.thickness_pa, loading_pa: r.loading_pa });
             }
         }
         let series = ReceivedSeries { nodes: &nodes, period_s: periodic.then_some(period) };
-        series.accumulate(&window, &mut thickness, &mut loading);
+        series.accumulate(&window, &mut stencils, &mut thickness, &mut loading);
         if let Some(grid) = spectrum_grid {
-            series.accumulate(&grid, &mut spectrum_thickness, &mut spectrum_loading);
+            series.accumulate(&grid, &mut stencils, &mut spectrum_thickness, &mut spectrum_loading);
         }
     }
 
@@ -329,7 +378,13 @@ fn observe(
             total: Harmonics::from_one_period(&tot, grid.start_s, period),
         }
     });
-    Ok(ObserverSignal { time_s: window.times().collect(), thickness_pa: thickness, loading_pa: loading, total_pa: total, harmonics })
+    Ok(ObserverSignal {
+        time_s: window.times().collect(),
+        thickness_pa: thickness,
+        loading_pa: loading,
+        total_pa: total,
+        harmonics,
+    })
 }
 
 /// With the observer moving with the hubs, every element sweeps a fixed circle around it: the

@@ -84,7 +84,11 @@ pub fn parse(text: &str) -> Result<FwhInput, CaseError> {
 }
 
 fn positive(field: &str, value: f64) -> Result<f64, CaseError> {
-    if value.is_finite() && value > 0.0 { Ok(value) } else { Err(CaseError::new(field, format!("must be positive, got {value}"))) }
+    if value.is_finite() && value > 0.0 {
+        Ok(value)
+    } else {
+        Err(CaseError::new(field, format!("must be positive, got {value}")))
+    }
 }
 
 fn vector(field: &str, v: [f64; 3]) -> Result<Vector3<f64>, CaseError> {
@@ -124,9 +128,9 @@ fn number_row(field: &str, value: &Value, len: usize) -> Result<Vec<f64>, CaseEr
 }
 
 fn load_table(field: &str, value: &Value, rows: usize, sections: usize) -> Result<Vec<Vec<f64>>, CaseError> {
-    let items = value
-        .as_array()
-        .ok_or_else(|| CaseError::new(field, format!("expected {rows} rows (one per load_azimuth_deg) of {sections} numbers")))?;
+    let items = value.as_array().ok_or_else(|| {
+        CaseError::new(field, format!("expected {rows} rows (one per load_azimuth_deg) of {sections} numbers"))
+    })?;
     if items.len() != rows {
         return Err(CaseError::new(field, format!("{} rows, expected {rows} (one per load_azimuth_deg)", items.len())));
     }
@@ -186,7 +190,9 @@ fn validate(file: FwhFile) -> Result<FwhInput, CaseError> {
             if azimuth_deg.len() < 3 {
                 return Err(CaseError::new(field, "needs at least 3 azimuths"));
             }
-            if azimuth_deg.windows(2).any(|w| !(w[1] > w[0])) || azimuth_deg[azimuth_deg.len() - 1] - azimuth_deg[0] >= 360.0 {
+            if azimuth_deg.windows(2).any(|w| w[1] <= w[0])
+                || azimuth_deg[azimuth_deg.len() - 1] - azimuth_deg[0] >= 360.0
+            {
                 return Err(CaseError::new(field, "must increase strictly and span less than 360°"));
             }
             SectionLoads::Tabulated {

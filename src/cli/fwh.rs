@@ -60,7 +60,11 @@ fn located(error: AcousticsError) -> CaseError {
 }
 
 fn print_table(out: &mut impl Write, report: &FwhReport) -> anyhow::Result<()> {
-    writeln!(out, "{:>4}  {:>28}  {:>8}  {:>10}  {:>10}  {:>10}", "obs", "position [m]", "periodic", "p_rms [Pa]", "OASPL [dB]", "[dB(A)]")?;
+    writeln!(
+        out,
+        "{:>4}  {:>28}  {:>8}  {:>10}  {:>10}  {:>10}",
+        "obs", "position [m]", "periodic", "p_rms [Pa]", "OASPL [dB]", "[dB(A)]"
+    )?;
     for (i, o) in report.observers.iter().enumerate() {
         let [x, y, z] = o.position_m;
         writeln!(

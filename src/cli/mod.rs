@@ -11,11 +11,7 @@ pub const EXIT_BAD_INPUT: u8 = 2;
 pub const EXIT_FAILURE: u8 = 1;
 
 #[derive(Debug, Parser)]
-#[command(
-    name = "rotorphase",
-    version,
-    about = "Tonal noise of multirotors and the rotor phases that steer it"
-)]
+#[command(name = "rotorphase", version, about = "Tonal noise of multirotors and the rotor phases that steer it")]
 pub struct Cli {
     #[command(subcommand)]
     pub command: Command,
@@ -36,17 +32,11 @@ pub struct Failure {
 
 impl Failure {
     pub fn bad_input(message: impl std::fmt::Display) -> Self {
-        Failure {
-            message: message.to_string(),
-            exit_code: EXIT_BAD_INPUT,
-        }
+        Failure { message: message.to_string(), exit_code: EXIT_BAD_INPUT }
     }
 
     pub fn other(error: anyhow::Error) -> Self {
-        Failure {
-            message: format!("{error:#}"),
-            exit_code: EXIT_FAILURE,
-        }
+        Failure { message: format!("{error:#}"), exit_code: EXIT_FAILURE }
     }
 }
 

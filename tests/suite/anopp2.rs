@@ -5,7 +5,9 @@
 
 use crate::util::{C, problem};
 use nalgebra::Vector3;
-use rotorphase::acoustics::{BladeSections, CompactRotor, Observer, ObserverTime, Rotation, RotorMotion, SectionLoads, solve};
+use rotorphase::acoustics::{
+    BladeSections, CompactRotor, Observer, ObserverTime, Rotation, RotorMotion, SectionLoads, solve,
+};
 use rotorphase::interp::lagrange4;
 use serde_json::Value;
 use std::f64::consts::TAU;
@@ -47,9 +49,14 @@ struct Outcome {
 }
 
 fn compare(samples_per_revolution: usize) -> Vec<Outcome> {
-    let case: Value = serde_json::from_str(&std::fs::read_to_string(format!("{DATA}/anopp2_case.json")).unwrap()).unwrap();
+    let case: Value =
+        serde_json::from_str(&std::fs::read_to_string(format!("{DATA}/anopp2_case.json")).unwrap()).unwrap();
     let s = &case["sections"];
-    let sections = BladeSections { radius_m: numbers(&s["radius_m"]), span_m: numbers(&s["span_m"]), area_m2: numbers(&s["area_m2"]) };
+    let sections = BladeSections {
+        radius_m: numbers(&s["radius_m"]),
+        span_m: numbers(&s["span_m"]),
+        area_m2: numbers(&s["area_m2"]),
+    };
     let mut outcomes = Vec::new();
     for c in case["cases"].as_array().unwrap() {
         let omega = c["omega_rad_s"].as_f64().unwrap();
@@ -80,21 +87,32 @@ fn compare(samples_per_revolution: usize) -> Vec<Outcome> {
                 position_m: Vector3::new(theta.cos(), 0.0, theta.sin()) * 30.48,
                 velocity_m_s: Vector3::zeros(),
             };
-            let run = |window| solve(&problem(vec![rotor.clone()], vec![observer], samples_per_revolution, window)).unwrap().remove(0);
+            let run = |window| {
+                solve(&problem(vec![rotor.clone()], vec![observer], samples_per_revolution, window)).unwrap().remove(0)
+            };
             // The peer's window: 128 points over one blade-passing period, both ends included,
             // from its first observer time, a Kreisselmeier–Steinhauser maximum (hardness 30 over
             // its 4-period observer range) of the arrival times of the elements' τ = 0 signals.
             let arrivals: Vec<f64> = [1.0, -1.0]
                 .iter()
-                .flat_map(|side| sections.radius_m.iter().map(move |r| (observer.position_m - Vector3::new(0.0, side * r, 0.0)).norm() / C))
+                .flat_map(|side| {
+                    sections
+                        .radius_m
+                        .iter()
+                        .map(move |r| (observer.position_m - Vector3::new(0.0, side * r, 0.0)).norm() / C)
+                })
                 .collect();
             let start_s = ks_max(&arrivals, 30.0 / (4.0 * bpf_period));
             let ours = run(Some(ObserverTime { start_s, duration_s: bpf_period * 128.0 / 127.0, samples: 128 }));
             assert!(ours.harmonics.is_none(), "a fixed observer and a moving hub give no periodic signal");
-            assert!(ours.thickness_pa.iter().chain(&ours.loading_pa).all(|p| p.is_finite()), "{name}: non-finite pressure");
+            assert!(
+                ours.thickness_pa.iter().chain(&ours.loading_pa).all(|p| p.is_finite()),
+                "{name}: non-finite pressure"
+            );
             let error = |column: usize, mine: &[f64]| {
                 let theirs: Vec<f64> = ours.time_s.iter().map(|&t| interpolate(&reference, column, t)).collect();
-                let (lo, hi) = theirs.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| (a.min(x), b.max(x)));
+                let (lo, hi) =
+                    theirs.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| (a.min(x), b.max(x)));
                 mine.iter().zip(&theirs).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max) / (hi - lo)
             };
             outcomes.push(Outcome {
@@ -109,7 +127,7 @@ fn compare(samples_per_revolution: usize) -> Vec<Outcome> {
 
 #[test]
 fn all_22_cases_within_peer_tolerance() {
-    let outcomes = compare(std::env::var("NS").map(|v| v.parse().unwrap()).unwrap_or(256));
+    let outcomes = compare(256);
     assert_eq!(outcomes.len(), 22);
     let mut failures = Vec::new();
     for o in &outcomes {
@@ -119,5 +137,15 @@ fn all_22_cases_within_peer_tolerance() {
             failures.push(&o.case);
         }
     }
+    let worst = |f: &dyn Fn(&Outcome) -> f64, windmill: bool| {
+        outcomes.iter().filter(|o| (o.case == "anopp2_omega01_theta-45.csv") == windmill).map(f).fold(0.0, f64::max)
+    };
+    println!(
+        "ANOPP2 worst max|Δp|/p2p: thickness {:.4}, loading {:.4} (200 rpm θ = −45°: thickness {:.4}, loading {:.4})",
+        worst(&|o| o.thickness_error, false),
+        worst(&|o| o.loading_error, false),
+        worst(&|o| o.thickness_error, true),
+        worst(&|o| o.loading_error, true),
+    );
     assert!(failures.is_empty(), "outside the peer tolerance: {failures:?}");
 }

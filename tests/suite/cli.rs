@@ -53,7 +53,17 @@ fn issue_example_runs_and_keeps_the_contract_fields() {
     assert_eq!(run.code, 0, "{}", run.stderr);
     let out: Value = serde_json::from_str(&run.stdout).unwrap();
     let o = &out["observers"][0];
-    for key in ["position_m", "moves_with_rotor", "time_s", "thickness_pa", "loading_pa", "total_pa", "oaspl_db", "oaspl_a_db", "harmonics"] {
+    for key in [
+        "position_m",
+        "moves_with_rotor",
+        "time_s",
+        "thickness_pa",
+        "loading_pa",
+        "total_pa",
+        "oaspl_db",
+        "oaspl_a_db",
+        "harmonics",
+    ] {
         assert!(o.get(key).is_some(), "missing {key}");
     }
     assert_eq!(o["time_s"].as_array().unwrap().len(), 512);
@@ -89,15 +99,21 @@ fn bad_input_names_the_field_and_exits_2() {
         v.to_string()
     };
     let cases: Vec<(String, &str)> = vec![
-        (edit(&|v| {
-            v["rotor"].as_object_mut().unwrap().remove("rpm");
-        }), "rotor"),
+        (
+            edit(&|v| {
+                v["rotor"].as_object_mut().unwrap().remove("rpm");
+            }),
+            "rotor",
+        ),
         (edit(&|v| v["rotor"]["spin"] = json!(1)), "spin"),
         (edit(&|v| v["rotor"]["rpm"] = json!(-5.0)), "rotor.rpm"),
         (edit(&|v| v["medium"]["density_kg_m3"] = json!(0.0)), "medium.density_kg_m3"),
         (edit(&|v| v["rotor"]["sections"]["span_m"] = json!([0.05, 0.05])), "rotor.sections.span_m"),
         (edit(&|v| v["rotor"]["sections"]["radius_m"] = json!([])), "rotor.sections.radius_m"),
-        (edit(&|v| v["rotor"]["sections"]["thrust_per_span_n_m"] = json!(["x"])), "rotor.sections.thrust_per_span_n_m[0]"),
+        (
+            edit(&|v| v["rotor"]["sections"]["thrust_per_span_n_m"] = json!(["x"])),
+            "rotor.sections.thrust_per_span_n_m[0]",
+        ),
         (edit(&|v| v["rotor"]["rotation"] = json!("sideways")), "rotor.rotation"),
         (edit(&|v| v["rotor"]["axis"] = json!([0, 0, 0])), "rotor.axis"),
         (edit(&|v| v["observers"] = json!([])), "observers"),

@@ -10,7 +10,8 @@ use std::f64::consts::PI;
 /// (spectrally accurate for a periodic integrand).
 fn bessel_j(n: usize, x: f64) -> f64 {
     let k = 4096;
-    (0..k).map(|i| (n as f64 * (PI * i as f64 / k as f64) - x * (PI * i as f64 / k as f64).sin()).cos()).sum::<f64>() / k as f64
+    (0..k).map(|i| (n as f64 * (PI * i as f64 / k as f64) - x * (PI * i as f64 / k as f64).sin()).cos()).sum::<f64>()
+        / k as f64
         - 0.5 * ((0.0f64).cos() - (n as f64 * PI - x * PI.sin()).cos()) / k as f64
 }
 
@@ -100,7 +101,8 @@ fn garrick(m: usize, mach: f64, theta_deg: f64, s: f64) -> (f64, f64) {
     let loading = mb * omega / (2.0 * 2f64.sqrt() * PI * C * sr * d)
         * (-RING.thrust_n * cos_r / d + RING.torque_nm * C / (omega * re * re)).abs()
         * j.abs();
-    let thickness = RHO * b * RING.volume_m3 * (mb * omega).powi(2) * j.abs() / (2.0 * 2f64.sqrt() * PI * sr * d.powi(3));
+    let thickness =
+        RHO * b * RING.volume_m3 * (mb * omega).powi(2) * j.abs() / (2.0 * 2f64.sqrt() * PI * sr * d.powi(3));
     (loading, thickness)
 }
 
@@ -147,7 +149,12 @@ fn two_rotor_phase_law() {
         order_rms(&solve_one(&problem(vec![one, two], vec![observer], 360, None)), bpf).2
     };
     let single = order_rms(
-        &solve_one(&problem(vec![RING.rotor(Vector3::z(), Vector3::x(), Vector3::new(1.5, 0.0, 0.0), Vector3::zeros())], vec![observer], 360, None)),
+        &solve_one(&problem(
+            vec![RING.rotor(Vector3::z(), Vector3::x(), Vector3::new(1.5, 0.0, 0.0), Vector3::zeros())],
+            vec![observer],
+            360,
+            None,
+        )),
         bpf,
     )
     .2;
@@ -155,6 +162,7 @@ fn two_rotor_phase_law() {
     assert!((dphi + 8.58).abs() < 5e-3);
     for (phase, expected) in [(0.0, 0.7893), (45.0, 0.4739), (90.0, 0.1191)] {
         let got = pair(phase);
+        println!("phase law ΔΨ = {phase}°: BPF rms {got:.5} Pa (README {expected})");
         let law = 2.0 * single * (bpf as f64 * (phase - dphi).to_radians() / 2.0).cos().abs();
         assert!(relative_error(got, law) < 1e-6, "ΔΨ {phase}: {got} vs law {law}");
         assert!(relative_error(got, expected) < 1e-3, "ΔΨ {phase}: {got} vs {expected}");

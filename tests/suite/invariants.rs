@@ -12,10 +12,15 @@ use std::f64::consts::TAU;
 fn edgewise() -> (CompactRotor, Vec<Observer>) {
     let velocity = Vector3::new(30.0, 0.0, 0.0);
     let mut rotor = RING.rotor(Vector3::z(), Vector3::x(), Vector3::zeros(), velocity);
-    let SectionLoads::Constant { thrust_per_span_n_m: t, drag_per_span_n_m: d } = rotor.loads.clone() else { unreachable!() };
+    let SectionLoads::Constant { thrust_per_span_n_m: t, drag_per_span_n_m: d } = rotor.loads.clone() else {
+        unreachable!()
+    };
     let azimuths: Vec<f64> = (0..24).map(|i| TAU * i as f64 / 24.0).collect();
     rotor.loads = SectionLoads::Tabulated {
-        thrust_per_span_n_m: azimuths.iter().map(|a| vec![t[0] * (1.0 + 0.3 * (a - 1.2).cos() + 0.1 * (2.0 * a).sin())]).collect(),
+        thrust_per_span_n_m: azimuths
+            .iter()
+            .map(|a| vec![t[0] * (1.0 + 0.3 * (a - 1.2).cos() + 0.1 * (2.0 * a).sin())])
+            .collect(),
         drag_per_span_n_m: azimuths.iter().map(|a| vec![d[0] * (1.0 + 0.2 * a.sin())]).collect(),
         azimuth_rad: azimuths,
     };
@@ -86,7 +91,9 @@ fn rigid_motion_of_the_scene_leaves_the_signal_unchanged() {
 #[test]
 fn tabulated_constant_loads_equal_constant_loads() {
     let rotor = RING.hovering();
-    let SectionLoads::Constant { thrust_per_span_n_m: t, drag_per_span_n_m: d } = rotor.loads.clone() else { unreachable!() };
+    let SectionLoads::Constant { thrust_per_span_n_m: t, drag_per_span_n_m: d } = rotor.loads.clone() else {
+        unreachable!()
+    };
     let azimuths: Vec<f64> = [0.0, 0.7, 2.0, 3.5, 5.9].to_vec();
     let mut tabulated = rotor.clone();
     tabulated.loads = SectionLoads::Tabulated {
@@ -132,7 +139,9 @@ fn default_window_is_one_revolution_after_first_arrival() {
 fn supersonic_element_is_an_error_naming_it() {
     let mut rotor = RING.hovering();
     rotor.motion.omega_rad_s = 1.2 * crate::util::C / RING.radius_m;
-    let err = solve(&problem(vec![rotor], vec![fixed(polar_point(30.0, 90.0)), fixed(polar_point(30.0, 90.0))], 64, None)).unwrap_err();
+    let err =
+        solve(&problem(vec![rotor], vec![fixed(polar_point(30.0, 90.0)), fixed(polar_point(30.0, 90.0))], 64, None))
+            .unwrap_err();
     assert!(matches!(err, AcousticsError::SupersonicSource { observer: 0, rotor: 0, section: 0, .. }), "{err}");
     assert!(err.to_string().contains("observer 0"), "{err}");
 }
@@ -141,6 +150,7 @@ fn supersonic_element_is_an_error_naming_it() {
 fn observer_on_a_source_is_an_error() {
     let rotor = RING.hovering();
     let on_blade = Vector3::new(RING.radius_m, 0.0, 0.0);
-    let err = solve(&problem(vec![rotor], vec![fixed(polar_point(30.0, 90.0)), fixed(on_blade)], 64, None)).unwrap_err();
+    let err =
+        solve(&problem(vec![rotor], vec![fixed(polar_point(30.0, 90.0)), fixed(on_blade)], 64, None)).unwrap_err();
     assert!(matches!(err, AcousticsError::ObserverOnSource { observer: 1, blade: 0, .. }), "{err}");
 }

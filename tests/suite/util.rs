@@ -30,7 +30,13 @@ impl Ring {
     }
 
     /// A rotor about `axis` (unit) with one element of span `span_m` per blade.
-    pub fn rotor(&self, axis: Vector3<f64>, azimuth_zero: Vector3<f64>, hub: Vector3<f64>, velocity: Vector3<f64>) -> CompactRotor {
+    pub fn rotor(
+        &self,
+        axis: Vector3<f64>,
+        azimuth_zero: Vector3<f64>,
+        hub: Vector3<f64>,
+        velocity: Vector3<f64>,
+    ) -> CompactRotor {
         let span = 0.05;
         let b = self.blades as f64;
         CompactRotor {
@@ -44,7 +50,11 @@ impl Ring {
                 hub_m: hub,
                 velocity_m_s: velocity,
             },
-            sections: BladeSections { radius_m: vec![self.radius_m], span_m: vec![span], area_m2: vec![self.volume_m3 / span] },
+            sections: BladeSections {
+                radius_m: vec![self.radius_m],
+                span_m: vec![span],
+                area_m2: vec![self.volume_m3 / span],
+            },
             loads: SectionLoads::Constant {
                 thrust_per_span_n_m: vec![self.thrust_n / b / span],
                 drag_per_span_n_m: vec![self.torque_nm / (b * self.radius_m) / span],
@@ -67,7 +77,12 @@ pub fn fixed(position: Vector3<f64>) -> Observer {
     Observer { position_m: position, velocity_m_s: Vector3::zeros() }
 }
 
-pub fn problem(rotors: Vec<CompactRotor>, observers: Vec<Observer>, samples: usize, window: Option<ObserverTime>) -> FwhProblem {
+pub fn problem(
+    rotors: Vec<CompactRotor>,
+    observers: Vec<Observer>,
+    samples: usize,
+    window: Option<ObserverTime>,
+) -> FwhProblem {
     FwhProblem {
         medium: Medium { density_kg_m3: RHO, speed_of_sound_m_s: C },
         rotors,
