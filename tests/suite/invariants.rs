@@ -154,3 +154,36 @@ fn observer_on_a_source_is_an_error() {
         solve(&problem(vec![rotor], vec![fixed(polar_point(30.0, 90.0)), fixed(on_blade)], 64, None)).unwrap_err();
     assert!(matches!(err, AcousticsError::ObserverOnSource { observer: 1, blade: 0, .. }), "{err}");
 }
+
+/// A cw rotor is the mirror image of a ccw one about the x–z plane: mirrored blade azimuth, load
+/// table and observers give the same p(t) (to 1e-9 of the peak-to-peak).
+#[test]
+fn clockwise_rotor_is_the_mirror_image_of_the_counter_clockwise_one() {
+    let (rotor, observers) = edgewise();
+    let mirror = |v: Vector3<f64>| Vector3::new(v.x, -v.y, v.z);
+    let mut cw = rotor.clone();
+    cw.motion.rotation = rotorphase::acoustics::Rotation::Cw;
+    cw.motion.blade1_azimuth_rad = -rotor.motion.blade1_azimuth_rad;
+    // L_cw(ψ) = L_ccw(−ψ): the knots mirror to −ψ, re-sorted into [0, 2π).
+    if let SectionLoads::Tabulated { azimuth_rad, thrust_per_span_n_m, drag_per_span_n_m } = &mut cw.loads {
+        let mut rows: Vec<(f64, Vec<f64>, Vec<f64>)> = azimuth_rad
+            .iter()
+            .zip(thrust_per_span_n_m.iter())
+            .zip(drag_per_span_n_m.iter())
+            .map(|((a, t), d)| ((TAU - a) % TAU, t.clone(), d.clone()))
+            .collect();
+        rows.sort_by(|x, y| x.0.total_cmp(&y.0));
+        *azimuth_rad = rows.iter().map(|r| r.0).collect();
+        *thrust_per_span_n_m = rows.iter().map(|r| r.1.clone()).collect();
+        *drag_per_span_n_m = rows.iter().map(|r| r.2.clone()).collect();
+    }
+    let mirrored: Vec<Observer> = observers
+        .iter()
+        .map(|o| Observer { position_m: mirror(o.position_m), velocity_m_s: mirror(o.velocity_m_s) })
+        .collect();
+    let a = solve(&problem(vec![rotor], observers, 180, None)).unwrap();
+    let b = solve(&problem(vec![cw], mirrored, 180, None)).unwrap();
+    for (x, y) in a.iter().zip(&b) {
+        assert!(max_abs_difference(&x.total_pa, &y.total_pa) < 1e-9 * peak_to_peak(&x.total_pa));
+    }
+}
