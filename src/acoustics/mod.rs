@@ -6,11 +6,13 @@
 
 pub mod f1a;
 pub mod fwh;
+pub mod grid;
 pub mod kinematics;
 pub mod signal;
 pub mod source;
 
 pub use fwh::{FwhProblem, Medium, Observer, ObserverSignal, ObserverTime, SignalHarmonics, solve};
+pub use grid::{HemisphereResolution, ObserverGrid, Panels, Sector};
 pub use kinematics::{Rotation, RotorMotion};
 pub use signal::Harmonics;
 pub use source::{BladeSections, CompactRotor, SectionLoads};
