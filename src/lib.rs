@@ -3,4 +3,7 @@
 //! The physics modules are pure functions of typed values; files, JSON and the command line stay in
 //! `case`, `report` and the binary. See ARCHITECTURE.md for the map.
 
+pub mod aero;
 pub mod atmosphere;
+pub mod geometry;
+pub mod trim;

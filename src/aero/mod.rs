@@ -1,0 +1,211 @@
+//! How a rotor is simulated: the `RotorModel` contract, its operating point and its output.
+//!
+//! `BladeLoads` is the whole contract with the acoustic solver: blade geometry per section and the
+//! sectional loads around the azimuth, in SI units. Acoustics needs nothing else from here.
+
+pub mod bemt;
+pub mod inflow;
+pub mod polar;
+
+use crate::atmosphere::Air;
+use crate::geometry::{Rotation, Rotor};
+use nalgebra::Vector3;
+use serde::{Deserialize, Serialize};
+
+pub use bemt::{Bemt, BemtOptions};
+pub use polar::PolarOptions;
+
+/// An aerodynamic model of one isolated rotor in steady flight.
+pub trait RotorModel: Sync {
+    /// Loads of `rotor` at `op`, periodic over one revolution.
+    fn solve(&self, rotor: &Rotor, op: &OperatingPoint) -> Result<BladeLoads, AeroError>;
+}
+
+/// Steady flight condition of one rotor.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct OperatingPoint {
+    pub air: Air,
+    /// Velocity of the hub relative to the undisturbed air, in the hub frame (x nose, y left, z up
+    /// along the rotor axis) [m/s]. Positive z is climb along the axis.
+    pub hub_velocity_m_s: Vector3<f64>,
+}
+
+impl OperatingPoint {
+    pub fn hover(air: Air) -> Self {
+        OperatingPoint {
+            air,
+            hub_velocity_m_s: Vector3::zeros(),
+        }
+    }
+
+    /// Level flight at `speed_m_s` along +x of the local horizontal frame with the body (and rotor
+    /// axis) pitched by `pitch_attitude_rad` (positive nose up).
+    pub fn level_flight(air: Air, speed_m_s: f64, pitch_attitude_rad: f64) -> Self {
+        let (s, c) = pitch_attitude_rad.sin_cos();
+        OperatingPoint {
+            air,
+            hub_velocity_m_s: Vector3::new(speed_m_s * c, 0.0, -speed_m_s * s),
+        }
+    }
+}
+
+/// Hub loads averaged over one revolution, all blades together, in the (non-rotating) hub frame.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct HubLoads {
+    /// Force along the rotor axis (+z) [N].
+    pub thrust_n: f64,
+    /// In-plane force along −x, i.e. rearward (the rotor's drag in forward flight) [N].
+    pub h_force_n: f64,
+    /// In-plane force along +y (left) [N].
+    pub y_force_n: f64,
+    /// Aerodynamic torque the shaft must supply, positive for a power-absorbing rotor [N·m]; it acts
+    /// on the airframe as −χ·torque about +z.
+    pub torque_nm: f64,
+    /// Shaft power torque·Ω [W].
+    pub power_w: f64,
+    /// Moment about the hub +x axis, right-handed (positive lifts the left side) [N·m].
+    pub roll_moment_nm: f64,
+    /// Moment about the hub +y axis, right-handed (positive pitches the nose down) [N·m].
+    pub pitch_moment_nm: f64,
+}
+
+/// Non-fatal findings of a solve; the loads are still valid, within the model's limits.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub enum AeroWarning {
+    /// Blade elements beyond the stall angle (their loads come from the post-stall model).
+    Stall {
+        elements: usize,
+        total: usize,
+        min_r_over_radius: f64,
+        max_r_over_radius: f64,
+    },
+    /// Blade elements in reversed flow (the free stream hits the trailing edge).
+    ReverseFlow { elements: usize, total: usize },
+    /// Section Mach number above the range of the Prandtl–Glauert correction (0.8).
+    HighMach { max_mach: f64 },
+    /// Axial descent slower than twice the induced velocity: momentum theory does not hold there.
+    VortexRingState {
+        descent_m_s: f64,
+        induced_velocity_m_s: f64,
+    },
+}
+
+impl std::fmt::Display for AeroWarning {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            AeroWarning::Stall {
+                elements,
+                total,
+                min_r_over_radius,
+                max_r_over_radius,
+            } => write!(
+                f,
+                "{elements} of {total} blade elements stalled (r/R {min_r_over_radius:.2} to \
+                 {max_r_over_radius:.2}); their loads come from the post-stall model"
+            ),
+            AeroWarning::ReverseFlow { elements, total } => {
+                write!(f, "{elements} of {total} blade elements in reversed flow")
+            }
+            AeroWarning::HighMach { max_mach } => write!(
+                f,
+                "section Mach number reaches {max_mach:.2}, above the Prandtl-Glauert range (0.8)"
+            ),
+            AeroWarning::VortexRingState {
+                descent_m_s,
+                induced_velocity_m_s,
+            } => write!(
+                f,
+                "descent {descent_m_s:.2} m/s within twice the induced velocity \
+                 {induced_velocity_m_s:.2} m/s: momentum inflow is not valid (vortex ring state)"
+            ),
+        }
+    }
+}
+
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum AeroError {
+    #[error("operating point: {what} = {value} is not usable")]
+    OperatingPoint { what: &'static str, value: f64 },
+    #[error("model option: {what} = {value} is outside {range}")]
+    Options {
+        what: &'static str,
+        value: f64,
+        range: &'static str,
+    },
+    #[error("inflow did not converge at section {section} (r/R = {r_over_radius:.3})")]
+    InflowNotConverged { section: usize, r_over_radius: f64 },
+    #[error("wake skew iteration did not converge in {iterations} passes")]
+    SkewNotConverged { iterations: usize },
+}
+
+/// Sectional blade loads over one revolution plus the revolution-averaged hub loads.
+///
+/// What is stored: all blades are identical and equally spaced, so the loads are one function of the
+/// azimuth *position* ψ of a blade; any blade standing at `azimuth_deg[j]` carries
+/// `thrust_per_span_n_m[j][i]` and `drag_per_span_n_m[j][i]` on section `i`.
+///
+/// Azimuth: SPEC §1 sense for both rotation senses — 0 on the hub +x axis (the nose), positive
+/// counter-clockwise seen from above, `azimuth_deg[j] = j·360/n`. A ccw blade passes the grid in
+/// increasing j with time, a cw blade in decreasing j: blade b (0-based) of a rotor with blade 1
+/// at ψ₁(t) stands at ψ₁(t) + χ·b·360°/N_b, with ψ₁(t) = ψ₁(0) + χ·Ω·t.
+///
+/// Loads are the force of the air on the blade per unit span: thrust along the rotor axis (+z),
+/// in-plane drag opposing the blade's motion (positive for a power-absorbing section).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct BladeLoads {
+    pub blade_count: usize,
+    pub rotation: Rotation,
+    /// Shaft speed, positive [rad/s].
+    pub omega_rad_s: f64,
+    /// Tip radius [m].
+    pub radius_m: f64,
+    /// Radius of each section's centre [m].
+    pub section_radius_m: Vec<f64>,
+    /// Spanwise width of each section [m].
+    pub section_span_m: Vec<f64>,
+    /// Chord of each section [m].
+    pub section_chord_m: Vec<f64>,
+    /// Cross-section area of each section, 0.6851·(t/c)·c² [m²].
+    pub section_area_m2: Vec<f64>,
+    /// Azimuth grid, uniform over 360° [deg] (see the type's doc for its sense).
+    pub azimuth_deg: Vec<f64>,
+    /// Thrust per unit span, `[azimuth][section]` [N/m].
+    pub thrust_per_span_n_m: Vec<Vec<f64>>,
+    /// In-plane drag per unit span opposing the rotation, `[azimuth][section]` [N/m].
+    pub drag_per_span_n_m: Vec<Vec<f64>>,
+    pub hub: HubLoads,
+    pub warnings: Vec<AeroWarning>,
+}
+
+impl BladeLoads {
+    /// The loads of the mirror-image rotor about the hub x–z plane (opposite rotation, flight
+    /// condition mirrored): a load at ψ moves to −ψ, side force and roll moment change sign.
+    pub fn mirrored(&self) -> BladeLoads {
+        let n = self.azimuth_deg.len();
+        let flip = |table: &Vec<Vec<f64>>| (0..n).map(|j| table[(n - j) % n].clone()).collect();
+        BladeLoads {
+            rotation: self.rotation.opposite(),
+            thrust_per_span_n_m: flip(&self.thrust_per_span_n_m),
+            drag_per_span_n_m: flip(&self.drag_per_span_n_m),
+            hub: HubLoads {
+                y_force_n: -self.hub.y_force_n,
+                roll_moment_nm: -self.hub.roll_moment_nm,
+                ..self.hub
+            },
+            ..self.clone()
+        }
+    }
+
+    /// Blade thrust (one blade, integrated over the span) at each azimuth step [N].
+    pub fn blade_thrust_n(&self) -> Vec<f64> {
+        self.thrust_per_span_n_m
+            .iter()
+            .map(|row| {
+                row.iter()
+                    .zip(&self.section_span_m)
+                    .map(|(t, s)| t * s)
+                    .sum()
+            })
+            .collect()
+    }
+}

@@ -1,0 +1,468 @@
+//! Trim of a multirotor in steady level flight: 3 degrees of freedom (surge, heave, pitch) by
+//! Newton–Raphson with a finite-difference Jacobian, over any `RotorModel`.
+//!
+//! Residual y = [F_x, F_z, M_y] in the local horizontal frame at the centre of gravity: rotor hub
+//! loads (revolution averages), weight, fuselage and boom drag. Trim vector x = [x₁, x₂, x₃] maps to
+//! the controls by θ₀,k = x₂ − x₁·x_k/max_j|x_j| (x_k the hub's body x) and Θ = −x₃ (SPEC §4).
+//! M_y is right-handed about +y (left), i.e. positive nose down.
+//!
+//! # Reference
+//! Thesis §3.1.1 (Donnini's trim procedure: mapping matrix, Newton–Raphson with finite-difference
+//! Jacobian); Dennis & Schnabel, *Numerical Methods for Unconstrained Optimization and Nonlinear
+//! Equations* (1996), §5.4 (finite-difference Newton) and §6.3 (step-length limit).
+
+use crate::aero::{AeroError, AeroWarning, BladeLoads, HubLoads, OperatingPoint, RotorModel};
+use crate::atmosphere::Air;
+use crate::geometry::{Hub, Rotation, Rotor, Vehicle};
+use nalgebra::{Matrix3, Vector3};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+/// Steady level flight along +x of the local horizontal frame.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct FlightCondition {
+    pub air: Air,
+    /// True airspeed [m/s].
+    pub speed_m_s: f64,
+}
+
+impl FlightCondition {
+    /// Dynamic pressure ½ρV² [Pa].
+    pub fn dynamic_pressure_pa(&self) -> f64 {
+        0.5 * self.air.density_kg_m3 * self.speed_m_s * self.speed_m_s
+    }
+
+    /// The operating point of every hub at pitch attitude `pitch_attitude_rad` (positive nose up).
+    pub fn operating_point(&self, pitch_attitude_rad: f64) -> OperatingPoint {
+        OperatingPoint::level_flight(self.air, self.speed_m_s, pitch_attitude_rad)
+    }
+}
+
+/// Newton settings. Defaults: tolerances 0.1 N / 0.1 N·m (ten times inside the acceptance bound of
+/// 1 N / 1 N·m), 15 iterations, finite-difference steps of 0.02°, steps limited to 5°, collective
+/// range 0–20° (thesis table 3.2), loose acceptance at 10× the tolerance.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct TrimOptions {
+    /// Converged when |(F_x, F_z)| is below this [N].
+    pub tolerance_force_n: f64,
+    /// … and |M_y| below this [N·m].
+    pub tolerance_moment_nm: f64,
+    pub max_iterations: usize,
+    /// Forward-difference step of every trim variable [rad].
+    pub difference_step_rad: f64,
+    /// Largest change of any trim variable in one Newton step [rad].
+    pub max_step_rad: f64,
+    /// Smallest and largest admissible collective [rad].
+    pub collective_min_rad: f64,
+    pub collective_max_rad: f64,
+    /// After `max_iterations`, a residual within this factor of the tolerances is returned with
+    /// `converged = false` and a warning; beyond it the trim is an error.
+    pub loose_factor: f64,
+}
+
+impl Default for TrimOptions {
+    fn default() -> Self {
+        TrimOptions {
+            tolerance_force_n: 0.1,
+            tolerance_moment_nm: 0.1,
+            max_iterations: 15,
+            difference_step_rad: 0.02f64.to_radians(),
+            max_step_rad: 5f64.to_radians(),
+            collective_min_rad: 0.0,
+            collective_max_rad: 20f64.to_radians(),
+            loose_factor: 10.0,
+        }
+    }
+}
+
+/// A trim state: controls, attitude and what every rotor carries there.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TrimState {
+    /// Θ, positive nose up [rad].
+    pub pitch_attitude_rad: f64,
+    /// θ₀ of each rotor over the built-in twist, in rotor order [rad].
+    pub collective_rad: Vec<f64>,
+    /// Hub loads of each rotor, in rotor order.
+    pub rotor_loads: Vec<HubLoads>,
+    /// [F_x N, F_z N, M_y N·m] in the local horizontal frame.
+    pub residual: [f64; 3],
+    /// Newton updates taken to reach this state.
+    pub iterations: usize,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub enum TrimWarning {
+    /// Stopped at the iteration limit with the residual above tolerance but within the loose factor.
+    ConvergedLoosely { residual: [f64; 3] },
+    /// A rotor's aerodynamic solution reported a limit of the model.
+    Rotor { rotor: usize, warning: AeroWarning },
+}
+
+impl std::fmt::Display for TrimWarning {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            TrimWarning::ConvergedLoosely { residual } => write!(
+                f,
+                "trim stopped at the iteration limit with residual [{:.3} N, {:.3} N, {:.3} N·m]",
+                residual[0], residual[1], residual[2]
+            ),
+            TrimWarning::Rotor { rotor, warning } => write!(f, "rotor {rotor}: {warning}"),
+        }
+    }
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TrimResult {
+    pub state: TrimState,
+    /// True when the residual met the tolerances.
+    pub converged: bool,
+    pub warnings: Vec<TrimWarning>,
+}
+
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum TrimError {
+    #[error("rotor model failed: {0}")]
+    Aero(#[from] AeroError),
+    #[error(
+        "trim did not converge in {} iterations (residual [{:.2} N, {:.2} N, {:.2} N·m])",
+        last.iterations, last.residual[0], last.residual[1], last.residual[2]
+    )]
+    NotConverged { last: Box<TrimState> },
+    #[error(
+        "rotor {rotor} needs collective {collective_deg:.2}°, outside the admissible {min_deg:.1}° to \
+         {max_deg:.1}° (vehicle too heavy or flight condition out of reach)"
+    )]
+    CollectiveOutOfRange {
+        rotor: usize,
+        collective_deg: f64,
+        min_deg: f64,
+        max_deg: f64,
+        last: Box<TrimState>,
+    },
+    #[error("trim Jacobian is singular at iteration {}", last.iterations)]
+    SingularJacobian { last: Box<TrimState> },
+    #[error("trim option {what} = {value} is not usable")]
+    Options { what: &'static str, value: f64 },
+    #[error("flight condition: {what} = {value} is not usable")]
+    Flight { what: &'static str, value: f64 },
+}
+
+/// Collective of each hub for trim vector `x` (SPEC §4 mapping) [rad].
+pub fn collectives(vehicle: &Vehicle, x: &Vector3<f64>) -> Vec<f64> {
+    let x_max = vehicle.max_hub_x_m();
+    vehicle
+        .hubs
+        .iter()
+        .map(|h| x[1] - x[0] * h.position_m.x / x_max)
+        .collect()
+}
+
+/// Hub loads of every distinct (collective, rotation) rotor state, solved in parallel and shared by
+/// the hubs that have the same state.
+fn solve_rotors<M: RotorModel>(
+    model: &M,
+    rotor: &Rotor,
+    hubs: &[Hub],
+    collective_rad: &[f64],
+    op: &OperatingPoint,
+) -> Result<Vec<BladeLoads>, AeroError> {
+    let mut keys: Vec<(u64, Rotation)> = Vec::new();
+    let index: Vec<usize> = hubs
+        .iter()
+        .zip(collective_rad)
+        .map(|(h, c)| {
+            let key = (c.to_bits(), h.rotation);
+            keys.iter().position(|k| *k == key).unwrap_or_else(|| {
+                keys.push(key);
+                keys.len() - 1
+            })
+        })
+        .collect();
+    let solved: Vec<BladeLoads> = keys
+        .par_iter()
+        .map(|(c, rotation)| {
+            let r = rotor
+                .with_rotation(*rotation)
+                .with_collective(f64::from_bits(*c));
+            model.solve(&r, op)
+        })
+        .collect::<Result<_, _>>()?;
+    Ok(index.into_iter().map(|k| solved[k].clone()).collect())
+}
+
+/// Residual [F_x, F_z, M_y] of `vehicle` at attitude Θ with the given per-rotor hub loads.
+pub fn residual(
+    vehicle: &Vehicle,
+    flight: &FlightCondition,
+    pitch_attitude_rad: f64,
+    rotor_loads: &[HubLoads],
+) -> [f64; 3] {
+    let (s, c) = pitch_attitude_rad.sin_cos();
+    let (mut fx_b, mut fz_b, mut my) = (0.0, 0.0, 0.0);
+    for (hub, l) in vehicle.hubs.iter().zip(rotor_loads) {
+        let f = Vector3::new(-l.h_force_n, l.y_force_n, l.thrust_n);
+        let p = hub.position_m;
+        fx_b += f.x;
+        fz_b += f.z;
+        my += p.z * f.x - p.x * f.z + l.pitch_moment_nm;
+    }
+    let (fuselage_n, boom_n) = vehicle.drag.drag_n(flight.dynamic_pressure_pa());
+    let fx = fx_b * c - fz_b * s - fuselage_n - boom_n;
+    let fz = fx_b * s + fz_b * c - vehicle.weight_n();
+    // Drag is horizontal; its lever is the height of its point of action in the horizontal frame.
+    my += vehicle.drag.fuselage_cp_below_cg_m * c * fuselage_n
+        - vehicle.rotor_plane_height_m * c * boom_n;
+    [fx, fz, my]
+}
+
+fn validate(opts: &TrimOptions, flight: &FlightCondition) -> Result<(), TrimError> {
+    let positive = [
+        ("tolerance_force_n", opts.tolerance_force_n),
+        ("tolerance_moment_nm", opts.tolerance_moment_nm),
+        ("difference_step_rad", opts.difference_step_rad),
+        ("max_step_rad", opts.max_step_rad),
+        ("loose_factor", opts.loose_factor),
+    ];
+    for (what, value) in positive {
+        if !(value.is_finite() && value > 0.0) {
+            return Err(TrimError::Options { what, value });
+        }
+    }
+    if opts.max_iterations == 0 {
+        return Err(TrimError::Options {
+            what: "max_iterations",
+            value: 0.0,
+        });
+    }
+    if !(opts.collective_min_rad.is_finite()
+        && opts.collective_max_rad.is_finite()
+        && opts.collective_min_rad < opts.collective_max_rad)
+    {
+        return Err(TrimError::Options {
+            what: "collective range [rad]",
+            value: opts.collective_max_rad - opts.collective_min_rad,
+        });
+    }
+    if !(flight.speed_m_s.is_finite() && flight.speed_m_s >= 0.0) {
+        return Err(TrimError::Flight {
+            what: "speed [m/s]",
+            value: flight.speed_m_s,
+        });
+    }
+    Ok(())
+}
+
+/// Trim `vehicle` with copies of `rotor` at its hubs in level flight `flight`, from a cold start
+/// (x = 0: zero collective, level attitude).
+///
+/// Errors carry the last state: no convergence, a collective outside the admissible range, a
+/// singular Jacobian, a failed rotor solve.
+pub fn trim_vehicle<M: RotorModel>(
+    model: &M,
+    vehicle: &Vehicle,
+    rotor: &Rotor,
+    flight: &FlightCondition,
+    opts: &TrimOptions,
+) -> Result<TrimResult, TrimError> {
+    validate(opts, flight)?;
+    let evaluate = |x: &Vector3<f64>| -> Result<(TrimState, Vec<BladeLoads>), TrimError> {
+        let collective_rad = collectives(vehicle, x);
+        let op = flight.operating_point(-x[2]);
+        let loads = solve_rotors(model, rotor, &vehicle.hubs, &collective_rad, &op)?;
+        let rotor_loads: Vec<HubLoads> = loads.iter().map(|l| l.hub).collect();
+        let residual = residual(vehicle, flight, -x[2], &rotor_loads);
+        Ok((
+            TrimState {
+                pitch_attitude_rad: -x[2],
+                collective_rad,
+                rotor_loads,
+                residual,
+                iterations: 0,
+            },
+            loads,
+        ))
+    };
+    let met = |y: &[f64; 3], factor: f64| {
+        y[0].hypot(y[1]) < factor * opts.tolerance_force_n
+            && y[2].abs() < factor * opts.tolerance_moment_nm
+    };
+    let mut x = Vector3::zeros();
+    let (mut state, mut loads) = evaluate(&x)?;
+    let mut iterations = 0;
+    let converged = loop {
+        state.iterations = iterations;
+        if met(&state.residual, 1.0) {
+            break true;
+        }
+        if iterations == opts.max_iterations {
+            if met(&state.residual, opts.loose_factor) {
+                break false;
+            }
+            return Err(TrimError::NotConverged {
+                last: Box::new(state),
+            });
+        }
+        let y = Vector3::from(state.residual);
+        let mut jacobian = Matrix3::zeros();
+        for k in 0..3 {
+            let mut xp = x;
+            xp[k] += opts.difference_step_rad;
+            let (sp, _) = evaluate(&xp)?;
+            let column = (Vector3::from(sp.residual) - y) / opts.difference_step_rad;
+            jacobian.set_column(k, &column);
+        }
+        let Some(step) = jacobian.lu().solve(&(-y)) else {
+            return Err(TrimError::SingularJacobian {
+                last: Box::new(state),
+            });
+        };
+        let largest = step.amax();
+        let step = if largest > opts.max_step_rad {
+            step * (opts.max_step_rad / largest)
+        } else {
+            step
+        };
+        x += step;
+        iterations += 1;
+        (state, loads) = evaluate(&x)?;
+    };
+    for (k, c) in state.collective_rad.iter().enumerate() {
+        if *c < opts.collective_min_rad || *c > opts.collective_max_rad {
+            return Err(TrimError::CollectiveOutOfRange {
+                rotor: vehicle.hubs[k].number,
+                collective_deg: c.to_degrees(),
+                min_deg: opts.collective_min_rad.to_degrees(),
+                max_deg: opts.collective_max_rad.to_degrees(),
+                last: Box::new(state),
+            });
+        }
+    }
+    let mut warnings = Vec::new();
+    if !converged {
+        warnings.push(TrimWarning::ConvergedLoosely {
+            residual: state.residual,
+        });
+    }
+    warnings.extend(rotor_warnings(&vehicle.hubs, &loads));
+    Ok(TrimResult {
+        state,
+        converged,
+        warnings,
+    })
+}
+
+fn rotor_warnings(hubs: &[Hub], loads: &[BladeLoads]) -> Vec<TrimWarning> {
+    hubs.iter()
+        .zip(loads)
+        .flat_map(|(h, l)| {
+            l.warnings.iter().map(|w| TrimWarning::Rotor {
+                rotor: h.number,
+                warning: w.clone(),
+            })
+        })
+        .collect()
+}
+
+/// Full blade loads of every rotor of `vehicle` at a trim state (what the acoustic solver takes),
+/// in rotor order.
+pub fn rotor_loads<M: RotorModel>(
+    model: &M,
+    vehicle: &Vehicle,
+    rotor: &Rotor,
+    flight: &FlightCondition,
+    state: &TrimState,
+) -> Result<Vec<BladeLoads>, AeroError> {
+    let op = flight.operating_point(state.pitch_attitude_rad);
+    solve_rotors(model, rotor, &vehicle.hubs, &state.collective_rad, &op)
+}
+
+/// Fixed-pitch rotors at `hubs` (positions relative to the layout origin), all at `op`: their loads
+/// without trimming (`iterations` 0). The residual is the net rotor force and moment on the
+/// layout, [F_x N, F_z N, M_y N·m] about its origin (what a load cell under the rig balances).
+pub fn fixed_pitch<M: RotorModel>(
+    model: &M,
+    rotor: &Rotor,
+    hubs: &[Hub],
+    op: &OperatingPoint,
+) -> Result<(TrimResult, Vec<BladeLoads>), TrimError> {
+    let collective_rad = vec![rotor.collective_rad; hubs.len()];
+    let loads = solve_rotors(model, rotor, hubs, &collective_rad, op)?;
+    let (mut fx, mut fz, mut my) = (0.0, 0.0, 0.0);
+    for (hub, l) in hubs.iter().zip(&loads) {
+        let p = hub.position_m;
+        fx -= l.hub.h_force_n;
+        fz += l.hub.thrust_n;
+        my += p.z * -l.hub.h_force_n - p.x * l.hub.thrust_n + l.hub.pitch_moment_nm;
+    }
+    let state = TrimState {
+        pitch_attitude_rad: 0.0,
+        collective_rad,
+        rotor_loads: loads.iter().map(|l| l.hub).collect(),
+        residual: [fx, fz, my],
+        iterations: 0,
+    };
+    let warnings = rotor_warnings(hubs, &loads);
+    Ok((
+        TrimResult {
+            state,
+            converged: true,
+            warnings,
+        },
+        loads,
+    ))
+}
+
+/// Collective [rad] at which `rotor` at `op` produces `thrust_n`, by the secant method from the
+/// rotor's own collective, within `opts` tolerance on force and collective range.
+pub fn collective_for_thrust<M: RotorModel>(
+    model: &M,
+    rotor: &Rotor,
+    op: &OperatingPoint,
+    thrust_n: f64,
+    opts: &TrimOptions,
+) -> Result<(f64, BladeLoads), TrimError> {
+    if !(thrust_n.is_finite() && thrust_n > 0.0) {
+        return Err(TrimError::Flight {
+            what: "target thrust [N]",
+            value: thrust_n,
+        });
+    }
+    let state = |c: f64, l: &BladeLoads, it: usize| TrimState {
+        pitch_attitude_rad: 0.0,
+        collective_rad: vec![c],
+        rotor_loads: vec![l.hub],
+        residual: [0.0, l.hub.thrust_n - thrust_n, 0.0],
+        iterations: it,
+    };
+    let mut c0 = rotor.collective_rad;
+    let mut l0 = model.solve(&rotor.with_collective(c0), op)?;
+    let mut c1 = c0 + opts.difference_step_rad;
+    let mut l1 = model.solve(&rotor.with_collective(c1), op)?;
+    for it in 1..=opts.max_iterations {
+        let (f0, f1) = (l0.hub.thrust_n - thrust_n, l1.hub.thrust_n - thrust_n);
+        if f1.abs() < opts.tolerance_force_n {
+            if c1 < opts.collective_min_rad || c1 > opts.collective_max_rad {
+                return Err(TrimError::CollectiveOutOfRange {
+                    rotor: 1,
+                    collective_deg: c1.to_degrees(),
+                    min_deg: opts.collective_min_rad.to_degrees(),
+                    max_deg: opts.collective_max_rad.to_degrees(),
+                    last: Box::new(state(c1, &l1, it)),
+                });
+            }
+            return Ok((c1, l1));
+        }
+        if f1 == f0 {
+            return Err(TrimError::SingularJacobian {
+                last: Box::new(state(c1, &l1, it)),
+            });
+        }
+        let step = (-f1 * (c1 - c0) / (f1 - f0)).clamp(-opts.max_step_rad, opts.max_step_rad);
+        (c0, l0) = (c1, l1);
+        c1 += step;
+        l1 = model.solve(&rotor.with_collective(c1), op)?;
+    }
+    Err(TrimError::NotConverged {
+        last: Box::new(state(c1, &l1, opts.max_iterations)),
+    })
+}
