@@ -5,5 +5,6 @@
 
 pub mod aero;
 pub mod atmosphere;
+pub mod case;
 pub mod geometry;
 pub mod trim;

@@ -1,6 +1,8 @@
 //! Subcommands. Each parses its inputs through the library's validated types, calls library
 //! functions and prints the result; nothing here computes physics.
 
+pub mod trim;
+
 use clap::{Parser, Subcommand};
 
 /// Exit code for input the program rejected (bad file, bad value, unphysical request).
@@ -20,7 +22,10 @@ pub struct Cli {
 }
 
 #[derive(Debug, Subcommand)]
-pub enum Command {}
+pub enum Command {
+    /// Trim state of a vehicle case (or the loads of a fixed-pitch rig case)
+    Trim(trim::TrimArgs),
+}
 
 /// A failed run: the one-line message for stderr and the process exit code.
 #[derive(Debug)]
@@ -46,5 +51,7 @@ impl Failure {
 }
 
 pub fn run(cli: Cli) -> Result<(), Failure> {
-    match cli.command {}
+    match cli.command {
+        Command::Trim(args) => trim::run(args),
+    }
 }

@@ -1,0 +1,523 @@
+//! Vehicle and rig case files (`cases/*.toml`): `CaseFile` mirrors the TOML, `Case` is validated.
+//!
+//! Units are in every key (`radius_m`, `speed_m_s`, `twist_deg`); angles are degrees in the file and
+//! radians in `Case`. An unknown key, a missing key, a wrong type or an unusable value is a
+//! `CaseError` that names the file, the key and its line.
+
+use crate::aero::{BemtOptions, BladeLoads, OperatingPoint, PolarOptions, RotorModel};
+use crate::atmosphere::{self, Air};
+use crate::geometry::{BladeStation, BladeTable, DragModel, Hub, Rotation, Rotor, Vehicle};
+use crate::trim::{self, FlightCondition, TrimError, TrimOptions, TrimResult};
+use nalgebra::Vector3;
+use serde::Deserialize;
+use std::path::Path;
+
+#[derive(Debug, thiserror::Error)]
+pub enum CaseError {
+    #[error("{file}: cannot read: {source}")]
+    Io {
+        file: String,
+        source: std::io::Error,
+    },
+    #[error("{file}:{line}: key `{key}`: {message}")]
+    Schema {
+        file: String,
+        key: String,
+        line: usize,
+        message: String,
+    },
+    #[error("{file}:{line}: key `{key}`: {message}")]
+    Invalid {
+        file: String,
+        key: String,
+        line: usize,
+        message: String,
+    },
+}
+
+/// A validation failure of a parsed file: which key and why (the file and line are added by
+/// `Case::parse`).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("key `{key}`: {message}")]
+pub struct InvalidKey {
+    pub key: String,
+    pub message: String,
+}
+
+fn invalid(key: &str, message: impl std::fmt::Display) -> InvalidKey {
+    InvalidKey {
+        key: key.to_string(),
+        message: message.to_string(),
+    }
+}
+
+// ---- raw file -------------------------------------------------------------------------------
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CaseFile {
+    pub case: CaseSection,
+    pub atmosphere: AtmosphereSection,
+    pub blade: BladeSection,
+    pub rotor: RotorSection,
+    pub flight: Option<FlightSection>,
+    pub vehicle: Option<VehicleSection>,
+    pub rig: Option<RigSection>,
+    pub trim: Option<TrimSection>,
+    pub model: Option<ModelSection>,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CaseSection {
+    pub name: String,
+    pub description: String,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AtmosphereSection {
+    pub altitude_m: f64,
+    pub temperature_offset_k: f64,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BladeSection {
+    pub naca_max_camber: f64,
+    pub naca_camber_position: f64,
+    pub pitch_offset_deg: f64,
+    pub r_over_radius: Vec<f64>,
+    pub chord_over_radius: Vec<f64>,
+    pub twist_deg: Vec<f64>,
+    pub thickness_over_chord: Vec<f64>,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RotorSection {
+    pub radius_m: f64,
+    pub blade_count: usize,
+    pub root_cutout_over_radius: f64,
+    /// Exactly one of `tip_speed_m_s` and `speed_rpm`.
+    pub tip_speed_m_s: Option<f64>,
+    pub speed_rpm: Option<f64>,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FlightSection {
+    pub speed_m_s: f64,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct VehicleSection {
+    pub rotor_count: usize,
+    pub mass_kg: f64,
+    pub adjacent_hub_distance_m: f64,
+    pub rotor_plane_height_m: f64,
+    pub fuselage_area_per_rotor_m2: f64,
+    pub fuselage_cp_below_cg_m: f64,
+    pub boom_area_per_length_m: f64,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RigSection {
+    pub collective_deg: f64,
+    pub rotor: Vec<RigRotorSection>,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RigRotorSection {
+    pub hub_x_m: f64,
+    pub hub_y_m: f64,
+    pub rotation: Rotation,
+    pub phase_deg: f64,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TrimSection {
+    pub tolerance_force_n: Option<f64>,
+    pub tolerance_moment_nm: Option<f64>,
+    pub max_iterations: Option<usize>,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ModelSection {
+    pub sections: Option<usize>,
+    pub azimuth_steps: Option<usize>,
+}
+
+// ---- validated case -------------------------------------------------------------------------
+
+/// A validated case: SI units, defaults resolved, geometry checked.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Case {
+    pub name: String,
+    pub description: String,
+    pub air: Air,
+    /// The rotor every hub carries (its rotation and collective are set per hub).
+    pub rotor: Rotor,
+    pub model: BemtOptions,
+    pub kind: CaseKind,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub enum CaseKind {
+    /// A multirotor in level flight, to be trimmed.
+    Vehicle {
+        vehicle: Vehicle,
+        flight: FlightCondition,
+        trim: TrimOptions,
+    },
+    /// Fixed-pitch rotors in hover at the given hubs, with their phases ΔΨ [rad] (SPEC §1).
+    Rig {
+        hubs: Vec<Hub>,
+        phases_rad: Vec<f64>,
+    },
+}
+
+fn finite(key: &str, v: f64) -> Result<f64, InvalidKey> {
+    if v.is_finite() {
+        Ok(v)
+    } else {
+        Err(invalid(key, format!("{v} is not a finite number")))
+    }
+}
+
+impl TryFrom<CaseFile> for Case {
+    type Error = InvalidKey;
+
+    fn try_from(file: CaseFile) -> Result<Self, InvalidKey> {
+        let a = &file.atmosphere;
+        let air = atmosphere::isa(
+            finite("atmosphere.altitude_m", a.altitude_m)?,
+            finite("atmosphere.temperature_offset_k", a.temperature_offset_k)?,
+        )
+        .map_err(|e| invalid("atmosphere.altitude_m", e))?;
+
+        let b = &file.blade;
+        let n = b.r_over_radius.len();
+        for (key, len) in [
+            ("blade.chord_over_radius", b.chord_over_radius.len()),
+            ("blade.twist_deg", b.twist_deg.len()),
+            ("blade.thickness_over_chord", b.thickness_over_chord.len()),
+        ] {
+            if len != n {
+                return Err(invalid(
+                    key,
+                    format!("has {len} entries, blade.r_over_radius has {n}"),
+                ));
+            }
+        }
+        let stations = (0..n)
+            .map(|i| BladeStation {
+                r_over_radius: b.r_over_radius[i],
+                chord_over_radius: b.chord_over_radius[i],
+                twist_rad: b.twist_deg[i].to_radians(),
+                thickness_ratio: b.thickness_over_chord[i],
+            })
+            .collect();
+        let blade = BladeTable::new(
+            stations,
+            b.naca_max_camber,
+            b.naca_camber_position,
+            finite("blade.pitch_offset_deg", b.pitch_offset_deg)?.to_radians(),
+        )
+        .map_err(|e| invalid("blade", e))?;
+
+        let r = &file.rotor;
+        let radius = finite("rotor.radius_m", r.radius_m)?;
+        let omega = match (r.tip_speed_m_s, r.speed_rpm) {
+            (Some(v), None) => finite("rotor.tip_speed_m_s", v)? / radius,
+            (None, Some(rpm)) => finite("rotor.speed_rpm", rpm)? * std::f64::consts::TAU / 60.0,
+            _ => {
+                return Err(invalid(
+                    "rotor.tip_speed_m_s",
+                    "give exactly one of `tip_speed_m_s` and `speed_rpm`",
+                ));
+            }
+        };
+        let rotor = Rotor::new(
+            blade,
+            radius,
+            r.blade_count,
+            omega,
+            Rotation::Ccw,
+            r.root_cutout_over_radius,
+        )
+        .map_err(|e| invalid("rotor", e))?;
+
+        let mut model = BemtOptions {
+            polar: PolarOptions::default(),
+            ..BemtOptions::default()
+        };
+        if let Some(m) = &file.model {
+            model.sections = m.sections.unwrap_or(model.sections);
+            model.azimuth_steps = m.azimuth_steps.unwrap_or(model.azimuth_steps);
+            if !(4..=400).contains(&model.sections) {
+                return Err(invalid("model.sections", "must be 4 to 400"));
+            }
+            if model.azimuth_steps < 8 || model.azimuth_steps % rotor.blade_count != 0 {
+                return Err(invalid(
+                    "model.azimuth_steps",
+                    "must be at least 8 and a multiple of the blade count",
+                ));
+            }
+        }
+
+        let kind = match (&file.vehicle, &file.rig) {
+            (Some(v), None) => {
+                let flight = file
+                    .flight
+                    .as_ref()
+                    .ok_or_else(|| invalid("flight", "a vehicle case needs a [flight] table"))?;
+                let speed = finite("flight.speed_m_s", flight.speed_m_s)?;
+                if !(0.0..=0.5 * rotor.tip_speed_m_s()).contains(&speed) {
+                    return Err(invalid(
+                        "flight.speed_m_s",
+                        format!("{speed} is outside 0 to half the tip speed"),
+                    ));
+                }
+                let (n_rot, dist) = (v.rotor_count, v.adjacent_hub_distance_m);
+                if !(4..=32).contains(&n_rot) || n_rot % 2 != 0 {
+                    return Err(invalid(
+                        "vehicle.rotor_count",
+                        format!("{n_rot}: needs an even count from 4 to 32"),
+                    ));
+                }
+                if !(dist.is_finite() && dist > 2.0 * radius) {
+                    return Err(invalid(
+                        "vehicle.adjacent_hub_distance_m",
+                        format!("{dist} m: rotors of radius {radius} m would overlap"),
+                    ));
+                }
+                let polygon = dist / (2.0 * (std::f64::consts::PI / n_rot as f64).sin());
+                let drag = DragModel::scaled(
+                    n_rot,
+                    polygon,
+                    v.fuselage_area_per_rotor_m2,
+                    v.boom_area_per_length_m,
+                    v.fuselage_cp_below_cg_m,
+                )
+                .map_err(|e| invalid("vehicle.fuselage_area_per_rotor_m2", e))?;
+                let vehicle =
+                    Vehicle::regular(n_rot, dist, v.rotor_plane_height_m, v.mass_kg, drag)
+                        .map_err(|e| invalid("vehicle", e))?;
+                let mut trim = TrimOptions::default();
+                if let Some(t) = &file.trim {
+                    trim.tolerance_force_n = t.tolerance_force_n.unwrap_or(trim.tolerance_force_n);
+                    trim.tolerance_moment_nm =
+                        t.tolerance_moment_nm.unwrap_or(trim.tolerance_moment_nm);
+                    trim.max_iterations = t.max_iterations.unwrap_or(trim.max_iterations);
+                    for (key, val) in [
+                        ("trim.tolerance_force_n", trim.tolerance_force_n),
+                        ("trim.tolerance_moment_nm", trim.tolerance_moment_nm),
+                    ] {
+                        if !(val.is_finite() && val > 0.0) {
+                            return Err(invalid(key, format!("{val} must be positive")));
+                        }
+                    }
+                    if !(1..=100).contains(&trim.max_iterations) {
+                        return Err(invalid("trim.max_iterations", "must be 1 to 100"));
+                    }
+                }
+                CaseKind::Vehicle {
+                    vehicle,
+                    flight: FlightCondition {
+                        air,
+                        speed_m_s: speed,
+                    },
+                    trim,
+                }
+            }
+            (None, Some(rig)) => {
+                if file.flight.is_some() {
+                    return Err(invalid("flight", "a rig case is in hover; remove [flight]"));
+                }
+                if rig.rotor.is_empty() {
+                    return Err(invalid("rig.rotor", "needs at least one [[rig.rotor]]"));
+                }
+                let mut hubs: Vec<Hub> = Vec::new();
+                let mut phases_rad = Vec::new();
+                for (k, rr) in rig.rotor.iter().enumerate() {
+                    let key = |f: &str| format!("rig.rotor[{k}].{f}");
+                    let p = Vector3::new(
+                        finite(&key("hub_x_m"), rr.hub_x_m)?,
+                        finite(&key("hub_y_m"), rr.hub_y_m)?,
+                        0.0,
+                    );
+                    for h in &hubs {
+                        if (h.position_m - p).norm() < 2.0 * radius {
+                            return Err(invalid(
+                                &key("hub_y_m"),
+                                format!("overlaps rotor {} (radius {radius} m)", h.number),
+                            ));
+                        }
+                    }
+                    hubs.push(Hub {
+                        number: k + 1,
+                        azimuth_rad: p.y.atan2(p.x),
+                        position_m: p,
+                        rotation: rr.rotation,
+                    });
+                    phases_rad.push(finite(&key("phase_deg"), rr.phase_deg)?.to_radians());
+                }
+                let collective = finite("rig.collective_deg", rig.collective_deg)?;
+                if collective.abs() > 30.0 {
+                    return Err(invalid("rig.collective_deg", "must be within ±30°"));
+                }
+                let rotor_fixed = rotor.with_collective(collective.to_radians());
+                return Ok(Case {
+                    name: file.case.name.clone(),
+                    description: file.case.description.clone(),
+                    air,
+                    rotor: rotor_fixed,
+                    model,
+                    kind: CaseKind::Rig { hubs, phases_rad },
+                });
+            }
+            _ => {
+                return Err(invalid(
+                    "vehicle",
+                    "give exactly one of a [vehicle] and a [rig] table",
+                ));
+            }
+        };
+        Ok(Case {
+            name: file.case.name,
+            description: file.case.description,
+            air,
+            rotor,
+            model,
+            kind,
+        })
+    }
+}
+
+/// 1-based line of byte offset `offset` in `text`.
+fn line_of(text: &str, offset: usize) -> usize {
+    text[..offset.min(text.len())].matches('\n').count() + 1
+}
+
+/// Line of `key` (a dotted path like `rotor.radius_m` or `rig.rotor[1].hub_y_m`) in a TOML text
+/// laid out as tables of `key = value` lines; the line of the nearest enclosing table, or 1.
+fn key_line(text: &str, key: &str) -> usize {
+    let parts: Vec<String> = key.split('.').map(str::to_string).collect();
+    let mut best = 1;
+    let mut table = String::new();
+    let mut counts: std::collections::HashMap<String, usize> = Default::default();
+    for (n, raw) in text.lines().enumerate() {
+        let line = raw.trim();
+        if let Some(name) = line.strip_prefix("[[").and_then(|l| l.split("]]").next()) {
+            let c = counts.entry(name.trim().to_string()).or_insert(0);
+            table = format!("{}[{}]", name.trim(), *c);
+            *c += 1;
+        } else if let Some(name) = line.strip_prefix('[').and_then(|l| l.split(']').next()) {
+            table = name.trim().to_string();
+        } else if let Some((k, _)) = line.split_once('=') {
+            if format!("{table}.{}", k.trim()) == key {
+                return n + 1;
+            }
+            continue;
+        } else {
+            continue;
+        }
+        let prefix = parts[..parts.len().saturating_sub(1)].join(".");
+        if key == table || prefix == table || (prefix.starts_with(&table) && !table.is_empty()) {
+            best = n + 1;
+        }
+    }
+    best
+}
+
+impl Case {
+    /// Parse and validate the TOML `text`; `file` names it in errors.
+    pub fn parse(text: &str, file: &str) -> Result<Case, CaseError> {
+        let schema = |key: String, line: usize, message: String| CaseError::Schema {
+            file: file.to_string(),
+            key,
+            line,
+            message,
+        };
+        let de = toml::de::Deserializer::parse(text).map_err(|e| {
+            let line = e.span().map_or(1, |s| line_of(text, s.start));
+            schema("(syntax)".into(), line, e.message().to_string())
+        })?;
+        let raw: CaseFile = serde_path_to_error::deserialize(de).map_err(|e| {
+            let key = e.path().to_string();
+            let inner = e.into_inner();
+            let line = inner
+                .span()
+                .map_or_else(|| key_line(text, &key), |s| line_of(text, s.start));
+            schema(key, line, inner.message().to_string())
+        })?;
+        Case::try_from(raw).map_err(|e| CaseError::Invalid {
+            file: file.to_string(),
+            line: key_line(text, &e.key),
+            key: e.key,
+            message: e.message,
+        })
+    }
+
+    /// Read and validate the case file at `path`.
+    pub fn load(path: &Path) -> Result<Case, CaseError> {
+        let file = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|source| CaseError::Io {
+            file: file.clone(),
+            source,
+        })?;
+        Case::parse(&text, &file)
+    }
+
+    /// Trim a vehicle case, or evaluate a fixed-pitch rig case without trimming.
+    pub fn trim<M: RotorModel>(&self, model: &M) -> Result<TrimResult, TrimError> {
+        match &self.kind {
+            CaseKind::Vehicle {
+                vehicle,
+                flight,
+                trim,
+            } => trim::trim_vehicle(model, vehicle, &self.rotor, flight, trim),
+            CaseKind::Rig { hubs, .. } => {
+                let op = OperatingPoint::hover(self.air);
+                trim::fixed_pitch(model, &self.rotor, hubs, &op).map(|(r, _)| r)
+            }
+        }
+    }
+
+    /// Full blade loads of every rotor at a trim result of this case, in rotor order.
+    pub fn rotor_loads<M: RotorModel>(
+        &self,
+        model: &M,
+        result: &TrimResult,
+    ) -> Result<Vec<BladeLoads>, TrimError> {
+        match &self.kind {
+            CaseKind::Vehicle {
+                vehicle, flight, ..
+            } => Ok(trim::rotor_loads(
+                model,
+                vehicle,
+                &self.rotor,
+                flight,
+                &result.state,
+            )?),
+            CaseKind::Rig { hubs, .. } => {
+                let op = OperatingPoint::hover(self.air);
+                trim::fixed_pitch(model, &self.rotor, hubs, &op).map(|(_, l)| l)
+            }
+        }
+    }
+
+    /// Rotation sense of each rotor, in rotor order.
+    pub fn rotations(&self) -> Vec<Rotation> {
+        match &self.kind {
+            CaseKind::Vehicle { vehicle, .. } => vehicle.hubs.iter().map(|h| h.rotation).collect(),
+            CaseKind::Rig { hubs, .. } => hubs.iter().map(|h| h.rotation).collect(),
+        }
+    }
+}

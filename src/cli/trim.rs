@@ -1,0 +1,124 @@
+//! `rotorphase trim CASE [--json]`: the trim state of a vehicle case, or the loads of a fixed-pitch
+//! rig case (no trimming, `iterations` 0).
+
+use super::Failure;
+use rotorphase::aero::Bemt;
+use rotorphase::case::vehicle::{Case, CaseKind};
+use rotorphase::trim::{TrimError, TrimResult};
+use serde::Serialize;
+use std::path::PathBuf;
+
+#[derive(Debug, clap::Args)]
+pub struct TrimArgs {
+    /// Case file (TOML), e.g. cases/hexa_forward.toml
+    pub case: PathBuf,
+    /// Print the result as JSON on stdout
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// The machine-readable result; keys are a contract (issue 3).
+#[derive(Debug, Serialize)]
+pub struct TrimReport {
+    pub pitch_attitude_deg: f64,
+    pub collective_deg: Vec<f64>,
+    pub thrust_n: Vec<f64>,
+    pub torque_nm: Vec<f64>,
+    pub power_w: Vec<f64>,
+    /// [F_x N, F_z N, M_y N·m]
+    pub residual: [f64; 3],
+    pub iterations: usize,
+    pub converged: bool,
+    pub warnings: Vec<String>,
+}
+
+impl From<&TrimResult> for TrimReport {
+    fn from(r: &TrimResult) -> Self {
+        let s = &r.state;
+        TrimReport {
+            pitch_attitude_deg: s.pitch_attitude_rad.to_degrees(),
+            collective_deg: s.collective_rad.iter().map(|c| c.to_degrees()).collect(),
+            thrust_n: s.rotor_loads.iter().map(|l| l.thrust_n).collect(),
+            torque_nm: s.rotor_loads.iter().map(|l| l.torque_nm).collect(),
+            power_w: s.rotor_loads.iter().map(|l| l.power_w).collect(),
+            residual: s.residual,
+            iterations: s.iterations,
+            converged: r.converged,
+            warnings: r.warnings.iter().map(|w| w.to_string()).collect(),
+        }
+    }
+}
+
+pub fn run(args: TrimArgs) -> Result<(), Failure> {
+    let case = Case::load(&args.case).map_err(Failure::bad_input)?;
+    let model = Bemt {
+        options: case.model,
+    };
+    let result = case.trim(&model).map_err(|e| match e {
+        TrimError::Aero(_) => Failure::other(anyhow::Error::new(e)),
+        other => Failure::bad_input(other),
+    })?;
+    let report = TrimReport::from(&result);
+    if args.json {
+        let text = serde_json::to_string_pretty(&report)
+            .map_err(|e| Failure::other(anyhow::Error::new(e)))?;
+        println!("{text}");
+    } else {
+        print!("{}", table(&case, &report));
+    }
+    Ok(())
+}
+
+fn table(case: &Case, r: &TrimReport) -> String {
+    use std::fmt::Write;
+    let mut out = String::new();
+    let kind = match case.kind {
+        CaseKind::Vehicle { .. } => "trimmed level flight",
+        CaseKind::Rig { .. } => "fixed pitch, not trimmed",
+    };
+    let _ = writeln!(out, "{} — {} ({kind})", case.name, case.description);
+    let _ = writeln!(
+        out,
+        "pitch attitude   {:>8.2} deg (positive nose up)",
+        r.pitch_attitude_deg
+    );
+    let _ = writeln!(
+        out,
+        "{:>5} {:>4} {:>14} {:>10} {:>11} {:>9}",
+        "rotor", "dir", "collective[deg]", "thrust[N]", "torque[N·m]", "power[kW]"
+    );
+    for (k, rot) in case.rotations().iter().enumerate() {
+        let _ = writeln!(
+            out,
+            "{:>5} {:>4} {:>14.2} {:>10.1} {:>11.2} {:>9.2}",
+            k + 1,
+            match rot {
+                rotorphase::geometry::Rotation::Ccw => "ccw",
+                rotorphase::geometry::Rotation::Cw => "cw",
+            },
+            r.collective_deg[k],
+            r.thrust_n[k],
+            r.torque_nm[k],
+            r.power_w[k] / 1000.0
+        );
+    }
+    let _ = writeln!(
+        out,
+        "residual         F_x {:.3} N, F_z {:.3} N, M_y {:.3} N·m",
+        r.residual[0], r.residual[1], r.residual[2]
+    );
+    let _ = writeln!(
+        out,
+        "iterations       {} ({})",
+        r.iterations,
+        if r.converged {
+            "converged"
+        } else {
+            "NOT converged to tolerance"
+        }
+    );
+    for w in &r.warnings {
+        let _ = writeln!(out, "warning: {w}");
+    }
+    out
+}
