@@ -1,0 +1,196 @@
+//! Case files: the nine shipped cases, and clear errors for bad input (file, key, line).
+
+use crate::aero::case;
+use rotorphase::case::vehicle::{Case, CaseError, CaseKind};
+use std::process::Command;
+
+const ALL: [&str; 9] = [
+    "nasa_single",
+    "nasa_counter_0",
+    "nasa_counter_90",
+    "nasa_co_0",
+    "nasa_co_45",
+    "nasa_co_90",
+    "quad_forward",
+    "hexa_forward",
+    "octa_forward",
+];
+
+fn text(name: &str) -> String {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("cases/{name}.toml"));
+    std::fs::read_to_string(path).unwrap()
+}
+
+/// All nine cases load; they share one blade (table and calibration offset), so the rig
+/// calibration is the one the vehicles fly with.
+#[test]
+fn shipped_cases_load_with_one_blade() {
+    let reference = case("nasa_single").rotor.blade;
+    for name in ALL {
+        let c = case(name);
+        assert_eq!(c.name, name);
+        assert_eq!(c.rotor.blade, reference, "{name}");
+        match (&c.kind, name.starts_with("nasa")) {
+            (CaseKind::Rig { hubs, .. }, true) => assert!(!hubs.is_empty()),
+            (CaseKind::Vehicle { .. }, false) => {}
+            _ => panic!("{name}: wrong kind"),
+        }
+    }
+}
+
+/// Rig phases and rotation senses of SPEC §7 (cases b–f).
+#[test]
+fn rig_layouts_follow_spec() {
+    for (name, rot2, phase) in [
+        ("nasa_counter_0", "cw", 0.0),
+        ("nasa_counter_90", "cw", 90.0),
+        ("nasa_co_0", "ccw", 0.0),
+        ("nasa_co_45", "ccw", 45.0),
+        ("nasa_co_90", "ccw", 90.0),
+    ] {
+        let CaseKind::Rig { hubs, phases_rad } = case(name).kind else {
+            panic!()
+        };
+        assert!(
+            (hubs[0].position_m.y - 0.2).abs() < 1e-12
+                && (hubs[1].position_m.y + 0.2).abs() < 1e-12
+        );
+        assert_eq!(format!("{:?}", hubs[1].rotation).to_lowercase(), rot2);
+        assert!((phases_rad[1].to_degrees() - phase).abs() < 1e-12);
+    }
+}
+
+fn parse_err(src: &str) -> (String, String, usize) {
+    match Case::parse(src, "bad.toml") {
+        Err(CaseError::Schema {
+            file,
+            key,
+            line,
+            message,
+        })
+        | Err(CaseError::Invalid {
+            file,
+            key,
+            line,
+            message,
+        }) => {
+            assert_eq!(file, "bad.toml");
+            (key, message, line)
+        }
+        other => panic!("expected a schema error, got {other:?}"),
+    }
+}
+
+fn line_of(src: &str, needle: &str) -> usize {
+    src.lines().position(|l| l.contains(needle)).unwrap() + 1
+}
+
+/// Bad input: one check per kind, each naming the file, the key and the line.
+#[test]
+fn unknown_key() {
+    let src = text("quad_forward").replace("radius_m = 1.1", "radius_m = 1.1\nradius_in = 43.3");
+    let (key, message, line) = parse_err(&src);
+    assert!(message.contains("radius_in"), "{message}");
+    assert!(key.contains("rotor"), "{key}");
+    assert_eq!(line, line_of(&src, "radius_in"));
+}
+
+#[test]
+fn missing_key() {
+    let src = text("quad_forward").replace("mass_kg = 300.0\n", "");
+    let (key, message, line) = parse_err(&src);
+    assert!(message.contains("mass_kg"), "{message}");
+    assert!(key.contains("vehicle"), "{key}");
+    assert_eq!(line, line_of(&src, "[vehicle]"));
+}
+
+#[test]
+fn wrong_type() {
+    let src = text("hexa_forward").replace("speed_m_s = 28.33", "speed_m_s = \"fast\"");
+    let (key, _, line) = parse_err(&src);
+    assert_eq!(key, "flight.speed_m_s");
+    assert_eq!(line, line_of(&src, "\"fast\""));
+}
+
+#[test]
+fn unusable_value() {
+    let src = text("hexa_forward").replace(
+        "adjacent_hub_distance_m = 3.5",
+        "adjacent_hub_distance_m = 1.5",
+    );
+    let (key, message, line) = parse_err(&src);
+    assert_eq!(key, "vehicle.adjacent_hub_distance_m");
+    assert!(message.contains("overlap"), "{message}");
+    assert_eq!(line, line_of(&src, "adjacent_hub_distance_m = 1.5"));
+}
+
+#[test]
+fn mismatched_table_lengths() {
+    let src = text("nasa_single").replace("twist_deg = [16.00, ", "twist_deg = [");
+    let (key, message, line) = parse_err(&src);
+    assert_eq!(key, "blade.twist_deg");
+    assert!(message.contains("14 entries"), "{message}");
+    assert_eq!(line, line_of(&src, "twist_deg = ["));
+}
+
+#[test]
+fn syntax_error() {
+    let src = text("nasa_single").replace("altitude_m = 0.0", "altitude_m = = 0.0");
+    let (_, _, line) = parse_err(&src);
+    assert_eq!(line, line_of(&src, "altitude_m = = 0.0"));
+}
+
+#[test]
+fn missing_file_is_io_error() {
+    let err = Case::load(std::path::Path::new("cases/does_not_exist.toml")).unwrap_err();
+    assert!(matches!(err, CaseError::Io { .. }));
+    assert!(err.to_string().contains("does_not_exist.toml"));
+}
+
+/// `rotorphase trim CASE --json` prints exactly the keys of issue 3; bad input exits with 2.
+#[test]
+fn cli_trim_json_contract() {
+    let exe = env!("CARGO_BIN_EXE_rotorphase");
+    let dir = env!("CARGO_MANIFEST_DIR");
+    let out = Command::new(exe)
+        .args(["trim", &format!("{dir}/cases/nasa_co_45.toml"), "--json"])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let mut keys: Vec<&str> = v.as_object().unwrap().keys().map(String::as_str).collect();
+    keys.sort();
+    assert_eq!(
+        keys,
+        [
+            "collective_deg",
+            "converged",
+            "iterations",
+            "pitch_attitude_deg",
+            "power_w",
+            "residual",
+            "thrust_n",
+            "torque_nm",
+            "warnings"
+        ]
+    );
+    assert_eq!(v["iterations"], 0);
+    assert_eq!(v["thrust_n"].as_array().unwrap().len(), 2);
+
+    let bad = std::env::temp_dir().join("rotorphase_bad_case.toml");
+    std::fs::write(&bad, text("nasa_single").replace("blade_count", "blades")).unwrap();
+    let out = Command::new(exe)
+        .args(["trim", bad.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("rotorphase_bad_case.toml") && err.contains("blades"),
+        "{err}"
+    );
+}

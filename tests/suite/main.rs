@@ -1,0 +1,3 @@
+mod aero;
+mod cases;
+mod trim;
