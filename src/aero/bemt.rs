@@ -316,7 +316,7 @@ fn validate(rotor: &Rotor, op: &OperatingPoint, opts: &BemtOptions) -> Result<()
     }
     if opts.azimuth_steps < 8
         || opts.azimuth_steps > 7200
-        || opts.azimuth_steps % rotor.blade_count != 0
+        || !opts.azimuth_steps.is_multiple_of(rotor.blade_count)
     {
         return Err(AeroError::Options {
             what: "azimuth steps",

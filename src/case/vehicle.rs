@@ -263,7 +263,7 @@ impl TryFrom<CaseFile> for Case {
             if !(4..=400).contains(&model.sections) {
                 return Err(invalid("model.sections", "must be 4 to 400"));
             }
-            if model.azimuth_steps < 8 || model.azimuth_steps % rotor.blade_count != 0 {
+            if model.azimuth_steps < 8 || !model.azimuth_steps.is_multiple_of(rotor.blade_count) {
                 return Err(invalid(
                     "model.azimuth_steps",
                     "must be at least 8 and a multiple of the blade count",
@@ -285,7 +285,7 @@ impl TryFrom<CaseFile> for Case {
                     ));
                 }
                 let (n_rot, dist) = (v.rotor_count, v.adjacent_hub_distance_m);
-                if !(4..=32).contains(&n_rot) || n_rot % 2 != 0 {
+                if !(4..=32).contains(&n_rot) || !n_rot.is_multiple_of(2) {
                     return Err(invalid(
                         "vehicle.rotor_count",
                         format!("{n_rot}: needs an even count from 4 to 32"),

@@ -45,7 +45,7 @@ impl Vehicle {
         mass_kg: f64,
         drag: DragModel,
     ) -> Result<Self, GeometryError> {
-        if rotor_count < 4 || rotor_count % 2 != 0 || rotor_count > 32 {
+        if rotor_count < 4 || !rotor_count.is_multiple_of(2) || rotor_count > 32 {
             return Err(GeometryError::RotorCount(rotor_count));
         }
         let err = |what, value, range| move || GeometryError::Vehicle { what, value, range };
