@@ -324,18 +324,29 @@ pub fn trim_vehicle<M: RotorModel>(
         };
         x += step;
         iterations += 1;
+        // An iterate far outside the admissible range means the trim is out of reach; stop before
+        // the rotor model is asked for an absurd pitch, keeping the last evaluated state.
+        let proposed = collectives(vehicle, &x);
+        if let Some((k, c)) = proposed.iter().enumerate().find(|(_, c)| {
+            **c < opts.collective_min_rad - OUT_OF_REACH_RAD
+                || **c > opts.collective_max_rad + OUT_OF_REACH_RAD
+        }) {
+            return Err(out_of_range(vehicle.hubs[k].number, *c, opts, state));
+        }
         (state, loads) = evaluate(&x)?;
     };
-    for (k, c) in state.collective_rad.iter().enumerate() {
-        if *c < opts.collective_min_rad || *c > opts.collective_max_rad {
-            return Err(TrimError::CollectiveOutOfRange {
-                rotor: vehicle.hubs[k].number,
-                collective_deg: c.to_degrees(),
-                min_deg: opts.collective_min_rad.to_degrees(),
-                max_deg: opts.collective_max_rad.to_degrees(),
-                last: Box::new(state),
-            });
-        }
+    if let Some((k, c)) = state
+        .collective_rad
+        .iter()
+        .enumerate()
+        .find(|(_, c)| **c < opts.collective_min_rad || **c > opts.collective_max_rad)
+    {
+        return Err(out_of_range(
+            vehicle.hubs[k].number,
+            *c,
+            opts,
+            state.clone(),
+        ));
     }
     let mut warnings = Vec::new();
     if !converged {
@@ -349,6 +360,25 @@ pub fn trim_vehicle<M: RotorModel>(
         converged,
         warnings,
     })
+}
+
+/// How far beyond the admissible collective range a Newton iterate may go before the trim is
+/// declared out of reach (5°) [rad].
+const OUT_OF_REACH_RAD: f64 = 5.0 * std::f64::consts::PI / 180.0;
+
+fn out_of_range(
+    rotor: usize,
+    collective_rad: f64,
+    opts: &TrimOptions,
+    last: TrimState,
+) -> TrimError {
+    TrimError::CollectiveOutOfRange {
+        rotor,
+        collective_deg: collective_rad.to_degrees(),
+        min_deg: opts.collective_min_rad.to_degrees(),
+        max_deg: opts.collective_max_rad.to_degrees(),
+        last: Box::new(last),
+    }
 }
 
 fn rotor_warnings(hubs: &[Hub], loads: &[BladeLoads]) -> Vec<TrimWarning> {
@@ -442,13 +472,7 @@ pub fn collective_for_thrust<M: RotorModel>(
         let (f0, f1) = (l0.hub.thrust_n - thrust_n, l1.hub.thrust_n - thrust_n);
         if f1.abs() < opts.tolerance_force_n {
             if c1 < opts.collective_min_rad || c1 > opts.collective_max_rad {
-                return Err(TrimError::CollectiveOutOfRange {
-                    rotor: 1,
-                    collective_deg: c1.to_degrees(),
-                    min_deg: opts.collective_min_rad.to_degrees(),
-                    max_deg: opts.collective_max_rad.to_degrees(),
-                    last: Box::new(state(c1, &l1, it)),
-                });
+                return Err(out_of_range(1, c1, opts, state(c1, &l1, it)));
             }
             return Ok((c1, l1));
         }
@@ -458,8 +482,14 @@ pub fn collective_for_thrust<M: RotorModel>(
             });
         }
         let step = (-f1 * (c1 - c0) / (f1 - f0)).clamp(-opts.max_step_rad, opts.max_step_rad);
+        let next = c1 + step;
+        if next < opts.collective_min_rad - OUT_OF_REACH_RAD
+            || next > opts.collective_max_rad + OUT_OF_REACH_RAD
+        {
+            return Err(out_of_range(1, next, opts, state(c1, &l1, it)));
+        }
         (c0, l0) = (c1, l1);
-        c1 += step;
+        c1 = next;
         l1 = model.solve(&rotor.with_collective(c1), op)?;
     }
     Err(TrimError::NotConverged {

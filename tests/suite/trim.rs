@@ -124,21 +124,35 @@ fn hover_trim_is_level_and_even() {
     );
 }
 
-/// A vehicle too heavy for 20° of collective is a typed error carrying the last state, not a
-/// panic and not a result.
+/// A vehicle too heavy to lift (the rotors stall below 20° or need more) is a typed error carrying
+/// the last state, which shows the missing lift; never a panic, never a result.
 #[test]
 fn too_heavy_is_an_error_with_state() {
-    let mut c = case("quad_forward");
-    let CaseKind::Vehicle { vehicle, .. } = &mut c.kind else {
-        unreachable!()
-    };
-    vehicle.mass_kg = 1500.0;
-    match c.trim(&Bemt::default()) {
-        Err(TrimError::CollectiveOutOfRange { last, .. }) => {
-            assert_eq!(last.collective_rad.len(), 4);
-        }
-        Err(TrimError::NotConverged { last }) => assert_eq!(last.collective_rad.len(), 4),
-        other => panic!("expected a trim error, got {other:?}"),
+    for mass_kg in [1500.0, 30_000.0] {
+        let mut c = case("quad_forward");
+        let CaseKind::Vehicle { vehicle, .. } = &mut c.kind else {
+            unreachable!()
+        };
+        vehicle.mass_kg = mass_kg;
+        let last = match c.trim(&Bemt::default()) {
+            Err(TrimError::CollectiveOutOfRange {
+                last,
+                collective_deg,
+                ..
+            }) => {
+                assert!(collective_deg > 20.0, "{mass_kg} kg: {collective_deg}°");
+                last
+            }
+            Err(TrimError::NotConverged { last }) => last,
+            other => panic!("{mass_kg} kg: expected a trim error, got {other:?}"),
+        };
+        assert_eq!(last.collective_rad.len(), 4);
+        // Lift short by at least a third of the weight.
+        assert!(
+            last.residual[1] < -mass_kg * 9.80665 / 3.0,
+            "{:?}",
+            last.residual
+        );
     }
 }
 
@@ -186,4 +200,25 @@ fn rig_reports_loads_without_trim() {
     let t1 = single.state.rotor_loads[0].thrust_n;
     let sum: f64 = pair.state.rotor_loads.iter().map(|l| l.thrust_n).sum();
     assert!((sum / (2.0 * t1) - 1.0).abs() < 1e-9);
+}
+
+/// A hover thrust beyond the rotor's reach (it stalls first) is an error with the last state.
+#[test]
+fn unreachable_hover_thrust_is_an_error() {
+    let c = case("quad_forward");
+    let op = rotorphase::aero::OperatingPoint::hover(c.air);
+    let err = rotorphase::trim::collective_for_thrust(
+        &Bemt::default(),
+        &c.rotor,
+        &op,
+        20_000.0,
+        &rotorphase::trim::TrimOptions::default(),
+    )
+    .unwrap_err();
+    match err {
+        TrimError::CollectiveOutOfRange { last, .. } | TrimError::NotConverged { last } => {
+            assert!(last.residual[1] < -10_000.0, "{:?}", last.residual)
+        }
+        other => panic!("{other:?}"),
+    }
 }
