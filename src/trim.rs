@@ -496,3 +496,68 @@ pub fn collective_for_thrust<M: RotorModel>(
         last: Box::new(state(c1, &l1, opts.max_iterations)),
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::DragModel;
+
+    fn quad() -> Vehicle {
+        Vehicle::regular(4, 3.3, 0.5, 300.0, DragModel::new(1.0, 0.8, 0.4).unwrap()).unwrap()
+    }
+
+    fn flight() -> FlightCondition {
+        FlightCondition {
+            air: crate::atmosphere::isa(150.0, 8.0).unwrap(),
+            speed_m_s: 28.33,
+        }
+    }
+
+    /// SPEC §4 mapping: front hubs get x₂ − x₁, rear hubs x₂ + x₁ (quad hubs all at |x| = max).
+    #[test]
+    fn mapping_lowers_front_collective() {
+        let c = collectives(&quad(), &Vector3::new(0.1, 0.2, 0.0));
+        let expected = [0.1, 0.3, 0.3, 0.1];
+        for (got, want) in c.iter().zip(expected) {
+            assert!((got - want).abs() < 1e-12, "{c:?}");
+        }
+    }
+
+    /// With unloaded rotors the residual is drag and weight alone: F_x = −q·(f_fus + f_boom),
+    /// F_z = −m·g, M_y = q·(d·f_fus − h·f_boom)·cos Θ (hand algebra, 1e-9).
+    #[test]
+    fn residual_of_airframe_alone() {
+        let (v, f) = (quad(), flight());
+        let theta: f64 = -0.2;
+        let y = residual(&v, &f, theta, &[HubLoads::default(); 4]);
+        let q = f.dynamic_pressure_pa();
+        assert!((y[0] + q * 1.4).abs() < 1e-9);
+        assert!((y[1] + 300.0 * crate::geometry::vehicle::GRAVITY_M_S2).abs() < 1e-9);
+        assert!((y[2] - q * (0.8 * 1.0 - 0.5 * 0.4) * theta.cos()).abs() < 1e-9);
+    }
+
+    /// Equal thrusts T along the tilted rotor axis: F_x = −4T·sin Θ − drag, F_z = 4T·cos Θ − W, and
+    /// no moment from the thrusts (symmetric hubs); a front-only increase pitches the nose up
+    /// (M_y < 0, right-handed about +y).
+    #[test]
+    fn residual_of_thrust_and_its_moment() {
+        let (v, f) = (quad(), flight());
+        let theta: f64 = -0.15;
+        let t = HubLoads {
+            thrust_n: 800.0,
+            ..HubLoads::default()
+        };
+        let y = residual(&v, &f, theta, &[t; 4]);
+        let q = f.dynamic_pressure_pa();
+        assert!((y[0] - (-3200.0 * theta.sin() - q * 1.4)).abs() < 1e-9);
+        assert!((y[1] - (3200.0 * theta.cos() - v.weight_n())).abs() < 1e-9);
+        let y0 = residual(&v, &f, theta, &[HubLoads::default(); 4]);
+        assert!((y[2] - y0[2]).abs() < 1e-9);
+        let front = HubLoads {
+            thrust_n: 900.0,
+            ..HubLoads::default()
+        };
+        let y1 = residual(&v, &f, theta, &[front, t, t, front]);
+        assert!(y1[2] < y[2]);
+    }
+}
