@@ -3,6 +3,9 @@
 //! Rotor k (k = 1..N) sits at hub azimuth φ_k = −(2k−1)·180°/N (0 on +x, positive ccw from above),
 //! so rotor 1 is the first rotor clockwise from the flight direction and numbering runs clockwise.
 //! Odd rotors turn ccw, even rotors cw.
+//!
+//! # Reference
+//! Thesis §3.2.2, figure 3.5 and table 3.3 (layouts, numbering, masses, hub distances).
 
 use super::{DragModel, GeometryError, Rotation, check_range};
 use nalgebra::Vector3;
@@ -70,7 +73,9 @@ impl Vehicle {
         let polygon_radius_m = adjacent_hub_distance_m / (2.0 * (PI / n).sin());
         let hubs = (1..=rotor_count)
             .map(|k| {
-                let azimuth_rad = -((2 * k - 1) as f64) * PI / n;
+                // Wrapped to (−π, π] so rotor 3 of a quad reads 135°, not −225°.
+                let raw = -((2 * k - 1) as f64) * PI / n;
+                let azimuth_rad = if raw <= -PI { raw + 2.0 * PI } else { raw };
                 Hub {
                     number: k,
                     azimuth_rad,
@@ -130,8 +135,7 @@ mod tests {
             let v = vehicle(n, d);
             for (hub, az) in v.hubs.iter().zip(azimuths) {
                 let got = hub.azimuth_rad.to_degrees();
-                let wrapped = (got - az + 540.0).rem_euclid(360.0) - 180.0;
-                assert!(wrapped.abs() < 1e-9, "rotor {} at {got}", hub.number);
+                assert!((got - az).abs() < 1e-9, "rotor {} at {got}", hub.number);
                 let want = if hub.number % 2 == 1 {
                     Rotation::Ccw
                 } else {
