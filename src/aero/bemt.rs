@@ -26,8 +26,8 @@ pub struct BemtOptions {
     pub azimuth_steps: usize,
     /// Apply the Prandtl tip and root loss (default true).
     pub tip_loss: bool,
-    /// Apply the Pitt–Peters first-harmonic inflow in edgewise flight (default true).
-    pub skew: bool,
+    /// First-harmonic inflow model in edgewise flight (default Pitt–Peters).
+    pub skew: SkewModel,
     pub polar: PolarOptions,
 }
 
@@ -37,8 +37,44 @@ impl Default for BemtOptions {
             sections: 20,
             azimuth_steps: 180,
             tip_loss: true,
-            skew: true,
+            skew: SkewModel::PittPeters,
             polar: PolarOptions::default(),
+        }
+    }
+}
+
+/// First-harmonic (skewed-wake) inflow model.
+///
+/// # Reference
+/// Pitt & Peters, Vertica 5 (1981) 21–34 (k_x = 15π/32·tan(χ/2), k_y = 0); Drees, J. Helicopter
+/// Assoc. GB 3 (1949) 79–104 (k_x = 4/3·(1 − cos χ − 1.8μ²)/sin χ, k_y = −2μ); both as given by
+/// Leishman, *Principles of Helicopter Aerodynamics* §10.1.3, table 10.1.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub enum SkewModel {
+    /// Uniform in azimuth (momentum mean per annulus only).
+    None,
+    PittPeters,
+    Drees,
+}
+
+impl SkewModel {
+    /// (k_x, k_y) at advance ratio `mu` and total inflow ratio `lambda` (both over Ω·R).
+    pub fn gradients(self, mu: f64, lambda: f64) -> (f64, f64) {
+        match self {
+            SkewModel::None => (0.0, 0.0),
+            SkewModel::PittPeters => (pitt_peters_kx(mu, lambda), 0.0),
+            SkewModel::Drees => {
+                let chi = mu
+                    .abs()
+                    .atan2(lambda.max(0.0))
+                    .min(std::f64::consts::FRAC_PI_2);
+                let kx = if chi.sin() < 1e-9 {
+                    0.0
+                } else {
+                    (4.0 / 3.0 * (1.0 - chi.cos() - 1.8 * mu * mu) / chi.sin()).max(0.0)
+                };
+                (kx, -2.0 * mu.abs())
+            }
         }
     }
 }
@@ -72,8 +108,10 @@ struct Flow {
     omega: f64,
     /// χ·(−V_x·sin ψ_j + V_y·cos ψ_j) per azimuth step [m/s].
     in_plane: Vec<f64>,
-    /// cos(ψ_j − β): the skew harmonic's shape per azimuth step [-].
-    skew_shape: Vec<f64>,
+    /// cos(ψ_j − β): shape of the longitudinal skew harmonic per azimuth step [-].
+    skew_cos: Vec<f64>,
+    /// χ·sin(ψ_j − β): shape of the lateral skew harmonic per azimuth step [-].
+    skew_sin: Vec<f64>,
     /// Axial climb speed V_z [m/s].
     v_z: f64,
 }
@@ -153,15 +191,20 @@ pub fn solve(
             .iter()
             .map(|p| chi * (-v.x * p.sin() + v.y * p.cos()))
             .collect(),
-        skew_shape: psi.iter().map(|p| (p - beta).cos()).collect(),
+        skew_cos: psi.iter().map(|p| (p - beta).cos()).collect(),
+        skew_sin: psi.iter().map(|p| chi * (p - beta).sin()).collect(),
         v_z: v.z,
     };
 
     // Annulus thrust of all blades from the elements, averaged over the azimuth [N/m].
-    let annulus_thrust = |s: &Section, v0: f64, harmonic: f64| {
+    // Induced velocity at element (section s, step j): v₀ − r/R·(h_x·cos(ψ−β) + h_y·χ·sin(ψ−β)).
+    let skew_at = |s: &Section, j: usize, h: (f64, f64)| {
+        s.r_bar * (h.0 * flow.skew_cos[j] + h.1 * flow.skew_sin[j])
+    };
+    let annulus_thrust = |s: &Section, v0: f64, harmonic: (f64, f64)| {
         let sum: f64 = (0..n_az)
             .map(|j| {
-                let u_p = flow.v_z + v0 - harmonic * s.r_bar * flow.skew_shape[j];
+                let u_p = flow.v_z + v0 - skew_at(s, j, harmonic);
                 element(s, &flow, j, u_p).thrust
             })
             .sum();
@@ -176,10 +219,10 @@ pub fn solve(
         prandtl_loss(nb, s.r_bar, root, sin_phi)
     };
 
-    // Mean inflow per annulus, iterated with the skew harmonic amplitude k_x·v̄ until it settles.
+    // Mean inflow per annulus, iterated with the skew harmonic amplitudes k·v̄ until they settle.
     let mu = v_par / tip_speed;
     let mut induced = vec![0.05 * tip_speed; sections.len()];
-    let mut harmonic = 0.0;
+    let mut harmonic = (0.0, 0.0);
     let max_passes = 30;
     let mut passes = 0;
     loop {
@@ -197,7 +240,7 @@ pub fn solve(
                     })?;
         }
         passes += 1;
-        if !(opts.skew && mu > 0.0) {
+        if opts.skew == SkewModel::None || mu == 0.0 {
             break;
         }
         let weight: f64 = sections.iter().map(|s| s.r_bar).sum();
@@ -207,8 +250,11 @@ pub fn solve(
             .map(|(s, v0)| s.r_bar * v0)
             .sum::<f64>()
             / weight;
-        let next = pitt_peters_kx(mu, (flow.v_z + mean) / tip_speed) * mean;
-        let change = (next - harmonic).abs();
+        let (kx, ky) = opts.skew.gradients(mu, (flow.v_z + mean) / tip_speed);
+        // In the usual helicopter azimuth ψ_s (from downstream, in the rotation sense)
+        // v = v̄(1 + k_x r cos ψ_s + k_y r sin ψ_s); here cos ψ_s = −cos(ψ−β), sin ψ_s = −χ sin(ψ−β).
+        let next = (kx * mean, ky * mean);
+        let change = (next.0 - harmonic.0).abs().max((next.1 - harmonic.1).abs());
         harmonic = next;
         if change < 1e-9 * tip_speed {
             break;
@@ -228,7 +274,7 @@ pub fn solve(
     for j in 0..n_az {
         let (sp, cp) = psi[j].sin_cos();
         for (i, s) in sections.iter().enumerate() {
-            let u_p = flow.v_z + induced[i] - harmonic * s.r_bar * flow.skew_shape[j];
+            let u_p = flow.v_z + induced[i] - skew_at(s, j, harmonic);
             let e = element(s, &flow, j, u_p);
             thrust_table[j][i] = e.thrust;
             drag_table[j][i] = e.drag;

@@ -6,9 +6,10 @@
 //! elements against Glauert's momentum thrust dT = 4π·ρ·r·F·v₀·V′ dr,
 //! V′ = √(V_∥² + (V_z + v₀)²); v̄ is the area mean of v₀ over the blade annulus; β is the in-plane
 //! direction of flight; k_x = 15π/32·tan(χ/2) with the wake skew χ = atan(μ/λ). The harmonic is
-//! largest downstream (ψ − β = 180°), as in Pitt–Peters. Pitt–Peters was chosen over Drees because
-//! its k_x follows from actuator-disc theory without empirical lateral terms; the steady lateral
-//! coefficient is zero for a thrust-only disc, which keeps the cw rotor an exact mirror image.
+//! largest downstream (ψ − β = 180°), as in Pitt–Peters. Pitt–Peters is the default because its
+//! k_x follows from actuator-disc theory without empirical terms; Drees (with its lateral
+//! k_y = −2μ, applied in the rotation sense so a cw rotor stays the mirror image) is the
+//! alternative (`bemt::SkewModel`).
 //!
 //! # Reference
 //! Glauert, ARC R&M 1111 (1926); Prandtl in Betz, *Schraubenpropeller mit geringstem Energieverlust*

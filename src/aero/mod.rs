@@ -12,7 +12,7 @@ use crate::geometry::{Rotation, Rotor};
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
-pub use bemt::{Bemt, BemtOptions};
+pub use bemt::{Bemt, BemtOptions, SkewModel};
 pub use polar::PolarOptions;
 
 /// An aerodynamic model of one isolated rotor in steady flight.

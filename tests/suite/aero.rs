@@ -1,6 +1,8 @@
 //! Rotor-model acceptance and invariants (issue 3), through the public API.
 
-use rotorphase::aero::{AeroError, Bemt, BemtOptions, BladeLoads, OperatingPoint, RotorModel};
+use rotorphase::aero::{
+    AeroError, Bemt, BemtOptions, BladeLoads, OperatingPoint, RotorModel, SkewModel,
+};
 use rotorphase::atmosphere::isa;
 use rotorphase::case::vehicle::{Case, CaseKind};
 use rotorphase::geometry::{Rotation, Rotor};
@@ -76,11 +78,21 @@ fn forward_flight_peak_on_advancing_side() {
 }
 
 /// A cw rotor is the exact mirror image of the ccw one about the x–z plane: a direct cw solve equals
-/// the mirrored ccw solve to rounding (relative 1e-9 of the largest load).
+/// the mirrored ccw solve to rounding (relative 1e-9 of the largest load), for both skew models.
 #[test]
 fn cw_is_mirror_of_ccw() {
+    for skew in [SkewModel::PittPeters, SkewModel::Drees] {
+        check_mirror(Bemt {
+            options: BemtOptions {
+                skew,
+                ..BemtOptions::default()
+            },
+        });
+    }
+}
+
+fn check_mirror(model: Bemt) {
     let (rotor, op) = manned(-9.3);
-    let model = Bemt::default();
     let rotor = rotor.with_collective(1.5f64.to_radians());
     let ccw = model
         .solve(&rotor.with_rotation(Rotation::Ccw), &op)
