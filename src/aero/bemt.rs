@@ -158,6 +158,7 @@ pub fn solve(
     let nb = rotor.blade_count;
     let n_az = opts.azimuth_steps;
     let nu = kinematic_viscosity_m2_s(air.temperature_k, air.density_kg_m3);
+    // One camber family along the blade, and thin-airfoil α_L0 ignores thickness: one value.
     let alpha0 = rotor.blade.section(1.0).zero_lift_angle_rad();
 
     let root = rotor.root_cutout;
@@ -196,11 +197,12 @@ pub fn solve(
         v_z: v.z,
     };
 
-    // Annulus thrust of all blades from the elements, averaged over the azimuth [N/m].
-    // Induced velocity at element (section s, step j): v₀ − r/R·(h_x·cos(ψ−β) + h_y·χ·sin(ψ−β)).
+    // Skew part of the induced velocity at (section s, step j): the element sees
+    // v₀ − r/R·(h_x·cos(ψ−β) + h_y·χ·sin(ψ−β)).
     let skew_at = |s: &Section, j: usize, h: (f64, f64)| {
         s.r_bar * (h.0 * flow.skew_cos[j] + h.1 * flow.skew_sin[j])
     };
+    // Annulus thrust of all blades from the elements, averaged over the azimuth [N/m].
     let annulus_thrust = |s: &Section, v0: f64, harmonic: (f64, f64)| {
         let sum: f64 = (0..n_az)
             .map(|j| {
