@@ -4,7 +4,10 @@
 //! `case`, `report` and the binary. See ARCHITECTURE.md for the map.
 
 pub mod acoustics;
+pub mod aero;
 pub mod atmosphere;
 pub mod case;
+pub mod geometry;
 pub mod interp;
 pub mod report;
+pub mod trim;

@@ -2,28 +2,9 @@
 //! medium (air-at-rest) frame, with the analytic time derivatives F1A needs.
 
 use nalgebra::Vector3;
-use serde::{Deserialize, Serialize};
 use std::f64::consts::TAU;
 
-/// Sense of rotation about the rotor axis.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Rotation {
-    /// Right-handed about the axis (counter-clockwise seen from the tip of the axis).
-    Ccw,
-    /// Left-handed about the axis.
-    Cw,
-}
-
-impl Rotation {
-    /// χ = +1 for ccw, −1 for cw (SPEC §1).
-    pub fn sign(self) -> f64 {
-        match self {
-            Rotation::Ccw => 1.0,
-            Rotation::Cw => -1.0,
-        }
-    }
-}
+pub use crate::geometry::Rotation;
 
 /// Motion of a rotor: B equal blades turning at constant Ω on a hub moving at constant velocity.
 ///

@@ -1,7 +1,8 @@
-//! Input files: raw serde mirrors of what users write, validated into the library's typed inputs.
-//! Every error names the offending field.
+//! Input files: raw serde mirrors of what users write (TOML case files, JSON solver inputs),
+//! validated into the library's typed, SI-unit inputs. Every error names the offending field.
 
 pub mod fwh;
+pub mod vehicle;
 
 /// A rejected input: the field path (`rotor.sections.span_m[2]`) and what is wrong with it.
 #[derive(Debug, thiserror::Error, PartialEq)]

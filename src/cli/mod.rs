@@ -4,6 +4,7 @@
 use clap::{Parser, Subcommand};
 
 mod fwh;
+mod trim;
 
 /// Exit code for input the program rejected (bad file, bad value, unphysical request).
 pub const EXIT_BAD_INPUT: u8 = 2;
@@ -21,6 +22,8 @@ pub struct Cli {
 pub enum Command {
     /// Acoustic solver alone: compact F1A on prescribed blade loads, JSON in and out.
     Fwh(fwh::FwhArgs),
+    /// Trim state of a vehicle case (or the loads of a fixed-pitch rig case)
+    Trim(trim::TrimArgs),
 }
 
 /// A failed run: the one-line message for stderr and the process exit code.
@@ -49,5 +52,6 @@ impl From<anyhow::Error> for Failure {
 pub fn run(cli: Cli) -> Result<(), Failure> {
     match cli.command {
         Command::Fwh(args) => fwh::run(args),
+        Command::Trim(args) => trim::run(args),
     }
 }

@@ -1,4 +1,4 @@
-//! Analytic rung: far-field closed forms of shared/verification/README.md (Gutin loading, compact
+//! Analytic rung: far-field closed forms of tests/data/README.md (Gutin loading, compact
 //! thickness, Garrick-triangle forward flight, two-rotor phase law) and the reception time.
 
 use crate::util::{C, RHO, RING, fixed, order_rms, polar_point, problem, relative_error, solve_one};
@@ -36,7 +36,7 @@ fn bessel_function_reference_values() {
     assert!((bessel_j(4, 5.0) - 0.391_232_360_4).abs() < 1e-9);
 }
 
-/// Hover, r = 300 m: the table of the verification README, and the closed forms for m = 1..3 at
+/// Hover, r = 300 m: the table of tests/data/README.md, and the closed forms for m = 1..3 at
 /// every tabulated angle; relative error < 1e-3 (the README: a correct compact F1A gets < 1e-4).
 #[test]
 fn gutin_loading_and_compact_thickness_in_hover() {

@@ -1,7 +1,10 @@
 //! Integration tests: one binary, one module per rung of the testing ladder.
 
+mod aero;
 mod anopp2;
+mod cases;
 mod cli;
 mod closed_forms;
 mod invariants;
+mod trim;
 mod util;

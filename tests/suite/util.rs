@@ -10,7 +10,7 @@ use std::f64::consts::{PI, TAU};
 pub const RHO: f64 = 1.226;
 pub const C: f64 = 340.0;
 
-/// The verification ring of shared/verification (README): B = 2, 2200 rpm, one compact element per
+/// The verification ring of tests/data/README.md: B = 2, 2200 rpm, one compact element per
 /// blade at R_e = 0.93472 m, T = 1649.0 N, Q = 129.685 N·m, V_b = 1e-4 m³.
 pub struct Ring {
     pub blades: usize,
