@@ -9,5 +9,6 @@ pub mod atmosphere;
 pub mod case;
 pub mod geometry;
 pub mod interp;
+pub mod phasing;
 pub mod report;
 pub mod trim;

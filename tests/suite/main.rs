@@ -6,5 +6,6 @@ mod cases;
 mod cli;
 mod closed_forms;
 mod invariants;
+mod phasing;
 mod trim;
 mod util;

@@ -1,0 +1,345 @@
+//! Any phase vector's field by phase factors alone: Σ_k P_{k,n}(x)·e^{i·n·ΔΨ_k}. Harmonics are
+//! packed order-major, rotor, then observer in f32 so the sum vectorises across observers.
+
+use super::PhasingError;
+use super::field::RotorField;
+use crate::acoustics::signal::{P_REF_PA, a_weighting_db};
+use rustfft::num_complex::Complex64;
+use std::f64::consts::TAU;
+
+/// Spectral weighting of a level.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Weighting {
+    /// All kept orders: OASPL.
+    Flat,
+    /// IEC 61672 A-weighting per order: OASPL in dB(A).
+    A,
+    /// The blade-passing frequency alone (order B): the BPF band level.
+    BpfBand,
+}
+
+/// Phase superposition over the rotor fields of one grid.
+#[derive(Debug, Clone)]
+pub struct PhaseEvaluator {
+    rotors: usize,
+    observers: usize,
+    blades: usize,
+    orders: Vec<usize>,
+    fundamental_hz: f64,
+    /// `re[(m·rotors + k)·observers + i]`, likewise `im` [Pa].
+    re: Vec<f32>,
+    im: Vec<f32>,
+    /// Unsynchronised mean square Σ_n 2 Σ_k |P_{k,n}|² per observer [Pa²], flat weighting.
+    baseline: Vec<f64>,
+    truncation_loss: f64,
+}
+
+/// Working space of one evaluation; reuse it to evaluate without allocating.
+#[derive(Debug, Clone, Default)]
+pub struct Scratch {
+    sum_re: Vec<f32>,
+    sum_im: Vec<f32>,
+    mean_square: Vec<f32>,
+}
+
+impl PhaseEvaluator {
+    /// Combines fields computed on the same grid with the same orders.
+    pub fn new(fields: &[RotorField]) -> Result<Self, PhasingError> {
+        let first = fields.first().ok_or_else(|| PhasingError::Mismatch("no rotor fields".into()))?;
+        for f in fields {
+            if f.observers != first.observers || f.orders != first.orders || f.grid_name != first.grid_name {
+                return Err(PhasingError::Mismatch(format!(
+                    "field on {} differs from field on {}",
+                    f.grid_name, first.grid_name
+                )));
+            }
+            if (f.fundamental_hz - first.fundamental_hz).abs() > 1e-9 * first.fundamental_hz {
+                return Err(PhasingError::Mismatch("rotors turn at different speeds".into()));
+            }
+        }
+        let (rotors, observers, orders) = (fields.len(), first.observers, first.orders.len());
+        let mut re = vec![0.0f32; orders * rotors * observers];
+        let mut im = vec![0.0f32; orders * rotors * observers];
+        let mut baseline = vec![0.0f64; observers];
+        for m in 0..orders {
+            for (k, f) in fields.iter().enumerate() {
+                for i in 0..observers {
+                    let p = f.at(i, m);
+                    re[(m * rotors + k) * observers + i] = p.re as f32;
+                    im[(m * rotors + k) * observers + i] = p.im as f32;
+                    baseline[i] += 2.0 * p.norm_sqr();
+                }
+            }
+        }
+        Ok(PhaseEvaluator {
+            rotors,
+            observers,
+            blades: first.blades,
+            orders: first.orders.clone(),
+            fundamental_hz: first.fundamental_hz,
+            re,
+            im,
+            baseline,
+            truncation_loss: fields.iter().map(|f| f.truncation_loss).fold(0.0, f64::max),
+        })
+    }
+
+    /// The same evaluator on a subset of its observers (a sector), in the order given.
+    pub fn restrict(&self, indices: &[usize]) -> PhaseEvaluator {
+        let n = indices.len();
+        let blocks = self.orders.len() * self.rotors;
+        let pick = |v: &[f32]| {
+            (0..blocks)
+                .flat_map(|b| indices.iter().map(move |&i| (b, i)))
+                .map(|(b, i)| v[b * self.observers + i])
+                .collect()
+        };
+        PhaseEvaluator {
+            rotors: self.rotors,
+            observers: n,
+            blades: self.blades,
+            orders: self.orders.clone(),
+            fundamental_hz: self.fundamental_hz,
+            re: pick(&self.re),
+            im: pick(&self.im),
+            baseline: indices.iter().map(|&i| self.baseline[i]).collect(),
+            truncation_loss: self.truncation_loss,
+        }
+    }
+
+    pub fn rotors(&self) -> usize {
+        self.rotors
+    }
+
+    pub fn observers(&self) -> usize {
+        self.observers
+    }
+
+    pub fn blades(&self) -> usize {
+        self.blades
+    }
+
+    pub fn orders(&self) -> &[usize] {
+        &self.orders
+    }
+
+    pub fn fundamental_hz(&self) -> f64 {
+        self.fundamental_hz
+    }
+
+    /// Largest fraction of any rotor's mean-square pressure at any observer outside the kept orders.
+    pub fn truncation_loss(&self) -> f64 {
+        self.truncation_loss
+    }
+
+    /// Unsynchronised (random relative phases) mean square per observer, Σ_n 2 Σ_k |P_{k,n}|² [Pa²].
+    pub fn baseline_mean_square(&self) -> &[f64] {
+        &self.baseline
+    }
+
+    fn check(&self, phases_rad: &[f64]) -> Result<(), PhasingError> {
+        if phases_rad.len() != self.rotors {
+            return Err(PhasingError::Phases(format!("{} phases for {} rotors", phases_rad.len(), self.rotors)));
+        }
+        if phases_rad.iter().any(|p| !p.is_finite()) {
+            return Err(PhasingError::Phases("phases must be finite".into()));
+        }
+        Ok(())
+    }
+
+    fn weight(&self, m: usize, weighting: Weighting) -> f32 {
+        match weighting {
+            Weighting::Flat => 2.0,
+            Weighting::A => {
+                (2.0 * 10f64.powf(a_weighting_db(self.orders[m] as f64 * self.fundamental_hz) / 10.0)) as f32
+            }
+            Weighting::BpfBand => {
+                if self.orders[m] == self.blades {
+                    2.0
+                } else {
+                    0.0
+                }
+            }
+        }
+    }
+
+    /// Mean-square pressure per observer for phases ΔΨ [rad] (SPEC §1: rotor k advanced by ΔΨ_k
+    /// in its own sense), into `scratch.mean_square` [Pa²].
+    fn evaluate_into(&self, phases_rad: &[f64], weighting: Weighting, scratch: &mut Scratch) {
+        let obs = self.observers;
+        scratch.sum_re.resize(obs, 0.0);
+        scratch.sum_im.resize(obs, 0.0);
+        scratch.mean_square.clear();
+        scratch.mean_square.resize(obs, 0.0);
+        for (m, &n) in self.orders.iter().enumerate() {
+            let weight = self.weight(m, weighting);
+            if weight == 0.0 {
+                continue;
+            }
+            let phasors: Vec<(f32, f32)> = phases_rad
+                .iter()
+                .map(|&p| {
+                    let (s, c) = (n as f64 * p).rem_euclid(TAU).sin_cos();
+                    (c as f32, s as f32)
+                })
+                .collect();
+            let base = m * self.rotors * obs;
+            kernel::order_sum(
+                &self.re[base..base + self.rotors * obs],
+                &self.im[base..base + self.rotors * obs],
+                &phasors,
+                weight,
+                scratch,
+            );
+        }
+    }
+
+    /// Mean-square pressure at every observer [Pa²].
+    pub fn mean_square(&self, phases_rad: &[f64], weighting: Weighting) -> Result<Vec<f64>, PhasingError> {
+        self.check(phases_rad)?;
+        let mut scratch = Scratch::default();
+        self.evaluate_into(phases_rad, weighting, &mut scratch);
+        Ok(scratch.mean_square.iter().map(|&v| v as f64).collect())
+    }
+
+    /// Level at every observer, 10·log10(p²/p_ref²) [dB].
+    pub fn levels_db(&self, phases_rad: &[f64], weighting: Weighting) -> Result<Vec<f64>, PhasingError> {
+        Ok(self.mean_square(phases_rad, weighting)?.into_iter().map(level_db).collect())
+    }
+
+    /// Mean over the observers of the flat OASPL [dB]: the sector objective (SPEC §6).
+    pub fn mean_level_db(&self, phases_rad: &[f64], scratch: &mut Scratch) -> Result<f64, PhasingError> {
+        self.check(phases_rad)?;
+        self.evaluate_into(phases_rad, Weighting::Flat, scratch);
+        Ok(mean_of_levels_db(&scratch.mean_square))
+    }
+
+    /// Mean over the observers of the unsynchronised OASPL [dB].
+    pub fn baseline_mean_level_db(&self) -> f64 {
+        self.baseline.iter().map(|&v| level_db(v)).sum::<f64>() / self.observers as f64
+    }
+
+    /// Harmonics Σ_k P_{k,n} e^{inΔΨ_k} at one observer, per kept order [Pa].
+    pub fn spectrum(&self, observer: usize, phases_rad: &[f64]) -> Result<Vec<Complex64>, PhasingError> {
+        self.check(phases_rad)?;
+        Ok((0..self.orders.len())
+            .map(|m| (0..self.rotors).map(|k| self.rotor_harmonic(observer, m, k, phases_rad[k])).sum())
+            .collect())
+    }
+
+    /// Rotor k's harmonic of order index m at `observer`, with its phase applied.
+    pub fn rotor_harmonic(&self, observer: usize, m: usize, k: usize, phase_rad: f64) -> Complex64 {
+        let at = (m * self.rotors + k) * self.observers + observer;
+        Complex64::new(self.re[at] as f64, self.im[at] as f64)
+            * Complex64::from_polar(1.0, self.orders[m] as f64 * phase_rad)
+    }
+
+    /// Pressure of each rotor and of their sum at `observer` over one revolution from t = 0,
+    /// `samples` points, from the kept harmonics: `(time_s, per_rotor[k][i], total[i])`.
+    pub fn time_series(&self, observer: usize, phases_rad: &[f64], samples: usize) -> Result<TimeSeries, PhasingError> {
+        self.check(phases_rad)?;
+        let period = 1.0 / self.fundamental_hz;
+        let time_s: Vec<f64> = (0..samples).map(|i| i as f64 * period / samples as f64).collect();
+        let per_rotor: Vec<Vec<f64>> = (0..self.rotors)
+            .map(|k| {
+                time_s
+                    .iter()
+                    .map(|&t| {
+                        (0..self.orders.len())
+                            .map(|m| {
+                                let p = self.rotor_harmonic(observer, m, k, phases_rad[k]);
+                                2.0 * (p * Complex64::from_polar(1.0, TAU * self.orders[m] as f64 * t / period)).re
+                            })
+                            .sum()
+                    })
+                    .collect()
+            })
+            .collect();
+        let total = (0..samples).map(|i| per_rotor.iter().map(|r| r[i]).sum()).collect();
+        Ok(TimeSeries { time_s, per_rotor_pa: per_rotor, total_pa: total })
+    }
+}
+
+/// Pressure histories reconstructed from harmonics.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TimeSeries {
+    pub time_s: Vec<f64>,
+    pub per_rotor_pa: Vec<Vec<f64>>,
+    pub total_pa: Vec<f64>,
+}
+
+/// 10·log10(p²/p_ref²) [dB], floored at a mean square of 1e-30 Pa² so a perfect null stays finite.
+pub fn level_db(mean_square_pa2: f64) -> f64 {
+    10.0 * (mean_square_pa2.max(1e-30) / (P_REF_PA * P_REF_PA)).log10()
+}
+
+/// Mean of 10·log10(x_i/p_ref²) without a logarithm per value: the product of the values is
+/// carried as mantissa × 2^exponent, renormalised every few factors.
+fn mean_of_levels_db(mean_square: &[f32]) -> f64 {
+    let mut mantissa = 1.0f64;
+    let mut exponent: i64 = 0;
+    for chunk in mean_square.chunks(16) {
+        for &v in chunk {
+            mantissa *= (v as f64).max(1e-30);
+        }
+        let bits = mantissa.to_bits();
+        exponent += ((bits >> 52) & 0x7ff) as i64 - 1023;
+        mantissa = f64::from_bits((bits & !(0x7ff << 52)) | (1023 << 52));
+    }
+    let n = mean_square.len() as f64;
+    let log10_sum = mantissa.log10() + exponent as f64 * std::f64::consts::LOG10_2;
+    10.0 * log10_sum / n - 10.0 * (P_REF_PA * P_REF_PA).log10()
+}
+
+mod kernel {
+    use super::Scratch;
+
+    /// Adds `weight·|Σ_k P_k z_k|²` for one order to `scratch.mean_square`, with P_k the rotors'
+    /// packed harmonics (rotor-major, then observer) and z_k their phase factors.
+    pub fn order_sum(re: &[f32], im: &[f32], phasors: &[(f32, f32)], weight: f32, scratch: &mut Scratch) {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU supports AVX2, checked just above.
+            unsafe { order_sum_avx2(re, im, phasors, weight, scratch) };
+            return;
+        }
+        order_sum_portable(re, im, phasors, weight, scratch);
+    }
+
+    /// The same loops compiled for AVX2 (eight observers per instruction, no FMA: identical sums).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn order_sum_avx2(re: &[f32], im: &[f32], phasors: &[(f32, f32)], weight: f32, scratch: &mut Scratch) {
+        order_sum_portable(re, im, phasors, weight, scratch);
+    }
+
+    #[inline(always)]
+    fn order_sum_portable(re: &[f32], im: &[f32], phasors: &[(f32, f32)], weight: f32, scratch: &mut Scratch) {
+        let n = scratch.mean_square.len();
+        let (sr, si, ms) = (&mut scratch.sum_re[..n], &mut scratch.sum_im[..n], &mut scratch.mean_square[..n]);
+        sr.fill(0.0);
+        si.fill(0.0);
+        for (k, &(zr, zi)) in phasors.iter().enumerate() {
+            let (pr, pi) = (&re[k * n..(k + 1) * n], &im[k * n..(k + 1) * n]);
+            for i in 0..n {
+                sr[i] += pr[i] * zr - pi[i] * zi;
+                si[i] += pr[i] * zi + pi[i] * zr;
+            }
+        }
+        for i in 0..n {
+            ms[i] += weight * (sr[i] * sr[i] + si[i] * si[i]);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn mean_of_levels_without_logarithms() {
+        let values: Vec<f32> = (0..1000).map(|i| 1e-6 * (1.0 + i as f32).powf(1.7)).collect();
+        let direct = values.iter().map(|&v| level_db(v as f64)).sum::<f64>() / values.len() as f64;
+        assert!((mean_of_levels_db(&values) - direct).abs() < 1e-9);
+    }
+}

@@ -1,0 +1,193 @@
+//! Per-rotor acoustic fields: an isolated rotor's blade loads placed at its hub on the vehicle,
+//! propagated by FW-H to every observer of a grid moving with the vehicle, kept as complex
+//! shaft-order harmonics P_{k,n}(x) at zero phase.
+
+use super::PhasingError;
+use crate::acoustics::{
+    self, BladeSections, CompactRotor, FwhProblem, Medium, Observer, ObserverGrid, RotorMotion, SectionLoads,
+};
+use crate::aero::BladeLoads;
+use crate::geometry::Hub;
+use nalgebra::Vector3;
+use rustfft::num_complex::Complex64;
+
+/// Where the rotors are and how the vehicle flies, for placing isolated solutions.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Placement {
+    pub hubs: Vec<Hub>,
+    /// Θ, positive nose up [rad]; rotor axes are the body z axis.
+    pub pitch_attitude_rad: f64,
+    /// Level-flight speed along +x of the local horizontal frame [m/s]; 0 in hover.
+    pub speed_m_s: f64,
+}
+
+/// Resolution of a field computation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FieldOptions {
+    /// BPF harmonics kept, m = 1..=M (shaft orders n = m·B); default 20. Phase shifting acts on
+    /// the first few (thesis §5); the truncation loss is reported.
+    pub bpf_harmonics: usize,
+    /// Source samples per revolution; default 360, which resolves order 40 to < 0.5 %.
+    pub samples_per_revolution: usize,
+}
+
+impl Default for FieldOptions {
+    fn default() -> Self {
+        FieldOptions { bpf_harmonics: 20, samples_per_revolution: 360 }
+    }
+}
+
+/// One rotor's harmonics at every observer of a grid, at zero phase (blade 1 on azimuth 0 at t = 0).
+#[derive(Debug, Clone, PartialEq)]
+pub struct RotorField {
+    pub grid_name: String,
+    pub blades: usize,
+    /// Shaft frequency Ω/2π [Hz].
+    pub fundamental_hz: f64,
+    /// Shaft orders kept: B, 2B, …, M·B.
+    pub orders: Vec<usize>,
+    /// `harmonics[observer · orders.len() + m]` = P_{n_m}(x) [Pa], `p(t) = Σ P_n e^{inΩt}` + c.c.
+    pub harmonics: Vec<Complex64>,
+    pub observers: usize,
+    /// Largest fraction of an observer's mean-square pressure outside the kept orders [-].
+    pub truncation_loss: f64,
+}
+
+/// The compact rotor of `loads` placed at `hub` on a vehicle at attitude Θ flying at `speed_m_s`
+/// along +x, with phase ΔΨ: blade 1 starts at azimuth χ·ΔΨ (SPEC §1). Frames: local horizontal,
+/// origin at the vehicle centre.
+pub fn place(loads: &BladeLoads, hub: &Hub, pitch_attitude_rad: f64, speed_m_s: f64, phase_rad: f64) -> CompactRotor {
+    let (s, c) = pitch_attitude_rad.sin_cos();
+    let body_x = Vector3::new(c, 0.0, s);
+    let body_z = Vector3::new(-s, 0.0, c);
+    let to_local = |v: Vector3<f64>| body_x * v.x + Vector3::y() * v.y + body_z * v.z;
+    CompactRotor {
+        motion: RotorMotion {
+            blades: loads.blade_count,
+            omega_rad_s: loads.omega_rad_s,
+            rotation: hub.rotation,
+            axis: body_z,
+            azimuth_zero: body_x,
+            blade1_azimuth_rad: hub.rotation.sign() * phase_rad,
+            hub_m: to_local(hub.position_m),
+            velocity_m_s: Vector3::new(speed_m_s, 0.0, 0.0),
+        },
+        sections: BladeSections {
+            radius_m: loads.section_radius_m.clone(),
+            span_m: loads.section_span_m.clone(),
+            area_m2: loads.section_area_m2.clone(),
+        },
+        loads: SectionLoads::Tabulated {
+            azimuth_rad: loads.azimuth_deg.iter().map(|a| a.to_radians()).collect(),
+            thrust_per_span_n_m: loads.thrust_per_span_n_m.clone(),
+            drag_per_span_n_m: loads.drag_per_span_n_m.clone(),
+        },
+    }
+}
+
+/// Observers of `grid` moving with the vehicle.
+pub fn observers(grid: &ObserverGrid, speed_m_s: f64) -> Vec<Observer> {
+    let velocity = Vector3::new(speed_m_s, 0.0, 0.0);
+    grid.points_m.iter().map(|&p| Observer { position_m: p, velocity_m_s: velocity }).collect()
+}
+
+impl RotorField {
+    /// FW-H of one placed rotor at every observer of `grid` (observers moving with the vehicle).
+    pub fn compute(
+        rotor: &CompactRotor,
+        grid: &ObserverGrid,
+        speed_m_s: f64,
+        medium: Medium,
+        options: FieldOptions,
+    ) -> Result<RotorField, PhasingError> {
+        let blades = rotor.motion.blades;
+        let orders: Vec<usize> = (1..=options.bpf_harmonics).map(|m| m * blades).collect();
+        let highest = *orders.last().ok_or(PhasingError::Options("at least one BPF harmonic".into()))?;
+        if options.samples_per_revolution < 4 * highest {
+            return Err(PhasingError::Options(format!(
+                "{} samples per revolution cannot resolve shaft order {highest}: use at least {}",
+                options.samples_per_revolution,
+                4 * highest
+            )));
+        }
+        let problem = FwhProblem {
+            medium,
+            rotors: vec![rotor.clone()],
+            observers: observers(grid, speed_m_s),
+            source_samples_per_revolution: options.samples_per_revolution,
+            observer_time: None,
+        };
+        let signals = acoustics::solve(&problem)?;
+        let mut harmonics = Vec::with_capacity(signals.len() * orders.len());
+        let mut truncation_loss = 0.0f64;
+        for s in &signals {
+            let h = &s.harmonics.as_ref().expect("observers move with the hub: periodic").total;
+            let kept: f64 = orders.iter().map(|&n| 2.0 * h.coefficients[n - 1].norm_sqr()).sum();
+            let total = h.mean_square_pa2();
+            if total > 0.0 {
+                truncation_loss = truncation_loss.max(1.0 - kept / total);
+            }
+            harmonics.extend(orders.iter().map(|&n| h.coefficients[n - 1]));
+        }
+        Ok(RotorField {
+            grid_name: grid.name.clone(),
+            blades,
+            fundamental_hz: rotor.motion.omega_rad_s / std::f64::consts::TAU,
+            orders,
+            harmonics,
+            observers: signals.len(),
+            truncation_loss,
+        })
+    }
+
+    /// P_n of order index `m` at `observer`.
+    pub fn at(&self, observer: usize, m: usize) -> Complex64 {
+        self.harmonics[observer * self.orders.len() + m]
+    }
+}
+
+/// Fields of every rotor of a configuration on one grid, in rotor order.
+pub fn rotor_fields(
+    loads: &[BladeLoads],
+    placement: &Placement,
+    grid: &ObserverGrid,
+    medium: Medium,
+    options: FieldOptions,
+) -> Result<Vec<RotorField>, PhasingError> {
+    if loads.len() != placement.hubs.len() {
+        return Err(PhasingError::Mismatch(format!(
+            "{} rotor solutions for {} hubs",
+            loads.len(),
+            placement.hubs.len()
+        )));
+    }
+    loads
+        .iter()
+        .zip(&placement.hubs)
+        .map(|(l, hub)| {
+            let rotor = place(l, hub, placement.pitch_attitude_rad, placement.speed_m_s, 0.0);
+            RotorField::compute(&rotor, grid, placement.speed_m_s, medium, options)
+        })
+        .collect()
+}
+
+impl Placement {
+    /// The rotors of a case as trimmed: vehicle hubs at the trimmed attitude and flight speed, or
+    /// rig hubs in hover.
+    pub fn for_case(case: &crate::case::vehicle::Case, trim: &crate::trim::TrimResult) -> Placement {
+        use crate::case::vehicle::CaseKind;
+        match &case.kind {
+            CaseKind::Vehicle { vehicle, flight, .. } => Placement {
+                hubs: vehicle.hubs.clone(),
+                pitch_attitude_rad: trim.state.pitch_attitude_rad,
+                speed_m_s: flight.speed_m_s,
+            },
+            CaseKind::Rig { hubs, .. } => Placement { hubs: hubs.clone(), pitch_attitude_rad: 0.0, speed_m_s: 0.0 },
+        }
+    }
+}
+
+/// The still air of a case, for the acoustic solver.
+pub fn medium_of(case: &crate::case::vehicle::Case) -> Medium {
+    Medium { density_kg_m3: case.air.density_kg_m3, speed_of_sound_m_s: case.air.speed_of_sound_m_s }
+}
