@@ -12,3 +12,4 @@ pub mod interp;
 pub mod phasing;
 pub mod report;
 pub mod trim;
+pub mod validate;

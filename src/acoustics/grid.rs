@@ -179,6 +179,23 @@ impl ObserverGrid {
     }
 }
 
+impl ObserverGrid {
+    /// Like [`ObserverGrid::integrate`] over the panels whose corners all lie at elevations of at
+    /// least `lowest_elevation_deg` (a band from the rotor plane down); `None` without panels.
+    pub fn integrate_down_to(&self, values: &[f64], lowest_elevation_deg: f64) -> Option<f64> {
+        let (panels, angles) = (self.panels.as_ref()?, self.angles_deg.as_ref()?);
+        Some(
+            panels
+                .corners
+                .iter()
+                .zip(&panels.area_m2)
+                .filter(|(c, _)| c.iter().all(|&k| angles[k].0 >= lowest_elevation_deg - 1e-9))
+                .map(|(c, a)| a * 0.25 * c.iter().map(|&k| values[k]).sum::<f64>())
+                .sum(),
+        )
+    }
+}
+
 /// Point at `radius_m`, elevation `el_deg` (negative below the rotor plane) and azimuth `az_deg`
 /// (0 on +x, positive towards +y).
 fn spherical(radius_m: f64, el_deg: f64, az_deg: f64) -> Vector3<f64> {

@@ -2,6 +2,7 @@
 //! validated into the library's typed, SI-unit inputs. Every error names the offending field.
 
 pub mod fwh;
+pub mod shipped;
 pub mod vehicle;
 
 /// A rejected input: the field path (`rotor.sections.span_m[2]`) and what is wrong with it.

@@ -3,8 +3,12 @@
 
 use clap::{Parser, Subcommand};
 
+mod common;
+mod evaluate;
 mod fwh;
+mod plots;
 mod trim;
+mod validate;
 
 /// Exit code for input the program rejected (bad file, bad value, unphysical request).
 pub const EXIT_BAD_INPUT: u8 = 2;
@@ -24,6 +28,10 @@ pub enum Command {
     Fwh(fwh::FwhArgs),
     /// Trim state of a vehicle case (or the loads of a fixed-pitch rig case)
     Trim(trim::TrimArgs),
+    /// Metrics of phase vectors by phase superposition (ground or hemisphere, a sector)
+    Evaluate(evaluate::EvaluateArgs),
+    /// Reproduce a validation experiment: `nasa`, the dual-rotor phase-synchronisation rig
+    Validate(validate::ValidateArgs),
 }
 
 /// A failed run: the one-line message for stderr and the process exit code.
@@ -53,5 +61,7 @@ pub fn run(cli: Cli) -> Result<(), Failure> {
     match cli.command {
         Command::Fwh(args) => fwh::run(args),
         Command::Trim(args) => trim::run(args),
+        Command::Evaluate(args) => evaluate::run(args),
+        Command::Validate(args) => validate::run(args),
     }
 }

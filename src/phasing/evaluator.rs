@@ -44,9 +44,10 @@ pub struct Scratch {
 
 impl PhaseEvaluator {
     /// Combines fields computed on the same grid with the same orders.
-    pub fn new(fields: &[RotorField]) -> Result<Self, PhasingError> {
-        let first = fields.first().ok_or_else(|| PhasingError::Mismatch("no rotor fields".into()))?;
-        for f in fields {
+    pub fn new<F: std::borrow::Borrow<RotorField>>(fields: &[F]) -> Result<Self, PhasingError> {
+        let fields: Vec<&RotorField> = fields.iter().map(|f| f.borrow()).collect();
+        let first = *fields.first().ok_or_else(|| PhasingError::Mismatch("no rotor fields".into()))?;
+        for f in &fields {
             if f.observers != first.observers || f.orders != first.orders || f.grid_name != first.grid_name {
                 return Err(PhasingError::Mismatch(format!(
                     "field on {} differs from field on {}",

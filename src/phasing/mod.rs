@@ -4,9 +4,12 @@
 //! Uses SPEC §1: with rotor k advanced by ΔΨ_k in its own sense, p_k(x, t) = p_k⁰(x, t + ΔΨ_k/Ω),
 //! so harmonic n picks up e^{i·n·ΔΨ_k}. Knows rotors only as placed `BladeLoads`.
 
+pub mod config;
 pub mod evaluator;
 pub mod field;
+pub mod metrics;
 
+pub use config::{Configuration, FieldCache};
 pub use evaluator::{PhaseEvaluator, Scratch, TimeSeries, Weighting, level_db};
 pub use field::{FieldOptions, Placement, RotorField, medium_of, place, rotor_fields};
 

@@ -6,6 +6,7 @@ mod cases;
 mod cli;
 mod closed_forms;
 mod invariants;
+mod nasa;
 mod phasing;
 mod trim;
 mod util;

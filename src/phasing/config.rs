@@ -1,0 +1,142 @@
+//! A configuration ready for phasing: every rotor's isolated solution, where it sits, the air;
+//! its rotor fields on grids, built once and cached.
+
+use super::PhasingError;
+use super::field::{FieldOptions, Placement, RotorField, medium_of, place};
+use crate::acoustics::{Medium, ObserverGrid};
+use crate::aero::{BladeLoads, RotorModel};
+use crate::case::vehicle::Case;
+use crate::trim::{TrimError, TrimResult};
+use std::collections::HashMap;
+use std::hash::{DefaultHasher, Hash, Hasher};
+use std::sync::{Arc, Mutex};
+
+/// Isolated-rotor solutions placed on a vehicle (or rig), in rotor order.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Configuration {
+    pub loads: Vec<BladeLoads>,
+    pub placement: Placement,
+    pub medium: Medium,
+}
+
+impl Configuration {
+    /// Trims `case` with `model` (rigs: fixed pitch) and solves every rotor at the trim state.
+    pub fn from_case<M: RotorModel>(case: &Case, model: &M) -> Result<(Configuration, TrimResult), TrimError> {
+        let trim = case.trim(model)?;
+        let loads = case.rotor_loads(model, &trim)?;
+        let placement = Placement::for_case(case, &trim);
+        Ok((Configuration { loads, placement, medium: medium_of(case) }, trim))
+    }
+
+    pub fn rotors(&self) -> usize {
+        self.loads.len()
+    }
+
+    pub fn blades(&self) -> usize {
+        self.loads.first().map_or(0, |l| l.blade_count)
+    }
+
+    /// Rotor k's field on `grid`, from `cache` when it was built before.
+    pub fn field(
+        &self,
+        k: usize,
+        grid: &ObserverGrid,
+        options: FieldOptions,
+        cache: &FieldCache,
+    ) -> Result<Arc<RotorField>, PhasingError> {
+        let key = self.field_key(k, grid, options);
+        if let Some(hit) = cache.get(key) {
+            return Ok(hit);
+        }
+        let rotor = place(
+            &self.loads[k],
+            &self.placement.hubs[k],
+            self.placement.pitch_attitude_rad,
+            self.placement.speed_m_s,
+            0.0,
+        );
+        let field = Arc::new(RotorField::compute(&rotor, grid, self.placement.speed_m_s, self.medium, options)?);
+        cache.insert(key, field.clone());
+        Ok(field)
+    }
+
+    /// Every rotor's field on `grid`; `progress(done, total)` after each.
+    pub fn fields(
+        &self,
+        grid: &ObserverGrid,
+        options: FieldOptions,
+        cache: &FieldCache,
+        progress: &dyn Fn(usize, usize),
+    ) -> Result<Vec<Arc<RotorField>>, PhasingError> {
+        (0..self.rotors())
+            .map(|k| {
+                let f = self.field(k, grid, options, cache);
+                progress(k + 1, self.rotors());
+                f
+            })
+            .collect()
+    }
+
+    /// Identity of rotor k's field: its solution, placement, air, grid points and resolution.
+    fn field_key(&self, k: usize, grid: &ObserverGrid, options: FieldOptions) -> u64 {
+        let mut h = DefaultHasher::new();
+        let bits = |h: &mut DefaultHasher, v: f64| v.to_bits().hash(h);
+        let l = &self.loads[k];
+        (l.blade_count, l.rotation, l.azimuth_deg.len(), l.section_radius_m.len()).hash(&mut h);
+        for v in [l.omega_rad_s, l.radius_m]
+            .iter()
+            .chain(&l.section_radius_m)
+            .chain(&l.section_span_m)
+            .chain(&l.section_area_m2)
+            .chain(&l.azimuth_deg)
+            .chain(l.thrust_per_span_n_m.iter().flatten())
+            .chain(l.drag_per_span_n_m.iter().flatten())
+        {
+            bits(&mut h, *v);
+        }
+        let hub = &self.placement.hubs[k];
+        (hub.number, hub.rotation).hash(&mut h);
+        for v in [
+            hub.position_m.x,
+            hub.position_m.y,
+            hub.position_m.z,
+            self.placement.pitch_attitude_rad,
+            self.placement.speed_m_s,
+            self.medium.density_kg_m3,
+            self.medium.speed_of_sound_m_s,
+        ] {
+            bits(&mut h, v);
+        }
+        grid.name.hash(&mut h);
+        for p in &grid.points_m {
+            p.iter().for_each(|&v| bits(&mut h, v));
+        }
+        (options.bpf_harmonics, options.samples_per_revolution).hash(&mut h);
+        h.finish()
+    }
+}
+
+/// Rotor fields already built, shared between evaluations and threads.
+#[derive(Debug, Default)]
+pub struct FieldCache {
+    fields: Mutex<HashMap<u64, Arc<RotorField>>>,
+}
+
+impl FieldCache {
+    fn get(&self, key: u64) -> Option<Arc<RotorField>> {
+        self.fields.lock().expect("cache lock").get(&key).cloned()
+    }
+
+    fn insert(&self, key: u64, field: Arc<RotorField>) {
+        self.fields.lock().expect("cache lock").insert(key, field);
+    }
+
+    /// Number of fields held.
+    pub fn len(&self) -> usize {
+        self.fields.lock().expect("cache lock").len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+}
