@@ -37,8 +37,6 @@ pub struct PhaseEvaluator {
 /// Working space of one evaluation; reuse it to evaluate without allocating.
 #[derive(Debug, Clone, Default)]
 pub struct Scratch {
-    sum_re: Vec<f32>,
-    sum_im: Vec<f32>,
     mean_square: Vec<f32>,
 }
 
@@ -168,30 +166,28 @@ impl PhaseEvaluator {
     /// in its own sense), into `scratch.mean_square` [Pa²].
     fn evaluate_into(&self, phases_rad: &[f64], weighting: Weighting, scratch: &mut Scratch) {
         let obs = self.observers;
-        scratch.sum_re.resize(obs, 0.0);
-        scratch.sum_im.resize(obs, 0.0);
         scratch.mean_square.clear();
         scratch.mean_square.resize(obs, 0.0);
+        // e^{i·n·ΔΨ} for the kept orders n = B, 2B, … by repeated multiplication (f64: the
+        // recurrence loses n·ε, far below the f32 of the packed harmonics).
+        let steps: Vec<Complex64> =
+            phases_rad.iter().map(|&p| Complex64::from_polar(1.0, (self.blades as f64 * p).rem_euclid(TAU))).collect();
+        let mut powers = steps.clone();
+        let mut phasors = vec![(0.0f32, 0.0f32); self.rotors];
         for (m, &n) in self.orders.iter().enumerate() {
+            debug_assert_eq!(n, (m + 1) * self.blades, "orders are the BPF harmonics");
             let weight = self.weight(m, weighting);
-            if weight == 0.0 {
-                continue;
+            if weight != 0.0 {
+                for (z, w) in phasors.iter_mut().zip(&powers) {
+                    *z = (w.re as f32, w.im as f32);
+                }
+                let base = m * self.rotors * obs;
+                let block = base..base + self.rotors * obs;
+                kernel::order_sum(&self.re[block.clone()], &self.im[block], &phasors, weight, scratch);
             }
-            let phasors: Vec<(f32, f32)> = phases_rad
-                .iter()
-                .map(|&p| {
-                    let (s, c) = (n as f64 * p).rem_euclid(TAU).sin_cos();
-                    (c as f32, s as f32)
-                })
-                .collect();
-            let base = m * self.rotors * obs;
-            kernel::order_sum(
-                &self.re[base..base + self.rotors * obs],
-                &self.im[base..base + self.rotors * obs],
-                &phasors,
-                weight,
-                scratch,
-            );
+            for (w, s) in powers.iter_mut().zip(&steps) {
+                *w *= s;
+            }
         }
     }
 
@@ -295,40 +291,85 @@ fn mean_of_levels_db(mean_square: &[f32]) -> f64 {
 mod kernel {
     use super::Scratch;
 
+    /// How `a·b + c` is formed: fused where the CPU has FMA (one rounding), plain elsewhere. The
+    /// choice is made once per CPU, so results repeat exactly on a machine; across machines
+    /// they may differ in the last f32 bit.
+    trait MulAdd {
+        fn mul_add(a: f32, b: f32, c: f32) -> f32;
+    }
+
+    struct Fused;
+    struct Plain;
+
+    impl MulAdd for Fused {
+        #[inline(always)]
+        fn mul_add(a: f32, b: f32, c: f32) -> f32 {
+            a.mul_add(b, c)
+        }
+    }
+
+    impl MulAdd for Plain {
+        #[inline(always)]
+        fn mul_add(a: f32, b: f32, c: f32) -> f32 {
+            a * b + c
+        }
+    }
+
     /// Adds `weight·|Σ_k P_k z_k|²` for one order to `scratch.mean_square`, with P_k the rotors'
     /// packed harmonics (rotor-major, then observer) and z_k their phase factors.
     pub fn order_sum(re: &[f32], im: &[f32], phasors: &[(f32, f32)], weight: f32, scratch: &mut Scratch) {
         #[cfg(target_arch = "x86_64")]
-        if std::arch::is_x86_feature_detected!("avx2") {
-            // SAFETY: the CPU supports AVX2, checked just above.
-            unsafe { order_sum_avx2(re, im, phasors, weight, scratch) };
+        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
+            // SAFETY: the CPU supports AVX2 and FMA, checked just above.
+            unsafe { order_sum_avx2_fma(re, im, phasors, weight, scratch) };
             return;
         }
-        order_sum_portable(re, im, phasors, weight, scratch);
+        order_sum_generic::<Plain>(re, im, phasors, weight, scratch);
     }
 
-    /// The same loops compiled for AVX2 (eight observers per instruction, no FMA: identical sums).
+    /// Eight observers per instruction with fused multiply-adds.
     #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2")]
-    fn order_sum_avx2(re: &[f32], im: &[f32], phasors: &[(f32, f32)], weight: f32, scratch: &mut Scratch) {
-        order_sum_portable(re, im, phasors, weight, scratch);
+    #[target_feature(enable = "avx2,fma")]
+    fn order_sum_avx2_fma(re: &[f32], im: &[f32], phasors: &[(f32, f32)], weight: f32, scratch: &mut Scratch) {
+        order_sum_generic::<Fused>(re, im, phasors, weight, scratch);
     }
+
+    /// Observers per register block: the partial sums stay in registers across the rotors.
+    const BLOCK: usize = 16;
 
     #[inline(always)]
-    fn order_sum_portable(re: &[f32], im: &[f32], phasors: &[(f32, f32)], weight: f32, scratch: &mut Scratch) {
+    fn order_sum_generic<M: MulAdd>(
+        re: &[f32],
+        im: &[f32],
+        phasors: &[(f32, f32)],
+        weight: f32,
+        scratch: &mut Scratch,
+    ) {
         let n = scratch.mean_square.len();
-        let (sr, si, ms) = (&mut scratch.sum_re[..n], &mut scratch.sum_im[..n], &mut scratch.mean_square[..n]);
-        sr.fill(0.0);
-        si.fill(0.0);
-        for (k, &(zr, zi)) in phasors.iter().enumerate() {
-            let (pr, pi) = (&re[k * n..(k + 1) * n], &im[k * n..(k + 1) * n]);
-            for i in 0..n {
-                sr[i] += pr[i] * zr - pi[i] * zi;
-                si[i] += pr[i] * zi + pi[i] * zr;
+        let ms = &mut scratch.mean_square[..n];
+        let full = n / BLOCK * BLOCK;
+        for start in (0..full).step_by(BLOCK) {
+            let (mut sr, mut si) = ([0.0f32; BLOCK], [0.0f32; BLOCK]);
+            for (k, &(zr, zi)) in phasors.iter().enumerate() {
+                let pr = &re[k * n + start..k * n + start + BLOCK];
+                let pi = &im[k * n + start..k * n + start + BLOCK];
+                for l in 0..BLOCK {
+                    sr[l] = M::mul_add(pr[l], zr, M::mul_add(-pi[l], zi, sr[l]));
+                    si[l] = M::mul_add(pr[l], zi, M::mul_add(pi[l], zr, si[l]));
+                }
+            }
+            for l in 0..BLOCK {
+                ms[start + l] = M::mul_add(weight, M::mul_add(sr[l], sr[l], si[l] * si[l]), ms[start + l]);
             }
         }
-        for i in 0..n {
-            ms[i] += weight * (sr[i] * sr[i] + si[i] * si[i]);
+        for i in full..n {
+            let (mut sr, mut si) = (0.0f32, 0.0f32);
+            for (k, &(zr, zi)) in phasors.iter().enumerate() {
+                let (pr, pi) = (re[k * n + i], im[k * n + i]);
+                sr = M::mul_add(pr, zr, M::mul_add(-pi, zi, sr));
+                si = M::mul_add(pr, zi, M::mul_add(pi, zr, si));
+            }
+            ms[i] = M::mul_add(weight, M::mul_add(sr, sr, si * si), ms[i]);
         }
     }
 }
