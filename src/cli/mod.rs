@@ -7,6 +7,7 @@ mod common;
 mod evaluate;
 mod fwh;
 mod plots;
+mod run;
 mod trim;
 mod validate;
 
@@ -30,6 +31,8 @@ pub enum Command {
     Trim(trim::TrimArgs),
     /// Metrics of phase vectors by phase superposition (ground or hemisphere, a sector)
     Evaluate(evaluate::EvaluateArgs),
+    /// Everything for one case and phase vector: summary, footprint CSV, pictures
+    Run(run::RunArgs),
     /// Reproduce a validation experiment: `nasa`, the dual-rotor phase-synchronisation rig
     Validate(validate::ValidateArgs),
 }
@@ -63,5 +66,6 @@ pub fn run(cli: Cli) -> Result<(), Failure> {
         Command::Trim(args) => trim::run(args),
         Command::Evaluate(args) => evaluate::run(args),
         Command::Validate(args) => validate::run(args),
+        Command::Run(args) => run::run(args),
     }
 }

@@ -5,6 +5,7 @@ mod anopp2;
 mod cases;
 mod cli;
 mod closed_forms;
+mod commands;
 mod invariants;
 mod nasa;
 mod phasing;

@@ -1,0 +1,102 @@
+//! Everything `rotorphase run` reports for one case and one phase vector, as data: the thesis
+//! table metrics (SPEC §7) for the unsynchronised reference and the phased vehicle, ground sector
+//! means, and what the pictures show.
+
+use crate::acoustics::{ObserverGrid, Sector};
+use crate::phasing::{self, Configuration, PhaseEvaluator, PhasingError, Scratch, Weighting, metrics};
+use serde::Serialize;
+
+/// Hemisphere metrics of thesis tables 5.2 and 5.3.
+#[derive(Debug, Clone, Serialize)]
+pub struct HemisphereMetrics {
+    pub max_spl_db: f64,
+    pub min_spl_db: f64,
+    pub mean_spl_db: f64,
+    pub sound_power_w: f64,
+    pub delta_pwl_vs_reference_db: f64,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct SectorMetrics {
+    pub sector: String,
+    pub observers: usize,
+    pub mean_oaspl_db: f64,
+    pub baseline_mean_oaspl_db: f64,
+    pub change_db: f64,
+    /// Ground observer (x, y) of the sector's highest and lowest OASPL [m].
+    pub max_observer_m: [f64; 2],
+    pub min_observer_m: [f64; 2],
+    pub max_oaspl_db: f64,
+    pub min_oaspl_db: f64,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct Summary {
+    pub case: String,
+    pub phases_deg: Vec<f64>,
+    pub reference: HemisphereMetrics,
+    pub phased: HemisphereMetrics,
+    pub ground: Vec<SectorMetrics>,
+    pub bpf_hz: f64,
+    pub truncation_loss: f64,
+}
+
+/// The evaluators a run needs.
+pub struct RunFields<'a> {
+    pub config: &'a Configuration,
+    pub ground: &'a ObserverGrid,
+    pub ground_fields: &'a PhaseEvaluator,
+    pub hemisphere: &'a ObserverGrid,
+    pub hemisphere_fields: &'a PhaseEvaluator,
+}
+
+fn hemisphere_metrics(f: &RunFields, ms: &[f64], reference_w: Option<f64>) -> HemisphereMetrics {
+    let levels: Vec<f64> = ms.iter().map(|&m| phasing::level_db(m)).collect();
+    let s = metrics::LevelSummary::of(&levels).expect("grid not empty");
+    let power = metrics::sound_power_w(f.hemisphere, ms, f.config.medium).expect("hemisphere has panels");
+    HemisphereMetrics {
+        max_spl_db: s.max_db,
+        min_spl_db: s.min_db,
+        mean_spl_db: s.mean_db,
+        sound_power_w: power,
+        delta_pwl_vs_reference_db: reference_w.map_or(0.0, |r| metrics::delta_pwl_db(power, r)),
+    }
+}
+
+/// Summary of one phase vector [rad] against the unsynchronised reference.
+pub fn summary(case: &str, f: &RunFields, phases_rad: &[f64]) -> Result<Summary, PhasingError> {
+    let reference = hemisphere_metrics(f, f.hemisphere_fields.baseline_mean_square(), None);
+    let phased_ms = f.hemisphere_fields.mean_square(phases_rad, Weighting::Flat)?;
+    let phased = hemisphere_metrics(f, &phased_ms, Some(reference.sound_power_w));
+    let levels = f.ground_fields.levels_db(phases_rad, Weighting::Flat)?;
+    let mut scratch = Scratch::default();
+    let mut ground = Vec::new();
+    for name in ["front", "port", "starboard"] {
+        let indices = Sector::named(name).expect("named sector").select(f.ground);
+        let sub = f.ground_fields.restrict(&indices);
+        let mean = sub.mean_level_db(phases_rad, &mut scratch)?;
+        let base = sub.baseline_mean_level_db();
+        let s = metrics::LevelSummary::of_subset(&levels, &indices).expect("sector not empty");
+        let xy = |i: usize| [f.ground.points_m[i].x, f.ground.points_m[i].y];
+        ground.push(SectorMetrics {
+            sector: name.into(),
+            observers: indices.len(),
+            mean_oaspl_db: mean,
+            baseline_mean_oaspl_db: base,
+            change_db: mean - base,
+            max_observer_m: xy(s.argmax),
+            min_observer_m: xy(s.argmin),
+            max_oaspl_db: s.max_db,
+            min_oaspl_db: s.min_db,
+        });
+    }
+    Ok(Summary {
+        case: case.into(),
+        phases_deg: phases_rad.iter().map(|&p| phasing::wrap_phase(p, f.config.blades()).to_degrees()).collect(),
+        reference,
+        phased,
+        ground,
+        bpf_hz: f.ground_fields.fundamental_hz() * f.config.blades() as f64,
+        truncation_loss: f.ground_fields.truncation_loss().max(f.hemisphere_fields.truncation_loss()),
+    })
+}

@@ -1,0 +1,68 @@
+//! The phasing subcommands through the real binary: contract fields, batch sweeps, bad input.
+
+use serde_json::Value;
+use std::process::Command;
+
+const BIN: &str = env!("CARGO_BIN_EXE_rotorphase");
+
+fn run(args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(BIN).args(args).output().unwrap();
+    (out.status.code().unwrap(), String::from_utf8(out.stdout).unwrap(), String::from_utf8(out.stderr).unwrap())
+}
+
+#[test]
+fn evaluate_keeps_the_contract_fields() {
+    let (code, stdout, stderr) =
+        run(&["evaluate", "quad_forward", "--phases", "0,90,-45,-45", "--sector", "front", "--grid", "hemisphere", "--bpf-harmonics", "5", "--json"]);
+    assert_eq!(code, 0, "{stderr}");
+    let v: Value = serde_json::from_str(&stdout).unwrap();
+    for key in ["phases_deg", "grid", "sector", "sector_mean_oaspl_db", "baseline_sector_mean_oaspl_db", "max_oaspl_db", "min_oaspl_db", "mean_oaspl_db", "sound_power_w"] {
+        assert!(v.get(key).is_some(), "missing {key}");
+    }
+    // Wrapped to [−90°, 90°) for two blades: 90° reads −90°.
+    assert_eq!(v["phases_deg"], serde_json::json!([0.0, -90.0, -45.0, -45.0]));
+    assert!(v["max_oaspl_db"].as_f64().unwrap() >= v["mean_oaspl_db"].as_f64().unwrap());
+}
+
+#[test]
+fn evaluate_batch_sweep_from_a_file() {
+    let dir = std::env::temp_dir().join(format!("rotorphase-sweep-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("phases.txt");
+    std::fs::write(&file, "0,0,0,0\n# a comment\n0,90,-45,-45\n0,-90,-45,-45\n").unwrap();
+    let (code, stdout, stderr) = run(&[
+        "evaluate",
+        "quad_forward",
+        "--phases-file",
+        file.to_str().unwrap(),
+        "--grid",
+        "hemisphere",
+        "--bpf-harmonics",
+        "5",
+        "--json",
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    let v: Value = serde_json::from_str(&stdout).unwrap();
+    let results = v["results"].as_array().unwrap();
+    assert_eq!(results.len(), 3);
+    // 90° and −90° are the same phase for two blades.
+    let (a, b) = (results[1]["sector_mean_oaspl_db"].as_f64().unwrap(), results[2]["sector_mean_oaspl_db"].as_f64().unwrap());
+    assert!((a - b).abs() < 1e-3);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn evaluate_rejects_bad_phases_and_sectors() {
+    for (args, needle) in [
+        (vec!["evaluate", "quad_forward", "--phases", "0,90"], "--phases"),
+        (vec!["evaluate", "quad_forward", "--phases", "0,a,0,0"], "--phases"),
+        (vec!["evaluate", "quad_forward", "--phases", "0,0,0,0", "--sector", "aft"], "--sector"),
+        (vec!["evaluate", "quad_forward", "--phases", "0,0,0,0", "--grid", "moon"], "--grid"),
+        (vec!["evaluate", "no_such_case", "--phases", "0"], "no_such_case"),
+    ] {
+        let (code, stdout, stderr) = run(&args);
+        assert_eq!(code, 2, "{args:?}: {stderr}");
+        assert!(stdout.is_empty());
+        assert!(stderr.contains(needle), "{args:?}: {stderr}");
+    }
+}
