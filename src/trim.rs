@@ -6,12 +6,18 @@
 //! the controls by θ₀,k = x₂ − x₁·x_k/max_j|x_j| (x_k the hub's body x) and Θ = −x₃ (SPEC §4).
 //! M_y is right-handed about +y (left), i.e. positive nose down.
 //!
+//! Rotors interact through their wakes (`aero::interference`): inside every residual evaluation the
+//! extra inflow of each rotor and the rotor solutions are iterated to a fixed point, so the
+//! residual is a smooth function of x and the finite-difference Jacobian stays meaningful. With
+//! rotors affecting only rotors downstream the iteration ends exactly after as many passes as there
+//! are rows of rotors.
+//!
 //! # Reference
 //! Thesis §3.1.1 (Donnini's trim procedure: mapping matrix, Newton–Raphson with finite-difference
 //! Jacobian); Dennis & Schnabel, *Numerical Methods for Unconstrained Optimization and Nonlinear
 //! Equations* (1996), §5.4 (finite-difference Newton) and §6.3 (step-length limit).
 
-use crate::aero::{AeroError, AeroWarning, BladeLoads, HubLoads, OperatingPoint, RotorModel};
+use crate::aero::{AeroError, AeroWarning, BladeLoads, HubLoads, OperatingPoint, RotorModel, WakeInterference};
 use crate::atmosphere::Air;
 use crate::geometry::{Hub, Rotation, Rotor, Vehicle};
 use nalgebra::{Matrix3, Vector3};
@@ -84,6 +90,9 @@ pub struct TrimState {
     pub collective_rad: Vec<f64>,
     /// Hub loads of each rotor, in rotor order.
     pub rotor_loads: Vec<HubLoads>,
+    /// Extra inflow each rotor receives from the wakes upstream of it, positive down through the
+    /// disc, in rotor order [m/s].
+    pub interference_inflow_m_s: Vec<f64>,
     /// [F_x N, F_z N, M_y N·m] in the local horizontal frame.
     pub residual: [f64; 3],
     /// Newton updates taken to reach this state.
@@ -135,6 +144,8 @@ pub enum TrimError {
     CollectiveOutOfRange { rotor: usize, collective_deg: f64, min_deg: f64, max_deg: f64, last: Box<TrimState> },
     #[error("trim Jacobian is singular at iteration {}", last.iterations)]
     SingularJacobian { last: Box<TrimState> },
+    #[error("wake interference did not settle in {passes} passes (last change {change_m_s:.3e} m/s)")]
+    InterferenceNotConverged { passes: usize, change_m_s: f64 },
     #[error("trim option {what} = {value} is not usable")]
     Options { what: &'static str, value: f64 },
     #[error("flight condition: {what} = {value} is not usable")]
@@ -147,35 +158,74 @@ pub fn collectives(vehicle: &Vehicle, x: &Vector3<f64>) -> Vec<f64> {
     vehicle.hubs.iter().map(|h| x[1] - x[0] * h.position_m.x / x_max).collect()
 }
 
-/// Hub loads of every distinct (collective, rotation) rotor state, solved in parallel and shared by
-/// the hubs that have the same state.
+/// Solved rotor states, keyed by (collective bits, rotation, interference inflow bits).
+type SolveCache = Vec<((u64, Rotation, u64), BladeLoads)>;
+
+/// Loads of every hub: each distinct (collective, rotation, extra inflow) state is solved once, in
+/// parallel, and kept in `cache` for later passes.
 fn solve_rotors<M: RotorModel>(
     model: &M,
     rotor: &Rotor,
     hubs: &[Hub],
     collective_rad: &[f64],
+    extra_inflow_m_s: &[f64],
     op: &OperatingPoint,
+    cache: &mut SolveCache,
 ) -> Result<Vec<BladeLoads>, AeroError> {
-    let mut keys: Vec<(u64, Rotation)> = Vec::new();
-    let index: Vec<usize> = hubs
+    let keys: Vec<(u64, Rotation, u64)> = hubs
         .iter()
-        .zip(collective_rad)
-        .map(|(h, c)| {
-            let key = (c.to_bits(), h.rotation);
-            keys.iter().position(|k| *k == key).unwrap_or_else(|| {
-                keys.push(key);
-                keys.len() - 1
-            })
-        })
+        .zip(collective_rad.iter().zip(extra_inflow_m_s))
+        .map(|(h, (c, dv))| (c.to_bits(), h.rotation, dv.to_bits()))
         .collect();
-    let solved: Vec<BladeLoads> = keys
+    let mut missing: Vec<(u64, Rotation, u64)> = Vec::new();
+    for key in &keys {
+        if !cache.iter().any(|(k, _)| k == key) && !missing.contains(key) {
+            missing.push(*key);
+        }
+    }
+    let solved: Vec<BladeLoads> = missing
         .par_iter()
-        .map(|(c, rotation)| {
+        .map(|(c, rotation, dv)| {
             let r = rotor.with_rotation(*rotation).with_collective(f64::from_bits(*c));
-            model.solve(&r, op)
+            model.solve(&r, &op.with_interference_inflow(f64::from_bits(*dv)))
         })
         .collect::<Result<_, _>>()?;
-    Ok(index.into_iter().map(|k| solved[k].clone()).collect())
+    cache.extend(missing.into_iter().zip(solved));
+    Ok(keys.iter().map(|key| cache.iter().find(|(k, _)| k == key).map(|(_, l)| l.clone()).unwrap()).collect())
+}
+
+/// Largest number of fixed-point passes between rotor loads and wake interference (a row of rotors
+/// needs one pass each; 40 covers any layout this code builds).
+const INTERFERENCE_PASSES: usize = 40;
+
+/// Change of every rotor's interference inflow below which the fixed point has settled [m/s].
+const INTERFERENCE_TOLERANCE_M_S: f64 = 1e-9;
+
+/// Loads of every hub with the wake interference between them at its fixed point, and the extra
+/// inflow of each hub [m/s].
+fn solve_interacting<M: RotorModel>(
+    model: &M,
+    rotor: &Rotor,
+    hubs: &[Hub],
+    collective_rad: &[f64],
+    op: &OperatingPoint,
+    interference: &WakeInterference,
+) -> Result<(Vec<BladeLoads>, Vec<f64>), TrimError> {
+    let positions: Vec<Vector3<f64>> = hubs.iter().map(|h| h.position_m).collect();
+    let mut cache = SolveCache::new();
+    let mut extra = vec![0.0; hubs.len()];
+    let mut change = 0.0;
+    for _ in 0..INTERFERENCE_PASSES {
+        let loads = solve_rotors(model, rotor, hubs, collective_rad, &extra, op, &mut cache)?;
+        let thrust: Vec<f64> = loads.iter().map(|l| l.hub.thrust_n).collect();
+        let next = interference.extra_inflow_m_s(&positions, rotor.radius_m, op, &thrust, &extra);
+        change = next.iter().zip(&extra).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+        if change <= INTERFERENCE_TOLERANCE_M_S {
+            return Ok((loads, extra));
+        }
+        extra = next;
+    }
+    Err(TrimError::InterferenceNotConverged { passes: INTERFERENCE_PASSES, change_m_s: change })
 }
 
 /// Residual [F_x, F_z, M_y] of `vehicle` at attitude Θ with the given per-rotor hub loads.
@@ -233,8 +283,8 @@ fn validate(opts: &TrimOptions, flight: &FlightCondition) -> Result<(), TrimErro
     Ok(())
 }
 
-/// Trim `vehicle` with copies of `rotor` at its hubs in level flight `flight`, from a cold start
-/// (x = 0: zero collective, level attitude).
+/// Trim `vehicle` with copies of `rotor` at its hubs in level flight `flight`, the rotors
+/// interacting through `interference`, from a cold start (x = 0: zero collective, level attitude).
 ///
 /// Errors carry the last state: no convergence, a collective outside the admissible range, a
 /// singular Jacobian, a failed rotor solve.
@@ -243,16 +293,26 @@ pub fn trim_vehicle<M: RotorModel>(
     vehicle: &Vehicle,
     rotor: &Rotor,
     flight: &FlightCondition,
+    interference: &WakeInterference,
     opts: &TrimOptions,
 ) -> Result<TrimResult, TrimError> {
     validate(opts, flight)?;
     let evaluate = |x: &Vector3<f64>| -> Result<(TrimState, Vec<BladeLoads>), TrimError> {
         let collective_rad = collectives(vehicle, x);
         let op = flight.operating_point(-x[2]);
-        let loads = solve_rotors(model, rotor, &vehicle.hubs, &collective_rad, &op)?;
+        let (loads, interference_inflow_m_s) =
+            solve_interacting(model, rotor, &vehicle.hubs, &collective_rad, &op, interference)?;
         let rotor_loads: Vec<HubLoads> = loads.iter().map(|l| l.hub).collect();
         let residual = residual(vehicle, flight, -x[2], &rotor_loads);
-        Ok((TrimState { pitch_attitude_rad: -x[2], collective_rad, rotor_loads, residual, iterations: 0 }, loads))
+        let state = TrimState {
+            pitch_attitude_rad: -x[2],
+            collective_rad,
+            rotor_loads,
+            interference_inflow_m_s,
+            residual,
+            iterations: 0,
+        };
+        Ok((state, loads))
     };
     let met = |y: &[f64; 3], factor: f64| {
         y[0].hypot(y[1]) < factor * opts.tolerance_force_n && y[2].abs() < factor * opts.tolerance_moment_nm
@@ -335,7 +395,7 @@ fn rotor_warnings(hubs: &[Hub], loads: &[BladeLoads]) -> Vec<TrimWarning> {
 }
 
 /// Full blade loads of every rotor of `vehicle` at a trim state (what the acoustic solver takes),
-/// in rotor order.
+/// each with the interference inflow of the state, in rotor order.
 pub fn rotor_loads<M: RotorModel>(
     model: &M,
     vehicle: &Vehicle,
@@ -344,7 +404,8 @@ pub fn rotor_loads<M: RotorModel>(
     state: &TrimState,
 ) -> Result<Vec<BladeLoads>, AeroError> {
     let op = flight.operating_point(state.pitch_attitude_rad);
-    solve_rotors(model, rotor, &vehicle.hubs, &state.collective_rad, &op)
+    let mut cache = SolveCache::new();
+    solve_rotors(model, rotor, &vehicle.hubs, &state.collective_rad, &state.interference_inflow_m_s, &op, &mut cache)
 }
 
 /// Fixed-pitch rotors at `hubs` (positions relative to the layout origin), all at `op`: their loads
@@ -357,7 +418,9 @@ pub fn fixed_pitch<M: RotorModel>(
     op: &OperatingPoint,
 ) -> Result<(TrimResult, Vec<BladeLoads>), TrimError> {
     let collective_rad = vec![rotor.collective_rad; hubs.len()];
-    let loads = solve_rotors(model, rotor, hubs, &collective_rad, op)?;
+    let interference_inflow_m_s = vec![op.interference_inflow_m_s; hubs.len()];
+    let loads =
+        solve_rotors(model, rotor, hubs, &collective_rad, &interference_inflow_m_s, op, &mut SolveCache::new())?;
     let (mut fx, mut fz, mut my) = (0.0, 0.0, 0.0);
     for (hub, l) in hubs.iter().zip(&loads) {
         let p = hub.position_m;
@@ -369,6 +432,7 @@ pub fn fixed_pitch<M: RotorModel>(
         pitch_attitude_rad: 0.0,
         collective_rad,
         rotor_loads: loads.iter().map(|l| l.hub).collect(),
+        interference_inflow_m_s,
         residual: [fx, fz, my],
         iterations: 0,
     };
@@ -392,6 +456,7 @@ pub fn collective_for_thrust<M: RotorModel>(
         pitch_attitude_rad: 0.0,
         collective_rad: vec![c],
         rotor_loads: vec![l.hub],
+        interference_inflow_m_s: vec![op.interference_inflow_m_s],
         residual: [0.0, l.hub.thrust_n - thrust_n, 0.0],
         iterations: it,
     };

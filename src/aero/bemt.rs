@@ -1,8 +1,10 @@
 //! Blade-element momentum theory for an isolated rigid rotor in any steady flight condition.
 //!
 //! Each blade element sees U_T = Ω·r + χ·(−V_x·sin ψ + V_y·cos ψ) in the disc plane and
-//! U_P = V_z + v(r, ψ) through it (`inflow`); the section polar (`polar`) gives lift and drag normal
-//! and parallel to the local flow, resolved here into thrust and in-plane drag. The radial flow
+//! U_P = V_z + Δv + v(r, ψ) through it (`inflow`; Δv is the uniform inflow from other rotors' wakes,
+//! `interference`, and counts as onset flow in the momentum balance too); the section polar
+//! (`polar`) gives lift and drag normal and parallel to the local flow, resolved here into thrust
+//! and in-plane drag. The radial flow
 //! component is ignored (independence principle for yawed flow). Blades are rigid and do not flap.
 //!
 //! # Reference
@@ -109,7 +111,7 @@ struct Flow {
     skew_cos: Vec<f64>,
     /// χ·sin(ψ_j − β): shape of the lateral skew harmonic per azimuth step [-].
     skew_sin: Vec<f64>,
-    /// Axial climb speed V_z [m/s].
+    /// Axial onset speed through the disc: climb V_z plus the interference inflow [m/s].
     v_z: f64,
 }
 
@@ -184,7 +186,7 @@ pub fn solve(rotor: &Rotor, op: &OperatingPoint, opts: &BemtOptions) -> Result<B
         in_plane: psi.iter().map(|p| chi * (-v.x * p.sin() + v.y * p.cos())).collect(),
         skew_cos: psi.iter().map(|p| (p - beta).cos()).collect(),
         skew_sin: psi.iter().map(|p| chi * (p - beta).sin()).collect(),
-        v_z: v.z,
+        v_z: v.z + op.interference_inflow_m_s,
     };
 
     // Skew part of the induced velocity at (section s, step j): the element sees
@@ -351,6 +353,7 @@ fn validate(rotor: &Rotor, op: &OperatingPoint, opts: &BemtOptions) -> Result<()
         ("hub velocity x [m/s]", op.hub_velocity_m_s.x),
         ("hub velocity y [m/s]", op.hub_velocity_m_s.y),
         ("hub velocity z [m/s]", op.hub_velocity_m_s.z),
+        ("interference inflow [m/s]", op.interference_inflow_m_s),
     ] {
         // Beyond the tip speed the rotor is no longer a lifting rotor this model describes.
         if !(value.is_finite() && value.abs() <= tip) {

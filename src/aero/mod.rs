@@ -5,6 +5,7 @@
 
 pub mod bemt;
 pub mod inflow;
+pub mod interference;
 pub mod polar;
 
 use crate::atmosphere::Air;
@@ -13,6 +14,7 @@ use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
 pub use bemt::{Bemt, BemtOptions, SkewModel};
+pub use interference::WakeInterference;
 pub use polar::PolarOptions;
 
 /// An aerodynamic model of one isolated rotor in steady flight.
@@ -28,18 +30,32 @@ pub struct OperatingPoint {
     /// Velocity of the hub relative to the undisturbed air, in the hub frame (x nose, y left, z up
     /// along the rotor axis) [m/s]. Positive z is climb along the axis.
     pub hub_velocity_m_s: Vector3<f64>,
+    /// Extra inflow through the disc from the wakes of other rotors, uniform, positive down along
+    /// −z (default 0: an isolated rotor) [m/s]. It is part of the onset flow: the rotor model treats
+    /// it like a climb speed (`interference`).
+    #[serde(default)]
+    pub interference_inflow_m_s: f64,
 }
 
 impl OperatingPoint {
     pub fn hover(air: Air) -> Self {
-        OperatingPoint { air, hub_velocity_m_s: Vector3::zeros() }
+        OperatingPoint { air, hub_velocity_m_s: Vector3::zeros(), interference_inflow_m_s: 0.0 }
     }
 
     /// Level flight at `speed_m_s` along +x of the local horizontal frame with the body (and rotor
     /// axis) pitched by `pitch_attitude_rad` (positive nose up).
     pub fn level_flight(air: Air, speed_m_s: f64, pitch_attitude_rad: f64) -> Self {
         let (s, c) = pitch_attitude_rad.sin_cos();
-        OperatingPoint { air, hub_velocity_m_s: Vector3::new(speed_m_s * c, 0.0, -speed_m_s * s) }
+        OperatingPoint {
+            air,
+            hub_velocity_m_s: Vector3::new(speed_m_s * c, 0.0, -speed_m_s * s),
+            interference_inflow_m_s: 0.0,
+        }
+    }
+
+    /// This operating point with `inflow_m_s` of extra inflow through the disc (positive down).
+    pub fn with_interference_inflow(self, inflow_m_s: f64) -> Self {
+        OperatingPoint { interference_inflow_m_s: inflow_m_s, ..self }
     }
 }
 

@@ -4,7 +4,7 @@
 //! radians in `Case`. An unknown key, a missing key, a wrong type or an unusable value is a
 //! `CaseError` that names the file, the key and its line.
 
-use crate::aero::{BemtOptions, BladeLoads, OperatingPoint, PolarOptions, RotorModel};
+use crate::aero::{BemtOptions, BladeLoads, OperatingPoint, PolarOptions, RotorModel, WakeInterference};
 use crate::atmosphere::{self, Air};
 use crate::geometry::{BladeStation, BladeTable, DragModel, Hub, Rotation, Rotor, Vehicle};
 use crate::trim::{self, FlightCondition, TrimError, TrimOptions, TrimResult};
@@ -104,6 +104,8 @@ pub struct VehicleSection {
     pub fuselage_area_per_rotor_m2: f64,
     pub fuselage_cp_below_cg_m: f64,
     pub boom_area_per_length_m: f64,
+    /// κ of `aero::interference` [-].
+    pub wake_far_downwash_factor: f64,
 }
 
 #[derive(Debug, Clone, Deserialize)]
@@ -153,8 +155,8 @@ pub struct Case {
 
 #[derive(Debug, Clone, PartialEq)]
 pub enum CaseKind {
-    /// A multirotor in level flight, to be trimmed.
-    Vehicle { vehicle: Vehicle, flight: FlightCondition, trim: TrimOptions },
+    /// A multirotor in level flight, to be trimmed, its rotors interacting through their wakes.
+    Vehicle { vehicle: Vehicle, flight: FlightCondition, interference: WakeInterference, trim: TrimOptions },
     /// Fixed-pitch rotors in hover at the given hubs, with their phases ΔΨ [rad] (SPEC §1).
     Rig { hubs: Vec<Hub>, phases_rad: Vec<f64> },
 }
@@ -254,6 +256,9 @@ impl TryFrom<CaseFile> for Case {
                 .map_err(|e| invalid("vehicle.fuselage_area_per_rotor_m2", e))?;
                 let vehicle = Vehicle::regular(n_rot, dist, v.rotor_plane_height_m, v.mass_kg, drag)
                     .map_err(|e| invalid("vehicle", e))?;
+                let interference =
+                    WakeInterference::new(finite("vehicle.wake_far_downwash_factor", v.wake_far_downwash_factor)?)
+                        .map_err(|e| invalid("vehicle.wake_far_downwash_factor", e))?;
                 let mut trim = TrimOptions::default();
                 if let Some(t) = &file.trim {
                     trim.tolerance_force_n = t.tolerance_force_n.unwrap_or(trim.tolerance_force_n);
@@ -271,7 +276,7 @@ impl TryFrom<CaseFile> for Case {
                         return Err(invalid("trim.max_iterations", "must be 1 to 100"));
                     }
                 }
-                CaseKind::Vehicle { vehicle, flight: FlightCondition { air, speed_m_s: speed }, trim }
+                CaseKind::Vehicle { vehicle, flight: FlightCondition { air, speed_m_s: speed }, interference, trim }
             }
             (None, Some(rig)) => {
                 if file.flight.is_some() {
@@ -392,8 +397,8 @@ impl Case {
     /// Trim a vehicle case, or evaluate a fixed-pitch rig case without trimming.
     pub fn trim<M: RotorModel>(&self, model: &M) -> Result<TrimResult, TrimError> {
         match &self.kind {
-            CaseKind::Vehicle { vehicle, flight, trim } => {
-                trim::trim_vehicle(model, vehicle, &self.rotor, flight, trim)
+            CaseKind::Vehicle { vehicle, flight, interference, trim } => {
+                trim::trim_vehicle(model, vehicle, &self.rotor, flight, interference, trim)
             }
             CaseKind::Rig { hubs, .. } => {
                 let op = OperatingPoint::hover(self.air);

@@ -1,8 +1,11 @@
 //! Trim acceptance against thesis table 5.1 and the trim's own guarantees.
 
 use crate::aero::case;
-use rotorphase::aero::Bemt;
+use nalgebra::Vector3;
+use rotorphase::aero::interference::{mean_induced_velocity_m_s, overlap_factor};
+use rotorphase::aero::{Bemt, OperatingPoint, WakeInterference};
 use rotorphase::case::vehicle::{Case, CaseKind};
+use rotorphase::geometry::Rotation;
 use rotorphase::trim::{TrimError, TrimResult, trim_vehicle};
 
 fn trimmed(name: &str) -> (Case, TrimResult) {
@@ -34,30 +37,33 @@ fn attitudes_match_thesis() {
     }
 }
 
-/// Hexa collectives within ±0.5° of thesis table 5.1, [2.1, 2.5, 2.9, 2.9, 2.5, 2.1].
+/// Thesis table 5.1 per rotor: collectives θ₀ over the twist [deg] and mean thrusts [N].
+const THESIS: [(&str, &[f64], &[f64]); 2] = [
+    ("quad_forward", &[1.0, 2.5, 2.5, 1.0], &[742.4, 777.6, 774.0, 743.3]),
+    ("hexa_forward", &[2.1, 2.5, 2.9, 2.9, 2.5, 2.1], &[751.1, 772.5, 760.8, 761.6, 772.7, 750.9]),
+];
+
+/// Collectives within ±0.5° of thesis table 5.1 for every rotor of quad and hexa (issue 3).
 #[test]
-fn hexa_collectives_match_thesis() {
-    let (_, r) = trimmed("hexa_forward");
-    let thesis = [2.1, 2.5, 2.9, 2.9, 2.5, 2.1];
-    for (k, (c, t)) in r.state.collective_rad.iter().zip(thesis).enumerate() {
-        let got = c.to_degrees();
-        assert!((got - t).abs() <= 0.5, "rotor {}: {got}° vs {t}°", k + 1);
+fn collectives_match_thesis() {
+    for (name, thesis, _) in THESIS {
+        let (_, r) = trimmed(name);
+        for (k, (c, t)) in r.state.collective_rad.iter().zip(thesis).enumerate() {
+            let got = c.to_degrees();
+            assert!((got - t).abs() <= 0.5, "{name} rotor {}: {got}° vs {t}°", k + 1);
+        }
     }
 }
 
-/// The total rotor thrust (set by weight and drag) within ±5 % of the sum of thesis table 5.1, and
-/// rear rotors carry more than front ones, as in the thesis.
+/// Thrust of every rotor within ±5 % of thesis table 5.1 for quad and hexa (issue 3), and rear
+/// rotors carry more than front ones, as in the thesis.
 #[test]
-fn total_thrust_matches_thesis() {
-    let cases = [
-        ("quad_forward", vec![742.4, 777.6, 774.0, 743.3]),
-        ("hexa_forward", vec![751.1, 772.5, 760.8, 761.6, 772.7, 750.9]),
-    ];
-    for (name, thesis) in cases {
+fn thrusts_match_thesis() {
+    for (name, _, thesis) in THESIS {
         let (c, r) = trimmed(name);
-        let total: f64 = r.state.rotor_loads.iter().map(|l| l.thrust_n).sum();
-        let want: f64 = thesis.iter().sum();
-        assert!((total / want - 1.0).abs() <= 0.05, "{name}: {total} N vs {want} N");
+        for (k, (l, t)) in r.state.rotor_loads.iter().zip(thesis).enumerate() {
+            assert!((l.thrust_n / t - 1.0).abs() <= 0.05, "{name} rotor {}: {} N vs {t} N", k + 1, l.thrust_n);
+        }
         let CaseKind::Vehicle { vehicle, .. } = &c.kind else { unreachable!() };
         let front = vehicle.hubs.iter().position(|h| h.position_m.x > 0.0).unwrap();
         let rear = vehicle.hubs.iter().position(|h| h.position_m.x < 0.0).unwrap();
@@ -65,16 +71,110 @@ fn total_thrust_matches_thesis() {
     }
 }
 
-/// Mirror pairs (k, N+1−k) are counter-rotating mirror images: equal thrust (1e-9 relative) and
-/// opposite roll moments.
+/// Mirror pairs (k, N+1−k) are counter-rotating mirror images in quad, hexa and octa: equal thrust
+/// and interference inflow (1e-9 relative) and opposite roll moments.
 #[test]
 fn mirror_pairs_are_symmetric() {
-    let (_, r) = trimmed("quad_forward");
-    let l = &r.state.rotor_loads;
-    for (a, b) in [(0, 3), (1, 2)] {
-        assert!((l[a].thrust_n / l[b].thrust_n - 1.0).abs() < 1e-9);
-        assert!((l[a].roll_moment_nm + l[b].roll_moment_nm).abs() < 1e-9 * l[a].thrust_n);
+    for name in ["quad_forward", "hexa_forward", "octa_forward"] {
+        let (_, r) = trimmed(name);
+        let (l, dv) = (&r.state.rotor_loads, &r.state.interference_inflow_m_s);
+        let n = l.len();
+        for a in 0..n / 2 {
+            let b = n - 1 - a;
+            assert!((l[a].thrust_n / l[b].thrust_n - 1.0).abs() < 1e-9, "{name} {a}");
+            assert!((l[a].roll_moment_nm + l[b].roll_moment_nm).abs() < 1e-9 * l[a].thrust_n, "{name} {a}");
+            assert!((dv[a] - dv[b]).abs() <= 1e-9 * dv[a].abs().max(1.0), "{name} {a}: {dv:?}");
+        }
     }
+}
+
+/// Wake interference at the trim state: front rotors fly in clean air (Δv = 0 exactly); the rear
+/// rotors receive extra inflow, the hexa's rear rotors (3, 4, behind two rotors) more than its
+/// middle ones; the full blade loads at the trim state carry the same inflow (hub thrusts equal to
+/// the state's, 1e-12 relative), and the rear ccw rotor still peaks on the advancing side
+/// (azimuth 250°–310°, SPEC §4).
+#[test]
+fn trim_state_carries_the_interference() {
+    let (qc, q) = trimmed("quad_forward");
+    let dv = &q.state.interference_inflow_m_s;
+    assert!(dv[0] == 0.0 && dv[3] == 0.0 && dv[1] > 0.5 && dv[2] > 0.5, "quad {dv:?}");
+    let (hc, h) = trimmed("hexa_forward");
+    let dv = &h.state.interference_inflow_m_s;
+    assert!(dv[0] == 0.0 && dv[5] == 0.0, "hexa {dv:?}");
+    assert!(dv[2] > dv[1] && dv[1] > 0.0, "hexa {dv:?}");
+    println!("hexa interference inflow {dv:?} m/s; quad {:?} m/s", q.state.interference_inflow_m_s);
+    for (c, r) in [(qc, q), (hc, h)] {
+        let loads = c.rotor_loads(&Bemt::default(), &r).unwrap();
+        for (l, s) in loads.iter().zip(&r.state.rotor_loads) {
+            assert!((l.hub.thrust_n / s.thrust_n - 1.0).abs() < 1e-12);
+        }
+        let CaseKind::Vehicle { vehicle, .. } = &c.kind else { unreachable!() };
+        let rear_ccw = vehicle.hubs.iter().position(|h| h.rotation == Rotation::Ccw && h.position_m.x < 0.0);
+        let l = &loads[rear_ccw.unwrap()];
+        let (j, _) = l
+            .thrust_per_span_n_m
+            .iter()
+            .enumerate()
+            .map(|(j, row)| (j, row.iter().cloned().fold(f64::MIN, f64::max)))
+            .fold((0, f64::MIN), |a, b| if b.1 > a.1 { b } else { a });
+        let az = l.azimuth_deg[j];
+        assert!((250.0..=310.0).contains(&az), "{}: rear ccw rotor peaks at {az}°", c.name);
+    }
+}
+
+/// The interference model's geometry against hand values (1e-12): a rotor 3R straight down a wake
+/// gets the development 3/√10; a vertical miss of R multiplies by b²/(b² + R²), b = πR/4; discs
+/// touching side by side (2R lateral) and rotors ahead of the disc (s < 0) get nothing.
+#[test]
+fn interference_geometry() {
+    let r = 1.1;
+    let d = Vector3::new(-1.0, 0.0, 0.0);
+    let behind = overlap_factor(&Vector3::new(-3.0 * r, 0.0, 0.0), &d, r);
+    assert!((behind - 3.0 / 10f64.sqrt()).abs() < 1e-12, "{behind}");
+    let b = std::f64::consts::PI * r / 4.0;
+    let above = overlap_factor(&Vector3::new(-3.0 * r, 0.0, r), &d, r);
+    assert!((above - behind * b * b / (b * b + r * r)).abs() < 1e-12, "{above}");
+    assert_eq!(overlap_factor(&Vector3::new(-3.0 * r, 2.0 * r, 0.0), &d, r), 0.0);
+    assert_eq!(overlap_factor(&Vector3::new(3.0 * r, 0.0, 0.0), &d, r), 0.0);
+}
+
+/// The interference model on layouts (κ = 2, its physical upper bound): an isolated rotor, the
+/// NASA rig pairs in hover (side by side, wakes going down) and a quad in hover receive exactly
+/// nothing; in forward flight a rotor directly behind another receives a positive inflow below
+/// κ·v̄ of the one ahead, which receives nothing; mirror-image rotors receive equal inflow (exact).
+#[test]
+fn interference_model_cases() {
+    let model = WakeInterference::new(2.0).unwrap();
+    let air = case("quad_forward").air;
+    let forward = OperatingPoint::level_flight(air, 28.33, (-10f64).to_radians());
+    let hover = OperatingPoint::hover(air);
+    let one = model.extra_inflow_m_s(&[Vector3::zeros()], 1.1, &forward, &[735.75], &[0.0]);
+    assert_eq!(one, vec![0.0]);
+    for name in ["nasa_counter_0", "nasa_co_90"] {
+        let c = case(name);
+        let CaseKind::Rig { hubs, .. } = &c.kind else { unreachable!() };
+        let p: Vec<_> = hubs.iter().map(|h| h.position_m).collect();
+        let dv = model.extra_inflow_m_s(&p, c.rotor.radius_m, &OperatingPoint::hover(c.air), &[4.9, 4.9], &[0.0; 2]);
+        assert_eq!(dv, vec![0.0, 0.0], "{name}");
+    }
+    let c = case("quad_forward");
+    let CaseKind::Vehicle { vehicle, .. } = &c.kind else { unreachable!() };
+    let p: Vec<_> = vehicle.hubs.iter().map(|h| h.position_m).collect();
+    assert_eq!(model.extra_inflow_m_s(&p, 1.1, &hover, &[735.75; 4], &[0.0; 4]), vec![0.0; 4]);
+    let tandem = [Vector3::new(1.65, 0.0, 0.0), Vector3::new(-1.65, 0.0, 0.0)];
+    let dv = model.extra_inflow_m_s(&tandem, 1.1, &forward, &[735.75; 2], &[0.0; 2]);
+    let v_front = mean_induced_velocity_m_s(
+        735.75,
+        air.density_kg_m3,
+        1.1 * 1.1 * std::f64::consts::PI,
+        &forward.hub_velocity_m_s,
+        0.0,
+    );
+    assert!(dv[0] == 0.0 && dv[1] > 0.0 && dv[1] < 2.0 * v_front, "{dv:?}, v̄ {v_front}");
+    let dv = model.extra_inflow_m_s(&p, 1.1, &forward, &[735.75; 4], &[0.0; 4]);
+    assert!(dv[0] == 0.0 && dv[3] == 0.0 && dv[1] > 0.0 && dv[1] == dv[2], "{dv:?}");
+    let none = WakeInterference::default().extra_inflow_m_s(&p, 1.1, &forward, &[735.75; 4], &[0.0; 4]);
+    assert_eq!(none, vec![0.0; 4]);
 }
 
 /// In hover (speed 0) the trim is level, all collectives equal and each rotor carries W/N
@@ -120,12 +220,12 @@ fn too_heavy_is_an_error_with_state() {
 #[test]
 fn iteration_limit_is_never_silent() {
     let c = case("hexa_forward");
-    let CaseKind::Vehicle { vehicle, flight, trim } = &c.kind else { unreachable!() };
+    let CaseKind::Vehicle { vehicle, flight, interference, trim } = &c.kind else { unreachable!() };
     let strict = rotorphase::trim::TrimOptions { max_iterations: 1, loose_factor: 1.0 + 1e-9, ..*trim };
-    let err = trim_vehicle(&Bemt::default(), vehicle, &c.rotor, flight, &strict).unwrap_err();
+    let err = trim_vehicle(&Bemt::default(), vehicle, &c.rotor, flight, interference, &strict).unwrap_err();
     assert!(matches!(err, TrimError::NotConverged { ref last } if last.iterations == 1));
     let loose = rotorphase::trim::TrimOptions { max_iterations: 1, loose_factor: 1e6, ..*trim };
-    let r = trim_vehicle(&Bemt::default(), vehicle, &c.rotor, flight, &loose).unwrap();
+    let r = trim_vehicle(&Bemt::default(), vehicle, &c.rotor, flight, interference, &loose).unwrap();
     assert!(!r.converged);
     assert!(r.warnings.iter().any(|w| matches!(w, rotorphase::trim::TrimWarning::ConvergedLoosely { .. })));
 }
