@@ -17,7 +17,8 @@ pub use bemt::{Bemt, BemtOptions, SkewModel};
 pub use interference::WakeInterference;
 pub use polar::PolarOptions;
 
-/// An aerodynamic model of one isolated rotor in steady flight.
+/// An aerodynamic model of one rotor in steady flight; other rotors reach it only through
+/// `OperatingPoint::interference_inflow_m_s`.
 pub trait RotorModel: Sync {
     /// Loads of `rotor` at `op`, periodic over one revolution.
     fn solve(&self, rotor: &Rotor, op: &OperatingPoint) -> Result<BladeLoads, AeroError>;

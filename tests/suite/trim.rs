@@ -102,7 +102,23 @@ fn trim_state_carries_the_interference() {
     let dv = &h.state.interference_inflow_m_s;
     assert!(dv[0] == 0.0 && dv[5] == 0.0, "hexa {dv:?}");
     assert!(dv[2] > dv[1] && dv[1] > 0.0, "hexa {dv:?}");
-    println!("hexa interference inflow {dv:?} m/s; quad {:?} m/s", q.state.interference_inflow_m_s);
+    let op =
+        rotorphase::trim::FlightCondition { air: hc.air, speed_m_s: 28.33 }.operating_point(h.state.pitch_attitude_rad);
+    let own = mean_induced_velocity_m_s(
+        h.state.rotor_loads[2].thrust_n,
+        hc.air.density_kg_m3,
+        hc.rotor.disc_area_m2(),
+        &op.hub_velocity_m_s,
+        dv[2],
+    );
+    println!(
+        "hexa interference inflow {dv:?} m/s (rotor 3: {:.1} % of its own mean induced velocity {own:.3} m/s, \
+         {:.1} % of its total normal inflow {:.3} m/s); quad {:?} m/s",
+        100.0 * dv[2] / own,
+        100.0 * dv[2] / (op.hub_velocity_m_s.z + own + dv[2]),
+        op.hub_velocity_m_s.z + own + dv[2],
+        q.state.interference_inflow_m_s
+    );
     for (c, r) in [(qc, q), (hc, h)] {
         let loads = c.rotor_loads(&Bemt::default(), &r).unwrap();
         for (l, s) in loads.iter().zip(&r.state.rotor_loads) {
@@ -119,6 +135,7 @@ fn trim_state_carries_the_interference() {
             .fold((0, f64::MIN), |a, b| if b.1 > a.1 { b } else { a });
         let az = l.azimuth_deg[j];
         assert!((250.0..=310.0).contains(&az), "{}: rear ccw rotor peaks at {az}°", c.name);
+        println!("{}: rear ccw rotor peak normal load at {az}°", c.name);
     }
 }
 
