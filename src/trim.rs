@@ -218,7 +218,7 @@ fn solve_interacting<M: RotorModel>(
     for _ in 0..INTERFERENCE_PASSES {
         let loads = solve_rotors(model, rotor, hubs, collective_rad, &extra, op, &mut cache)?;
         let thrust: Vec<f64> = loads.iter().map(|l| l.hub.thrust_n).collect();
-        let next = interference.extra_inflow_m_s(&positions, rotor.radius_m, op, &thrust, &extra);
+        let next = interference.extra_inflow_m_s(&positions, rotor.radius_m, op, &thrust, &extra)?;
         change = next.iter().zip(&extra).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
         if change <= INTERFERENCE_TOLERANCE_M_S {
             return Ok((loads, extra));

@@ -70,6 +70,8 @@ impl WakeInterference {
     /// Extra normal inflow of every rotor (positive down through the disc) [m/s], given each
     /// rotor's hub position `hubs_m` (hub frame, all discs parallel) [m], its thrust `thrust_n` [N]
     /// and the extra inflow it currently ingests `extra_inflow_m_s`, at `op` (shared by all hubs).
+    ///
+    /// Errors only if a rotor's momentum balance has no root (a non-finite input).
     pub fn extra_inflow_m_s(
         &self,
         hubs_m: &[Vector3<f64>],
@@ -77,10 +79,10 @@ impl WakeInterference {
         op: &OperatingPoint,
         thrust_n: &[f64],
         extra_inflow_m_s: &[f64],
-    ) -> Vec<f64> {
+    ) -> Result<Vec<f64>, AeroError> {
         let n = hubs_m.len();
         if self.is_isolated() {
-            return vec![0.0; n];
+            return Ok(vec![0.0; n]);
         }
         let area = PI * radius_m * radius_m;
         let wakes: Vec<(f64, Vector3<f64>)> = (0..n)
@@ -91,11 +93,11 @@ impl WakeInterference {
                     area,
                     &op.hub_velocity_m_s,
                     extra_inflow_m_s[j],
-                );
-                (v, wake_direction(&op.hub_velocity_m_s, v + extra_inflow_m_s[j]))
+                )?;
+                Ok((v, wake_direction(&op.hub_velocity_m_s, v + extra_inflow_m_s[j])))
             })
-            .collect();
-        (0..n)
+            .collect::<Result<_, AeroError>>()?;
+        let inflow = (0..n)
             .map(|k| {
                 let sum: f64 = (0..n)
                     .filter(|&j| j != k)
@@ -106,7 +108,8 @@ impl WakeInterference {
                     .sum();
                 self.far_wake_factor * sum
             })
-            .collect()
+            .collect();
+        Ok(inflow)
     }
 }
 
@@ -161,20 +164,20 @@ pub fn mean_induced_velocity_m_s(
     disc_area_m2: f64,
     hub_velocity_m_s: &Vector3<f64>,
     extra_inflow_m_s: f64,
-) -> f64 {
+) -> Result<f64, AeroError> {
     if thrust_n.is_nan() || thrust_n <= 0.0 {
-        return 0.0;
+        return Ok(0.0);
     }
     let v = hub_velocity_m_s;
     let v_par2 = v.x * v.x + v.y * v.y;
     let axial = v.z + extra_inflow_m_s;
     let target = thrust_n / (2.0 * density_kg_m3 * disc_area_m2);
     let hover = target.sqrt();
-    // v·V′(v) grows with v for v > 0 when the onset flow is not upward through the disc; from an
-    // upward onset the larger (normal working state) root is taken by starting at the hover value
-    // above the climb-free guess.
+    // h is positive at v̄ = 0 and falls without bound, so the search from the hover value brackets
+    // a root (the normal working state's) whatever the onset flow.
     let h = |x: f64| target - x * (v_par2 + (axial + x).powi(2)).sqrt();
-    solve_decreasing(h, hover, 0.1 * hover, 1e-12 * hover.max(1.0), 1e3 * hover.max(1.0), 400).unwrap_or(hover)
+    solve_decreasing(h, hover, 0.1 * hover, 1e-12 * hover.max(1.0), 1e3 * hover.max(1.0), 400)
+        .ok_or(AeroError::OperatingPoint { what: "rotor thrust without a momentum inflow [N]", value: thrust_n })
 }
 
 #[cfg(test)]
@@ -195,10 +198,10 @@ mod tests {
     #[test]
     fn glauert_limits() {
         let (t, rho, a) = (735.75, 1.17473, PI * 1.21);
-        let hover = mean_induced_velocity_m_s(t, rho, a, &Vector3::zeros(), 0.0);
+        let hover = mean_induced_velocity_m_s(t, rho, a, &Vector3::zeros(), 0.0).unwrap();
         assert!((hover / (t / (2.0 * rho * a)).sqrt() - 1.0).abs() < 1e-9);
-        let fast = mean_induced_velocity_m_s(t, rho, a, &Vector3::new(100.0, 0.0, 0.0), 0.0);
+        let fast = mean_induced_velocity_m_s(t, rho, a, &Vector3::new(100.0, 0.0, 0.0), 0.0).unwrap();
         assert!((fast / (t / (2.0 * rho * a * 100.0)) - 1.0).abs() < 0.01);
-        assert_eq!(mean_induced_velocity_m_s(-1.0, rho, a, &Vector3::zeros(), 0.0), 0.0);
+        assert_eq!(mean_induced_velocity_m_s(-1.0, rho, a, &Vector3::zeros(), 0.0), Ok(0.0));
     }
 }

@@ -105,6 +105,16 @@ fn unusable_value() {
     assert_eq!(line, line_of(&src, "adjacent_hub_distance_m = 1.5"));
 }
 
+/// A wake far-downwash factor outside 0–4 (negative: an upwash from every wake) is rejected.
+#[test]
+fn unusable_interference_factor() {
+    let src = text("quad_forward").replace("wake_far_downwash_factor = 1.05", "wake_far_downwash_factor = -1.0");
+    let (key, message, line) = parse_err(&src);
+    assert_eq!(key, "vehicle.wake_far_downwash_factor");
+    assert!(message.contains("0 to 4"), "{message}");
+    assert_eq!(line, line_of(&src, "wake_far_downwash_factor = -1.0"));
+}
+
 #[test]
 fn mismatched_table_lengths() {
     let src = text("nasa_single").replace("twist_deg = [16.00, ", "twist_deg = [");

@@ -110,7 +110,8 @@ fn trim_state_carries_the_interference() {
         hc.rotor.disc_area_m2(),
         &op.hub_velocity_m_s,
         dv[2],
-    );
+    )
+    .unwrap();
     println!(
         "hexa interference inflow {dv:?} m/s (rotor 3: {:.1} % of its own mean induced velocity {own:.3} m/s, \
          {:.1} % of its total normal inflow {:.3} m/s); quad {:?} m/s",
@@ -165,32 +166,35 @@ fn interference_model_cases() {
     let air = case("quad_forward").air;
     let forward = OperatingPoint::level_flight(air, 28.33, (-10f64).to_radians());
     let hover = OperatingPoint::hover(air);
-    let one = model.extra_inflow_m_s(&[Vector3::zeros()], 1.1, &forward, &[735.75], &[0.0]);
+    let one = model.extra_inflow_m_s(&[Vector3::zeros()], 1.1, &forward, &[735.75], &[0.0]).unwrap();
     assert_eq!(one, vec![0.0]);
     for name in ["nasa_counter_0", "nasa_co_90"] {
         let c = case(name);
         let CaseKind::Rig { hubs, .. } = &c.kind else { unreachable!() };
         let p: Vec<_> = hubs.iter().map(|h| h.position_m).collect();
-        let dv = model.extra_inflow_m_s(&p, c.rotor.radius_m, &OperatingPoint::hover(c.air), &[4.9, 4.9], &[0.0; 2]);
+        let dv = model
+            .extra_inflow_m_s(&p, c.rotor.radius_m, &OperatingPoint::hover(c.air), &[4.9, 4.9], &[0.0; 2])
+            .unwrap();
         assert_eq!(dv, vec![0.0, 0.0], "{name}");
     }
     let c = case("quad_forward");
     let CaseKind::Vehicle { vehicle, .. } = &c.kind else { unreachable!() };
     let p: Vec<_> = vehicle.hubs.iter().map(|h| h.position_m).collect();
-    assert_eq!(model.extra_inflow_m_s(&p, 1.1, &hover, &[735.75; 4], &[0.0; 4]), vec![0.0; 4]);
+    assert_eq!(model.extra_inflow_m_s(&p, 1.1, &hover, &[735.75; 4], &[0.0; 4]).unwrap(), vec![0.0; 4]);
     let tandem = [Vector3::new(1.65, 0.0, 0.0), Vector3::new(-1.65, 0.0, 0.0)];
-    let dv = model.extra_inflow_m_s(&tandem, 1.1, &forward, &[735.75; 2], &[0.0; 2]);
+    let dv = model.extra_inflow_m_s(&tandem, 1.1, &forward, &[735.75; 2], &[0.0; 2]).unwrap();
     let v_front = mean_induced_velocity_m_s(
         735.75,
         air.density_kg_m3,
         1.1 * 1.1 * std::f64::consts::PI,
         &forward.hub_velocity_m_s,
         0.0,
-    );
+    )
+    .unwrap();
     assert!(dv[0] == 0.0 && dv[1] > 0.0 && dv[1] < 2.0 * v_front, "{dv:?}, v̄ {v_front}");
-    let dv = model.extra_inflow_m_s(&p, 1.1, &forward, &[735.75; 4], &[0.0; 4]);
+    let dv = model.extra_inflow_m_s(&p, 1.1, &forward, &[735.75; 4], &[0.0; 4]).unwrap();
     assert!(dv[0] == 0.0 && dv[3] == 0.0 && dv[1] > 0.0 && dv[1] == dv[2], "{dv:?}");
-    let none = WakeInterference::default().extra_inflow_m_s(&p, 1.1, &forward, &[735.75; 4], &[0.0; 4]);
+    let none = WakeInterference::default().extra_inflow_m_s(&p, 1.1, &forward, &[735.75; 4], &[0.0; 4]).unwrap();
     assert_eq!(none, vec![0.0; 4]);
 }
 
