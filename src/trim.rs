@@ -191,6 +191,7 @@ fn solve_rotors<M: RotorModel>(
         })
         .collect::<Result<_, _>>()?;
     cache.extend(missing.into_iter().zip(solved));
+    // Every key was solved above or before: the lookup cannot miss.
     Ok(keys.iter().map(|key| cache.iter().find(|(k, _)| k == key).map(|(_, l)| l.clone()).unwrap()).collect())
 }
 

@@ -12,8 +12,9 @@
 //!
 //!   Δv_k = κ · Σ_j f(s)·A(ℓ)·G(h) · v̄_j
 //!
-//! - f(s) = max(s, 0)/√(s² + R²): wake development downstream, zero beside or ahead of the
-//!   generating disc, → 1 far downstream on the length R of the vortex-cylinder axial development;
+//! - f(s) = max(s, 0)/√(s² + R²): wake development downstream, the growth term of the
+//!   vortex-cylinder axial development v(s)/v̄ = 1 + s/√(s² + R²); zero beside or ahead of the
+//!   generating disc, → 1 far downstream;
 //! - A(ℓ) = (2/π)·(acos q − q·√(1 − q²)), q = ℓ/2R ≤ 1: lens area of two discs of radius R whose
 //!   centres are ℓ apart, over πR² (lateral overlap of the two discs seen along the wake);
 //! - G(h) = b²/(b² + h²), b = πR/4: downwash of the rolled-up trailing vortex pair of an elliptically
@@ -28,10 +29,12 @@
 //! part of the onset flow through the disc (`OperatingPoint::interference_inflow_m_s`).
 //!
 //! # Reference
-//! Leishman, *Principles of Helicopter Aerodynamics* 2nd ed. (2006), §2.14 and §3.2 (momentum
-//! theory, far-wake velocity 2v̄, vortex-cylinder development), §13.3 (tandem and multirotor
-//! interference, wing–tail analogy); Glauert, ARC R&M 1111 (1926) (forward-flight momentum);
-//! Milne-Thomson, *Theoretical Aerodynamics* (1958), §11.3 (trailing-vortex roll-up to πb/4).
+//! Leishman, *Principles of Helicopter Aerodynamics* 2nd ed. (2006): ch. 2 (momentum theory in
+//! hover and forward flight, far-wake velocity 2v̄, wake skew), ch. 10 (vortex-cylinder wake
+//! development), ch. 13 (interactional aerodynamics, tandem rotors, wing–tail analogy); Glauert,
+//! ARC R&M 1111 (1926) (forward-flight momentum); McCormick, *Aerodynamics, Aeronautics, and Flight
+//! Mechanics* 2nd ed. (1995), ch. 4 (roll-up of an elliptic wake to vortices πb/4 apart, downwash
+//! at the tail).
 
 use super::inflow::solve_decreasing;
 use super::{AeroError, OperatingPoint};
