@@ -1,3 +1,4 @@
-//! Result documents: the JSON shapes of the command-line and HTTP contracts.
+//! Result documents: the JSON shapes of the command-line and HTTP contracts, and SVG charts.
 
 pub mod fwh;
+pub mod svg;

@@ -1,0 +1,1529 @@
+//! Dependency-free SVG charts: line, stem, polar and ground contour maps for reports.
+//!
+//! Each chart function returns a self-contained SVG 1.1 document as a `String`; writing it anywhere
+//! is the caller's business. Text uses the generic `sans-serif` family so any renderer can draw it,
+//! every piece of user text is XML-escaped, non-finite values are skipped (never written), and the
+//! output is a pure function of the inputs.
+
+use std::fmt::Write as _;
+
+/// One curve (or one set of stems) with its legend label. `color` is any SVG colour; `None` takes
+/// the palette colour of the series' position. An empty label leaves the series out of the legend.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Series {
+    pub label: String,
+    pub points: Vec<(f64, f64)>,
+    pub color: Option<String>,
+    pub dashed: bool,
+}
+
+impl Series {
+    /// A solid series in the palette colour.
+    pub fn new(label: impl Into<String>, points: Vec<(f64, f64)>) -> Self {
+        Self { label: label.into(), points, color: None, dashed: false }
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Scale {
+    Linear,
+    /// Decades; only positive values are drawn.
+    Log10,
+}
+
+/// A chart axis. `label` carries the unit, e.g. `"frequency [Hz]"`; `range: None` fits the data
+/// and widens it to round tick values.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Axis {
+    pub label: String,
+    pub scale: Scale,
+    pub range: Option<(f64, f64)>,
+}
+
+impl Axis {
+    pub fn linear(label: impl Into<String>) -> Self {
+        Self { label: label.into(), scale: Scale::Linear, range: None }
+    }
+
+    pub fn log10(label: impl Into<String>) -> Self {
+        Self { label: label.into(), scale: Scale::Log10, range: None }
+    }
+
+    pub fn with_range(self, lo: f64, hi: f64) -> Self {
+        Self { range: Some((lo, hi)), ..self }
+    }
+}
+
+/// A gridded ground field. `values[i * y_m.len() + j]` is the value at `(x_m[i], y_m[j])`; the grid
+/// coordinates are cell centres and must be monotonic. Missing values (a short `values`) and
+/// non-finite ones leave their cell blank.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Heatmap {
+    pub x_m: Vec<f64>,
+    pub y_m: Vec<f64>,
+    pub values: Vec<f64>,
+    /// Colour-bar label with its unit, e.g. `"OASPL [dB]"`.
+    pub label: String,
+    /// Blue–white–red map symmetric about 0 (for differences) instead of the level map.
+    pub diverging: bool,
+}
+
+/// What is drawn on top of a contour map.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Overlay {
+    pub sectors: Vec<SectorOutline>,
+    pub markers: Vec<Marker>,
+    pub contour_levels: Vec<f64>,
+}
+
+/// A circular sector centred on the origin; azimuth 0 is +x, positive towards +y.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SectorOutline {
+    pub centre_deg: f64,
+    pub half_width_deg: f64,
+    pub radius_m: f64,
+    pub label: String,
+}
+
+/// A labelled point on the ground, e.g. a rotor hub or the loudest observer.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Marker {
+    pub x_m: f64,
+    pub y_m: f64,
+    pub label: String,
+}
+
+/// Okabe–Ito colours (colour-blind safe), yellow left out because it vanishes on white.
+const PALETTE: [&str; 7] = ["#0072B2", "#D55E00", "#009E73", "#CC79A7", "#E69F00", "#56B4E9", "#000000"];
+
+const VIRIDIS: [[u8; 3]; 11] = [
+    [0x44, 0x01, 0x54],
+    [0x48, 0x24, 0x75],
+    [0x41, 0x44, 0x87],
+    [0x35, 0x5f, 0x8d],
+    [0x2a, 0x78, 0x8e],
+    [0x21, 0x91, 0x8c],
+    [0x22, 0xa8, 0x84],
+    [0x44, 0xbf, 0x70],
+    [0x7a, 0xd1, 0x51],
+    [0xbd, 0xdf, 0x26],
+    [0xfd, 0xe7, 0x25],
+];
+
+/// ColorBrewer RdBu reversed: blue for negative, near-white at 0, red for positive.
+const BLUE_WHITE_RED: [[u8; 3]; 11] = [
+    [0x05, 0x30, 0x61],
+    [0x21, 0x66, 0xac],
+    [0x43, 0x93, 0xc3],
+    [0x92, 0xc5, 0xde],
+    [0xd1, 0xe5, 0xf0],
+    [0xf7, 0xf7, 0xf7],
+    [0xfd, 0xdb, 0xc7],
+    [0xf4, 0xa5, 0x82],
+    [0xd6, 0x60, 0x4d],
+    [0xb2, 0x18, 0x2b],
+    [0x67, 0x00, 0x1f],
+];
+
+const FONT: f64 = 12.0;
+/// Legend labels longer than this are cut with an ellipsis so the plot keeps its width.
+const MAX_LEGEND_CHARS: usize = 36;
+/// Pixel coordinates are kept within this bound: renderers overflow on huge values, and anything
+/// this far out is clipped anyway.
+const MAX_PIXEL: f64 = 1.0e5;
+
+/// Lines (time series, spectra envelopes) with a legend, 1-2-5 ticks and grid lines. Non-finite
+/// points (and non-positive ones on a log axis) break the line; an isolated point gets a dot.
+pub fn line_chart(title: &str, x: &Axis, y: &Axis, series: &[Series]) -> String {
+    cartesian(title, x, y, series, false)
+}
+
+/// Vertical stems from the bottom of the y range with a marker on top (tonal spectra: one stem per
+/// harmonic). Several series sit side by side, a few pixels apart in x, so none hides another.
+pub fn stem_chart(title: &str, x: &Axis, y: &Axis, series: &[Series]) -> String {
+    cartesian(title, x, y, series, true)
+}
+
+/// Polar plot of `(azimuth_deg, value)` points: azimuth 0 at the top (flight direction), positive
+/// counter-clockwise (90° = port, on the left, seen from above); radius linear from `r_range.0` at
+/// the centre to `r_range.1` on the outer ring, values outside clamped onto those. Each series is
+/// a closed curve through its finite points in the given order.
+pub fn polar_chart(title: &str, radial_label: &str, r_range: (f64, f64), series: &[Series]) -> String {
+    let (w, h) = (720.0, 720.0);
+    let mut svg = Svg::new(w, h, title);
+    let entries = legend_entries(series);
+    let legend_bottom = horizontal_legend(&mut svg, &entries, 48.0, w, false);
+    let top = legend_bottom + 40.0;
+    let bottom = h - 80.0;
+    let r_px = ((bottom - top) / 2.0).min(240.0);
+    let (cx, cy) = (w / 2.0, (top + bottom) / 2.0);
+    let (r_lo, r_hi) = padded(finite_pair(r_range).unwrap_or((0.0, 1.0)), false);
+    let to_px = |v: f64| ((v.clamp(r_lo, r_hi) - r_lo) / (r_hi - r_lo)) * r_px;
+    let at = |az_deg: f64, r: f64| {
+        let a = az_deg.to_radians();
+        (cx - r * a.sin(), cy - r * a.cos())
+    };
+
+    svg.raw(r##"<g class="grid" fill="none" stroke="#cccccc" stroke-width="1">"##);
+    let rings = linear_ticks(r_lo, r_hi, 5.0);
+    for t in &rings {
+        let r = to_px(t.value);
+        if r > 0.5 && r < r_px - 0.5 {
+            svg.raw(&format!(r#"<circle cx="{}" cy="{}" r="{}"/>"#, n(cx), n(cy), n(r)));
+        }
+    }
+    for k in 0..12 {
+        let (x1, y1) = at(f64::from(k) * 30.0, r_px);
+        svg.raw(&format!(r#"<line x1="{}" y1="{}" x2="{}" y2="{}"/>"#, n(cx), n(cy), n(x1), n(y1)));
+    }
+    svg.raw("</g>");
+    svg.raw(&format!(
+        r##"<circle class="outer-ring" cx="{}" cy="{}" r="{}" fill="none" stroke="#000000" stroke-width="1.2"/>"##,
+        n(cx),
+        n(cy),
+        n(r_px)
+    ));
+    for k in 0..12 {
+        let az = f64::from(k) * 30.0;
+        let (lx, ly) = at(az, r_px + 14.0);
+        let dx = -az.to_radians().sin();
+        let anchor = if dx < -0.1 {
+            "end"
+        } else if dx > 0.1 {
+            "start"
+        } else {
+            "middle"
+        };
+        let dy = 4.0 - 6.0 * az.to_radians().cos();
+        let text = match k {
+            0 => "0° flight".to_string(),
+            3 => "90° port".to_string(),
+            9 => "270° starboard".to_string(),
+            _ => format!("{}°", k * 30),
+        };
+        svg.text(lx, ly + dy, FONT, anchor, &text, "");
+    }
+
+    svg.raw(r#"<g class="series-layer" fill="none" stroke-width="2">"#);
+    for (k, s) in series.iter().enumerate() {
+        let colour = series_colour(s, k);
+        svg.group_open("series", &s.label);
+        let pts: Vec<(f64, f64)> =
+            s.points.iter().filter(|(a, v)| a.is_finite() && v.is_finite()).map(|&(a, v)| at(a, to_px(v))).collect();
+        match pts.len() {
+            0 => {}
+            1 => svg.raw(&format!(
+                r#"<circle cx="{}" cy="{}" r="3" fill="{}" stroke="none"/>"#,
+                n(pts[0].0),
+                n(pts[0].1),
+                esc(&colour)
+            )),
+            _ => {
+                let mut d = String::new();
+                for (i, (x, y)) in pts.iter().enumerate() {
+                    let _ = write!(d, "{}{} {} ", if i == 0 { "M" } else { "L" }, n(*x), n(*y));
+                }
+                d.push('Z');
+                svg.raw(&format!(r#"<path d="{}" stroke="{}"{}/>"#, d, esc(&colour), dash_attr(s.dashed)));
+            }
+        }
+        svg.raw("</g>");
+    }
+    svg.raw("</g>");
+
+    // Ring values go along the 15° line right of the flight spoke, where curves cross least often.
+    for t in &rings {
+        let r = to_px(t.value);
+        if r > 0.5 {
+            let (x, y) = at(-15.0, r);
+            svg.text(x + 3.0, y + 4.0, 11.0, "start", &t.label.text(), &halo(r#" class="ring-label""#));
+        }
+    }
+    svg.text(cx, h - 18.0, 14.0, "middle", &format!("radius: {radial_label}"), r#" class="axis-label""#);
+    svg.finish()
+}
+
+/// Ground map of `map` with no overlay; see [`contour_map`].
+pub fn heatmap(title: &str, map: &Heatmap) -> String {
+    contour_map(title, map, &Overlay::default())
+}
+
+/// The ground seen from above: x (flight direction) drawn up, y (port) to the left, equal scale in
+/// metres. Cells are coloured with a viridis-like map (blue–white–red symmetric about 0 when
+/// `diverging`) beside a labelled colour bar; iso-lines at `overlay.contour_levels` come from
+/// marching squares on the grid and carry their level where the line is long enough; sector
+/// outlines and labelled markers go on top, and an arrow shows the flight direction.
+pub fn contour_map(title: &str, map: &Heatmap, overlay: &Overlay) -> String {
+    let (w, h) = (800.0, 640.0);
+    let mut svg = Svg::new(w, h, title);
+    let (nx, ny) = (map.x_m.len(), map.y_m.len());
+    let value = |i: usize, j: usize| map.values.get(i * ny + j).copied().unwrap_or(f64::NAN);
+    let x_edges = cell_edges(&map.x_m);
+    let y_edges = cell_edges(&map.y_m);
+
+    let mut xs: Vec<f64> = x_edges.iter().copied().filter(|v| v.is_finite()).collect();
+    let mut ys: Vec<f64> = y_edges.iter().copied().filter(|v| v.is_finite()).collect();
+    for m in overlay.markers.iter().filter(|m| m.x_m.is_finite() && m.y_m.is_finite()) {
+        xs.push(m.x_m);
+        ys.push(m.y_m);
+    }
+    let (x_lo, x_hi) = padded(min_max(xs.into_iter()).unwrap_or((-1.0, 1.0)), false);
+    let (y_lo, y_hi) = padded(min_max(ys.into_iter()).unwrap_or((-1.0, 1.0)), false);
+
+    // Equal metres per pixel on both axes, the map centred in its box.
+    let bx = Rect { x0: 90.0, y0: 50.0, x1: w - 190.0, y1: h - 70.0 };
+    let scale = ((bx.x1 - bx.x0) / (y_hi - y_lo)).min((bx.y1 - bx.y0) / (x_hi - x_lo));
+    let (mw, mh) = ((y_hi - y_lo) * scale, (x_hi - x_lo) * scale);
+    let plot = Rect {
+        x0: (bx.x0 + bx.x1 - mw) / 2.0,
+        x1: (bx.x0 + bx.x1 + mw) / 2.0,
+        y0: (bx.y0 + bx.y1 - mh) / 2.0,
+        y1: (bx.y0 + bx.y1 + mh) / 2.0,
+    };
+    let sx = |y: f64| (plot.x1 - (y - y_lo) * scale).clamp(-MAX_PIXEL, MAX_PIXEL);
+    let sy = |x: f64| (plot.y1 - (x - x_lo) * scale).clamp(-MAX_PIXEL, MAX_PIXEL);
+
+    let finite_values = (0..nx).flat_map(|i| (0..ny).map(move |j| (i, j))).map(|(i, j)| value(i, j));
+    let (c_lo, c_hi) = if map.diverging {
+        let m = finite_values.filter(|v| v.is_finite()).fold(0.0_f64, |m, v| m.max(v.abs()));
+        let m = if m > 0.0 { m } else { 1.0 };
+        (-m, m)
+    } else {
+        padded(min_max(finite_values).unwrap_or((0.0, 1.0)), false)
+    };
+    let colour_of = |v: f64| colormap((v - c_lo) / (c_hi - c_lo), map.diverging);
+
+    let clip = svg.clip_rect(&plot);
+    svg.raw(&format!(r#"<g clip-path="url(#{clip})">"#));
+    svg.raw(r#"<g class="cells">"#);
+    for i in 0..nx {
+        for j in 0..ny {
+            let v = value(i, j);
+            let (xa, xb, ya, yb) = (x_edges[i], x_edges[i + 1], y_edges[j], y_edges[j + 1]);
+            if !(v.is_finite() && xa.is_finite() && xb.is_finite() && ya.is_finite() && yb.is_finite()) {
+                continue;
+            }
+            let (px0, px1) = (sx(ya).min(sx(yb)), sx(ya).max(sx(yb)));
+            let (py0, py1) = (sy(xa).min(sy(xb)), sy(xa).max(sy(xb)));
+            svg.raw(&format!(
+                r#"<rect x="{}" y="{}" width="{}" height="{}" fill="{}"/>"#,
+                n(px0),
+                n(py0),
+                // Half a pixel of overlap hides the anti-aliased seams between neighbours.
+                n(px1 - px0 + 0.5),
+                n(py1 - py0 + 0.5),
+                colour_of(v)
+            ));
+        }
+    }
+    svg.raw("</g>");
+
+    // Centre and width of placed texts, starting with markers and their labels, which go on top.
+    let mut label_boxes: Vec<(f64, f64, f64)> = Vec::new();
+    for m in overlay.markers.iter().filter(|m| m.x_m.is_finite() && m.y_m.is_finite()) {
+        let (px, py) = (sx(m.y_m), sy(m.x_m));
+        let tw = text_width(&m.label, FONT);
+        label_boxes.push((px, py, 12.0));
+        label_boxes.push((px + 7.0 + tw / 2.0, py - 10.0, tw));
+    }
+    let mut labels = String::new();
+    let level_step = level_spacing(&overlay.contour_levels);
+    svg.raw(r##"<g class="contours" fill="none" stroke="#1a1a1a" stroke-width="1">"##);
+    for &level in overlay.contour_levels.iter().filter(|l| l.is_finite()) {
+        let lines = iso_lines(&map.x_m, &map.y_m, &map.values, level);
+        let text = tick_text(level, level_step);
+        let text_w = text_width(&text, 11.0);
+        let mut d = String::new();
+        for line in &lines {
+            let px: Vec<(f64, f64)> = line.iter().map(|&(x, y)| (sx(y), sy(x))).collect();
+            for (k, (a, b)) in px.iter().enumerate() {
+                let _ = write!(d, "{}{} {} ", if k == 0 { "M" } else { "L" }, n(*a), n(*b));
+            }
+            // The first spot along the line that is inside the map and clear of other labels.
+            let free = |&(x, y, _): &(f64, f64, f64)| {
+                x > plot.x0 + text_w / 2.0
+                    && x < plot.x1 - text_w / 2.0
+                    && y > plot.y0 + 8.0
+                    && y < plot.y1 - 8.0
+                    && label_boxes
+                        .iter()
+                        .all(|&(lx, ly, lw)| (lx - x).abs() > (lw + text_w) / 2.0 || (ly - y).abs() > 14.0)
+            };
+            let spot =
+                [0.5, 0.3, 0.7, 0.15, 0.85].into_iter().filter_map(|f| label_spot(&px, text_w + 24.0, f)).find(free);
+            if let Some((x, y, angle)) = spot {
+                label_boxes.push((x, y, text_w));
+                let _ = write!(
+                    labels,
+                    r##"<text x="{x}" y="{y}" font-size="11" text-anchor="middle" dominant-baseline="central" transform="rotate({a} {x} {y})" class="contour-label" fill="#000000" stroke="#ffffff" stroke-width="3" stroke-linejoin="round" paint-order="stroke">{t}</text>"##,
+                    x = n(x),
+                    y = n(y),
+                    a = n(angle),
+                    t = esc(&text)
+                );
+            }
+        }
+        if !d.is_empty() {
+            svg.raw(&format!(r#"<path class="contour" d="{}"/>"#, d.trim_end()));
+        }
+    }
+    svg.raw("</g>");
+    svg.raw(&labels);
+
+    svg.raw(r##"<g class="sectors" fill="none" stroke="#000000" stroke-width="1.5" stroke-dasharray="6 3">"##);
+    let mut sector_labels = Vec::new();
+    for s in &overlay.sectors {
+        if !(s.centre_deg.is_finite() && s.half_width_deg.is_finite() && s.radius_m.is_finite()) {
+            continue;
+        }
+        let ground = |az_deg: f64, r: f64| {
+            let a = az_deg.to_radians();
+            (sx(r * a.sin()), sy(r * a.cos()))
+        };
+        let half = s.half_width_deg.abs().min(180.0);
+        let steps = ((2.0 * half / 2.0).ceil() as usize).max(1);
+        let mut d = String::new();
+        let (ox, oy) = ground(0.0, 0.0);
+        let _ = write!(d, "M{} {} ", n(ox), n(oy));
+        for k in 0..=steps {
+            let az = s.centre_deg - half + 2.0 * half * (k as f64) / (steps as f64);
+            let (px, py) = ground(az, s.radius_m);
+            let _ = write!(d, "L{} {} ", n(px), n(py));
+        }
+        d.push('Z');
+        svg.raw(&format!(r#"<path class="sector" d="{d}"/>"#));
+        if !s.label.is_empty() {
+            let (lx, ly) = ground(s.centre_deg, 0.8 * s.radius_m);
+            let tw = text_width(&s.label, FONT);
+            sector_labels.push((
+                lx.clamp(plot.x0 + tw / 2.0 + 2.0, plot.x1 - tw / 2.0 - 2.0),
+                ly.clamp(plot.y0 + 14.0, plot.y1 - 6.0),
+                s.label.clone(),
+            ));
+        }
+    }
+    svg.raw("</g>");
+    for (x, y, label) in &sector_labels {
+        svg.text(*x, *y, FONT, "middle", label, &halo(" class=\"sector-label\""));
+    }
+    svg.raw("</g>");
+
+    for m in overlay.markers.iter().filter(|m| m.x_m.is_finite() && m.y_m.is_finite()) {
+        let (px, py) = (sx(m.y_m), sy(m.x_m));
+        svg.raw(&format!(
+            r##"<circle class="marker" cx="{}" cy="{}" r="4" fill="#ffffff" stroke="#000000" stroke-width="1.5"/>"##,
+            n(px),
+            n(py)
+        ));
+        if !m.label.is_empty() {
+            // Labels go right of the marker unless that would leave the map.
+            let tw = text_width(&m.label, FONT);
+            let (lx, anchor) = if px + 7.0 + tw < plot.x1 { (px + 7.0, "start") } else { (px - 7.0, "end") };
+            svg.text(lx, py - 6.0, FONT, anchor, &m.label, &halo(" class=\"marker-label\""));
+        }
+    }
+
+    svg.raw(&format!(
+        r##"<rect x="{}" y="{}" width="{}" height="{}" fill="none" stroke="#000000"/>"##,
+        n(plot.x0),
+        n(plot.y0),
+        n(plot.x1 - plot.x0),
+        n(plot.y1 - plot.y0)
+    ));
+    for t in linear_ticks(x_lo, x_hi, (mh / 60.0).max(2.0)) {
+        let y = sy(t.value);
+        svg.raw(&format!(
+            r##"<line x1="{}" y1="{y}" x2="{}" y2="{y}" stroke="#000000"/>"##,
+            n(plot.x0 - 5.0),
+            n(plot.x0),
+            y = n(y)
+        ));
+        svg.text(plot.x0 - 8.0, y + 4.0, FONT, "end", &t.label.text(), r#" class="tick-label""#);
+    }
+    for t in linear_ticks(y_lo, y_hi, (mw / 80.0).max(2.0)) {
+        let x = sx(t.value);
+        svg.raw(&format!(
+            r##"<line x1="{x}" y1="{}" x2="{x}" y2="{}" stroke="#000000"/>"##,
+            n(plot.y1),
+            n(plot.y1 + 5.0),
+            x = n(x)
+        ));
+        svg.text(x, plot.y1 + 19.0, FONT, "middle", &t.label.text(), r#" class="tick-label""#);
+    }
+    svg.text(
+        (plot.x0 + plot.x1) / 2.0,
+        plot.y1 + 42.0,
+        14.0,
+        "middle",
+        "y [m] (positive to port, left)",
+        r#" class="axis-label""#,
+    );
+    svg.rotated_text(
+        plot.x0 - 58.0,
+        (plot.y0 + plot.y1) / 2.0,
+        14.0,
+        "x [m] (flight direction, up)",
+        r#" class="axis-label""#,
+    );
+
+    // Colour bar beside the map, its bottom left free for the flight-direction arrow.
+    let bar = Rect { x0: plot.x1 + 28.0, x1: plot.x1 + 46.0, y0: bx.y0, y1: bx.y1 - 110.0 };
+    let stops = if map.diverging { &BLUE_WHITE_RED } else { &VIRIDIS };
+    let gradient = format!("{}-colour-bar", svg.id);
+    svg.raw(&format!(r#"<defs><linearGradient id="{gradient}" x1="0" y1="1" x2="0" y2="0">"#));
+    for (k, c) in stops.iter().enumerate() {
+        svg.raw(&format!(
+            r##"<stop offset="{}" stop-color="#{:02x}{:02x}{:02x}"/>"##,
+            n(k as f64 / (stops.len() - 1) as f64),
+            c[0],
+            c[1],
+            c[2]
+        ));
+    }
+    svg.raw("</linearGradient></defs>");
+    svg.raw(&format!(
+        r##"<rect class="colour-bar" x="{}" y="{}" width="{}" height="{}" fill="url(#{})" stroke="#000000"/>"##,
+        n(bar.x0),
+        n(bar.y0),
+        n(bar.x1 - bar.x0),
+        n(bar.y1 - bar.y0),
+        gradient
+    ));
+    let mut widest: f64 = 0.0;
+    for t in linear_ticks(c_lo, c_hi, ((bar.y1 - bar.y0) / 50.0).max(2.0)) {
+        let y = bar.y1 - (t.value - c_lo) / (c_hi - c_lo) * (bar.y1 - bar.y0);
+        svg.raw(&format!(
+            r##"<line x1="{}" y1="{y}" x2="{}" y2="{y}" stroke="#000000"/>"##,
+            n(bar.x1),
+            n(bar.x1 + 4.0),
+            y = n(y)
+        ));
+        let text = t.label.text();
+        widest = widest.max(text_width(&text, FONT));
+        svg.text(bar.x1 + 7.0, y + 4.0, FONT, "start", &text, r#" class="tick-label""#);
+    }
+    svg.rotated_text(bar.x1 + 20.0 + widest, (bar.y0 + bar.y1) / 2.0, 14.0, &map.label, r#" class="colour-bar-label""#);
+
+    let ax = (bar.x0 + bar.x1) / 2.0;
+    let (tip, base) = (bx.y1 - 78.0, bx.y1 - 30.0);
+    svg.raw(&format!(
+        r##"<g class="flight-arrow" stroke="#000000" stroke-width="2" fill="#000000"><line x1="{ax}" y1="{b}" x2="{ax}" y2="{t2}"/><path d="M{ax} {t} L{l} {t3} L{r} {t3} Z"/></g>"##,
+        ax = n(ax),
+        b = n(base),
+        t = n(tip),
+        t2 = n(tip + 8.0),
+        t3 = n(tip + 12.0),
+        l = n(ax - 6.0),
+        r = n(ax + 6.0)
+    ));
+    svg.text(ax, base + 16.0, FONT, "middle", "flight", "");
+    svg.finish()
+}
+
+/// Iso-lines of a gridded field at `level` by marching squares, in grid coordinates `(x, y)`.
+/// Lines are chained across cells; a closed line repeats its first point at the end. Cells with a
+/// non-finite corner are skipped; saddles are resolved by the mean of the four corners.
+fn iso_lines(xs: &[f64], ys: &[f64], values: &[f64], level: f64) -> Vec<Vec<(f64, f64)>> {
+    let (nx, ny) = (xs.len(), ys.len());
+    if nx < 2 || ny < 2 || !level.is_finite() {
+        return Vec::new();
+    }
+    let v = |i: usize, j: usize| values.get(i * ny + j).copied().unwrap_or(f64::NAN);
+    let n_h = (nx - 1) * ny;
+    let h_edge = |i: usize, j: usize| i * ny + j;
+    let v_edge = |i: usize, j: usize| n_h + i * (ny - 1) + j;
+    let crossing = |e: usize| -> (f64, f64) {
+        let ((i0, j0), (i1, j1)) = if e < n_h {
+            ((e / ny, e % ny), (e / ny + 1, e % ny))
+        } else {
+            let k = e - n_h;
+            ((k / (ny - 1), k % (ny - 1)), (k / (ny - 1), k % (ny - 1) + 1))
+        };
+        let (a, b) = (v(i0, j0), v(i1, j1));
+        let t = ((level - a) / (b - a)).clamp(0.0, 1.0);
+        (xs[i0] + t * (xs[i1] - xs[i0]), ys[j0] + t * (ys[j1] - ys[j0]))
+    };
+
+    let mut segments: Vec<(usize, usize)> = Vec::new();
+    for i in 0..nx - 1 {
+        for j in 0..ny - 1 {
+            let c = [v(i, j), v(i + 1, j), v(i + 1, j + 1), v(i, j + 1)];
+            if c.iter().any(|x| !x.is_finite()) {
+                continue;
+            }
+            let above = c.map(|x| x >= level);
+            // Edges between corners 0-1, 1-2, 3-2, 0-3.
+            let e = [h_edge(i, j), v_edge(i + 1, j), h_edge(i, j + 1), v_edge(i, j)];
+            let cut = [above[0] != above[1], above[1] != above[2], above[3] != above[2], above[0] != above[3]];
+            let crossed: Vec<usize> = (0..4).filter(|&k| cut[k]).collect();
+            match crossed.len() {
+                2 => segments.push((e[crossed[0]], e[crossed[1]])),
+                4 => {
+                    let centre_above = c.iter().sum::<f64>() / 4.0 >= level;
+                    if centre_above == above[0] {
+                        segments.push((e[0], e[1]));
+                        segments.push((e[2], e[3]));
+                    } else {
+                        segments.push((e[3], e[0]));
+                        segments.push((e[1], e[2]));
+                    }
+                }
+                _ => {}
+            }
+        }
+    }
+
+    // Every edge touches at most two segments, so the segments form simple chains and cycles.
+    let n_edges = n_h + nx * (ny - 1);
+    let mut touching = vec![[usize::MAX; 2]; n_edges];
+    for (s, &(a, b)) in segments.iter().enumerate() {
+        for e in [a, b] {
+            let slot = if touching[e][0] == usize::MAX { 0 } else { 1 };
+            touching[e][slot] = s;
+        }
+    }
+    let degree = |e: usize| touching[e].iter().filter(|&&s| s != usize::MAX).count();
+    let mut used = vec![false; segments.len()];
+    let mut lines = Vec::new();
+    let walk = |start_seg: usize, start_edge: usize, used: &mut Vec<bool>| {
+        let mut line = vec![crossing(start_edge)];
+        let (mut seg, mut edge) = (start_seg, start_edge);
+        loop {
+            used[seg] = true;
+            let (a, b) = segments[seg];
+            edge = if a == edge { b } else { a };
+            line.push(crossing(edge));
+            match touching[edge].iter().copied().find(|&s| s != usize::MAX && !used[s]) {
+                Some(next) => seg = next,
+                None => break,
+            }
+        }
+        line
+    };
+    for s in 0..segments.len() {
+        if used[s] {
+            continue;
+        }
+        let (a, b) = segments[s];
+        if degree(a) == 1 {
+            lines.push(walk(s, a, &mut used));
+        } else if degree(b) == 1 {
+            lines.push(walk(s, b, &mut used));
+        }
+    }
+    for s in 0..segments.len() {
+        if !used[s] {
+            lines.push(walk(s, segments[s].0, &mut used));
+        }
+    }
+    lines
+}
+
+fn cartesian(title: &str, x: &Axis, y: &Axis, series: &[Series], stems: bool) -> String {
+    let (w, h) = (800.0, 600.0);
+    let mut svg = Svg::new(w, h, title);
+    let xs = series.iter().flat_map(|s| s.points.iter().map(|p| p.0));
+    let ys = series.iter().flat_map(|s| s.points.iter().map(|p| p.1));
+    let (x_lo, x_hi) = axis_range(x, xs, false);
+    let (y_lo, y_hi) = axis_range(y, ys, stems);
+
+    let entries = legend_entries(series);
+    let legend_w = if entries.is_empty() {
+        0.0
+    } else {
+        entries.iter().map(|e| text_width(&e.label, FONT)).fold(0.0, f64::max) + 48.0
+    };
+    let y_target = 8.0;
+    let y_ticks = ticks(y.scale, y_lo, y_hi, y_target);
+    let y_label_w = y_ticks.iter().filter(|t| t.labelled).map(|t| t.label.width(FONT)).fold(0.0, f64::max);
+    let plot = Rect { x0: 46.0 + y_label_w, x1: w - 24.0 - legend_w, y0: 52.0, y1: h - 62.0 };
+    let x_ticks = ticks(x.scale, x_lo, x_hi, ((plot.x1 - plot.x0) / 90.0).max(2.0));
+    let mx = Mapper::new(x.scale, x_lo, x_hi, plot.x0, plot.x1);
+    let my = Mapper::new(y.scale, y_lo, y_hi, plot.y1, plot.y0);
+
+    svg.raw(r#"<g class="grid" fill="none" stroke-width="1">"#);
+    for t in &x_ticks {
+        if let Some(px) = mx.px(t.value) {
+            let colour = if t.major { "#d9d9d9" } else { "#efefef" };
+            svg.raw(&format!(
+                r#"<line x1="{px}" y1="{}" x2="{px}" y2="{}" stroke="{colour}"/>"#,
+                n(plot.y0),
+                n(plot.y1),
+                px = n(px)
+            ));
+        }
+    }
+    for t in &y_ticks {
+        if let Some(py) = my.px(t.value) {
+            let colour = if t.major { "#d9d9d9" } else { "#efefef" };
+            svg.raw(&format!(
+                r#"<line x1="{}" y1="{py}" x2="{}" y2="{py}" stroke="{colour}"/>"#,
+                n(plot.x0),
+                n(plot.x1),
+                py = n(py)
+            ));
+        }
+    }
+    svg.raw("</g>");
+
+    let clip = svg.clip_rect(&plot);
+    svg.raw(&format!(r#"<g clip-path="url(#{clip})" fill="none" stroke-width="{}">"#, if stems { "1.5" } else { "2" }));
+    let n_series = series.len() as f64;
+    for (k, s) in series.iter().enumerate() {
+        let colour = esc(&series_colour(s, k));
+        svg.group_open("series", &s.label);
+        let pts: Vec<Option<(f64, f64)>> = s.points.iter().map(|&(a, b)| Some((mx.px(a)?, my.px(b)?))).collect();
+        if stems {
+            let offset = (k as f64 - (n_series - 1.0) / 2.0) * 4.0;
+            let mut d = String::new();
+            let mut marks = String::new();
+            for &(px, py) in pts.iter().flatten() {
+                let px = px + offset;
+                let _ = write!(d, "M{} {} V{} ", n(px), n(plot.y1), n(py));
+                marks.push_str(&marker_shape(k, px, py, &colour));
+            }
+            if !d.is_empty() {
+                svg.raw(&format!(r#"<path d="{}" stroke="{colour}"{}/>"#, d.trim_end(), dash_attr(s.dashed)));
+                svg.raw(&marks);
+            }
+        } else {
+            let mut d = String::new();
+            let mut dots = String::new();
+            for run in pts.split(|p| p.is_none()).filter(|r| !r.is_empty()) {
+                let run: Vec<(f64, f64)> = run.iter().flatten().copied().collect();
+                if run.len() == 1 {
+                    let _ = write!(
+                        dots,
+                        r#"<circle cx="{}" cy="{}" r="3" fill="{colour}" stroke="none"/>"#,
+                        n(run[0].0),
+                        n(run[0].1)
+                    );
+                }
+                for (i, (a, b)) in run.iter().enumerate() {
+                    let _ = write!(d, "{}{} {} ", if i == 0 { "M" } else { "L" }, n(*a), n(*b));
+                }
+            }
+            if !d.is_empty() {
+                svg.raw(&format!(
+                    r#"<path d="{}" stroke="{colour}" stroke-linejoin="round"{}/>"#,
+                    d.trim_end(),
+                    dash_attr(s.dashed)
+                ));
+            }
+            svg.raw(&dots);
+        }
+        svg.raw("</g>");
+    }
+    svg.raw("</g>");
+
+    svg.raw(&format!(
+        r##"<rect x="{}" y="{}" width="{}" height="{}" fill="none" stroke="#000000"/>"##,
+        n(plot.x0),
+        n(plot.y0),
+        n(plot.x1 - plot.x0),
+        n(plot.y1 - plot.y0)
+    ));
+    for t in x_ticks.iter().filter(|t| t.labelled) {
+        if let Some(px) = mx.px(t.value) {
+            svg.raw(&format!(
+                r##"<line x1="{px}" y1="{}" x2="{px}" y2="{}" stroke="#000000"/>"##,
+                n(plot.y1),
+                n(plot.y1 + 5.0),
+                px = n(px)
+            ));
+            svg.label(px, plot.y1 + 19.0, FONT, "middle", &t.label, r#" class="tick-label""#);
+        }
+    }
+    for t in y_ticks.iter().filter(|t| t.labelled) {
+        if let Some(py) = my.px(t.value) {
+            svg.raw(&format!(
+                r##"<line x1="{}" y1="{py}" x2="{}" y2="{py}" stroke="#000000"/>"##,
+                n(plot.x0 - 5.0),
+                n(plot.x0),
+                py = n(py)
+            ));
+            svg.label(plot.x0 - 8.0, py + 4.0, FONT, "end", &t.label, r#" class="tick-label""#);
+        }
+    }
+    svg.text((plot.x0 + plot.x1) / 2.0, h - 18.0, 14.0, "middle", &x.label, r#" class="axis-label""#);
+    svg.rotated_text(20.0, (plot.y0 + plot.y1) / 2.0, 14.0, &y.label, r#" class="axis-label""#);
+
+    let lx = plot.x1 + 14.0;
+    for (row, e) in entries.iter().enumerate() {
+        let ly = plot.y0 + 12.0 + 20.0 * row as f64;
+        svg.raw(&legend_key(e, lx, ly, stems));
+        svg.text(lx + 34.0, ly + 4.0, FONT, "start", &e.label, r#" class="legend""#);
+    }
+    svg.finish()
+}
+
+struct LegendEntry {
+    label: String,
+    colour: String,
+    dashed: bool,
+    index: usize,
+}
+
+fn legend_entries(series: &[Series]) -> Vec<LegendEntry> {
+    series
+        .iter()
+        .enumerate()
+        .filter(|(_, s)| !s.label.is_empty())
+        .map(|(k, s)| {
+            let label = if s.label.chars().count() > MAX_LEGEND_CHARS {
+                s.label.chars().take(MAX_LEGEND_CHARS - 1).chain(std::iter::once('…')).collect()
+            } else {
+                s.label.clone()
+            };
+            LegendEntry { label, colour: series_colour(s, k), dashed: s.dashed, index: k }
+        })
+        .collect()
+}
+
+fn legend_key(e: &LegendEntry, x: f64, y: f64, stems: bool) -> String {
+    let colour = esc(&e.colour);
+    let line = format!(
+        r#"<line x1="{}" y1="{y}" x2="{}" y2="{y}" stroke="{colour}" stroke-width="2"{}/>"#,
+        n(x),
+        n(x + 26.0),
+        dash_attr(e.dashed),
+        y = n(y)
+    );
+    if stems { line + &marker_shape(e.index, x + 13.0, y, &colour) } else { line }
+}
+
+/// Legend entries in rows across the page from `top`; returns the y below the last row.
+fn horizontal_legend(svg: &mut Svg, entries: &[LegendEntry], top: f64, width: f64, stems: bool) -> f64 {
+    if entries.is_empty() {
+        return top;
+    }
+    let (mut x, mut y) = (40.0, top + 10.0);
+    for e in entries {
+        let item_w = 34.0 + text_width(&e.label, FONT) + 18.0;
+        if x > 40.0 && x + item_w > width - 40.0 {
+            x = 40.0;
+            y += 20.0;
+        }
+        svg.raw(&legend_key(e, x, y, stems));
+        svg.text(x + 34.0, y + 4.0, FONT, "start", &e.label, r#" class="legend""#);
+        x += item_w;
+    }
+    y + 10.0
+}
+
+/// Circle, square, triangle, diamond in turn, so stems stay apart in black-and-white print.
+fn marker_shape(k: usize, x: f64, y: f64, colour: &str) -> String {
+    let s = 4.0;
+    match k % 4 {
+        0 => format!(r#"<circle cx="{}" cy="{}" r="{}" fill="{colour}" stroke="none"/>"#, n(x), n(y), n(s)),
+        1 => format!(
+            r#"<rect x="{}" y="{}" width="{}" height="{}" fill="{colour}" stroke="none"/>"#,
+            n(x - s),
+            n(y - s),
+            n(2.0 * s),
+            n(2.0 * s)
+        ),
+        2 => format!(
+            r#"<path d="M{} {} L{} {} L{} {} Z" fill="{colour}" stroke="none"/>"#,
+            n(x),
+            n(y - 1.2 * s),
+            n(x + 1.1 * s),
+            n(y + 0.8 * s),
+            n(x - 1.1 * s),
+            n(y + 0.8 * s)
+        ),
+        _ => format!(
+            r#"<path d="M{} {} L{} {} L{} {} L{} {} Z" fill="{colour}" stroke="none"/>"#,
+            n(x),
+            n(y - 1.3 * s),
+            n(x + 1.3 * s),
+            n(y),
+            n(x),
+            n(y + 1.3 * s),
+            n(x - 1.3 * s),
+            n(y)
+        ),
+    }
+}
+
+fn series_colour(s: &Series, k: usize) -> String {
+    s.color.clone().unwrap_or_else(|| PALETTE[k % PALETTE.len()].to_string())
+}
+
+fn dash_attr(dashed: bool) -> &'static str {
+    if dashed { r#" stroke-dasharray="7 4""# } else { "" }
+}
+
+fn halo(extra: &str) -> String {
+    format!(r##"{extra} stroke="#ffffff" stroke-width="3" stroke-linejoin="round" paint-order="stroke""##)
+}
+
+#[derive(Debug, Clone, Copy)]
+struct Rect {
+    x0: f64,
+    y0: f64,
+    x1: f64,
+    y1: f64,
+}
+
+/// Data value to pixel along one axis; `None` for values the scale cannot show.
+struct Mapper {
+    log: bool,
+    lo: f64,
+    hi: f64,
+    p_lo: f64,
+    p_hi: f64,
+}
+
+impl Mapper {
+    fn new(scale: Scale, lo: f64, hi: f64, p_lo: f64, p_hi: f64) -> Self {
+        let log = scale == Scale::Log10;
+        if log { Self { log, lo: lo.log10(), hi: hi.log10(), p_lo, p_hi } } else { Self { log, lo, hi, p_lo, p_hi } }
+    }
+
+    fn px(&self, v: f64) -> Option<f64> {
+        let v = if self.log { if v > 0.0 { v.log10() } else { return None } } else { v };
+        if !v.is_finite() {
+            return None;
+        }
+        let p = self.p_lo + (v - self.lo) / (self.hi - self.lo) * (self.p_hi - self.p_lo);
+        Some(p.clamp(-MAX_PIXEL, MAX_PIXEL))
+    }
+}
+
+/// The axis range: the user's if usable, else the data's widened to whole ticks (whole decades on
+/// a log axis). `low_margin` leaves room under the smallest value so its stem stays visible.
+fn axis_range(axis: &Axis, data: impl Iterator<Item = f64>, low_margin: bool) -> (f64, f64) {
+    let log = axis.scale == Scale::Log10;
+    // Values beyond these bounds are clamped so that the span and its ticks stay finite.
+    let (min, max) = if log { (1e-300, 1e300) } else { (-1e300, 1e300) };
+    let usable = |v: f64| v.is_finite() && (!log || v > 0.0);
+    let data = data.filter(|&v| usable(v)).map(|v| v.clamp(min, max));
+    if let Some((a, b)) = axis.range
+        && usable(a)
+        && usable(b)
+    {
+        return padded((a.min(b).clamp(min, max), a.max(b).clamp(min, max)), log);
+    }
+    let Some((lo, hi)) = min_max(data) else {
+        return if log { (1.0, 10.0) } else { (0.0, 1.0) };
+    };
+    let (lo, hi) = padded((lo, hi), log);
+    if log {
+        let lo = if low_margin { lo / 10f64.powf(0.1 * (hi / lo).log10().max(1.0)) } else { lo };
+        (10f64.powf((lo.log10() + 1e-9).floor()), 10f64.powf((hi.log10() - 1e-9).ceil()))
+    } else {
+        let lo = if low_margin { lo - 0.05 * (hi - lo) } else { lo };
+        let step = nice_step(hi - lo, 8.0);
+        ((lo / step + 1e-9).floor() * step, (hi / step - 1e-9).ceil() * step)
+    }
+}
+
+/// Widens an empty range: ±10 % about a value, ±1 about (nearly) zero, half a decade on log axes.
+/// The result is finite with `lo < hi`.
+fn padded((lo, hi): (f64, f64), log: bool) -> (f64, f64) {
+    // Keeps `hi - lo` finite for data near the ends of the f64 range.
+    let (lo, hi) = (lo.clamp(-1e300, 1e300), hi.clamp(-1e300, 1e300));
+    if hi > lo {
+        (lo, hi)
+    } else if log {
+        (lo / 10f64.sqrt(), lo * 10f64.sqrt())
+    } else if lo.abs() > 1e-200 {
+        (lo - 0.1 * lo.abs(), lo + 0.1 * lo.abs())
+    } else {
+        (lo - 1.0, lo + 1.0)
+    }
+}
+
+fn finite_pair((a, b): (f64, f64)) -> Option<(f64, f64)> {
+    (a.is_finite() && b.is_finite()).then(|| (a.min(b), a.max(b)))
+}
+
+fn min_max(values: impl Iterator<Item = f64>) -> Option<(f64, f64)> {
+    values.filter(|v| v.is_finite()).fold(None, |acc, v| match acc {
+        None => Some((v, v)),
+        Some((lo, hi)) => Some((lo.min(v), hi.max(v))),
+    })
+}
+
+/// Cell boundaries around grid centres: midpoints inside, half a spacing beyond the ends.
+fn cell_edges(c: &[f64]) -> Vec<f64> {
+    match c.len() {
+        0 => Vec::new(),
+        1 => vec![c[0] - 0.5, c[0] + 0.5],
+        len => {
+            let mut e = Vec::with_capacity(len + 1);
+            e.push(c[0] - 0.5 * (c[1] - c[0]));
+            e.extend(c.windows(2).map(|w| 0.5 * (w[0] + w[1])));
+            e.push(c[len - 1] + 0.5 * (c[len - 1] - c[len - 2]));
+            e
+        }
+    }
+}
+
+/// The smallest gap between distinct contour levels, which sets how many decimals they need.
+fn level_spacing(levels: &[f64]) -> f64 {
+    let mut l: Vec<f64> = levels.iter().copied().filter(|v| v.is_finite()).collect();
+    l.sort_by(f64::total_cmp);
+    let gap = l.windows(2).map(|w| w[1] - w[0]).filter(|&g| g > 0.0).fold(f64::INFINITY, f64::min);
+    if gap.is_finite() {
+        nice_step(gap, 1.0)
+    } else {
+        l.first().map_or(1.0, |v| if *v == 0.0 { 1.0 } else { nice_step(v.abs(), 10.0) })
+    }
+}
+
+/// The point `fraction` of the way along a polyline and the text angle there (kept upright), if the
+/// line is at least `min_len` pixels long.
+fn label_spot(pts: &[(f64, f64)], min_len: f64, fraction: f64) -> Option<(f64, f64, f64)> {
+    let seg_len = |a: (f64, f64), b: (f64, f64)| (b.0 - a.0).hypot(b.1 - a.1);
+    let total: f64 = pts.windows(2).map(|w| seg_len(w[0], w[1])).sum();
+    if total < min_len {
+        return None;
+    }
+    let mut walked = 0.0;
+    for w in pts.windows(2) {
+        let l = seg_len(w[0], w[1]);
+        if walked + l >= fraction * total && l > 0.0 {
+            let t = (fraction * total - walked) / l;
+            let (x, y) = (w[0].0 + t * (w[1].0 - w[0].0), w[0].1 + t * (w[1].1 - w[0].1));
+            let mut angle = (w[1].1 - w[0].1).atan2(w[1].0 - w[0].0).to_degrees();
+            if angle > 90.0 {
+                angle -= 180.0;
+            } else if angle < -90.0 {
+                angle += 180.0;
+            }
+            return Some((x, y, angle));
+        }
+        walked += l;
+    }
+    None
+}
+
+fn colormap(t: f64, diverging: bool) -> String {
+    let stops = if diverging { &BLUE_WHITE_RED } else { &VIRIDIS };
+    let u = t.clamp(0.0, 1.0) * (stops.len() - 1) as f64;
+    let k = (u.floor() as usize).min(stops.len() - 2);
+    let f = u - k as f64;
+    let mix = |c: usize| (f64::from(stops[k][c]) * (1.0 - f) + f64::from(stops[k + 1][c]) * f).round() as u8;
+    format!("#{:02x}{:02x}{:02x}", mix(0), mix(1), mix(2))
+}
+
+/// A tick label: a plain number, or a power of ten written with a superscript exponent.
+#[derive(Debug, Clone, PartialEq)]
+enum TickLabel {
+    Plain(String),
+    Pow10(i32),
+}
+
+impl TickLabel {
+    fn text(&self) -> String {
+        match self {
+            TickLabel::Plain(s) => s.clone(),
+            TickLabel::Pow10(k) => format!("1e{k}"),
+        }
+    }
+
+    fn width(&self, size: f64) -> f64 {
+        match self {
+            TickLabel::Plain(s) => text_width(s, size),
+            TickLabel::Pow10(k) => text_width("10", size) + text_width(&k.to_string(), 0.75 * size),
+        }
+    }
+}
+
+struct Tick {
+    value: f64,
+    label: TickLabel,
+    /// Major ticks get a darker grid line.
+    major: bool,
+    labelled: bool,
+}
+
+fn ticks(scale: Scale, lo: f64, hi: f64, target: f64) -> Vec<Tick> {
+    match scale {
+        Scale::Linear => linear_ticks(lo, hi, target),
+        Scale::Log10 => log_ticks(lo, hi, target),
+    }
+}
+
+/// Multiples of a 1-2-5 step inside `[lo, hi]`, about `target` of them.
+fn linear_ticks(lo: f64, hi: f64, target: f64) -> Vec<Tick> {
+    let step = nice_step(hi - lo, target);
+    let first = (lo / step - 1e-9).ceil() as i64;
+    let last = (hi / step + 1e-9).floor() as i64;
+    (first..=last)
+        .take(200)
+        .map(|k| {
+            let value = k as f64 * step;
+            Tick { value, label: TickLabel::Plain(tick_text(value, step)), major: true, labelled: true }
+        })
+        .collect()
+}
+
+/// Decades (every n-th when there are many), with 2…9 minor lines; when fewer than three decades
+/// show, 2 and 5 are labelled too, and all minors when no decade shows.
+fn log_ticks(lo: f64, hi: f64, target: f64) -> Vec<Tick> {
+    let (d0, d1) = ((lo.log10() + 1e-9).floor() as i32, (hi.log10() - 1e-9).ceil() as i32);
+    let stride = (f64::from(d1 - d0) / target).ceil().max(1.0) as i32;
+    let inside = |v: f64| v >= lo * (1.0 - 1e-9) && v <= hi * (1.0 + 1e-9);
+    let decades = (d0..=d1).filter(|d| d.rem_euclid(stride) == 0 && inside(10f64.powi(*d))).count();
+    let mut out = Vec::new();
+    for d in d0..=d1 {
+        let decade = 10f64.powi(d);
+        if d.rem_euclid(stride) == 0 && inside(decade) {
+            let label =
+                if (-3..=4).contains(&d) { TickLabel::Plain(tick_text(decade, decade)) } else { TickLabel::Pow10(d) };
+            out.push(Tick { value: decade, label, major: true, labelled: true });
+        }
+        if stride == 1 {
+            for m in 2..=9 {
+                let value = f64::from(m) * decade;
+                if inside(value) {
+                    let labelled = decades == 0 || (decades < 3 && (m == 2 || m == 5));
+                    let label = TickLabel::Plain(tick_text(value, decade));
+                    out.push(Tick { value, label, major: false, labelled });
+                }
+            }
+        }
+    }
+    out
+}
+
+/// A step of 1, 2 or 5 times a power of ten giving about `target` intervals over `span`.
+fn nice_step(span: f64, target: f64) -> f64 {
+    let raw = (span / target.max(1.0)).abs();
+    if !(raw.is_finite() && raw > 0.0) {
+        return 1.0;
+    }
+    let mag = 10f64.powf(raw.log10().floor());
+    let f = raw / mag;
+    let m = if f <= 1.0 + 1e-9 {
+        1.0
+    } else if f <= 2.0 + 1e-9 {
+        2.0
+    } else if f <= 5.0 + 1e-9 {
+        5.0
+    } else {
+        10.0
+    };
+    m * mag
+}
+
+/// `v` written with the decimals a tick `step` needs; exponent form for very large or small
+/// magnitudes; a true minus sign.
+fn tick_text(v: f64, step: f64) -> String {
+    if v.abs() < step * 1e-6 {
+        return "0".to_string();
+    }
+    let s = if v.abs() >= 1e6 || step < 1e-4 {
+        let sig = ((v.abs().log10().floor() - (step.log10() + 1e-9).floor()) as usize).min(15);
+        format!("{:.*e}", sig, v)
+    } else {
+        let decimals = (-(step.log10() + 1e-9).floor()).max(0.0) as usize;
+        format!("{:.*}", decimals, v)
+    };
+    s.replace('-', "\u{2212}")
+}
+
+/// Rough advance of sans-serif text, enough to keep labels apart.
+fn text_width(s: &str, size: f64) -> f64 {
+    s.chars().count() as f64 * 0.56 * size
+}
+
+/// A pixel coordinate with two decimals at most; non-finite values never reach here.
+fn n(v: f64) -> String {
+    debug_assert!(v.is_finite());
+    let v = if v.is_finite() { v } else { 0.0 };
+    let s = format!("{v:.2}");
+    let s = s.trim_end_matches('0').trim_end_matches('.');
+    if s == "-0" { "0".to_string() } else { s.to_string() }
+}
+
+/// Text for XML content and attribute values; characters XML 1.0 forbids are dropped.
+fn esc(s: &str) -> String {
+    let mut out = String::with_capacity(s.len());
+    for c in s.chars() {
+        match c {
+            '&' => out.push_str("&amp;"),
+            '<' => out.push_str("&lt;"),
+            '>' => out.push_str("&gt;"),
+            '"' => out.push_str("&quot;"),
+            '\'' => out.push_str("&apos;"),
+            '\t' | '\n' | '\r' => out.push(c),
+            c if (c as u32) < 0x20 || c == '\u{fffe}' || c == '\u{ffff}' => {}
+            c => out.push(c),
+        }
+    }
+    out
+}
+
+/// Document under construction: header, white page and title on creation.
+struct Svg {
+    out: String,
+    /// Prefix for element ids, from the title, so several charts inlined in one page keep apart.
+    id: String,
+}
+
+impl Svg {
+    fn new(w: f64, h: f64, title: &str) -> Self {
+        let hash =
+            title.bytes().fold(0xcbf2_9ce4_8422_2325_u64, |h, b| (h ^ u64::from(b)).wrapping_mul(0x100_0000_01b3));
+        let mut svg = Self { out: String::new(), id: format!("rp{:08x}", hash as u32) };
+        let _ = write!(
+            svg.out,
+            r##"<?xml version="1.0" encoding="UTF-8"?>
+<svg xmlns="http://www.w3.org/2000/svg" version="1.1" width="{w}" height="{h}" viewBox="0 0 {w} {h}" font-family="sans-serif" fill="#000000">
+<title>{t}</title>
+<rect width="{w}" height="{h}" fill="#ffffff"/>
+<text class="title" x="{cx}" y="30" font-size="17" text-anchor="middle" font-weight="bold">{t}</text>
+"##,
+            w = n(w),
+            h = n(h),
+            cx = n(w / 2.0),
+            t = esc(title)
+        );
+        svg
+    }
+
+    fn raw(&mut self, s: &str) {
+        self.out.push_str(s);
+        if !s.is_empty() {
+            self.out.push('\n');
+        }
+    }
+
+    fn text(&mut self, x: f64, y: f64, size: f64, anchor: &str, content: &str, extra: &str) {
+        let _ = writeln!(
+            self.out,
+            r#"<text x="{}" y="{}" font-size="{}" text-anchor="{anchor}"{extra}>{}</text>"#,
+            n(x),
+            n(y),
+            n(size),
+            esc(content)
+        );
+    }
+
+    fn label(&mut self, x: f64, y: f64, size: f64, anchor: &str, label: &TickLabel, extra: &str) {
+        match label {
+            TickLabel::Plain(s) => self.text(x, y, size, anchor, s, extra),
+            TickLabel::Pow10(k) => {
+                let _ = writeln!(
+                    self.out,
+                    r#"<text x="{}" y="{}" font-size="{}" text-anchor="{anchor}"{extra}>10<tspan dy="-0.45em" font-size="{}">{}</tspan></text>"#,
+                    n(x),
+                    n(y),
+                    n(size),
+                    n(0.75 * size),
+                    esc(&k.to_string().replace('-', "\u{2212}"))
+                );
+            }
+        }
+    }
+
+    fn rotated_text(&mut self, x: f64, y: f64, size: f64, content: &str, extra: &str) {
+        let _ = writeln!(
+            self.out,
+            r#"<text x="{x}" y="{y}" font-size="{}" text-anchor="middle" transform="rotate(-90 {x} {y})"{extra}>{}</text>"#,
+            n(size),
+            esc(content),
+            x = n(x),
+            y = n(y)
+        );
+    }
+
+    fn group_open(&mut self, class: &str, label: &str) {
+        let _ = writeln!(self.out, r#"<g class="{class}"><title>{}</title>"#, esc(label));
+    }
+
+    /// Defines a clip path for `r` and returns its id.
+    fn clip_rect(&mut self, r: &Rect) -> String {
+        let id = format!("{}-clip", self.id);
+        let _ = writeln!(
+            self.out,
+            r#"<defs><clipPath id="{id}"><rect x="{}" y="{}" width="{}" height="{}"/></clipPath></defs>"#,
+            n(r.x0),
+            n(r.y0),
+            n(r.x1 - r.x0),
+            n(r.y1 - r.y0)
+        );
+        id
+    }
+
+    fn finish(mut self) -> String {
+        self.out.push_str("</svg>\n");
+        self.out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Parses `svg` as XML and checks what every chart must satisfy.
+    fn check_document<'a>(svg: &'a str, title: &str) -> roxmltree::Document<'a> {
+        let doc = roxmltree::Document::parse(svg).unwrap_or_else(|e| panic!("not XML: {e}\n{svg}"));
+        let root = doc.root_element();
+        assert_eq!(root.tag_name().name(), "svg");
+        assert_eq!(root.tag_name().namespace(), Some("http://www.w3.org/2000/svg"));
+        assert!(root.attribute("viewBox").is_some());
+        for bad in ["NaN", "inf"] {
+            assert!(!svg.contains(bad), "{bad} in output");
+        }
+        let title_text = doc.descendants().find(|n| n.attribute("class") == Some("title")).and_then(|n| n.text());
+        assert_eq!(title_text, Some(title));
+        doc
+    }
+
+    fn with_class<'a>(doc: &'a roxmltree::Document<'a>, class: &str) -> Vec<roxmltree::Node<'a, 'a>> {
+        doc.descendants().filter(|n| n.attribute("class") == Some(class)).collect()
+    }
+
+    fn texts(doc: &roxmltree::Document, class: &str) -> Vec<String> {
+        with_class(doc, class)
+            .iter()
+            .map(|n| n.descendants().filter(|d| d.is_text()).filter_map(|d| d.text()).collect())
+            .collect()
+    }
+
+    fn sine(label: &str, phase: f64) -> Series {
+        Series::new(label, (0..50).map(|k| (k as f64 * 0.01, (k as f64 * 0.3 + phase).sin())).collect())
+    }
+
+    #[test]
+    fn line_chart_has_one_path_per_series_and_a_legend() {
+        let series = [sine("front rotors", 0.0), Series { dashed: true, ..sine("rear rotors", 1.0) }];
+        let svg = line_chart("Pressure", &Axis::linear("time [s]"), &Axis::linear("p [Pa]"), &series);
+        let doc = check_document(&svg, "Pressure");
+        let groups = with_class(&doc, "series");
+        assert_eq!(groups.len(), 2);
+        for g in &groups {
+            assert_eq!(g.descendants().filter(|n| n.has_tag_name("path")).count(), 1);
+        }
+        assert_eq!(texts(&doc, "legend"), ["front rotors", "rear rotors"]);
+        assert_eq!(texts(&doc, "axis-label"), ["time [s]", "p [Pa]"]);
+    }
+
+    #[test]
+    fn non_finite_points_are_skipped_and_break_the_line() {
+        let s = Series::new(
+            "gappy",
+            vec![(0.0, 1.0), (1.0, f64::NAN), (2.0, 3.0), (f64::INFINITY, 1.0), (3.0, 2.0), (4.0, 1.0)],
+        );
+        let svg = line_chart("Gaps", &Axis::linear("x [m]"), &Axis::log10("y [Pa]"), &[s]);
+        let doc = check_document(&svg, "Gaps");
+        let path = with_class(&doc, "series")[0].descendants().find(|n| n.has_tag_name("path")).unwrap();
+        assert_eq!(path.attribute("d").unwrap().matches('M').count(), 3);
+        // The two isolated points get dots.
+        assert_eq!(with_class(&doc, "series")[0].descendants().filter(|n| n.has_tag_name("circle")).count(), 2);
+    }
+
+    #[test]
+    fn degenerate_inputs_give_valid_documents() {
+        let cases: Vec<(&str, Vec<Series>)> = vec![
+            ("empty", vec![]),
+            ("empty series", vec![Series::new("none", vec![])]),
+            ("single point", vec![Series::new("one", vec![(2.0, 5.0)])]),
+            ("constant", vec![Series::new("flat", vec![(0.0, 7.0), (1.0, 7.0), (2.0, 7.0)])]),
+            ("all zero", vec![Series::new("zero", vec![(0.0, 0.0), (0.0, 0.0)])]),
+            ("all nan", vec![Series::new("nan", vec![(f64::NAN, f64::NAN), (f64::NEG_INFINITY, 1.0)])]),
+            ("huge", vec![Series::new("big", vec![(0.0, 1e300), (1.0, -1e300), (2.0, f64::MAX)])]),
+            ("tiny", vec![Series::new("small", vec![(1e-310, 1e-320), (f64::MIN_POSITIVE, 2e-308)])]),
+        ];
+        for (title, series) in &cases {
+            for scale in [Scale::Linear, Scale::Log10] {
+                let y = Axis { label: "level [dB]".into(), scale, range: None };
+                check_document(&line_chart(title, &Axis::linear("t [s]"), &y, series), title);
+                check_document(&stem_chart(title, &Axis::log10("f [Hz]"), &y, series), title);
+            }
+            check_document(&polar_chart(title, "SPL [dB]", (40.0, 40.0), series), title);
+        }
+        let bad_range = Axis::log10("f [Hz]").with_range(-1.0, f64::NAN);
+        check_document(
+            &line_chart("bad range", &bad_range, &Axis::linear("y").with_range(3.0, 3.0), &cases[2].1),
+            "bad range",
+        );
+    }
+
+    #[test]
+    fn text_is_escaped() {
+        let title = "a < b & \"c\" > 'd'";
+        let series = [Series::new("<rotor & hub>", vec![(1.0, 1.0), (2.0, 2.0)])];
+        let x = Axis::linear("x <m>");
+        let svg = line_chart(title, &x, &Axis::linear("y & z"), &series);
+        let doc = check_document(&svg, title);
+        assert_eq!(texts(&doc, "legend"), ["<rotor & hub>"]);
+        assert_eq!(texts(&doc, "axis-label"), ["x <m>", "y & z"]);
+        assert_eq!(esc("\u{1}<&"), "&lt;&amp;");
+    }
+
+    #[test]
+    fn stem_chart_offsets_series_and_draws_one_path_each() {
+        let harmonics =
+            |label: &str, a: f64| Series::new(label, (1..=6).map(|k| (k as f64 * 120.0, a / k as f64)).collect());
+        let series = [harmonics("isolated", 80.0), harmonics("phased", 70.0)];
+        let svg = stem_chart("Tones", &Axis::linear("frequency [Hz]"), &Axis::linear("SPL [dB]"), &series);
+        let doc = check_document(&svg, "Tones");
+        let groups = with_class(&doc, "series");
+        assert_eq!(groups.len(), 2);
+        let first_x = |g: &roxmltree::Node| {
+            let path = g.descendants().find(|n| n.has_tag_name("path")).unwrap();
+            let d = path.attribute("d").unwrap();
+            assert_eq!(d.matches('M').count(), 6);
+            d[1..].split(' ').next().unwrap().parse::<f64>().unwrap()
+        };
+        assert!(first_x(&groups[1]) - first_x(&groups[0]) > 2.0);
+        assert_eq!(texts(&doc, "legend"), ["isolated", "phased"]);
+    }
+
+    #[test]
+    fn polar_chart_puts_port_on_the_left() {
+        let s = Series::new("port lobe", vec![(0.0, 50.0), (90.0, 80.0), (180.0, 50.0), (270.0, 50.0)]);
+        let svg = polar_chart("Directivity", "SPL [dB]", (40.0, 80.0), &[s]);
+        let doc = check_document(&svg, "Directivity");
+        let d = with_class(&doc, "series")[0]
+            .descendants()
+            .find(|n| n.has_tag_name("path"))
+            .unwrap()
+            .attribute("d")
+            .unwrap();
+        let xs: Vec<f64> =
+            d.split(['M', 'L', 'Z']).filter_map(|p| p.split_whitespace().next()).map(|x| x.parse().unwrap()).collect();
+        assert_eq!(xs.len(), 4);
+        let ring = with_class(&doc, "outer-ring")[0];
+        let (cx, r): (f64, f64) =
+            (ring.attribute("cx").unwrap().parse().unwrap(), ring.attribute("r").unwrap().parse().unwrap());
+        // 90° on the outer ring left of the centre; 270° a quarter of the way out, to the right.
+        assert!((xs[1] - (cx - r)).abs() < 0.5, "{xs:?}");
+        assert!((xs[3] - (cx + r / 4.0)).abs() < 0.5, "{xs:?}");
+        assert!(d.ends_with('Z'));
+        assert!(texts(&doc, "ring-label").contains(&"60".to_string()));
+    }
+
+    fn paraboloid(n: usize, h: f64) -> Heatmap {
+        let c: Vec<f64> = (0..n).map(|k| (k as f64 - (n - 1) as f64 / 2.0) * h).collect();
+        let values = c.iter().flat_map(|x| c.iter().map(move |y| x * x + y * y)).collect();
+        Heatmap { x_m: c.clone(), y_m: c, values, label: "r² [m²]".into(), diverging: false }
+    }
+
+    #[test]
+    fn marching_squares_closes_a_circle_at_the_right_radius() {
+        let h = 0.25;
+        let map = paraboloid(41, h);
+        for radius in [1.0, 2.0, 3.3] {
+            let lines = iso_lines(&map.x_m, &map.y_m, &map.values, radius * radius);
+            assert_eq!(lines.len(), 1, "radius {radius}");
+            let line = &lines[0];
+            assert_eq!(line.first(), line.last(), "closed");
+            assert!(line.len() > 8);
+            for &(x, y) in line {
+                assert!((x.hypot(y) - radius).abs() < h / 2.0, "({x}, {y}) off radius {radius}");
+            }
+        }
+    }
+
+    #[test]
+    fn marching_squares_leaves_open_lines_at_the_border_and_skips_nan_cells() {
+        let c: Vec<f64> = (0..5).map(f64::from).collect();
+        let mut values: Vec<f64> = c.iter().flat_map(|x| c.iter().map(move |_| *x)).collect();
+        let lines = iso_lines(&c, &c, &values, 1.5);
+        assert_eq!(lines.len(), 1);
+        assert_eq!(lines[0].len(), 5);
+        assert!(lines[0].iter().all(|&(x, _)| (x - 1.5).abs() < 1e-12));
+        values[5 + 2] = f64::NAN;
+        assert_eq!(iso_lines(&c, &c, &values, 1.5).len(), 2);
+    }
+
+    #[test]
+    fn contour_map_draws_levels_overlay_and_colour_bar() {
+        let map = paraboloid(41, 0.25);
+        let overlay = Overlay {
+            sectors: vec![SectorOutline {
+                centre_deg: 90.0,
+                half_width_deg: 30.0,
+                radius_m: 4.0,
+                label: "port & aft".into(),
+            }],
+            markers: vec![Marker { x_m: 0.0, y_m: 0.0, label: "min <r>".into() }],
+            contour_levels: vec![4.0, 9.0, f64::NAN],
+        };
+        let svg = contour_map("Ground map", &map, &overlay);
+        let doc = check_document(&svg, "Ground map");
+        assert_eq!(with_class(&doc, "contour").len(), 2);
+        assert_eq!(texts(&doc, "contour-label"), ["4", "9"]);
+        assert_eq!(texts(&doc, "sector-label"), ["port & aft"]);
+        assert_eq!(texts(&doc, "marker-label"), ["min <r>"]);
+        assert_eq!(texts(&doc, "colour-bar-label"), ["r² [m²]"]);
+        assert_eq!(with_class(&doc, "colour-bar").len(), 1);
+        assert_eq!(with_class(&doc, "cells")[0].children().filter(|n| n.is_element()).count(), 41 * 41);
+    }
+
+    #[test]
+    fn contour_map_maps_port_left_and_flight_up() {
+        let map = Heatmap {
+            x_m: vec![0.0, 10.0],
+            y_m: vec![0.0, 10.0],
+            values: vec![1.0, 2.0, 3.0, f64::NAN],
+            label: "ΔL [dB]".into(),
+            diverging: true,
+        };
+        let svg = heatmap("Difference", &map);
+        let doc = check_document(&svg, "Difference");
+        let cells: Vec<(f64, f64)> = with_class(&doc, "cells")[0]
+            .children()
+            .filter(|n| n.is_element())
+            .map(|n| (n.attribute("x").unwrap().parse().unwrap(), n.attribute("y").unwrap().parse().unwrap()))
+            .collect();
+        // Cells in order (x=0,y=0), (x=0,y=10), (x=10,y=0); the NaN cell is blank.
+        assert_eq!(cells.len(), 3);
+        assert!(cells[1].0 < cells[0].0, "larger y is further left");
+        assert!(cells[2].1 < cells[0].1, "larger x is higher up");
+        assert_eq!(colormap(0.5, true), "#f7f7f7");
+    }
+
+    #[test]
+    fn contour_map_of_empty_or_constant_fields() {
+        let empty = Heatmap { x_m: vec![], y_m: vec![], values: vec![], label: "L [dB]".into(), diverging: false };
+        check_document(&heatmap("empty", &empty), "empty");
+        let flat = Heatmap {
+            x_m: vec![1.0],
+            y_m: vec![2.0, 3.0],
+            values: vec![5.0, 5.0],
+            label: "L [dB]".into(),
+            diverging: false,
+        };
+        let overlay = Overlay { contour_levels: vec![5.0], ..Overlay::default() };
+        check_document(&contour_map("flat", &flat, &overlay), "flat");
+    }
+
+    #[test]
+    fn ticks_are_one_two_five() {
+        let check = |lo: f64, hi: f64, target: f64, expected: &[&str]| {
+            let got: Vec<String> = linear_ticks(lo, hi, target).iter().map(|t| t.label.text()).collect();
+            assert_eq!(got, expected, "[{lo}, {hi}]");
+        };
+        check(0.0, 1.0, 5.0, &["0", "0.2", "0.4", "0.6", "0.8", "1.0"]);
+        check(-3.0, 7.0, 5.0, &["\u{2212}2", "0", "2", "4", "6"]);
+        check(40.0, 80.0, 4.0, &["40", "50", "60", "70", "80"]);
+        check(0.0, 3.0e6, 3.0, &["0", "1e6", "2e6", "3e6"]);
+        let log: Vec<TickLabel> =
+            log_ticks(20.0, 20000.0, 8.0).into_iter().filter(|t| t.labelled).map(|t| t.label).collect();
+        assert_eq!(log[0], TickLabel::Plain("100".into()));
+        assert_eq!(log.len(), 3);
+        let tiny: Vec<TickLabel> =
+            log_ticks(1e-6, 1e-3, 8.0).into_iter().filter(|t| t.major).map(|t| t.label).collect();
+        assert_eq!(
+            tiny,
+            [TickLabel::Pow10(-6), TickLabel::Pow10(-5), TickLabel::Pow10(-4), TickLabel::Plain("0.001".into())]
+        );
+        assert_eq!(axis_range(&Axis::linear("x"), [0.3, 9.2].into_iter(), false), (0.0, 10.0));
+    }
+
+    #[test]
+    fn output_is_deterministic() {
+        let series = [sine("a", 0.0), sine("b", 0.5)];
+        let x = Axis::linear("t [s]");
+        let y = Axis::linear("p [Pa]");
+        assert_eq!(line_chart("same", &x, &y, &series), line_chart("same", &x, &y, &series));
+    }
+}
