@@ -254,8 +254,6 @@ pub fn heatmap(title: &str, map: &Heatmap) -> String {
 /// marching squares on the grid and carry their level where the line is long enough; sector
 /// outlines and labelled markers go on top, and an arrow shows the flight direction.
 pub fn contour_map(title: &str, map: &Heatmap, overlay: &Overlay) -> String {
-    let (w, h) = (800.0, 640.0);
-    let mut svg = Svg::new(w, h, title);
     let (nx, ny) = (map.x_m.len(), map.y_m.len());
     let value = |i: usize, j: usize| map.values.get(i * ny + j).copied().unwrap_or(f64::NAN);
     let x_edges = cell_edges(&map.x_m);
@@ -270,10 +268,15 @@ pub fn contour_map(title: &str, map: &Heatmap, overlay: &Overlay) -> String {
     let (x_lo, x_hi) = padded(min_max(xs.into_iter()).unwrap_or((-1.0, 1.0)), false);
     let (y_lo, y_hi) = padded(min_max(ys.into_iter()).unwrap_or((-1.0, 1.0)), false);
 
-    // Equal metres per pixel on both axes, the map centred in its box.
-    let bx = Rect { x0: 90.0, y0: 50.0, x1: w - 190.0, y1: h - 70.0 };
-    let scale = ((bx.x1 - bx.x0) / (y_hi - y_lo)).min((bx.y1 - bx.y0) / (x_hi - x_lo));
+    // Equal metres per pixel on both axes, the map centred in its box; a map much wider than tall
+    // gets a shorter page rather than bands of white, down to what the colour bar needs.
+    let w = 800.0;
+    let full = Rect { x0: 90.0, y0: 50.0, x1: w - 190.0, y1: 570.0 };
+    let scale = ((full.x1 - full.x0) / (y_hi - y_lo)).min((full.y1 - full.y0) / (x_hi - x_lo));
     let (mw, mh) = ((y_hi - y_lo) * scale, (x_hi - x_lo) * scale);
+    let bx = Rect { y1: full.y0 + mh.max(300.0), ..full };
+    let h = bx.y1 + 70.0;
+    let mut svg = Svg::new(w, h, title);
     let plot = Rect {
         x0: (bx.x0 + bx.x1 - mw) / 2.0,
         x1: (bx.x0 + bx.x1 + mw) / 2.0,
@@ -293,9 +296,9 @@ pub fn contour_map(title: &str, map: &Heatmap, overlay: &Overlay) -> String {
     };
     let colour_of = |v: f64| colormap((v - c_lo) / (c_hi - c_lo), map.diverging);
 
-    let clip = svg.clip_rect(&plot);
+    let clip = svg.clip_rect(&plot, 0.0);
     svg.raw(&format!(r#"<g clip-path="url(#{clip})">"#));
-    svg.raw(r#"<g class="cells">"#);
+    svg.raw(r#"<g class="cells" shape-rendering="crispEdges">"#);
     for i in 0..nx {
         for j in 0..ny {
             let v = value(i, j);
@@ -309,9 +312,9 @@ pub fn contour_map(title: &str, map: &Heatmap, overlay: &Overlay) -> String {
                 r#"<rect x="{}" y="{}" width="{}" height="{}" fill="{}"/>"#,
                 n(px0),
                 n(py0),
-                // Half a pixel of overlap hides the anti-aliased seams between neighbours.
-                n(px1 - px0 + 0.5),
-                n(py1 - py0 + 0.5),
+                // A pixel of overlap keeps pixel snapping from opening seams between neighbours.
+                n(px1 - px0 + 1.0),
+                n(py1 - py0 + 1.0),
                 colour_of(v)
             ));
         }
@@ -490,7 +493,7 @@ pub fn contour_map(title: &str, map: &Heatmap, overlay: &Overlay) -> String {
         gradient
     ));
     let mut widest: f64 = 0.0;
-    for t in linear_ticks(c_lo, c_hi, ((bar.y1 - bar.y0) / 50.0).max(2.0)) {
+    for t in linear_ticks(c_lo, c_hi, ((bar.y1 - bar.y0) / 40.0).max(4.0)) {
         let y = bar.y1 - (t.value - c_lo) / (c_hi - c_lo) * (bar.y1 - bar.y0);
         svg.raw(&format!(
             r##"<line x1="{}" y1="{y}" x2="{}" y2="{y}" stroke="#000000"/>"##,
@@ -666,7 +669,8 @@ fn cartesian(title: &str, x: &Axis, y: &Axis, series: &[Series], stems: bool) ->
     }
     svg.raw("</g>");
 
-    let clip = svg.clip_rect(&plot);
+    // A few pixels past the frame, so data on the edge of the range keeps its line and marker.
+    let clip = svg.clip_rect(&plot, 5.0);
     svg.raw(&format!(r#"<g clip-path="url(#{clip})" fill="none" stroke-width="{}">"#, if stems { "1.5" } else { "2" }));
     let n_series = series.len() as f64;
     for (k, s) in series.iter().enumerate() {
@@ -1062,25 +1066,26 @@ fn linear_ticks(lo: f64, hi: f64, target: f64) -> Vec<Tick> {
 }
 
 /// Decades (every n-th when there are many), with 2…9 minor lines; when fewer than three decades
-/// show, 2 and 5 are labelled too, and all minors when no decade shows.
+/// show, 2 and 5 are labelled too, and all minors when no decade shows. Decades are all plain
+/// numbers or, when any is very large or small, all powers of ten.
 fn log_ticks(lo: f64, hi: f64, target: f64) -> Vec<Tick> {
     let (d0, d1) = ((lo.log10() + 1e-9).floor() as i32, (hi.log10() - 1e-9).ceil() as i32);
     let stride = (f64::from(d1 - d0) / target).ceil().max(1.0) as i32;
     let inside = |v: f64| v >= lo * (1.0 - 1e-9) && v <= hi * (1.0 + 1e-9);
-    let decades = (d0..=d1).filter(|d| d.rem_euclid(stride) == 0 && inside(10f64.powi(*d))).count();
+    let shown: Vec<i32> = (d0..=d1).filter(|d| d.rem_euclid(stride) == 0 && inside(10f64.powi(*d))).collect();
+    let powers = shown.iter().any(|d| !(-3..=4).contains(d));
     let mut out = Vec::new();
     for d in d0..=d1 {
         let decade = 10f64.powi(d);
-        if d.rem_euclid(stride) == 0 && inside(decade) {
-            let label =
-                if (-3..=4).contains(&d) { TickLabel::Plain(tick_text(decade, decade)) } else { TickLabel::Pow10(d) };
+        if shown.contains(&d) {
+            let label = if powers { TickLabel::Pow10(d) } else { TickLabel::Plain(tick_text(decade, decade)) };
             out.push(Tick { value: decade, label, major: true, labelled: true });
         }
         if stride == 1 {
             for m in 2..=9 {
                 let value = f64::from(m) * decade;
                 if inside(value) {
-                    let labelled = decades == 0 || (decades < 3 && (m == 2 || m == 5));
+                    let labelled = shown.is_empty() || (shown.len() < 3 && !powers && (m == 2 || m == 5));
                     let label = TickLabel::Plain(tick_text(value, decade));
                     out.push(Tick { value, label, major: false, labelled });
                 }
@@ -1117,11 +1122,14 @@ fn tick_text(v: f64, step: f64) -> String {
         return "0".to_string();
     }
     let s = if v.abs() >= 1e6 || step < 1e-4 {
-        let sig = ((v.abs().log10().floor() - (step.log10() + 1e-9).floor()) as usize).min(15);
-        format!("{:.*e}", sig, v)
+        // The fewest mantissa digits that still tell this tick from its neighbours.
+        (0..16)
+            .map(|d| format!("{v:.d$e}"))
+            .find(|t| t.parse::<f64>().is_ok_and(|back| (back - v).abs() < 1e-6 * step))
+            .unwrap_or_else(|| format!("{v:e}"))
     } else {
         let decimals = (-(step.log10() + 1e-9).floor()).max(0.0) as usize;
-        format!("{:.*}", decimals, v)
+        format!("{v:.decimals$}")
     };
     s.replace('-', "\u{2212}")
 }
@@ -1236,8 +1244,9 @@ impl Svg {
         let _ = writeln!(self.out, r#"<g class="{class}"><title>{}</title>"#, esc(label));
     }
 
-    /// Defines a clip path for `r` and returns its id.
-    fn clip_rect(&mut self, r: &Rect) -> String {
+    /// Defines a clip path for `r` widened by `margin` pixels and returns its id.
+    fn clip_rect(&mut self, r: &Rect, margin: f64) -> String {
+        let r = Rect { x0: r.x0 - margin, y0: r.y0 - margin, x1: r.x1 + margin, y1: r.y1 + margin };
         let id = format!("{}-clip", self.id);
         let _ = writeln!(
             self.out,
@@ -1506,16 +1515,14 @@ mod tests {
         check(-3.0, 7.0, 5.0, &["\u{2212}2", "0", "2", "4", "6"]);
         check(40.0, 80.0, 4.0, &["40", "50", "60", "70", "80"]);
         check(0.0, 3.0e6, 3.0, &["0", "1e6", "2e6", "3e6"]);
+        check(1.0e7, 2.0e7, 2.0, &["1e7", "1.5e7", "2e7"]);
         let log: Vec<TickLabel> =
             log_ticks(20.0, 20000.0, 8.0).into_iter().filter(|t| t.labelled).map(|t| t.label).collect();
         assert_eq!(log[0], TickLabel::Plain("100".into()));
         assert_eq!(log.len(), 3);
         let tiny: Vec<TickLabel> =
             log_ticks(1e-6, 1e-3, 8.0).into_iter().filter(|t| t.major).map(|t| t.label).collect();
-        assert_eq!(
-            tiny,
-            [TickLabel::Pow10(-6), TickLabel::Pow10(-5), TickLabel::Pow10(-4), TickLabel::Plain("0.001".into())]
-        );
+        assert_eq!(tiny, [TickLabel::Pow10(-6), TickLabel::Pow10(-5), TickLabel::Pow10(-4), TickLabel::Pow10(-3)]);
         assert_eq!(axis_range(&Axis::linear("x"), [0.3, 9.2].into_iter(), false), (0.0, 10.0));
     }
 
