@@ -1,4 +1,5 @@
-//! Result documents: the JSON shapes of the command-line and HTTP contracts.
+//! Result documents: the JSON shapes of the command-line and HTTP contracts, and SVG charts.
 
 pub mod fwh;
 pub mod run;
+pub mod svg;
