@@ -89,7 +89,10 @@ pub fn run(args: EvaluateArgs) -> Result<(), Failure> {
     }
     let in_sector = evaluator.restrict(&indices);
     let wrap = |phases: &[f64]| -> Vec<f64> {
-        phases.iter().map(|&p| phasing::wrap_phase(p, config.blades()).to_degrees()).collect()
+        phases
+            .iter()
+            .map(|&p| rotorphase::report::run::round_deg(phasing::wrap_phase(p, config.blades()).to_degrees()))
+            .collect()
     };
     let mut out = std::io::stdout().lock();
 

@@ -1,8 +1,8 @@
 //! Pictures written by the report commands (SVG, from `report::svg`).
 
 use super::Failure;
-use rotorphase::acoustics::signal::a_weighting_db;
 use rotorphase::acoustics::Sector;
+use rotorphase::acoustics::signal::a_weighting_db;
 use rotorphase::phasing::{self, Weighting};
 use rotorphase::report::run::{RunFields, Summary};
 use rotorphase::report::svg::{self, Axis, Heatmap, Marker, Overlay, Scale, SectorOutline, Series};
@@ -25,7 +25,8 @@ fn write(dir: &Path, name: &str, text: String) -> Result<(), Failure> {
 /// `cases.json` and the BPF polars at 0° and −45° elevation of the NASA validation.
 pub fn nasa(dir: &Path, cases: &[NasaCase]) -> Result<(), Failure> {
     std::fs::create_dir_all(dir).map_err(|e| Failure::bad_input(format!("{}: {e}", dir.display())))?;
-    let json = serde_json::to_string_pretty(&serde_json::json!({ "cases": cases })).map_err(|e| Failure::other(e.into()))?;
+    let json =
+        serde_json::to_string_pretty(&serde_json::json!({ "cases": cases })).map_err(|e| Failure::other(e.into()))?;
     write(dir, "cases.json", json)?;
     for c in cases {
         let all = c.polar_0_deg.iter().chain(&c.polar_minus_45_deg).map(|p| p.1);
@@ -42,7 +43,10 @@ pub fn nasa(dir: &Path, cases: &[NasaCase]) -> Result<(), Failure> {
             &title,
             "BPF SPL [dB]",
             (top - 40.0, top + 2.0),
-            &[series("elevation 0°", c.polar_0_deg.clone(), false), series("elevation −45°", c.polar_minus_45_deg.clone(), true)],
+            &[
+                series("elevation 0°", c.polar_0_deg.clone(), false),
+                series("elevation −45°", c.polar_minus_45_deg.clone(), true),
+            ],
         );
         write(dir, &format!("nasa_{}_{}_bpf_polar.svg", c.id, c.case), chart)?;
     }
@@ -50,7 +54,12 @@ pub fn nasa(dir: &Path, cases: &[NasaCase]) -> Result<(), Failure> {
 }
 
 /// Ground maps, hemisphere polars, spectra and pressure histories of one run: (file name, SVG).
-pub fn run_pictures(case: &str, f: &RunFields, summary: &Summary, phases: &[f64]) -> Result<Vec<(String, String)>, Failure> {
+pub fn run_pictures(
+    case: &str,
+    f: &RunFields,
+    summary: &Summary,
+    phases: &[f64],
+) -> Result<Vec<(String, String)>, Failure> {
     let bad = |e: phasing::PhasingError| Failure::bad_input(e);
     let mut out = Vec::new();
     let ground = f.ground;
@@ -63,7 +72,12 @@ pub fn run_pictures(case: &str, f: &RunFields, summary: &Summary, phases: &[f64]
         .iter()
         .map(|n| {
             let s = Sector::named(n).expect("named");
-            SectorOutline { centre_deg: s.centre_deg, half_width_deg: s.half_width_deg, radius_m: s.radius_m, label: n.to_string() }
+            SectorOutline {
+                centre_deg: s.centre_deg,
+                half_width_deg: s.half_width_deg,
+                radius_m: s.radius_m,
+                label: n.to_string(),
+            }
         })
         .collect();
     let rotor_markers: Vec<Marker> = f
@@ -90,7 +104,13 @@ pub fn run_pictures(case: &str, f: &RunFields, summary: &Summary, phases: &[f64]
     };
     let phase_text: Vec<String> = summary.phases_deg.iter().map(|p| format!("{p:.0}")).collect();
     let phase_text = phase_text.join(", ");
-    let map = |values: Vec<f64>, label: &str, diverging: bool| Heatmap { x_m: xs.clone(), y_m: ys.clone(), values, label: label.into(), diverging };
+    let map = |values: Vec<f64>, label: &str, diverging: bool| Heatmap {
+        x_m: xs.clone(),
+        y_m: ys.clone(),
+        values,
+        label: label.into(),
+        diverging,
+    };
     out.push((
         "ground_footprint.svg".into(),
         svg::contour_map(
@@ -104,25 +124,35 @@ pub fn run_pictures(case: &str, f: &RunFields, summary: &Summary, phases: &[f64]
         svg::contour_map(
             &format!("{case}: unsynchronised ground OASPL 150 m below"),
             &map(baseline.clone(), "OASPL [dB]", false),
-            &Overlay { sectors: sectors.clone(), markers: rotor_markers.clone(), contour_levels: contour(&baseline, 5.0) },
+            &Overlay {
+                sectors: sectors.clone(),
+                markers: rotor_markers.clone(),
+                contour_levels: contour(&baseline, 5.0),
+            },
         ),
     ));
     out.push((
         "ground_difference.svg".into(),
         svg::contour_map(
-            &format!("{case}: OASPL change against unsynchronised, ΔΨ = [{phase_text}]°"),
+            &format!("{case}: change vs unsynchronised, ΔΨ = [{phase_text}]°"),
             &map(difference.clone(), "ΔOASPL [dB]", true),
             &Overlay { sectors, markers, contour_levels: contour(&difference, 5.0) },
         ),
     ));
 
     let hemi_levels = f.hemisphere_fields.levels_db(phases, Weighting::Flat).map_err(bad)?;
-    let hemi_base: Vec<f64> = f.hemisphere_fields.baseline_mean_square().iter().map(|&m| phasing::level_db(m)).collect();
+    let hemi_base: Vec<f64> =
+        f.hemisphere_fields.baseline_mean_square().iter().map(|&m| phasing::level_db(m)).collect();
     let angles = f.hemisphere.angles_deg.as_ref().expect("hemisphere has angles");
     let top = hemi_levels.iter().chain(&hemi_base).fold(f64::NEG_INFINITY, |a, &b| a.max(b)).ceil();
     for elevation in [0.0, -15.0, -30.0, -45.0, -60.0] {
         let ring = |values: &[f64]| -> Vec<(f64, f64)> {
-            angles.iter().zip(values).filter(|((el, _), _)| (*el - elevation).abs() < 1e-9).map(|((_, az), v)| (*az, *v)).collect()
+            angles
+                .iter()
+                .zip(values)
+                .filter(|((el, _), _)| (*el - elevation).abs() < 1e-9)
+                .map(|((_, az), v)| (*az, *v))
+                .collect()
         };
         out.push((
             format!("hemisphere_polar_el{:03}.svg", -elevation as i64),
@@ -130,7 +160,10 @@ pub fn run_pictures(case: &str, f: &RunFields, summary: &Summary, phases: &[f64]
                 &format!("{case}: OASPL on the 14.5 m hemisphere, elevation {elevation}°"),
                 "OASPL [dB]",
                 (top - 40.0, top + 2.0),
-                &[series(&format!("ΔΨ = [{phase_text}]°"), ring(&hemi_levels), false), series("unsynchronised", ring(&hemi_base), true)],
+                &[
+                    series(&format!("ΔΨ = [{phase_text}]°"), ring(&hemi_levels), false),
+                    series("unsynchronised", ring(&hemi_base), true),
+                ],
             ),
         ));
     }
@@ -143,23 +176,39 @@ pub fn run_pictures(case: &str, f: &RunFields, summary: &Summary, phases: &[f64]
         let orders = f.ground_fields.orders();
         let f0 = f.ground_fields.fundamental_hz();
         let spl = |ms: f64| phasing::level_db(ms);
-        let phased: Vec<(f64, f64)> = orders.iter().zip(&spectrum).map(|(&n, p)| (n as f64 * f0, spl(2.0 * p.norm_sqr()))).collect();
+        let phased: Vec<(f64, f64)> =
+            orders.iter().zip(&spectrum).map(|(&n, p)| (n as f64 * f0, spl(2.0 * p.norm_sqr()))).collect();
         let base: Vec<(f64, f64)> = (0..orders.len())
             .map(|m| {
-                let ms: f64 = (0..f.config.rotors()).map(|k| 2.0 * f.ground_fields.rotor_harmonic(index, m, k, 0.0).norm_sqr()).sum();
+                let ms: f64 = (0..f.config.rotors())
+                    .map(|k| 2.0 * f.ground_fields.rotor_harmonic(index, m, k, 0.0).norm_sqr())
+                    .sum();
                 (orders[m] as f64 * f0, spl(ms))
             })
             .collect();
         let weighted: Vec<(f64, f64)> = phased.iter().map(|&(fr, l)| (fr, l + a_weighting_db(fr))).collect();
         let lowest = phased.iter().chain(&base).map(|p| p.1).fold(f64::INFINITY, f64::min).max(-20.0).floor();
-        let y = Axis { label: "SPL [dB]".into(), scale: Scale::Linear, range: Some((lowest, objective.max_oaspl_db.ceil() + 5.0)) };
+        let y = Axis {
+            label: "SPL [dB]".into(),
+            scale: Scale::Linear,
+            range: Some((lowest, objective.max_oaspl_db.ceil() + 5.0)),
+        };
         out.push((
             format!("spectrum_front_{which}.svg"),
             svg::stem_chart(
-                &format!("{case}: spectrum at the front sector's {which} observer ({:.0}, {:.0}, −150) m, BPF {:.1} Hz", xy[0], xy[1], f0 * blades as f64),
+                &format!(
+                    "{case}: spectrum at front {which} ({:.0}, {:.0}) m, BPF {:.1} Hz",
+                    xy[0],
+                    xy[1],
+                    f0 * blades as f64
+                ),
                 &axis("frequency [Hz]", Scale::Linear),
                 &y,
-                &[series(&format!("ΔΨ = [{phase_text}]°"), phased, false), series("unsynchronised", base, true), series("A-weighted, phased", weighted, false)],
+                &[
+                    series(&format!("ΔΨ = [{phase_text}]°"), phased, false),
+                    series("unsynchronised", base, true),
+                    series("A-weighted, phased", weighted, false),
+                ],
             ),
         ));
         let t = f.ground_fields.time_series(index, phases, 360).map_err(bad)?;
@@ -168,13 +217,15 @@ pub fn run_pictures(case: &str, f: &RunFields, summary: &Summary, phases: &[f64]
             .per_rotor_pa
             .iter()
             .enumerate()
-            .map(|(k, p)| series(&format!("rotor {}", k + 1), t.time_s.iter().zip(p).map(|(&s, &v)| (s * 1e3, v)).collect(), true))
+            .map(|(k, p)| {
+                series(&format!("rotor {}", k + 1), t.time_s.iter().zip(p).map(|(&s, &v)| (s * 1e3, v)).collect(), true)
+            })
             .collect();
         lines.push(series("total", t.time_s.iter().zip(&t.total_pa).map(|(&s, &v)| (s * 1e3, v)).collect(), false));
         out.push((
             format!("pressure_front_{which}.svg"),
             svg::line_chart(
-                &format!("{case}: acoustic pressure over one revolution ({period_ms:.1} ms) at the front sector's {which} observer"),
+                &format!("{case}: pressure at front {which}, one revolution ({period_ms:.1} ms)"),
                 &axis("time [ms]", Scale::Linear),
                 &axis("pressure [Pa]", Scale::Linear),
                 &lines,

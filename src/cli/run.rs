@@ -34,16 +34,26 @@ pub fn run(args: RunArgs) -> Result<(), Failure> {
         None => vec![0.0; config.rotors()],
     };
     std::fs::create_dir_all(&args.out).map_err(|e| Failure::bad_input(format!("{}: {e}", args.out.display())))?;
-    let options = FieldOptions { bpf_harmonics: args.bpf_harmonics, samples_per_revolution: 360.max(8 * args.bpf_harmonics * config.blades()) };
+    let options = FieldOptions {
+        bpf_harmonics: args.bpf_harmonics,
+        samples_per_revolution: 360.max(8 * args.bpf_harmonics * config.blades()),
+    };
     let cache = FieldCache::default();
     let ground = ObserverGrid::thesis_ground();
     let hemisphere = ObserverGrid::hemisphere(14.5, HemisphereResolution::DEFAULT).expect("fixed layout");
     let ground_fields = common::evaluator(&config, &ground, options, &cache, args.json)?;
     let hemisphere_fields = common::evaluator(&config, &hemisphere, options, &cache, args.json)?;
-    let fields = RunFields { config: &config, ground: &ground, ground_fields: &ground_fields, hemisphere: &hemisphere, hemisphere_fields: &hemisphere_fields };
+    let fields = RunFields {
+        config: &config,
+        ground: &ground,
+        ground_fields: &ground_fields,
+        hemisphere: &hemisphere,
+        hemisphere_fields: &hemisphere_fields,
+    };
     let summary = run::summary(&case.name, &fields, &phases).map_err(Failure::bad_input)?;
     let write = |name: &str, text: String| {
-        std::fs::write(args.out.join(name), text).map_err(|e| Failure::bad_input(format!("{}: {e}", args.out.join(name).display())))
+        std::fs::write(args.out.join(name), text)
+            .map_err(|e| Failure::bad_input(format!("{}: {e}", args.out.join(name).display())))
     };
     let json = serde_json::json!({
         "summary": summary,
@@ -53,10 +63,20 @@ pub fn run(args: RunArgs) -> Result<(), Failure> {
 
     let levels = ground_fields.levels_db(&phases, Weighting::Flat).map_err(Failure::bad_input)?;
     let levels_a = ground_fields.levels_db(&phases, Weighting::A).map_err(Failure::bad_input)?;
-    let baseline: Vec<f64> = ground_fields.baseline_mean_square().iter().map(|&m| rotorphase::phasing::level_db(m)).collect();
+    let baseline: Vec<f64> =
+        ground_fields.baseline_mean_square().iter().map(|&m| rotorphase::phasing::level_db(m)).collect();
     let mut csv = String::from("x_m,y_m,z_m,oaspl_db,oaspl_a_db,baseline_oaspl_db,difference_db\n");
     for (i, p) in ground.points_m.iter().enumerate() {
-        csv.push_str(&format!("{},{},{},{:.4},{:.4},{:.4},{:.4}\n", p.x, p.y, p.z, levels[i], levels_a[i], baseline[i], levels[i] - baseline[i]));
+        csv.push_str(&format!(
+            "{},{},{},{:.4},{:.4},{:.4},{:.4}\n",
+            p.x,
+            p.y,
+            p.z,
+            levels[i],
+            levels_a[i],
+            baseline[i],
+            levels[i] - baseline[i]
+        ));
     }
     write("ground_footprint.csv", csv)?;
     for (name, svg) in plots::run_pictures(&case.name, &fields, &summary, &phases)? {
@@ -70,7 +90,8 @@ pub fn run(args: RunArgs) -> Result<(), Failure> {
         return Ok(());
     }
     let (r, p) = (&summary.reference, &summary.phased);
-    writeln!(out, "{} with phases {:?} deg → {}", case.name, summary.phases_deg, args.out.display()).context("writing")?;
+    writeln!(out, "{} with phases {:?} deg → {}", case.name, summary.phases_deg, args.out.display())
+        .context("writing")?;
     writeln!(out, "hemisphere r = 14.5 m      reference    phased").context("writing")?;
     writeln!(out, "  max SPL [dB]            {:>9.1} {:>9.1}", r.max_spl_db, p.max_spl_db).context("writing")?;
     writeln!(out, "  min SPL [dB]            {:>9.1} {:>9.1}", r.min_spl_db, p.min_spl_db).context("writing")?;
@@ -79,7 +100,12 @@ pub fn run(args: RunArgs) -> Result<(), Failure> {
     writeln!(out, "  ΔPWL vs reference [dB]  {:>9.2} {:>9.2}", 0.0, p.delta_pwl_vs_reference_db).context("writing")?;
     writeln!(out, "ground, 150 m below       baseline    phased    change").context("writing")?;
     for g in &summary.ground {
-        writeln!(out, "  {:10} mean OASPL  {:>8.1} {:>9.1} {:>+9.1} dB", g.sector, g.baseline_mean_oaspl_db, g.mean_oaspl_db, g.change_db).context("writing")?;
+        writeln!(
+            out,
+            "  {:10} mean OASPL  {:>8.1} {:>9.1} {:>+9.1} dB",
+            g.sector, g.baseline_mean_oaspl_db, g.mean_oaspl_db, g.change_db
+        )
+        .context("writing")?;
     }
     Ok(())
 }

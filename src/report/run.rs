@@ -92,11 +92,19 @@ pub fn summary(case: &str, f: &RunFields, phases_rad: &[f64]) -> Result<Summary,
     }
     Ok(Summary {
         case: case.into(),
-        phases_deg: phases_rad.iter().map(|&p| phasing::wrap_phase(p, f.config.blades()).to_degrees()).collect(),
+        phases_deg: phases_rad
+            .iter()
+            .map(|&p| round_deg(phasing::wrap_phase(p, f.config.blades()).to_degrees()))
+            .collect(),
         reference,
         phased,
         ground,
         bpf_hz: f.ground_fields.fundamental_hz() * f.config.blades() as f64,
         truncation_loss: f.ground_fields.truncation_loss().max(f.hemisphere_fields.truncation_loss()),
     })
+}
+
+/// Degrees rounded to 1e-9° so converted round numbers print as given.
+pub fn round_deg(value: f64) -> f64 {
+    (value * 1e9).round() / 1e9
 }

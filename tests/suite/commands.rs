@@ -12,11 +12,32 @@ fn run(args: &[&str]) -> (i32, String, String) {
 
 #[test]
 fn evaluate_keeps_the_contract_fields() {
-    let (code, stdout, stderr) =
-        run(&["evaluate", "quad_forward", "--phases", "0,90,-45,-45", "--sector", "front", "--grid", "hemisphere", "--bpf-harmonics", "5", "--json"]);
+    let (code, stdout, stderr) = run(&[
+        "evaluate",
+        "quad_forward",
+        "--phases",
+        "0,90,-45,-45",
+        "--sector",
+        "front",
+        "--grid",
+        "hemisphere",
+        "--bpf-harmonics",
+        "5",
+        "--json",
+    ]);
     assert_eq!(code, 0, "{stderr}");
     let v: Value = serde_json::from_str(&stdout).unwrap();
-    for key in ["phases_deg", "grid", "sector", "sector_mean_oaspl_db", "baseline_sector_mean_oaspl_db", "max_oaspl_db", "min_oaspl_db", "mean_oaspl_db", "sound_power_w"] {
+    for key in [
+        "phases_deg",
+        "grid",
+        "sector",
+        "sector_mean_oaspl_db",
+        "baseline_sector_mean_oaspl_db",
+        "max_oaspl_db",
+        "min_oaspl_db",
+        "mean_oaspl_db",
+        "sound_power_w",
+    ] {
         assert!(v.get(key).is_some(), "missing {key}");
     }
     // Wrapped to [−90°, 90°) for two blades: 90° reads −90°.
@@ -46,7 +67,8 @@ fn evaluate_batch_sweep_from_a_file() {
     let results = v["results"].as_array().unwrap();
     assert_eq!(results.len(), 3);
     // 90° and −90° are the same phase for two blades.
-    let (a, b) = (results[1]["sector_mean_oaspl_db"].as_f64().unwrap(), results[2]["sector_mean_oaspl_db"].as_f64().unwrap());
+    let (a, b) =
+        (results[1]["sector_mean_oaspl_db"].as_f64().unwrap(), results[2]["sector_mean_oaspl_db"].as_f64().unwrap());
     assert!((a - b).abs() < 1e-3);
     std::fs::remove_dir_all(&dir).unwrap();
 }
