@@ -152,7 +152,7 @@ pub fn polar_chart(title: &str, radial_label: &str, r_range: (f64, f64), series:
     let (w, h) = (720.0, 720.0);
     let mut svg = Svg::new(w, h, title);
     let entries = legend_entries(series);
-    let legend_bottom = horizontal_legend(&mut svg, &entries, 48.0, w, false);
+    let legend_bottom = horizontal_legend(&mut svg, &entries, 48.0, w, 4);
     let top = legend_bottom + 40.0;
     let bottom = h - 80.0;
     let r_px = ((bottom - top) / 2.0).min(240.0);
@@ -236,7 +236,7 @@ pub fn polar_chart(title: &str, radial_label: &str, r_range: (f64, f64), series:
         let r = to_px(t.value);
         if r > 0.5 {
             let (x, y) = at(-15.0, r);
-            svg.text(x + 3.0, y + 4.0, 11.0, "start", &t.label.text(), &halo(r#" class="ring-label""#));
+            svg.raw(&halo_text(x + 3.0, y + 4.0, 11.0, "start", &t.label.text(), r#" class="ring-label""#, ""));
         }
     }
     svg.text(cx, h - 18.0, 14.0, "middle", &format!("radius: {radial_label}"), r#" class="axis-label""#);
@@ -356,14 +356,9 @@ pub fn contour_map(title: &str, map: &Heatmap, overlay: &Overlay) -> String {
                 [0.5, 0.3, 0.7, 0.15, 0.85].into_iter().filter_map(|f| label_spot(&px, text_w + 24.0, f)).find(free);
             if let Some((x, y, angle)) = spot {
                 label_boxes.push((x, y, text_w));
-                let _ = write!(
-                    labels,
-                    r##"<text x="{x}" y="{y}" font-size="11" text-anchor="middle" dominant-baseline="central" transform="rotate({a} {x} {y})" class="contour-label" fill="#000000" stroke="#ffffff" stroke-width="3" stroke-linejoin="round" paint-order="stroke">{t}</text>"##,
-                    x = n(x),
-                    y = n(y),
-                    a = n(angle),
-                    t = esc(&text)
-                );
+                let placing =
+                    format!(r#" dominant-baseline="central" transform="rotate({} {} {})""#, n(angle), n(x), n(y));
+                labels.push_str(&halo_text(x, y, 11.0, "middle", &text, r#" class="contour-label""#, &placing));
             }
         }
         if !d.is_empty() {
@@ -407,7 +402,7 @@ pub fn contour_map(title: &str, map: &Heatmap, overlay: &Overlay) -> String {
     }
     svg.raw("</g>");
     for (x, y, label) in &sector_labels {
-        svg.text(*x, *y, FONT, "middle", label, &halo(" class=\"sector-label\""));
+        svg.raw(&halo_text(*x, *y, FONT, "middle", label, r#" class="sector-label""#, ""));
     }
     svg.raw("</g>");
 
@@ -422,7 +417,7 @@ pub fn contour_map(title: &str, map: &Heatmap, overlay: &Overlay) -> String {
             // Labels go right of the marker unless that would leave the map.
             let tw = text_width(&m.label, FONT);
             let (lx, anchor) = if px + 7.0 + tw < plot.x1 { (px + 7.0, "start") } else { (px - 7.0, "end") };
-            svg.text(lx, py - 6.0, FONT, anchor, &m.label, &halo(" class=\"marker-label\""));
+            svg.raw(&halo_text(lx, py - 6.0, FONT, anchor, &m.label, r#" class="marker-label""#, ""));
         }
     }
 
@@ -752,11 +747,18 @@ fn cartesian(title: &str, x: &Axis, y: &Axis, series: &[Series], stems: bool) ->
     svg.text((plot.x0 + plot.x1) / 2.0, h - 18.0, 14.0, "middle", &x.label, r#" class="axis-label""#);
     svg.rotated_text(20.0, (plot.y0 + plot.y1) / 2.0, 14.0, &y.label, r#" class="axis-label""#);
 
+    // One row per entry down the right margin; entries past the page bottom are counted instead.
     let lx = plot.x1 + 14.0;
-    for (row, e) in entries.iter().enumerate() {
+    let rows = ((h - 14.0 - (plot.y0 + 12.0)) / 20.0).floor() as usize + 1;
+    let shown = if entries.len() > rows { rows - 1 } else { entries.len() };
+    for (row, e) in entries.iter().take(shown).enumerate() {
         let ly = plot.y0 + 12.0 + 20.0 * row as f64;
         svg.raw(&legend_key(e, lx, ly, stems));
         svg.text(lx + 34.0, ly + 4.0, FONT, "start", &e.label, r#" class="legend""#);
+    }
+    if shown < entries.len() {
+        let ly = plot.y0 + 12.0 + 20.0 * shown as f64;
+        svg.text(lx, ly + 4.0, FONT, "start", &format!("… and {} more", entries.len() - shown), "");
     }
     svg.finish()
 }
@@ -796,19 +798,25 @@ fn legend_key(e: &LegendEntry, x: f64, y: f64, stems: bool) -> String {
     if stems { line + &marker_shape(e.index, x + 13.0, y, &colour) } else { line }
 }
 
-/// Legend entries in rows across the page from `top`; returns the y below the last row.
-fn horizontal_legend(svg: &mut Svg, entries: &[LegendEntry], top: f64, width: f64, stems: bool) -> f64 {
+/// Legend entries in rows across the page from `top`, at most `max_rows` of them (the rest are
+/// counted in a note); returns the y below the last row.
+fn horizontal_legend(svg: &mut Svg, entries: &[LegendEntry], top: f64, width: f64, max_rows: usize) -> f64 {
     if entries.is_empty() {
         return top;
     }
-    let (mut x, mut y) = (40.0, top + 10.0);
-    for e in entries {
+    let (mut x, mut y, mut row) = (40.0, top + 10.0, 1);
+    for (k, e) in entries.iter().enumerate() {
         let item_w = 34.0 + text_width(&e.label, FONT) + 18.0;
         if x > 40.0 && x + item_w > width - 40.0 {
             x = 40.0;
             y += 20.0;
+            row += 1;
         }
-        svg.raw(&legend_key(e, x, y, stems));
+        if row == max_rows && k + 1 < entries.len() && x + item_w + 120.0 > width - 40.0 {
+            svg.text(x, y + 4.0, FONT, "start", &format!("… and {} more", entries.len() - k), "");
+            break;
+        }
+        svg.raw(&legend_key(e, x, y, false));
         svg.text(x + 34.0, y + 4.0, FONT, "start", &e.label, r#" class="legend""#);
         x += item_w;
     }
@@ -858,8 +866,24 @@ fn dash_attr(dashed: bool) -> &'static str {
     if dashed { r#" stroke-dasharray="7 4""# } else { "" }
 }
 
-fn halo(extra: &str) -> String {
-    format!(r##"{extra} stroke="#ffffff" stroke-width="3" stroke-linejoin="round" paint-order="stroke""##)
+/// A `<text>` element; `extra` holds further attributes, each with a leading space.
+fn text_element(x: f64, y: f64, size: f64, anchor: &str, content: &str, extra: &str) -> String {
+    format!(
+        r#"<text x="{}" y="{}" font-size="{}" text-anchor="{anchor}"{extra}>{}</text>"#,
+        n(x),
+        n(y),
+        n(size),
+        esc(content)
+    )
+}
+
+/// Text over a white outline of itself, readable on any colour; `extra` goes on the text only,
+/// `placing` on both copies. The outline is a copy drawn first rather than `paint-order`, which
+/// SVG 1.1 renderers do not know.
+fn halo_text(x: f64, y: f64, size: f64, anchor: &str, content: &str, extra: &str, placing: &str) -> String {
+    let outline = format!(r##" fill="#ffffff" stroke="#ffffff" stroke-width="3" stroke-linejoin="round"{placing}"##);
+    text_element(x, y, size, anchor, content, &outline)
+        + &text_element(x, y, size, anchor, content, &format!("{extra}{placing}"))
 }
 
 #[derive(Debug, Clone, Copy)]
@@ -1202,14 +1226,7 @@ impl Svg {
     }
 
     fn text(&mut self, x: f64, y: f64, size: f64, anchor: &str, content: &str, extra: &str) {
-        let _ = writeln!(
-            self.out,
-            r#"<text x="{}" y="{}" font-size="{}" text-anchor="{anchor}"{extra}>{}</text>"#,
-            n(x),
-            n(y),
-            n(size),
-            esc(content)
-        );
+        self.raw(&text_element(x, y, size, anchor, content, extra));
     }
 
     fn label(&mut self, x: f64, y: f64, size: f64, anchor: &str, label: &TickLabel, extra: &str) {
@@ -1352,6 +1369,22 @@ mod tests {
             &line_chart("bad range", &bad_range, &Axis::linear("y").with_range(3.0, 3.0), &cases[2].1),
             "bad range",
         );
+    }
+
+    #[test]
+    fn long_legends_are_cut_and_counted() {
+        let many: Vec<Series> = (0..40).map(|k| sine(&format!("observer {k}"), k as f64)).collect();
+        let x = Axis::linear("t [s]");
+        let doc_line = line_chart("many", &x, &Axis::linear("p [Pa]"), &many);
+        let doc = check_document(&doc_line, "many");
+        assert_eq!(with_class(&doc, "series").len(), 40);
+        assert!(texts(&doc, "legend").len() < 40);
+        assert!(doc_line.contains("more</text>"));
+        let polar = polar_chart("many", "SPL [dB]", (0.0, 1.0), &many);
+        assert!(polar.contains("more</text>"));
+        let long = [sine(&"x".repeat(100), 0.0)];
+        let svg = line_chart("long", &x, &x, &long);
+        assert_eq!(texts(&check_document(&svg, "long"), "legend")[0].chars().count(), MAX_LEGEND_CHARS);
     }
 
     #[test]
