@@ -520,7 +520,7 @@ pub fn contour_map(title: &str, map: &Heatmap, overlay: &Overlay) -> String {
 
 /// Iso-lines of a gridded field at `level` by marching squares, in grid coordinates `(x, y)`.
 /// Lines are chained across cells; a closed line repeats its first point at the end. Cells with a
-/// non-finite corner are skipped; saddles are resolved by the mean of the four corners.
+/// non-finite corner value or coordinate are skipped; saddles are resolved by the mean of the four corners.
 fn iso_lines(xs: &[f64], ys: &[f64], values: &[f64], level: f64) -> Vec<Vec<(f64, f64)>> {
     let (nx, ny) = (xs.len(), ys.len());
     if nx < 2 || ny < 2 || !level.is_finite() {
@@ -546,7 +546,8 @@ fn iso_lines(xs: &[f64], ys: &[f64], values: &[f64], level: f64) -> Vec<Vec<(f64
     for i in 0..nx - 1 {
         for j in 0..ny - 1 {
             let c = [v(i, j), v(i + 1, j), v(i + 1, j + 1), v(i, j + 1)];
-            if c.iter().any(|x| !x.is_finite()) {
+            let at = [xs[i], xs[i + 1], ys[j], ys[j + 1]];
+            if c.iter().chain(&at).any(|x| !x.is_finite()) {
                 continue;
             }
             let above = c.map(|x| x >= level);
@@ -1536,6 +1537,11 @@ mod tests {
         };
         let overlay = Overlay { contour_levels: vec![5.0], ..Overlay::default() };
         check_document(&contour_map("flat", &flat, &overlay), "flat");
+        let mut holes = paraboloid(9, 1.0);
+        holes.x_m[3] = f64::NAN;
+        holes.y_m[0] = f64::INFINITY;
+        let overlay = Overlay { contour_levels: vec![4.0, 9.0], ..Overlay::default() };
+        check_document(&contour_map("holes", &holes, &overlay), "holes");
     }
 
     #[test]
