@@ -32,12 +32,11 @@ pub fn nasa(dir: &Path, cases: &[NasaCase]) -> Result<(), Failure> {
         let all = c.polar_0_deg.iter().chain(&c.polar_minus_45_deg).map(|p| p.1);
         let top = all.clone().fold(f64::NEG_INFINITY, f64::max).ceil();
         let title = format!(
-            "NASA rig case {} — {}{}: BPF SPL at 1.9 m (ΔPWL {:+.2} dB, experiment {:+.1} dB)",
+            "NASA {}: {}{}, BPF at 1.9 m (ΔPWL {:+.2} dB)",
             c.id,
             c.configuration,
-            c.phase_deg.map_or(String::new(), |p| format!(", ΔΨ = {p:.0}°")),
+            c.phase_deg.map_or(String::new(), |p| format!(" ΔΨ = {p:.0}°")),
             c.delta_pwl_db,
-            c.experiment_delta_pwl_db
         );
         let chart = svg::polar_chart(
             &title,
