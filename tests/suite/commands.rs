@@ -88,3 +88,31 @@ fn evaluate_rejects_bad_phases_and_sectors() {
         assert!(stderr.contains(needle), "{args:?}: {stderr}");
     }
 }
+
+/// `run` writes the summary, the footprint and every picture; each SVG is well-formed XML.
+#[test]
+fn run_writes_summary_footprint_and_pictures() {
+    let dir = std::env::temp_dir().join(format!("rotorphase-run-{}", std::process::id()));
+    let (code, _, stderr) =
+        run(&["run", "nasa_co_90", "--phases", "0,90", "--bpf-harmonics", "3", "--out", dir.to_str().unwrap()]);
+    assert_eq!(code, 0, "{stderr}");
+    let summary: Value = serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    for key in ["reference", "phased", "ground", "phases_deg"] {
+        assert!(summary["summary"].get(key).is_some(), "summary lacks {key}");
+    }
+    assert_eq!(summary["summary"]["ground"].as_array().unwrap().len(), 3);
+    let csv = std::fs::read_to_string(dir.join("ground_footprint.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 1 + 91 * 61);
+    let pictures: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "svg"))
+        .collect();
+    assert_eq!(pictures.len(), 3 + 5 + 4, "{pictures:?}");
+    for p in pictures {
+        let text = std::fs::read_to_string(&p).unwrap();
+        roxmltree::Document::parse(&text).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+        assert!(!text.contains("NaN"), "{}", p.display());
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
