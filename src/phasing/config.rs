@@ -140,3 +140,42 @@ impl FieldCache {
         self.len() == 0
     }
 }
+
+impl Configuration {
+    /// Cross-check path: the time-domain FW-H of the assembled configuration with its blades
+    /// phased by ΔΨ [rad], reduced to the mean square of the same kept orders as the fields
+    /// [Pa² per observer]. Costs a full FW-H run; the evaluator gives the same by phase factors.
+    pub fn direct_mean_square(
+        &self,
+        grid: &ObserverGrid,
+        phases_rad: &[f64],
+        options: FieldOptions,
+    ) -> Result<Vec<f64>, PhasingError> {
+        if phases_rad.len() != self.rotors() {
+            return Err(PhasingError::Phases(format!("{} phases for {} rotors", phases_rad.len(), self.rotors())));
+        }
+        let p = &self.placement;
+        let rotors = self
+            .loads
+            .iter()
+            .zip(&p.hubs)
+            .zip(phases_rad)
+            .map(|((l, hub), &phase)| place(l, hub, p.pitch_attitude_rad, p.speed_m_s, phase))
+            .collect();
+        let problem = crate::acoustics::FwhProblem {
+            medium: self.medium,
+            rotors,
+            observers: super::field::observers(grid, p.speed_m_s),
+            source_samples_per_revolution: options.samples_per_revolution,
+            observer_time: None,
+        };
+        let orders: Vec<usize> = (1..=options.bpf_harmonics).map(|m| m * self.blades()).collect();
+        Ok(crate::acoustics::solve(&problem)?
+            .iter()
+            .map(|s| {
+                let h = &s.harmonics.as_ref().expect("observers move with the hubs: periodic").total;
+                orders.iter().map(|&n| 2.0 * h.coefficients[n - 1].norm_sqr()).sum()
+            })
+            .collect())
+    }
+}

@@ -3,10 +3,10 @@
 //! do not depend on the spacing).
 
 use rand::{RngExt, SeedableRng, rngs::StdRng};
-use rotorphase::acoustics::{self, FwhProblem, ObserverGrid, Sector};
+use rotorphase::acoustics::{ObserverGrid, Sector};
 use rotorphase::aero::{Bemt, BladeLoads};
 use rotorphase::case::vehicle::Case;
-use rotorphase::phasing::{self, FieldOptions, PhaseEvaluator, Placement, Scratch, Weighting, level_db};
+use rotorphase::phasing::{self, Configuration, FieldOptions, PhaseEvaluator, Placement, Scratch, Weighting, level_db};
 use std::f64::consts::PI;
 use std::path::Path;
 use std::sync::OnceLock;
@@ -93,28 +93,10 @@ fn phasor_sum_equals_the_direct_time_domain_path() {
     let phases = deg(&[0.0, 90.0, -45.0, -45.0]);
     let points: Vec<usize> = (0..q.grid.len()).step_by(37).collect();
     let subset = ObserverGrid::custom("subset", points.iter().map(|&i| q.grid.points_m[i]).collect()).unwrap();
-    let rotors = q
-        .loads
-        .iter()
-        .zip(&q.placement.hubs)
-        .zip(&phases)
-        .map(|((l, hub), &p)| phasing::place(l, hub, q.placement.pitch_attitude_rad, q.placement.speed_m_s, p))
-        .collect();
-    let problem = FwhProblem {
-        medium: phasing::medium_of(&q.case),
-        rotors,
-        observers: phasing::field::observers(&subset, q.placement.speed_m_s),
-        source_samples_per_revolution: OPTIONS.samples_per_revolution,
-        observer_time: None,
-    };
-    let direct: Vec<f64> = acoustics::solve(&problem)
-        .unwrap()
-        .iter()
-        .map(|s| {
-            let h = &s.harmonics.as_ref().unwrap().total;
-            level_db(q.evaluator.orders().iter().map(|&n| 2.0 * h.coefficients[n - 1].norm_sqr()).sum())
-        })
-        .collect();
+    let config =
+        Configuration { loads: q.loads.clone(), placement: q.placement.clone(), medium: phasing::medium_of(&q.case) };
+    let direct: Vec<f64> =
+        config.direct_mean_square(&subset, &phases, OPTIONS).unwrap().into_iter().map(level_db).collect();
     let phasor = q.evaluator.levels_db(&phases, Weighting::Flat).unwrap();
     let phasor: Vec<f64> = points.iter().map(|&i| phasor[i]).collect();
     let worst = max_level_difference(&direct, &phasor);
