@@ -9,6 +9,7 @@ pub mod atmosphere;
 pub mod case;
 pub mod geometry;
 pub mod interp;
+pub mod optim;
 pub mod phasing;
 pub mod report;
 pub mod trim;

@@ -6,6 +6,7 @@ use clap::{Parser, Subcommand};
 mod common;
 mod evaluate;
 mod fwh;
+mod optimise;
 mod plots;
 mod run;
 mod trim;
@@ -31,6 +32,8 @@ pub enum Command {
     Trim(trim::TrimArgs),
     /// Metrics of phase vectors by phase superposition (ground or hemisphere, a sector)
     Evaluate(evaluate::EvaluateArgs),
+    /// Rotor phases minimising a sector's mean OASPL (surrogate or reference optimisers)
+    Optimise(optimise::OptimiseArgs),
     /// Everything for one case and phase vector: summary, footprint CSV, pictures
     Run(run::RunArgs),
     /// Reproduce a validation experiment: `nasa`, the dual-rotor phase-synchronisation rig
@@ -67,5 +70,6 @@ pub fn run(cli: Cli) -> Result<(), Failure> {
         Command::Evaluate(args) => evaluate::run(args),
         Command::Validate(args) => validate::run(args),
         Command::Run(args) => run::run(args),
+        Command::Optimise(args) => optimise::run(args),
     }
 }

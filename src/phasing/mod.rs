@@ -8,10 +8,12 @@ pub mod config;
 pub mod evaluator;
 pub mod field;
 pub mod metrics;
+pub mod objective;
 
 pub use config::{Configuration, FieldCache};
 pub use evaluator::{PhaseEvaluator, Scratch, TimeSeries, Weighting, level_db};
 pub use field::{FieldOptions, Placement, RotorField, medium_of, place, rotor_fields};
+pub use objective::{AllPhasesObjective, SectorObjective};
 
 #[derive(Debug, thiserror::Error, PartialEq)]
 pub enum PhasingError {

@@ -88,3 +88,64 @@ fn evaluate_rejects_bad_phases_and_sectors() {
         assert!(stderr.contains(needle), "{args:?}: {stderr}");
     }
 }
+
+/// `optimise --json` keeps the issue-5 contract: the history holds every evaluation, the best is the
+/// least of them, the reduction is baseline minus best, robustness appears with σ.
+#[test]
+fn optimise_keeps_the_contract_fields() {
+    let (code, stdout, stderr) = run(&[
+        "optimise",
+        "quad_forward",
+        "--grid",
+        "hemisphere",
+        "--bpf-harmonics",
+        "5",
+        "--method",
+        "random",
+        "--budget",
+        "12",
+        "--seed",
+        "3",
+        "--phase-error-deg",
+        "2",
+        "--samples",
+        "50",
+        "--json",
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    let v: Value = serde_json::from_str(&stdout).unwrap();
+    let history = v["history"].as_array().unwrap();
+    assert_eq!((history.len(), v["evaluations"].as_u64()), (12, Some(12)));
+    assert_eq!(v["termination"], "budget");
+    let best = v["sector_mean_oaspl_db"].as_f64().unwrap();
+    let least = history.iter().map(|h| h["value_db"].as_f64().unwrap()).fold(f64::INFINITY, f64::min);
+    assert_eq!(best, least);
+    let reduction = v["baseline_sector_mean_oaspl_db"].as_f64().unwrap() - best;
+    assert!((v["reduction_db"].as_f64().unwrap() - reduction).abs() < 1e-12);
+    assert_eq!(v["best_phases_deg"].as_array().unwrap().len(), 4);
+    assert_eq!(v["best_phases_deg"][0], 0.0);
+    assert_eq!(history[0]["evaluation"], 1);
+    assert_eq!(history[0]["phases_deg"].as_array().unwrap().len(), 4);
+    for key in ["optimum_mean_db", "optimum_p90_db", "baseline_mean_db", "baseline_p90_db"] {
+        assert!(v["robustness"][key].is_f64(), "missing robustness.{key}");
+    }
+}
+
+#[test]
+fn optimise_rejects_bad_requests() {
+    let hemisphere = ["--grid", "hemisphere", "--bpf-harmonics", "5"];
+    for (args, needle) in [
+        (vec!["optimise", "quad_forward", "--budget", "0"], "budget"),
+        (vec!["optimise", "quad_forward", "--phase-error-deg", "NaN"], "--phase-error-deg"),
+        (vec!["optimise", "quad_forward", "--method", "annealing"], "--method"),
+        (vec!["optimise", "nasa_single"], "one rotor"),
+        (vec!["optimise", "quad_forward", "--sector", "custom:7:1:0.001"], "no observer"),
+        (vec!["optimise", "hexa_forward", "--method", "exhaustive"], "too large"),
+    ] {
+        let args: Vec<&str> = args.into_iter().chain(hemisphere).collect();
+        let (code, stdout, stderr) = run(&args);
+        assert_eq!(code, 2, "{args:?}: {stderr}");
+        assert!(stdout.is_empty());
+        assert!(stderr.contains(needle), "{args:?}: {stderr}");
+    }
+}

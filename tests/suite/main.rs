@@ -8,6 +8,7 @@ mod closed_forms;
 mod commands;
 mod invariants;
 mod nasa;
+mod optim;
 mod phasing;
 mod trim;
 mod util;

@@ -1,0 +1,274 @@
+//! Gaussian-process (kriging) surrogate on periodic variables: a squared-exponential kernel on the
+//! (cos 2πx/P, sin 2πx/P) embedding of every variable, one length scale per variable, a constant
+//! mean estimated by generalised least squares, a nugget, and maximum-likelihood hyperparameters
+//! from several Nelder–Mead starts on the concentrated likelihood.
+//!
+//! Written on nalgebra rather than egobox-gp: the embedding needs one shared length scale per pair
+//! of embedded coordinates, and n ≤ a few hundred points keeps dense Cholesky cheap.
+//!
+//! # Reference
+//! Jones, Schonlau & Welch (1998), J. Global Optim. 13 (EGO; concentrated likelihood, eqs. 2–6,
+//! predictor and its error, eqs. 7–9); Forrester, Sóbester & Keane (2008), *Engineering Design via
+//! Surrogate Modelling*, §2.4 and §3 (likelihood, nugget/regression constant).
+
+use super::local::nelder_mead;
+use super::{OptimError, Space};
+use nalgebra::{DMatrix, DVector};
+use rand::{Rng, RngExt};
+
+/// Hyperparameter search (defaults in brackets).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GpOptions {
+    /// Random Nelder–Mead starts of the likelihood search besides the warm start [3].
+    pub restarts: usize,
+    /// Bounds of log10 θ, θ the inverse squared length scale on the embedding [−2, 2]: θ = 100
+    /// decorrelates within ≈ 2 % of a period, θ = 0.01 is nearly flat.
+    pub log10_theta: (f64, f64),
+    /// Bounds of log10 of the nugget added to the correlation matrix [−10, −3]: the objective is
+    /// deterministic, but single-precision sums make it ≈ 1e-5 rough.
+    pub log10_nugget: (f64, f64),
+    /// Likelihood evaluations per start [60 + 40·d].
+    pub evaluations_per_start: Option<usize>,
+}
+
+impl Default for GpOptions {
+    fn default() -> Self {
+        GpOptions { restarts: 3, log10_theta: (-2.0, 2.0), log10_nugget: (-10.0, -6.0), evaluations_per_start: None }
+    }
+}
+
+/// A fitted process.
+#[derive(Debug, Clone)]
+pub struct Gp {
+    space: Space,
+    x: Vec<Vec<f64>>,
+    theta: Vec<f64>,
+    nugget: f64,
+    y_offset: f64,
+    y_scale: f64,
+    mu: f64,
+    sigma2: f64,
+    l: DMatrix<f64>,
+    /// R⁻¹(y − μ1), L⁻¹1, 1ᵀR⁻¹1 (standardised y).
+    alpha: DVector<f64>,
+    l_inv_one: DVector<f64>,
+    one_r_one: f64,
+    /// Concentrated negative log-likelihood at the fitted hyperparameters.
+    nll: f64,
+}
+
+/// Squared embedded distance of one coordinate: |e(a) − e(b)|² = 4·sin²(π(a − b)/P).
+fn embedded_sq(a: f64, b: f64, period: f64) -> f64 {
+    4.0 * (std::f64::consts::PI * (a - b) / period).sin().powi(2)
+}
+
+struct Fit {
+    l: DMatrix<f64>,
+    alpha: DVector<f64>,
+    l_inv_one: DVector<f64>,
+    one_r_one: f64,
+    mu: f64,
+    sigma2: f64,
+    nll: f64,
+}
+
+/// Cholesky of R = C(θ) + λI and the GLS estimates; None when R is not positive definite.
+fn fit_fixed(distances: &[DMatrix<f64>], y: &DVector<f64>, theta: &[f64], nugget: f64) -> Option<Fit> {
+    let n = y.len();
+    let mut r = DMatrix::<f64>::zeros(n, n);
+    for i in 0..n {
+        for k in 0..i {
+            let s: f64 = distances.iter().zip(theta).map(|(d, t)| t * d[(i, k)]).sum();
+            let c = (-s).exp();
+            r[(i, k)] = c;
+            r[(k, i)] = c;
+        }
+        r[(i, i)] = 1.0 + nugget;
+    }
+    let chol = r.cholesky()?;
+    let l = chol.l();
+    let ones = DVector::from_element(n, 1.0);
+    let l_inv_one = l.solve_lower_triangular(&ones)?;
+    let l_inv_y = l.solve_lower_triangular(y)?;
+    let one_r_one = l_inv_one.dot(&l_inv_one);
+    let mu = l_inv_one.dot(&l_inv_y) / one_r_one;
+    let l_inv_res = &l_inv_y - &l_inv_one * mu;
+    let sigma2 = (l_inv_res.dot(&l_inv_res) / n as f64).max(1e-300);
+    let log_det: f64 = (0..n).map(|i| l[(i, i)].ln()).sum::<f64>() * 2.0;
+    let nll = 0.5 * (n as f64 * sigma2.ln() + log_det);
+    let alpha = chol.solve(&(y - &ones * mu));
+    Some(Fit { l, alpha, l_inv_one, one_r_one, mu, sigma2, nll })
+}
+
+impl Gp {
+    /// Maximum-likelihood fit to values `y` at points `x` (≥ 2 points, finite values). `warm` is a
+    /// previous fit's (θ, nugget), tried as one more start.
+    pub fn fit<R: Rng + ?Sized>(
+        space: &Space,
+        x: &[Vec<f64>],
+        y: &[f64],
+        options: &GpOptions,
+        warm: Option<(&[f64], f64)>,
+        rng: &mut R,
+    ) -> Result<Gp, OptimError> {
+        let (distances, ys, offset, scale) = prepare(space, x, y)?;
+        let d = space.dim();
+        let (tl, th) = options.log10_theta;
+        let (nl, nh) = options.log10_nugget;
+        let clamp = |p: &[f64]| -> (Vec<f64>, f64) {
+            let theta = p[..d].iter().map(|v| 10f64.powf(v.clamp(tl, th))).collect();
+            (theta, 10f64.powf(p[d].clamp(nl, nh)))
+        };
+        let mut starts: Vec<Vec<f64>> = Vec::new();
+        if let Some((theta, nugget)) = warm {
+            let mut s: Vec<f64> = theta.iter().map(|t| t.log10()).collect();
+            s.push(nugget.log10());
+            starts.push(s);
+        }
+        // one start with every length scale at the geometric middle of its range
+        let mut middle = vec![0.5 * (tl + th); d];
+        middle.push(0.5 * (nl + nh));
+        starts.push(middle);
+        for _ in 0..options.restarts {
+            let mut s: Vec<f64> = (0..d).map(|_| rng.random_range(tl..th)).collect();
+            s.push(rng.random_range(nl..nh));
+            starts.push(s);
+        }
+        let mut step = vec![0.5; d];
+        step.push(1.0);
+        let budget = options.evaluations_per_start.unwrap_or(60 + 40 * d);
+        let mut best: Option<(Vec<f64>, f64)> = None;
+        for s in starts {
+            let mut f = |p: &[f64]| {
+                let (theta, nugget) = clamp(p);
+                fit_fixed(&distances, &ys, &theta, nugget).map_or(f64::INFINITY, |fit| fit.nll)
+            };
+            let m = nelder_mead(&mut f, &s, &step, budget, 1e-6);
+            if best.as_ref().is_none_or(|(_, v)| m.value < *v) {
+                best = Some((m.x, m.value));
+            }
+        }
+        let (p, _) = best.expect("at least one start");
+        let (theta, nugget) = clamp(&p);
+        Gp::assemble(space, x, &distances, &ys, offset, scale, theta, nugget)
+    }
+
+    /// A fit with given hyperparameters (kriging believer: the same process with one more point).
+    pub fn with_hyperparameters(
+        space: &Space,
+        x: &[Vec<f64>],
+        y: &[f64],
+        theta: &[f64],
+        nugget: f64,
+    ) -> Result<Gp, OptimError> {
+        let (distances, ys, offset, scale) = prepare(space, x, y)?;
+        Gp::assemble(space, x, &distances, &ys, offset, scale, theta.to_vec(), nugget)
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn assemble(
+        space: &Space,
+        x: &[Vec<f64>],
+        distances: &[DMatrix<f64>],
+        ys: &DVector<f64>,
+        y_offset: f64,
+        y_scale: f64,
+        theta: Vec<f64>,
+        nugget: f64,
+    ) -> Result<Gp, OptimError> {
+        let fit = fit_fixed(distances, ys, &theta, nugget)
+            .ok_or_else(|| OptimError::Surrogate("correlation matrix not positive definite".into()))?;
+        Ok(Gp {
+            space: space.clone(),
+            x: x.to_vec(),
+            theta,
+            nugget,
+            y_offset,
+            y_scale,
+            mu: fit.mu,
+            sigma2: fit.sigma2,
+            l: fit.l,
+            alpha: fit.alpha,
+            l_inv_one: fit.l_inv_one,
+            one_r_one: fit.one_r_one,
+            nll: fit.nll,
+        })
+    }
+
+    /// Predictive mean and standard deviation of the latent function at `x`, in the units of y.
+    pub fn predict(&self, x: &[f64]) -> (f64, f64) {
+        let p = self.space.periods();
+        let r = DVector::from_iterator(
+            self.x.len(),
+            self.x.iter().map(|xi| {
+                let s: f64 = (0..x.len()).map(|j| self.theta[j] * embedded_sq(x[j], xi[j], p[j])).sum();
+                (-s).exp()
+            }),
+        );
+        let mean = self.mu + r.dot(&self.alpha);
+        let v = self.l.solve_lower_triangular(&r).expect("Cholesky factor is non-singular");
+        let u = 1.0 - self.l_inv_one.dot(&v);
+        let var = self.sigma2 * (1.0 - v.dot(&v) + u * u / self.one_r_one);
+        (self.y_offset + self.y_scale * mean, self.y_scale * var.max(0.0).sqrt())
+    }
+
+    /// Inverse squared length scales θ_j on the embedding and the nugget λ.
+    pub fn hyperparameters(&self) -> (&[f64], f64) {
+        (&self.theta, self.nugget)
+    }
+
+    /// Concentrated negative log-likelihood of the standardised data.
+    pub fn negative_log_likelihood(&self) -> f64 {
+        self.nll
+    }
+}
+
+type Prepared = (Vec<DMatrix<f64>>, DVector<f64>, f64, f64);
+
+/// Per-variable embedded distance matrices and standardised values.
+fn prepare(space: &Space, x: &[Vec<f64>], y: &[f64]) -> Result<Prepared, OptimError> {
+    if x.len() != y.len() || x.len() < 2 {
+        return Err(OptimError::Surrogate(format!("{} points and {} values (need ≥ 2)", x.len(), y.len())));
+    }
+    for (i, p) in x.iter().enumerate() {
+        space.check(i, p)?;
+    }
+    if let Some(&value) = y.iter().find(|v| !v.is_finite()) {
+        return Err(OptimError::NotFinite { what: "a training value", value });
+    }
+    let n = x.len();
+    let distances = (0..space.dim())
+        .map(|j| DMatrix::from_fn(n, n, |i, k| embedded_sq(x[i][j], x[k][j], space.periods()[j])))
+        .collect();
+    let offset = y.iter().sum::<f64>() / n as f64;
+    let sd = (y.iter().map(|v| (v - offset).powi(2)).sum::<f64>() / n as f64).sqrt();
+    let scale = if sd > 0.0 { sd } else { 1.0 };
+    let ys = DVector::from_iterator(n, y.iter().map(|v| (v - offset) / scale));
+    Ok((distances, ys, offset, scale))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{SeedableRng, rngs::StdRng};
+
+    /// The predictor interpolates its data (to 1e-3 of the data range with nugget ≤ 1e-3), is
+    /// periodic (equal at x and x + P to 1e-12) and its error is small at data, larger between.
+    #[test]
+    fn interpolates_and_is_periodic() {
+        let space = Space::uniform(1, 2.0).unwrap();
+        let x: Vec<Vec<f64>> = (0..8).map(|i| vec![-1.0 + 0.25 * i as f64]).collect();
+        let y: Vec<f64> = x
+            .iter()
+            .map(|p| (std::f64::consts::PI * p[0]).sin() + 0.3 * (std::f64::consts::TAU * p[0]).cos())
+            .collect();
+        let gp = Gp::fit(&space, &x, &y, &GpOptions::default(), None, &mut StdRng::seed_from_u64(3)).unwrap();
+        let range = 2.0;
+        for (p, v) in x.iter().zip(&y) {
+            assert!((gp.predict(p).0 - v).abs() < 1e-3 * range);
+        }
+        let (a, b) = (gp.predict(&[0.3]), gp.predict(&[2.3]));
+        assert!((a.0 - b.0).abs() < 1e-12 && (a.1 - b.1).abs() < 1e-12);
+        assert!(gp.predict(&[0.125]).1 > gp.predict(&[0.0]).1);
+    }
+}

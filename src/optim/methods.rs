@@ -1,0 +1,506 @@
+//! The solver side of ask-and-tell: optimisers propose points from what they have heard. Each owns
+//! its seeded random stream and uses it in a fixed order, so a seed fixes the history.
+
+use super::doe::{default_size, maximin_latin_hypercube};
+use super::driver::Record;
+use super::ei::log_expected_improvement;
+use super::gp::{Gp, GpOptions};
+use super::local::nelder_mead;
+use super::rbf::Rbf;
+use super::{OptimError, Space};
+use rand::{RngExt, SeedableRng, rngs::StdRng};
+use rayon::prelude::*;
+
+/// An optimiser driven by [`Driver`](super::Driver).
+pub trait Optimizer {
+    /// The next points to evaluate, at most `max`; empty when there is nothing left to propose.
+    fn ask(&mut self, space: &Space, history: &[Record], max: usize) -> Result<Vec<Vec<f64>>, OptimError>;
+
+    /// The values of the points of the last ask that were evaluated (`None`: failed), in order.
+    fn tell(&mut self, _space: &Space, _points: &[Vec<f64>], _values: &[Option<f64>]) -> Result<(), OptimError> {
+        Ok(())
+    }
+}
+
+/// The methods the CLI offers.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Method {
+    Gp,
+    Rbf,
+    Random,
+    De,
+    Exhaustive,
+    Multistart,
+}
+
+impl Method {
+    pub const ALL: [Method; 6] =
+        [Method::Gp, Method::Rbf, Method::Random, Method::De, Method::Exhaustive, Method::Multistart];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::Gp => "gp",
+            Method::Rbf => "rbf",
+            Method::Random => "random",
+            Method::De => "de",
+            Method::Exhaustive => "exhaustive",
+            Method::Multistart => "multistart",
+        }
+    }
+
+    pub fn parse(name: &str) -> Option<Method> {
+        Method::ALL.into_iter().find(|m| m.name() == name)
+    }
+
+    /// The optimiser with its defaults; `batch` points per surrogate or random iteration (≥ 1).
+    /// `warp_scale` is the surrogates' output warping (see [`SurrogateSearch::warp_scale`]).
+    pub fn optimizer(
+        self,
+        space: &Space,
+        seed: u64,
+        batch: usize,
+        warp_scale: Option<f64>,
+    ) -> Result<Box<dyn Optimizer + Send>, OptimError> {
+        if batch == 0 {
+            return Err(OptimError::Invalid("batch size 0".into()));
+        }
+        if let Some(s) = warp_scale.filter(|s| !(s.is_finite() && *s > 0.0)) {
+            return Err(OptimError::NotFinite { what: "the warping scale", value: s });
+        }
+        let surrogate = |kind| {
+            let mut s = SurrogateSearch::new(kind, space, seed, batch);
+            s.warp_scale = warp_scale;
+            Box::new(s)
+        };
+        Ok(match self {
+            Method::Gp => surrogate(SurrogateKind::Gp),
+            Method::Rbf => surrogate(SurrogateKind::Rbf),
+            Method::Random => Box::new(RandomSearch::new(seed, batch)),
+            Method::De => Box::new(DifferentialEvolution::new(space, seed)),
+            Method::Exhaustive => Box::new(Exhaustive::new(space, 90)?),
+            Method::Multistart => Box::new(CompassSearch::new(seed)),
+        })
+    }
+}
+
+fn uniform(space: &Space, rng: &mut StdRng) -> Vec<f64> {
+    let u: Vec<f64> = (0..space.dim()).map(|_| rng.random::<f64>()).collect();
+    space.from_unit(&u)
+}
+
+fn successes(history: &[Record]) -> (Vec<Vec<f64>>, Vec<f64>) {
+    history.iter().filter_map(|r| r.value.as_ref().ok().map(|v| (r.point.clone(), *v))).unzip()
+}
+
+/// Uniform random search, `batch` points per iteration.
+#[derive(Debug)]
+pub struct RandomSearch {
+    rng: StdRng,
+    batch: usize,
+}
+
+impl RandomSearch {
+    pub fn new(seed: u64, batch: usize) -> RandomSearch {
+        RandomSearch { rng: StdRng::seed_from_u64(seed), batch }
+    }
+}
+
+impl Optimizer for RandomSearch {
+    fn ask(&mut self, space: &Space, _: &[Record], max: usize) -> Result<Vec<Vec<f64>>, OptimError> {
+        Ok((0..self.batch.min(max)).map(|_| uniform(space, &mut self.rng)).collect())
+    }
+}
+
+/// Every point of a regular grid with `steps` points per period (coordinates −P/2 + k·P/steps),
+/// in lexicographic order, 4096 per iteration; then exhausted.
+#[derive(Debug, Clone)]
+pub struct Exhaustive {
+    steps: usize,
+    total: usize,
+    next: usize,
+}
+
+impl Exhaustive {
+    /// Refuses grids over 10⁹ points.
+    pub fn new(space: &Space, steps: usize) -> Result<Exhaustive, OptimError> {
+        let total = u32::try_from(space.dim()).ok().and_then(|d| steps.checked_pow(d)).filter(|t| *t <= 1_000_000_000);
+        match total {
+            Some(total) if steps > 0 => Ok(Exhaustive { steps, total, next: 0 }),
+            _ => Err(OptimError::Invalid(format!("a grid of {steps}^{} points is too large", space.dim()))),
+        }
+    }
+}
+
+impl Optimizer for Exhaustive {
+    fn ask(&mut self, space: &Space, _: &[Record], max: usize) -> Result<Vec<Vec<f64>>, OptimError> {
+        let end = self.total.min(self.next + max.min(4096));
+        let points = (self.next..end)
+            .map(|mut index| {
+                let mut x = vec![0.0; space.dim()];
+                for (v, p) in x.iter_mut().zip(space.periods()).rev() {
+                    *v = -p / 2.0 + (index % self.steps) as f64 * p / self.steps as f64;
+                    index /= self.steps;
+                }
+                x
+            })
+            .collect();
+        self.next = end;
+        Ok(points)
+    }
+}
+
+/// Differential evolution DE/rand/1/bin on the torus (trial vectors wrapped), one generation per
+/// iteration; failed evaluations count as +∞.
+///
+/// # Reference
+/// Storn & Price (1997), Differential evolution — a simple and efficient heuristic for global
+/// optimization over continuous spaces, J. Global Optim. 11. Defaults as recommended there:
+/// population 10·d (at least 10), F = 0.8, CR = 0.9; initial population a maximin Latin hypercube.
+#[derive(Debug)]
+pub struct DifferentialEvolution {
+    rng: StdRng,
+    pub population_size: usize,
+    pub f: f64,
+    pub cr: f64,
+    population: Vec<(Vec<f64>, f64)>,
+}
+
+impl DifferentialEvolution {
+    pub fn new(space: &Space, seed: u64) -> DifferentialEvolution {
+        DifferentialEvolution {
+            rng: StdRng::seed_from_u64(seed),
+            population_size: (10 * space.dim()).max(10),
+            f: 0.8,
+            cr: 0.9,
+            population: Vec::new(),
+        }
+    }
+}
+
+impl Optimizer for DifferentialEvolution {
+    fn ask(&mut self, space: &Space, _: &[Record], _max: usize) -> Result<Vec<Vec<f64>>, OptimError> {
+        let np = self.population_size;
+        if self.population.len() < np {
+            let design = maximin_latin_hypercube(np, space.dim(), 20, &mut self.rng);
+            return Ok(design.iter().map(|u| space.from_unit(u)).collect());
+        }
+        let d = space.dim();
+        let mut trials = Vec::with_capacity(np);
+        for i in 0..np {
+            let mut pick = || loop {
+                let k = self.rng.random_range(0..np);
+                if k != i {
+                    break k;
+                }
+            };
+            let (a, b, c) = loop {
+                let (a, b, c) = (pick(), pick(), pick());
+                if a != b && b != c && a != c {
+                    break (a, b, c);
+                }
+            };
+            let forced = self.rng.random_range(0..d);
+            let mut trial = self.population[i].0.clone();
+            for (j, t) in trial.iter_mut().enumerate() {
+                if j == forced || self.rng.random::<f64>() < self.cr {
+                    let p = space.periods()[j];
+                    // differences taken on the torus, the shortest way round
+                    let diff = (self.population[b].0[j] - self.population[c].0[j] + p / 2.0).rem_euclid(p) - p / 2.0;
+                    *t = self.population[a].0[j] + self.f * diff;
+                }
+            }
+            space.wrap(&mut trial);
+            trials.push(trial);
+        }
+        Ok(trials)
+    }
+
+    fn tell(&mut self, _: &Space, points: &[Vec<f64>], values: &[Option<f64>]) -> Result<(), OptimError> {
+        let scored = points.iter().zip(values).map(|(p, v)| (p.clone(), v.unwrap_or(f64::INFINITY)));
+        if self.population.len() < self.population_size {
+            self.population.extend(scored);
+        } else {
+            for (slot, trial) in self.population.iter_mut().zip(scored) {
+                if trial.1 <= slot.1 {
+                    *slot = trial;
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Multi-start compass (coordinate pattern) search: poll ±step along every axis around the centre,
+/// move to the best improving poll point or halve the step; below the smallest step restart from a
+/// uniform random point. The large-budget reference where a grid is out of reach (d ≥ 5).
+///
+/// # Reference
+/// Kolda, Lewis & Torczon (2003), Optimization by direct search, SIAM Review 45, §3 (compass search).
+#[derive(Debug)]
+pub struct CompassSearch {
+    rng: StdRng,
+    /// First step, as a fraction of each period [1/8].
+    pub initial_step: f64,
+    /// Restart below this step, as a fraction of each period [1e-4].
+    pub min_step: f64,
+    centre: Option<(Vec<f64>, f64)>,
+    step: f64,
+}
+
+impl CompassSearch {
+    pub fn new(seed: u64) -> CompassSearch {
+        CompassSearch {
+            rng: StdRng::seed_from_u64(seed),
+            initial_step: 0.125,
+            min_step: 1e-4,
+            centre: None,
+            step: 0.125,
+        }
+    }
+}
+
+impl Optimizer for CompassSearch {
+    fn ask(&mut self, space: &Space, _: &[Record], _max: usize) -> Result<Vec<Vec<f64>>, OptimError> {
+        let Some((centre, _)) = &self.centre else {
+            self.step = self.initial_step;
+            return Ok(vec![uniform(space, &mut self.rng)]);
+        };
+        let mut polls = Vec::with_capacity(2 * space.dim());
+        for (j, p) in space.periods().iter().enumerate() {
+            for sign in [1.0, -1.0] {
+                let mut x = centre.clone();
+                x[j] += sign * self.step * p;
+                polls.push(x);
+            }
+        }
+        Ok(polls)
+    }
+
+    fn tell(&mut self, _: &Space, points: &[Vec<f64>], values: &[Option<f64>]) -> Result<(), OptimError> {
+        let best = points
+            .iter()
+            .zip(values)
+            .filter_map(|(p, v)| v.map(|v| (p, v)))
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .map(|(p, v)| (p.clone(), v));
+        match (&self.centre, best) {
+            (None, Some(start)) => self.centre = Some(start),
+            (None, None) => {}
+            (Some((_, fc)), Some((p, v))) if v < *fc => self.centre = Some((p, v)),
+            (Some(_), _) => {
+                self.step /= 2.0;
+                if self.step < self.min_step {
+                    self.centre = None;
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Which surrogate a [`SurrogateSearch`] fits.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SurrogateKind {
+    /// Gaussian process, infill by maximum log expected improvement (EGO), batches by kriging believer.
+    Gp,
+    /// Cubic RBF, infill by the metric stochastic response surface (weighted surrogate value and
+    /// distance to the data over random candidates, weights cycling 0.3 → 0.95).
+    Rbf,
+}
+
+/// Design of experiments, then one surrogate fit and `batch` infill points per iteration.
+///
+/// # Reference
+/// Jones, Schonlau & Welch (1998) (EGO); Ament et al. (2023) (log EI); Ginsbourger, Le Riche &
+/// Carraro (2010), Kriging is well-suited to parallelize optimization (kriging believer);
+/// Regis & Shoemaker (2007), INFORMS J. Comput. 19 (metric stochastic response surface).
+#[derive(Debug)]
+pub struct SurrogateSearch {
+    kind: SurrogateKind,
+    rng: StdRng,
+    /// Points of the initial maximin Latin hypercube [4·d + 4].
+    pub doe_size: usize,
+    /// Infill points per iteration [1].
+    pub batch: usize,
+    pub gp_options: GpOptions,
+    /// Nelder–Mead starts of the EI search, from the best of a random candidate set [8].
+    pub infill_starts: usize,
+    /// Output warping: the surrogate models exp((y − y_min)/scale), a monotone map with the same
+    /// minimisers [None]. For levels in dB, scale 10/ln 10 models the power ratio, which stays
+    /// smooth where the level dives into a cancellation notch.
+    pub warp_scale: Option<f64>,
+    /// Every k-th GP infill point minimises the predicted mean rather than maximising EI [None].
+    pub exploit_every: Option<usize>,
+    warm: Option<(Vec<f64>, f64)>,
+    cycle: usize,
+    started: bool,
+}
+
+impl SurrogateSearch {
+    pub fn new(kind: SurrogateKind, space: &Space, seed: u64, batch: usize) -> SurrogateSearch {
+        SurrogateSearch {
+            kind,
+            rng: StdRng::seed_from_u64(seed),
+            doe_size: default_size(space.dim()),
+            batch: batch.max(1),
+            gp_options: GpOptions::default(),
+            infill_starts: 8,
+            warp_scale: None,
+            exploit_every: None,
+            warm: None,
+            cycle: 0,
+            started: false,
+        }
+    }
+
+    /// Random candidates: uniform, and Gaussian perturbations (σ = 5 % of a period) of the best points.
+    fn candidates(&mut self, space: &Space, x: &[Vec<f64>], y: &[f64], count: usize) -> Vec<Vec<f64>> {
+        let mut order: Vec<usize> = (0..y.len()).collect();
+        order.sort_by(|&a, &b| y[a].total_cmp(&y[b]));
+        let mut out: Vec<Vec<f64>> = (0..count).map(|_| uniform(space, &mut self.rng)).collect();
+        for &i in order.iter().take(3) {
+            for _ in 0..count / 4 {
+                let mut p = x[i].clone();
+                for (v, period) in p.iter_mut().zip(space.periods()) {
+                    *v += 0.05 * period * super::robust::gaussian(&mut self.rng);
+                }
+                space.wrap(&mut p);
+                out.push(p);
+            }
+        }
+        out
+    }
+
+    fn gp_infill(&mut self, space: &Space, x: &[Vec<f64>], y: &[f64], q: usize) -> Result<Vec<Vec<f64>>, OptimError> {
+        let warm = self.warm.as_ref().map(|(t, n)| (t.as_slice(), *n));
+        let mut gp = Gp::fit(space, x, y, &self.gp_options, warm, &mut self.rng)?;
+        let (theta, nugget) = (gp.hyperparameters().0.to_vec(), gp.hyperparameters().1);
+        self.warm = Some((theta.clone(), nugget));
+        let (mut xs, mut ys) = (x.to_vec(), y.to_vec());
+        let mut chosen = Vec::with_capacity(q);
+        for _ in 0..q {
+            let best = ys.iter().copied().fold(f64::INFINITY, f64::min);
+            let candidates = self.candidates(space, &xs, &ys, 100 * space.dim());
+            // every `exploit_every`-th infill minimises the predicted mean instead (Sóbester, Leary &
+            // Keane 2005: EI alone refines a found basin slowly)
+            let exploit = self.exploit_every.is_some_and(|k| self.cycle % k == k - 1);
+            let score = |p: &[f64]| {
+                let (m, s) = gp.predict(p);
+                if exploit { -m } else { log_expected_improvement(m, s, best) }
+            };
+            let mut scored: Vec<(f64, Vec<f64>)> = candidates.into_iter().map(|p| (score(&p), p)).collect();
+            scored.sort_by(|a, b| b.0.total_cmp(&a.0));
+            let step: Vec<f64> = space.periods().iter().map(|p| 0.05 * p).collect();
+            let budget = 60 * space.dim() + 60;
+            // starts are independent; results are collected in order, so threads change nothing
+            let polished: Vec<(f64, Vec<f64>)> = scored
+                .par_iter()
+                .take(self.infill_starts)
+                .map(|(_, start)| {
+                    let mut f = |p: &[f64]| {
+                        let mut w = p.to_vec();
+                        space.wrap(&mut w);
+                        -score(&w)
+                    };
+                    let m = nelder_mead(&mut f, start, &step, budget, 1e-9);
+                    let mut w = m.x;
+                    space.wrap(&mut w);
+                    (-m.value, w)
+                })
+                .collect();
+            let pick = polished
+                .into_iter()
+                .chain(scored.into_iter().take(1))
+                .filter(|(v, p)| v.is_finite() && xs.iter().all(|x| space.distance_sq(x, p) > 1e-12))
+                .fold(None::<(f64, Vec<f64>)>, |acc, c| match acc {
+                    Some(a) if a.0 >= c.0 => Some(a),
+                    _ => Some(c),
+                });
+            let point = match pick {
+                Some((_, p)) => p,
+                None => self.farthest(space, &xs),
+            };
+            // kriging believer: the process believes its own mean at the chosen point
+            if chosen.len() + 1 < q {
+                xs.push(point.clone());
+                ys.push(gp.predict(&point).0);
+                gp = Gp::with_hyperparameters(space, &xs, &ys, &theta, nugget)?;
+            }
+            chosen.push(point);
+            self.cycle += 1;
+        }
+        Ok(chosen)
+    }
+
+    fn rbf_infill(&mut self, space: &Space, x: &[Vec<f64>], y: &[f64], q: usize) -> Result<Vec<Vec<f64>>, OptimError> {
+        const WEIGHTS: [f64; 4] = [0.3, 0.5, 0.8, 0.95];
+        let s = Rbf::fit(space, x, y)?;
+        let mut taken: Vec<Vec<f64>> = x.to_vec();
+        let mut chosen = Vec::with_capacity(q);
+        for _ in 0..q {
+            let w = WEIGHTS[self.cycle % WEIGHTS.len()];
+            self.cycle += 1;
+            let candidates = self.candidates(space, x, y, 200 * space.dim());
+            let values: Vec<f64> = candidates.iter().map(|p| s.predict(p)).collect();
+            let dists: Vec<f64> = candidates
+                .iter()
+                .map(|p| taken.iter().map(|t| space.distance_sq(t, p)).fold(f64::INFINITY, f64::min).sqrt())
+                .collect();
+            let range = |v: &[f64]| {
+                let lo = v.iter().copied().fold(f64::INFINITY, f64::min);
+                let hi = v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+                (lo, (hi - lo).max(1e-300))
+            };
+            let ((vl, vr), (dl, dr)) = (range(&values), range(&dists));
+            let best = (0..candidates.len()).filter(|&i| dists[i] > 1e-6).min_by(|&a, &b| {
+                let score = |i: usize| w * (values[i] - vl) / vr + (1.0 - w) * (1.0 - (dists[i] - dl) / dr);
+                score(a).total_cmp(&score(b))
+            });
+            let point = match best {
+                Some(i) => candidates[i].clone(),
+                None => self.farthest(space, &taken),
+            };
+            taken.push(point.clone());
+            chosen.push(point);
+        }
+        Ok(chosen)
+    }
+
+    /// The random candidate farthest from every point so far (exploration fallback).
+    fn farthest(&mut self, space: &Space, taken: &[Vec<f64>]) -> Vec<f64> {
+        (0..200)
+            .map(|_| uniform(space, &mut self.rng))
+            .map(|p| (taken.iter().map(|t| space.distance_sq(t, &p)).fold(f64::INFINITY, f64::min), p))
+            .max_by(|a, b| a.0.total_cmp(&b.0))
+            .map(|(_, p)| p)
+            .expect("200 candidates")
+    }
+}
+
+impl Optimizer for SurrogateSearch {
+    fn ask(&mut self, space: &Space, history: &[Record], max: usize) -> Result<Vec<Vec<f64>>, OptimError> {
+        if !self.started {
+            self.started = true;
+            let design = maximin_latin_hypercube(self.doe_size, space.dim(), 50, &mut self.rng);
+            return Ok(design.iter().map(|u| space.from_unit(u)).collect());
+        }
+        let (x, mut y) = successes(history);
+        if let Some(scale) = self.warp_scale {
+            let low = y.iter().copied().fold(f64::INFINITY, f64::min);
+            y.iter_mut().for_each(|v| *v = ((*v - low) / scale).min(700.0).exp());
+        }
+        let q = self.batch.min(max);
+        let needed = match self.kind {
+            SurrogateKind::Gp => 3,
+            SurrogateKind::Rbf => 2 * space.dim() + 2,
+        };
+        if x.len() < needed {
+            return Ok((0..q).map(|_| uniform(space, &mut self.rng)).collect());
+        }
+        match self.kind {
+            SurrogateKind::Gp => self.gp_infill(space, &x, &y, q),
+            SurrogateKind::Rbf => self.rbf_infill(space, &x, &y, q),
+        }
+    }
+}

@@ -1,0 +1,146 @@
+//! Derivative-free optimisation of expensive functions of periodic variables: designs of
+//! experiments, surrogates (Gaussian process, RBF), expected-improvement infill, reference methods
+//! (random search, differential evolution, exhaustive grid, multi-start compass search) and one
+//! ask-and-tell driver that owns budget, stop rules and progress events.
+//!
+//! Knows nothing about rotors: a problem is an [`Objective`] over a [`Space`] of periodic variables.
+//! Pure: no I/O, no clocks; every random choice comes from a seed, and nothing recorded depends on
+//! the thread count.
+
+pub mod doe;
+pub mod driver;
+pub mod ei;
+pub mod gp;
+pub mod local;
+pub mod methods;
+pub mod objective;
+pub mod rbf;
+pub mod robust;
+
+pub use driver::{Driver, Event, Outcome, Record, StopRules, Termination};
+pub use methods::{
+    CompassSearch, DifferentialEvolution, Exhaustive, Method, Optimizer, RandomSearch, SurrogateKind, SurrogateSearch,
+};
+pub use objective::{Objective, ObjectiveError};
+pub use robust::Spread;
+
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum OptimError {
+    #[error("the search space has no variables")]
+    NoVariables,
+    #[error("variable {index}: period {period} is not positive and finite")]
+    BadPeriod { index: usize, period: f64 },
+    #[error("the evaluation budget is 0")]
+    ZeroBudget,
+    #[error("{what} is not finite: {value}")]
+    NotFinite { what: &'static str, value: f64 },
+    #[error("{0}")]
+    Invalid(String),
+    #[error("surrogate: {0}")]
+    Surrogate(String),
+    #[error("point {index} has {got} coordinates, the space {expected}")]
+    Dimension { index: usize, got: usize, expected: usize },
+}
+
+/// A box of periodic variables: variable j lives on [−P_j/2, P_j/2) and wraps around.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Space {
+    periods: Vec<f64>,
+}
+
+impl Space {
+    /// Every period positive and finite; at least one variable.
+    pub fn new(periods: Vec<f64>) -> Result<Space, OptimError> {
+        if periods.is_empty() {
+            return Err(OptimError::NoVariables);
+        }
+        if let Some((index, &period)) = periods.iter().enumerate().find(|(_, p)| !(p.is_finite() && **p > 0.0)) {
+            return Err(OptimError::BadPeriod { index, period });
+        }
+        Ok(Space { periods })
+    }
+
+    /// `d` variables sharing one period.
+    pub fn uniform(d: usize, period: f64) -> Result<Space, OptimError> {
+        Space::new(vec![period; d])
+    }
+
+    pub fn dim(&self) -> usize {
+        self.periods.len()
+    }
+
+    pub fn periods(&self) -> &[f64] {
+        &self.periods
+    }
+
+    /// Wraps every coordinate to [−P/2, P/2).
+    pub fn wrap(&self, x: &mut [f64]) {
+        for (v, p) in x.iter_mut().zip(&self.periods) {
+            *v = (*v + p / 2.0).rem_euclid(*p) - p / 2.0;
+            // rem_euclid may round up to exactly p for tiny negative inputs
+            if *v >= p / 2.0 {
+                *v -= p;
+            }
+        }
+    }
+
+    /// Coordinates in units of their period, in [0, 1), for designs made on the unit cube.
+    pub fn from_unit(&self, u: &[f64]) -> Vec<f64> {
+        let mut x: Vec<f64> = u.iter().zip(&self.periods).map(|(u, p)| (u - 0.5) * p).collect();
+        self.wrap(&mut x);
+        x
+    }
+
+    /// Squared distance on the torus with each coordinate scaled by its period (dimensionless).
+    pub fn distance_sq(&self, a: &[f64], b: &[f64]) -> f64 {
+        a.iter()
+            .zip(b)
+            .zip(&self.periods)
+            .map(|((a, b), p)| {
+                let t = ((a - b) / p).rem_euclid(1.0);
+                let t = t.min(1.0 - t);
+                t * t
+            })
+            .sum()
+    }
+
+    /// The (cos 2πx/P, sin 2πx/P) embedding of every coordinate: 2·d values, a standard kernel on it
+    /// is periodic in every variable.
+    pub fn embed(&self, x: &[f64]) -> Vec<f64> {
+        let mut e = Vec::with_capacity(2 * x.len());
+        for (v, p) in x.iter().zip(&self.periods) {
+            let a = std::f64::consts::TAU * v / p;
+            e.push(a.cos());
+            e.push(a.sin());
+        }
+        e
+    }
+
+    /// Checks a point's size and finiteness.
+    pub fn check(&self, index: usize, x: &[f64]) -> Result<(), OptimError> {
+        if x.len() != self.dim() {
+            return Err(OptimError::Dimension { index, got: x.len(), expected: self.dim() });
+        }
+        match x.iter().find(|v| !v.is_finite()) {
+            Some(&value) => Err(OptimError::NotFinite { what: "a coordinate", value }),
+            None => Ok(()),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Wrapping is exact to rounding and lands in [−P/2, P/2).
+    #[test]
+    fn wrap_and_distance() {
+        let s = Space::uniform(2, 2.0).unwrap();
+        let mut x = [1.0, -3.5];
+        s.wrap(&mut x);
+        assert_eq!(x, [-1.0, 0.5]);
+        assert!((s.distance_sq(&[0.95, 0.0], &[-0.95, 0.0]) - 0.0025).abs() < 1e-12);
+        assert_eq!(Space::new(vec![]), Err(OptimError::NoVariables));
+        assert!(matches!(Space::new(vec![1.0, f64::NAN]), Err(OptimError::BadPeriod { index: 1, .. })));
+    }
+}

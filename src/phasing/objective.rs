@@ -1,0 +1,79 @@
+//! The sector objective as an `optim::Objective`: the variables are the N − 1 relative phases
+//! ΔΨ_2..ΔΨ_N [rad] (rotor 1 the reference at 0), each periodic with period 2π/B (SPEC §6).
+
+use super::{PhaseEvaluator, Scratch};
+use crate::optim::{Objective, ObjectiveError, OptimError, Space};
+use rayon::prelude::*;
+
+/// Mean sector OASPL [dB] of a phase vector, evaluated in parallel over a batch.
+#[derive(Debug, Clone, Copy)]
+pub struct SectorObjective<'a> {
+    pub evaluator: &'a PhaseEvaluator,
+}
+
+impl SectorObjective<'_> {
+    /// The search space: N − 1 phases of period 2π/B; `NoVariables` for a single rotor.
+    pub fn space(&self) -> Result<Space, OptimError> {
+        Space::uniform(self.evaluator.rotors() - 1, std::f64::consts::TAU / self.evaluator.blades() as f64)
+    }
+
+    /// The full phase vector [rad] of relative phases `x`: rotor 1 at 0.
+    pub fn phases(x: &[f64]) -> Vec<f64> {
+        std::iter::once(0.0).chain(x.iter().copied()).collect()
+    }
+}
+
+impl Objective for SectorObjective<'_> {
+    fn dim(&self) -> usize {
+        self.evaluator.rotors() - 1
+    }
+
+    fn evaluate(&self, x: &[f64]) -> Result<f64, ObjectiveError> {
+        self.evaluator
+            .mean_level_db(&Self::phases(x), &mut Scratch::default())
+            .map_err(|e| ObjectiveError(e.to_string()))
+    }
+
+    // each value depends on its point alone and the output keeps the input order
+    fn evaluate_batch(&self, points: &[Vec<f64>]) -> Vec<Result<f64, ObjectiveError>> {
+        points
+            .par_iter()
+            .map_init(Scratch::default, |scratch, x| {
+                self.evaluator.mean_level_db(&Self::phases(x), scratch).map_err(|e| ObjectiveError(e.to_string()))
+            })
+            .collect()
+    }
+}
+
+/// The sector objective over all N phases (rotor 1 included), for perturbing every rotor's phase
+/// independently; a common shift changes nothing (SPEC §1).
+#[derive(Debug, Clone, Copy)]
+pub struct AllPhasesObjective<'a> {
+    pub evaluator: &'a PhaseEvaluator,
+}
+
+impl AllPhasesObjective<'_> {
+    /// N phases of period 2π/B.
+    pub fn space(&self) -> Result<Space, OptimError> {
+        Space::uniform(self.evaluator.rotors(), std::f64::consts::TAU / self.evaluator.blades() as f64)
+    }
+}
+
+impl Objective for AllPhasesObjective<'_> {
+    fn dim(&self) -> usize {
+        self.evaluator.rotors()
+    }
+
+    fn evaluate(&self, x: &[f64]) -> Result<f64, ObjectiveError> {
+        self.evaluator.mean_level_db(x, &mut Scratch::default()).map_err(|e| ObjectiveError(e.to_string()))
+    }
+
+    fn evaluate_batch(&self, points: &[Vec<f64>]) -> Vec<Result<f64, ObjectiveError>> {
+        points
+            .par_iter()
+            .map_init(Scratch::default, |scratch, x| {
+                self.evaluator.mean_level_db(x, scratch).map_err(|e| ObjectiveError(e.to_string()))
+            })
+            .collect()
+    }
+}
