@@ -60,14 +60,19 @@ fn main() {
             let (r, x) = (reference.best_value.unwrap(), reference.best_point.unwrap());
             let baseline = sec.baseline_mean_level_db();
             let small = 15 * d;
+            // the quad's surrogate runs go on to 30·(N−1) so that more medians are measured; the
+            // hexa's stop at 15·(N−1) (every GP step costs O(n³) per likelihood evaluation)
+            let surrogate = if d == 3 { 30 * d } else { small };
+            let mut medians = Vec::new();
             for (method, budget) in
-                [(Method::Gp, small), (Method::Rbf, small), (Method::De, 20_000), (Method::Random, 20_000)]
+                [(Method::Gp, surrogate), (Method::Rbf, surrogate), (Method::De, 20_000), (Method::Random, 20_000)]
             {
                 let rules = StopRules { budget, target: Some(r + 0.2), patience: None };
                 let runs: Vec<Outcome> = (0..seeds).into_par_iter().map(|s| run(&obj, method, s, rules)).collect();
                 let to05: Vec<Option<usize>> = runs.iter().map(|o| o.evaluations_to(r, 0.5)).collect();
                 let to02: Vec<Option<usize>> = runs.iter().map(|o| o.evaluations_to(r, 0.2)).collect();
                 let success = to05.iter().filter(|n| n.is_some_and(|n| n <= small)).count();
+                medians.push(median(to05.clone()));
                 println!(
                     "| {name} | {sname} | {r:.2} | {baseline:.2} | {:.2} | {} | {budget} | {} | {} | {}/{seeds} |",
                     baseline - r,
@@ -76,6 +81,9 @@ fn main() {
                     median(to02),
                     success
                 );
+            }
+            if let (Ok(gp), Ok(de)) = (medians[0].parse::<f64>(), medians[2].parse::<f64>()) {
+                notes.push(format!("{name} {sname}: DE needs {:.0}× the GP's median evaluations to 0.5 dB", de / gp));
             }
             optima.push((sname, x, r, sec));
         }
