@@ -66,6 +66,8 @@ pub struct OptimiseReport {
     pub evaluations: usize,
     pub termination: Termination,
     pub history: Vec<HistoryEntry>,
+    /// The optimiser's non-fatal findings.
+    pub warnings: Vec<String>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub robustness: Option<Robustness>,
 }
@@ -197,6 +199,7 @@ pub fn run(args: OptimiseArgs) -> Result<(), Failure> {
                 value_db: r.value.as_ref().ok().copied(),
             })
             .collect(),
+        warnings: outcome.warnings.clone(),
         robustness,
     };
     let mut out = std::io::stdout().lock();
@@ -224,6 +227,7 @@ pub fn run(args: OptimiseArgs) -> Result<(), Failure> {
         r.baseline_sector_mean_oaspl_db, r.reduction_db
     ));
     lines.push(format!("evaluations            {} ({:?})", r.evaluations, r.termination));
+    lines.extend(r.warnings.iter().map(|w| format!("warning: {w}")));
     if let Some(b) = &r.robustness {
         lines.push(format!(
             "phase error σ = {}°     optimum mean {:.2} dB, 90th percentile {:.2} dB ({} samples)",

@@ -67,6 +67,8 @@ pub struct Outcome {
     pub history: Vec<Record>,
     pub iterations: usize,
     pub termination: Termination,
+    /// The optimiser's non-fatal findings, in order.
+    pub warnings: Vec<String>,
 }
 
 impl Outcome {
@@ -114,6 +116,7 @@ impl<'a> Driver<'a> {
         let mut history: Vec<Record> = Vec::new();
         let mut best: Option<(usize, f64)> = None;
         let (mut iteration, mut stalled) = (0usize, 0usize);
+        let mut warnings = Vec::new();
         let termination = loop {
             if self.cancel.is_some_and(|c| c.load(Ordering::Relaxed)) {
                 break Termination::Cancelled;
@@ -123,6 +126,7 @@ impl<'a> Driver<'a> {
                 break Termination::Budget;
             }
             let mut points = optimizer.ask(&self.space, &history, remaining)?;
+            warnings.extend(optimizer.take_warnings());
             if points.is_empty() {
                 break Termination::Exhausted;
             }
@@ -178,6 +182,7 @@ impl<'a> Driver<'a> {
             history,
             iterations: iteration,
             termination,
+            warnings,
         })
     }
 }

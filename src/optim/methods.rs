@@ -20,6 +20,11 @@ pub trait Optimizer {
     fn tell(&mut self, _space: &Space, _points: &[Vec<f64>], _values: &[Option<f64>]) -> Result<(), OptimError> {
         Ok(())
     }
+
+    /// Non-fatal findings since the last call (a surrogate that could not be fitted, …).
+    fn take_warnings(&mut self) -> Vec<String> {
+        Vec::new()
+    }
 }
 
 /// The methods the CLI offers.
@@ -333,6 +338,7 @@ pub struct SurrogateSearch {
     /// Every k-th GP infill point minimises the predicted mean rather than maximising EI [None].
     pub exploit_every: Option<usize>,
     warm: Option<(Vec<f64>, f64)>,
+    warnings: Vec<String>,
     cycle: usize,
     started: bool,
 }
@@ -349,6 +355,7 @@ impl SurrogateSearch {
             warp_scale: None,
             exploit_every: None,
             warm: None,
+            warnings: Vec::new(),
             cycle: 0,
             started: false,
         }
@@ -498,9 +505,22 @@ impl Optimizer for SurrogateSearch {
         if x.len() < needed {
             return Ok((0..q).map(|_| uniform(space, &mut self.rng)).collect());
         }
-        match self.kind {
+        let infill = match self.kind {
             SurrogateKind::Gp => self.gp_infill(space, &x, &y, q),
             SurrogateKind::Rbf => self.rbf_infill(space, &x, &y, q),
+        };
+        match infill {
+            // a surrogate that cannot be fitted (coincident points, singular system) costs one
+            // exploratory iteration, not the run
+            Err(OptimError::Surrogate(why)) => {
+                self.warnings.push(format!("after {} evaluations: {why}; explored instead", history.len()));
+                Ok(vec![self.farthest(space, &x)])
+            }
+            other => other,
         }
+    }
+
+    fn take_warnings(&mut self) -> Vec<String> {
+        std::mem::take(&mut self.warnings)
     }
 }

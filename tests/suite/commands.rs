@@ -117,6 +117,7 @@ fn optimise_keeps_the_contract_fields() {
     let history = v["history"].as_array().unwrap();
     assert_eq!((history.len(), v["evaluations"].as_u64()), (12, Some(12)));
     assert_eq!(v["termination"], "budget");
+    assert_eq!(v["warnings"], serde_json::json!([]));
     let best = v["sector_mean_oaspl_db"].as_f64().unwrap();
     let least = history.iter().map(|h| h["value_db"].as_f64().unwrap()).fold(f64::INFINITY, f64::min);
     assert_eq!(best, least);
