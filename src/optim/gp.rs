@@ -25,8 +25,9 @@ pub struct GpOptions {
     /// Bounds of log10 θ, θ the inverse squared length scale on the embedding [−2, 2]: θ = 100
     /// decorrelates within ≈ 2 % of a period, θ = 0.01 is nearly flat.
     pub log10_theta: (f64, f64),
-    /// Bounds of log10 of the nugget added to the correlation matrix [−10, −3]: the objective is
-    /// deterministic, but single-precision sums make it ≈ 1e-5 rough.
+    /// Bounds of log10 of the nugget added to the correlation matrix [−10, −6]: enough for
+    /// conditioning and for an objective summed in single precision, small enough that the
+    /// predictor still interpolates a notch a few hundredths of the data range deep.
     pub log10_nugget: (f64, f64),
     /// Likelihood evaluations per start [60 + 40·d].
     pub evaluations_per_start: Option<usize>,
@@ -264,7 +265,7 @@ mod tests {
     use super::*;
     use rand::{SeedableRng, rngs::StdRng};
 
-    /// The predictor interpolates its data (to 1e-3 of the data range with nugget ≤ 1e-3), is
+    /// The predictor interpolates its data (to 1e-3 of the data range; the nugget is ≤ 1e-6), is
     /// periodic (equal at x and x + P to 1e-12) and its error is small at data, larger between.
     #[test]
     fn interpolates_and_is_periodic() {

@@ -31,11 +31,17 @@ pub trait Optimizer {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Method {
+    /// [`SurrogateSearch`] with a Gaussian process.
     Gp,
+    /// [`SurrogateSearch`] with a cubic RBF.
     Rbf,
+    /// [`RandomSearch`].
     Random,
+    /// [`DifferentialEvolution`].
     De,
+    /// [`Exhaustive`] with 90 points per period (2° for a two-bladed rotor's 180°).
     Exhaustive,
+    /// [`CompassSearch`].
     Multistart,
 }
 
@@ -165,7 +171,8 @@ impl Optimizer for Exhaustive {
 #[derive(Debug)]
 pub struct DifferentialEvolution {
     rng: StdRng,
-    pub population_size: usize,
+    /// Fixed at construction: 10·d, at least 10 (the mutation needs 4 distinct members).
+    population_size: usize,
     pub f: f64,
     pub cr: f64,
     population: Vec<(Vec<f64>, f64)>,

@@ -84,7 +84,8 @@ impl Space {
         }
     }
 
-    /// Coordinates in units of their period, in [0, 1), for designs made on the unit cube.
+    /// The point whose coordinates, in units of their period, are `u` ∈ [0, 1)^d (designs are made
+    /// on the unit torus); wrapped.
     pub fn from_unit(&self, u: &[f64]) -> Vec<f64> {
         let mut x: Vec<f64> = u.iter().zip(&self.periods).map(|(u, p)| (u - 0.5) * p).collect();
         self.wrap(&mut x);
