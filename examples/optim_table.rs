@@ -60,9 +60,8 @@ fn main() {
             let (r, x) = (reference.best_value.unwrap(), reference.best_point.unwrap());
             let baseline = sec.baseline_mean_level_db();
             let small = 15 * d;
-            // the quad's surrogate runs go on to 30·(N−1) so that more medians are measured; the
-            // hexa's stop at 15·(N−1) (every GP step costs O(n³) per likelihood evaluation)
-            let surrogate = if d == 3 { 30 * d } else { small };
+            // surrogate runs go on to 30·(N−1) so that medians beyond the 15·(N−1) criterion show
+            let surrogate = 30 * d;
             let mut medians = Vec::new();
             for (method, budget) in
                 [(Method::Gp, surrogate), (Method::Rbf, surrogate), (Method::De, 20_000), (Method::Random, 20_000)]
