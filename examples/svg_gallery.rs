@@ -1,7 +1,7 @@
 //! Writes one chart of each kind from `rotorphase::report::svg` into the directory given as the
 //! first argument, on made-up but plausible data, so the pictures can be looked at.
 //!
-//! `cargo run --release --example svg_gallery -- /tmp/gallery`
+//! `cargo run --release --example svg_gallery -- gallery` (writes into ./gallery)
 
 use anyhow::{Context, bail};
 use rotorphase::report::svg::{
