@@ -155,6 +155,12 @@ impl SampleColumns {
         self.tau.len()
     }
 
+    /// Sample `i` as a struct (for index arithmetic off the vectorised path).
+    pub fn get(&self, i: usize) -> SourceSample {
+        let at = |q: usize| Vector3::new(self.v[3 * q][i], self.v[3 * q + 1][i], self.v[3 * q + 2][i]);
+        SourceSample { tau_s: self.tau[i], y: at(0), y1: at(1), y2: at(2), y3: at(3), f: at(4), f1: at(5) }
+    }
+
     pub fn is_empty(&self) -> bool {
         self.tau.is_empty()
     }

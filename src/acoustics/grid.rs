@@ -167,29 +167,24 @@ impl ObserverGrid {
 
     /// Panel-integrated Σ A_i·mean(values at the panel's corners); `None` without panels.
     pub fn integrate(&self, values: &[f64]) -> Option<f64> {
+        self.integrate_panels(values, |_| true)
+    }
+
+    /// Like [`ObserverGrid::integrate`] over the panels whose corners all lie at elevations of at
+    /// least `lowest_elevation_deg` (a band from the rotor plane down); `None` without panels.
+    pub fn integrate_down_to(&self, values: &[f64], lowest_elevation_deg: f64) -> Option<f64> {
+        let angles = self.angles_deg.as_ref()?;
+        self.integrate_panels(values, |c| c.iter().all(|&k| angles[k].0 >= lowest_elevation_deg - 1e-9))
+    }
+
+    fn integrate_panels(&self, values: &[f64], keep: impl Fn(&[usize; 4]) -> bool) -> Option<f64> {
         let panels = self.panels.as_ref()?;
         Some(
             panels
                 .corners
                 .iter()
                 .zip(&panels.area_m2)
-                .map(|(c, a)| a * 0.25 * c.iter().map(|&k| values[k]).sum::<f64>())
-                .sum(),
-        )
-    }
-}
-
-impl ObserverGrid {
-    /// Like [`ObserverGrid::integrate`] over the panels whose corners all lie at elevations of at
-    /// least `lowest_elevation_deg` (a band from the rotor plane down); `None` without panels.
-    pub fn integrate_down_to(&self, values: &[f64], lowest_elevation_deg: f64) -> Option<f64> {
-        let (panels, angles) = (self.panels.as_ref()?, self.angles_deg.as_ref()?);
-        Some(
-            panels
-                .corners
-                .iter()
-                .zip(&panels.area_m2)
-                .filter(|(c, _)| c.iter().all(|&k| angles[k].0 >= lowest_elevation_deg - 1e-9))
+                .filter(|(c, _)| keep(c))
                 .map(|(c, a)| a * 0.25 * c.iter().map(|&k| values[k]).sum::<f64>())
                 .sum(),
         )

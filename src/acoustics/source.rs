@@ -49,9 +49,8 @@ pub struct ElementTable {
     pub blade: usize,
     pub section: usize,
     pub constants: ElementConstants,
-    /// Uniform source times τ_j = j·T/N, j = 0..N.
-    pub samples: Vec<SourceSample>,
-    /// The same samples column-wise, for the vectorised kernel.
+    /// Samples at the uniform source times τ_j = j·T/N, j = 0..N, column-wise for the vectorised
+    /// kernel.
     pub columns: SampleColumns,
     /// Displacement of the element over one revolution (hub velocity × period) [m].
     pub shift_per_revolution_m: Vector3<f64>,
@@ -62,9 +61,9 @@ impl ElementTable {
     /// Sample `j` of the unbounded sequence τ_j = j·T/N, built from the one-revolution table.
     #[inline]
     pub fn sample(&self, j: i64) -> SourceSample {
-        let n = self.samples.len() as i64;
+        let n = self.columns.len() as i64;
         let turns = j.div_euclid(n);
-        let mut s = self.samples[j.rem_euclid(n) as usize];
+        let mut s = self.columns.get(j.rem_euclid(n) as usize);
         if turns != 0 {
             s.tau_s += turns as f64 * self.period_s;
             s.y += self.shift_per_revolution_m * turns as f64;
@@ -184,7 +183,6 @@ impl CompactRotor {
                         self.sections.area_m2[section],
                         self.sections.span_m[section],
                     ),
-                    samples,
                     shift_per_revolution_m: m.velocity_m_s * period,
                     period_s: period,
                 });
