@@ -38,6 +38,10 @@ pub struct PhaseEvaluator {
 #[derive(Debug, Clone, Default)]
 pub struct Scratch {
     mean_square: Vec<f32>,
+    /// Per rotor: e^{i·B·ΔΨ}, its running power e^{i·n·ΔΨ}, and that power in f32.
+    steps: Vec<Complex64>,
+    powers: Vec<Complex64>,
+    phasors: Vec<(f32, f32)>,
 }
 
 impl PhaseEvaluator {
@@ -166,26 +170,27 @@ impl PhaseEvaluator {
     /// in its own sense), into `scratch.mean_square` [Pa²].
     fn evaluate_into(&self, phases_rad: &[f64], weighting: Weighting, scratch: &mut Scratch) {
         let obs = self.observers;
-        scratch.mean_square.clear();
-        scratch.mean_square.resize(obs, 0.0);
+        let Scratch { mean_square, steps, powers, phasors } = scratch;
+        mean_square.clear();
+        mean_square.resize(obs, 0.0);
         // e^{i·n·ΔΨ} for the kept orders n = B, 2B, … by repeated multiplication (f64: the
         // recurrence loses n·ε, far below the f32 of the packed harmonics).
-        let steps: Vec<Complex64> =
-            phases_rad.iter().map(|&p| Complex64::from_polar(1.0, (self.blades as f64 * p).rem_euclid(TAU))).collect();
-        let mut powers = steps.clone();
-        let mut phasors = vec![(0.0f32, 0.0f32); self.rotors];
+        steps.clear();
+        steps.extend(phases_rad.iter().map(|&p| Complex64::from_polar(1.0, (self.blades as f64 * p).rem_euclid(TAU))));
+        powers.clone_from(steps);
+        phasors.resize(self.rotors, (0.0, 0.0));
         for (m, &n) in self.orders.iter().enumerate() {
             debug_assert_eq!(n, (m + 1) * self.blades, "orders are the BPF harmonics");
             let weight = self.weight(m, weighting);
             if weight != 0.0 {
-                for (z, w) in phasors.iter_mut().zip(&powers) {
+                for (z, w) in phasors.iter_mut().zip(powers.iter()) {
                     *z = (w.re as f32, w.im as f32);
                 }
                 let base = m * self.rotors * obs;
                 let block = base..base + self.rotors * obs;
-                kernel::order_sum(&self.re[block.clone()], &self.im[block], &phasors, weight, scratch);
+                kernel::order_sum(&self.re[block.clone()], &self.im[block], phasors, weight, mean_square);
             }
-            for (w, s) in powers.iter_mut().zip(&steps) {
+            for (w, s) in powers.iter_mut().zip(steps.iter()) {
                 *w *= s;
             }
         }
@@ -289,8 +294,6 @@ fn mean_of_levels_db(mean_square: &[f32]) -> f64 {
 }
 
 mod kernel {
-    use super::Scratch;
-
     /// How `a·b + c` is formed: fused where the CPU has FMA (one rounding), plain elsewhere. The
     /// choice is made once per CPU, so results repeat exactly on a machine; across machines
     /// they may differ in the last f32 bit.
@@ -315,38 +318,31 @@ mod kernel {
         }
     }
 
-    /// Adds `weight·|Σ_k P_k z_k|²` for one order to `scratch.mean_square`, with P_k the rotors'
+    /// Adds `weight·|Σ_k P_k z_k|²` for one order to `ms`, with P_k the rotors'
     /// packed harmonics (rotor-major, then observer) and z_k their phase factors.
-    pub fn order_sum(re: &[f32], im: &[f32], phasors: &[(f32, f32)], weight: f32, scratch: &mut Scratch) {
+    pub fn order_sum(re: &[f32], im: &[f32], phasors: &[(f32, f32)], weight: f32, ms: &mut [f32]) {
         #[cfg(target_arch = "x86_64")]
         if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
             // SAFETY: the CPU supports AVX2 and FMA, checked just above.
-            unsafe { order_sum_avx2_fma(re, im, phasors, weight, scratch) };
+            unsafe { order_sum_avx2_fma(re, im, phasors, weight, ms) };
             return;
         }
-        order_sum_generic::<Plain>(re, im, phasors, weight, scratch);
+        order_sum_generic::<Plain>(re, im, phasors, weight, ms);
     }
 
     /// Eight observers per instruction with fused multiply-adds.
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,fma")]
-    fn order_sum_avx2_fma(re: &[f32], im: &[f32], phasors: &[(f32, f32)], weight: f32, scratch: &mut Scratch) {
-        order_sum_generic::<Fused>(re, im, phasors, weight, scratch);
+    fn order_sum_avx2_fma(re: &[f32], im: &[f32], phasors: &[(f32, f32)], weight: f32, ms: &mut [f32]) {
+        order_sum_generic::<Fused>(re, im, phasors, weight, ms);
     }
 
     /// Observers per register block: the partial sums stay in registers across the rotors.
     const BLOCK: usize = 16;
 
     #[inline(always)]
-    fn order_sum_generic<M: MulAdd>(
-        re: &[f32],
-        im: &[f32],
-        phasors: &[(f32, f32)],
-        weight: f32,
-        scratch: &mut Scratch,
-    ) {
-        let n = scratch.mean_square.len();
-        let ms = &mut scratch.mean_square[..n];
+    fn order_sum_generic<M: MulAdd>(re: &[f32], im: &[f32], phasors: &[(f32, f32)], weight: f32, ms: &mut [f32]) {
+        let n = ms.len();
         let full = n / BLOCK * BLOCK;
         for start in (0..full).step_by(BLOCK) {
             let (mut sr, mut si) = ([0.0f32; BLOCK], [0.0f32; BLOCK]);
