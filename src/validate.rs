@@ -83,9 +83,8 @@ pub fn nasa(
             Ok(PhaseEvaluator::new(&fields)?.mean_square(&phases, Weighting::BpfBand)?)
         };
         let ms = on(&hemisphere)?;
-        let power = metrics::sound_power_w(&hemisphere, &ms, config.medium).expect("hemisphere has panels");
-        let rho_c = config.medium.density_kg_m3 * config.medium.speed_of_sound_m_s;
-        let intensity: Vec<f64> = ms.iter().map(|m| m / rho_c).collect();
+        let intensity = metrics::intensity_w_m2(&ms, config.medium);
+        let power = hemisphere.integrate(&intensity).expect("hemisphere has panels");
         let band = hemisphere.integrate_down_to(&intensity, -45.0).expect("hemisphere has panels");
         let (single_power, single_band) = *single.get_or_insert((power, band));
         let arc_levels: Vec<f64> = on(&arcs)?.into_iter().map(crate::phasing::level_db).collect();

@@ -75,10 +75,7 @@ pub fn run(args: EvaluateArgs) -> Result<(), Failure> {
     let grid = common::grid(&args.grid)?;
     let sector = common::sector(&args.sector)?;
     let (config, _) = common::configuration(&case)?;
-    let options = FieldOptions {
-        bpf_harmonics: args.bpf_harmonics,
-        samples_per_revolution: 360.max(8 * args.bpf_harmonics * config.blades()),
-    };
+    let options = FieldOptions::for_harmonics(args.bpf_harmonics, config.blades());
     let evaluator = common::evaluator(&config, &grid, options, &FieldCache::default(), args.json)?;
     let indices = sector.select(&grid);
     if indices.is_empty() {
@@ -88,12 +85,7 @@ pub fn run(args: EvaluateArgs) -> Result<(), Failure> {
         )));
     }
     let in_sector = evaluator.restrict(&indices);
-    let wrap = |phases: &[f64]| -> Vec<f64> {
-        phases
-            .iter()
-            .map(|&p| rotorphase::report::run::round_deg(phasing::wrap_phase(p, config.blades()).to_degrees()))
-            .collect()
-    };
+    let wrap = |phases: &[f64]| phasing::wrapped_deg(phases, config.blades());
     let mut out = std::io::stdout().lock();
 
     if let Some(path) = &args.phases_file {
@@ -128,7 +120,8 @@ pub fn run(args: EvaluateArgs) -> Result<(), Failure> {
     }
 
     let phases = common::phases(args.phases.as_deref().unwrap_or_default(), config.rotors(), "--phases")?;
-    let levels = evaluator.levels_db(&phases, Weighting::Flat).map_err(Failure::bad_input)?;
+    let mean_square = evaluator.mean_square(&phases, Weighting::Flat).map_err(Failure::bad_input)?;
+    let levels: Vec<f64> = mean_square.iter().map(|&m| phasing::level_db(m)).collect();
     let levels_a = evaluator.levels_db(&phases, Weighting::A).map_err(Failure::bad_input)?;
     let all = metrics::LevelSummary::of(&levels).expect("grids are not empty");
     let mut scratch = Scratch::default();
@@ -143,7 +136,7 @@ pub fn run(args: EvaluateArgs) -> Result<(), Failure> {
         min_oaspl_db: all.min_db,
         mean_oaspl_db: all.mean_db,
         mean_oaspl_a_db: levels_a.iter().sum::<f64>() / levels_a.len() as f64,
-        sound_power_w: power(&evaluator.mean_square(&phases, Weighting::Flat).map_err(Failure::bad_input)?),
+        sound_power_w: power(&mean_square),
         baseline_sound_power_w: power(evaluator.baseline_mean_square()),
         observers: grid.len(),
         sector_observers: indices.len(),

@@ -5,7 +5,6 @@ use super::{Failure, common};
 use anyhow::Context;
 use rotorphase::optim::{Driver, Method, OptimError, Outcome, StopRules, Termination, robust};
 use rotorphase::phasing::{self, AllPhasesObjective, FieldCache, FieldOptions, SectorObjective};
-use rotorphase::report::run::round_deg;
 use serde::Serialize;
 use std::io::Write;
 
@@ -123,10 +122,7 @@ pub fn run(args: OptimiseArgs) -> Result<(), Failure> {
             args.sector, args.grid
         )));
     }
-    let options = FieldOptions {
-        bpf_harmonics: args.bpf_harmonics,
-        samples_per_revolution: 360.max(8 * args.bpf_harmonics * config.blades()),
-    };
+    let options = FieldOptions::for_harmonics(args.bpf_harmonics, config.blades());
     let evaluator = common::evaluator(&config, &grid, options, &FieldCache::default(), args.json)?;
     let in_sector = evaluator.restrict(&indices);
     let objective = SectorObjective { evaluator: &in_sector };
@@ -153,9 +149,7 @@ pub fn run(args: OptimiseArgs) -> Result<(), Failure> {
     bar.finish_and_clear();
     let best = outcome.best_point.as_ref().ok_or_else(|| Failure::other(anyhow::anyhow!("no evaluation succeeded")))?;
     let blades = config.blades();
-    let wrap = |phases: &[f64]| -> Vec<f64> {
-        phases.iter().map(|&p| round_deg(phasing::wrap_phase(p, blades).to_degrees())).collect()
-    };
+    let wrap = |phases: &[f64]| phasing::wrapped_deg(phases, blades);
     let best_full = SectorObjective::phases(best);
     let value = outcome.best_value.expect("with a best point");
     let baseline = in_sector.baseline_mean_level_db();

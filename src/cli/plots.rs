@@ -3,8 +3,8 @@
 use super::Failure;
 use rotorphase::acoustics::Sector;
 use rotorphase::acoustics::signal::a_weighting_db;
-use rotorphase::phasing::{self, Weighting};
-use rotorphase::report::run::{RunFields, Summary};
+use rotorphase::phasing;
+use rotorphase::report::run::{Maps, RunFields, Summary};
 use rotorphase::report::svg::{self, Axis, Heatmap, Marker, Overlay, Scale, SectorOutline, Series};
 use rotorphase::validate::NasaCase;
 use std::path::Path;
@@ -57,6 +57,7 @@ pub fn run_pictures(
     case: &str,
     f: &RunFields,
     summary: &Summary,
+    maps: &Maps,
     phases: &[f64],
 ) -> Result<Vec<(String, String)>, Failure> {
     let bad = |e: phasing::PhasingError| Failure::bad_input(e);
@@ -64,9 +65,8 @@ pub fn run_pictures(
     let ground = f.ground;
     let xs: Vec<f64> = dedup(ground.points_m.iter().map(|p| p.x));
     let ys: Vec<f64> = dedup(ground.points_m.iter().map(|p| p.y));
-    let levels = f.ground_fields.levels_db(phases, Weighting::Flat).map_err(bad)?;
-    let baseline: Vec<f64> = f.ground_fields.baseline_mean_square().iter().map(|&m| phasing::level_db(m)).collect();
-    let difference: Vec<f64> = levels.iter().zip(&baseline).map(|(a, b)| a - b).collect();
+    let (levels, baseline) = (&maps.ground_db, &maps.ground_baseline_db);
+    let difference: Vec<f64> = levels.iter().zip(baseline).map(|(a, b)| a - b).collect();
     let sectors: Vec<SectorOutline> = ["front", "port", "starboard"]
         .iter()
         .map(|n| {
@@ -115,7 +115,7 @@ pub fn run_pictures(
         svg::contour_map(
             &format!("{case}: ground OASPL 150 m below, ΔΨ = [{phase_text}]°"),
             &map(levels.clone(), "OASPL [dB]", false),
-            &Overlay { sectors: sectors.clone(), markers: markers.clone(), contour_levels: contour(&levels, 5.0) },
+            &Overlay { sectors: sectors.clone(), markers: markers.clone(), contour_levels: contour(levels, 5.0) },
         ),
     ));
     out.push((
@@ -126,7 +126,7 @@ pub fn run_pictures(
             &Overlay {
                 sectors: sectors.clone(),
                 markers: rotor_markers.clone(),
-                contour_levels: contour(&baseline, 5.0),
+                contour_levels: contour(baseline, 5.0),
             },
         ),
     ));
@@ -139,11 +139,9 @@ pub fn run_pictures(
         ),
     ));
 
-    let hemi_levels = f.hemisphere_fields.levels_db(phases, Weighting::Flat).map_err(bad)?;
-    let hemi_base: Vec<f64> =
-        f.hemisphere_fields.baseline_mean_square().iter().map(|&m| phasing::level_db(m)).collect();
+    let (hemi_levels, hemi_base) = (&maps.hemisphere_db, &maps.hemisphere_baseline_db);
     let angles = f.hemisphere.angles_deg.as_ref().expect("hemisphere has angles");
-    let top = hemi_levels.iter().chain(&hemi_base).fold(f64::NEG_INFINITY, |a, &b| a.max(b)).ceil();
+    let top = hemi_levels.iter().chain(hemi_base).fold(f64::NEG_INFINITY, |a, &b| a.max(b)).ceil();
     for elevation in [0.0, -15.0, -30.0, -45.0, -60.0] {
         let ring = |values: &[f64]| -> Vec<(f64, f64)> {
             angles
@@ -160,8 +158,8 @@ pub fn run_pictures(
                 "OASPL [dB]",
                 (top - 40.0, top + 2.0),
                 &[
-                    series(&format!("ΔΨ = [{phase_text}]°"), ring(&hemi_levels), false),
-                    series("unsynchronised", ring(&hemi_base), true),
+                    series(&format!("ΔΨ = [{phase_text}]°"), ring(hemi_levels), false),
+                    series("unsynchronised", ring(hemi_base), true),
                 ],
             ),
         ));

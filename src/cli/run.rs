@@ -4,7 +4,7 @@ use super::{Failure, common, plots};
 use anyhow::Context;
 use rotorphase::acoustics::{HemisphereResolution, ObserverGrid};
 use rotorphase::phasing::{FieldCache, FieldOptions, Weighting};
-use rotorphase::report::run::{self, RunFields};
+use rotorphase::report::run::{self, Maps, RunFields};
 use std::io::Write;
 use std::path::PathBuf;
 
@@ -34,10 +34,7 @@ pub fn run(args: RunArgs) -> Result<(), Failure> {
         None => vec![0.0; config.rotors()],
     };
     std::fs::create_dir_all(&args.out).map_err(|e| Failure::bad_input(format!("{}: {e}", args.out.display())))?;
-    let options = FieldOptions {
-        bpf_harmonics: args.bpf_harmonics,
-        samples_per_revolution: 360.max(8 * args.bpf_harmonics * config.blades()),
-    };
+    let options = FieldOptions::for_harmonics(args.bpf_harmonics, config.blades());
     let cache = FieldCache::default();
     let ground = ObserverGrid::thesis_ground();
     let hemisphere = ObserverGrid::hemisphere(14.5, HemisphereResolution::DEFAULT).expect("fixed layout");
@@ -50,7 +47,8 @@ pub fn run(args: RunArgs) -> Result<(), Failure> {
         hemisphere: &hemisphere,
         hemisphere_fields: &hemisphere_fields,
     };
-    let summary = run::summary(&case.name, &fields, &phases).map_err(Failure::bad_input)?;
+    let maps = Maps::new(&fields, &phases).map_err(Failure::bad_input)?;
+    let summary = run::summary(&case.name, &fields, &maps, &phases).map_err(Failure::bad_input)?;
     let write = |name: &str, text: String| {
         std::fs::write(args.out.join(name), text)
             .map_err(|e| Failure::bad_input(format!("{}: {e}", args.out.join(name).display())))
@@ -61,10 +59,8 @@ pub fn run(args: RunArgs) -> Result<(), Failure> {
     });
     write("summary.json", serde_json::to_string_pretty(&json).map_err(|e| Failure::other(e.into()))?)?;
 
-    let levels = ground_fields.levels_db(&phases, Weighting::Flat).map_err(Failure::bad_input)?;
+    let (levels, baseline) = (&maps.ground_db, &maps.ground_baseline_db);
     let levels_a = ground_fields.levels_db(&phases, Weighting::A).map_err(Failure::bad_input)?;
-    let baseline: Vec<f64> =
-        ground_fields.baseline_mean_square().iter().map(|&m| rotorphase::phasing::level_db(m)).collect();
     let mut csv = String::from("x_m,y_m,z_m,oaspl_db,oaspl_a_db,baseline_oaspl_db,difference_db\n");
     for (i, p) in ground.points_m.iter().enumerate() {
         csv.push_str(&format!(
@@ -79,7 +75,7 @@ pub fn run(args: RunArgs) -> Result<(), Failure> {
         ));
     }
     write("ground_footprint.csv", csv)?;
-    for (name, svg) in plots::run_pictures(&case.name, &fields, &summary, &phases)? {
+    for (name, svg) in plots::run_pictures(&case.name, &fields, &summary, &maps, &phases)? {
         write(&name, svg)?;
     }
 

@@ -2,7 +2,7 @@
 //! its rotor fields on grids, built once and cached.
 
 use super::PhasingError;
-use super::field::{FieldOptions, Placement, RotorField, medium_of, place};
+use super::field::{FieldOptions, Placement, RotorField, kept_mean_square, medium_of, place};
 use crate::acoustics::{Medium, ObserverGrid};
 use crate::aero::{BladeLoads, RotorModel};
 use crate::case::vehicle::Case;
@@ -173,8 +173,7 @@ impl Configuration {
         Ok(crate::acoustics::solve(&problem)?
             .iter()
             .map(|s| {
-                let h = &s.harmonics.as_ref().expect("observers move with the hubs: periodic").total;
-                orders.iter().map(|&n| 2.0 * h.coefficients[n - 1].norm_sqr()).sum()
+                kept_mean_square(&s.harmonics.as_ref().expect("observers move with the hubs: periodic").total, &orders)
             })
             .collect())
     }

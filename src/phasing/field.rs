@@ -4,7 +4,7 @@
 
 use super::PhasingError;
 use crate::acoustics::{
-    self, BladeSections, CompactRotor, FwhProblem, Medium, Observer, ObserverGrid, RotorMotion, SectionLoads,
+    self, BladeSections, CompactRotor, FwhProblem, Harmonics, Medium, Observer, ObserverGrid, RotorMotion, SectionLoads,
 };
 use crate::aero::BladeLoads;
 use crate::geometry::Hub;
@@ -29,6 +29,14 @@ pub struct FieldOptions {
     pub bpf_harmonics: usize,
     /// Source samples per revolution; default 360, which resolves order 40 to < 0.5 %.
     pub samples_per_revolution: usize,
+}
+
+impl FieldOptions {
+    /// `bpf_harmonics` harmonics of a `blades`-bladed rotor, sampled at 360 per revolution or at
+    /// least 8 samples per period of the highest kept order.
+    pub fn for_harmonics(bpf_harmonics: usize, blades: usize) -> Self {
+        FieldOptions { bpf_harmonics, samples_per_revolution: 360.max(8 * bpf_harmonics * blades) }
+    }
 }
 
 impl Default for FieldOptions {
@@ -122,7 +130,7 @@ impl RotorField {
         let mut truncation_loss = 0.0f64;
         for s in &signals {
             let h = &s.harmonics.as_ref().expect("observers move with the hub: periodic").total;
-            let kept: f64 = orders.iter().map(|&n| 2.0 * h.coefficients[n - 1].norm_sqr()).sum();
+            let kept = kept_mean_square(h, &orders);
             let total = h.mean_square_pa2();
             if total > 0.0 {
                 truncation_loss = truncation_loss.max(1.0 - kept / total);
@@ -146,29 +154,9 @@ impl RotorField {
     }
 }
 
-/// Fields of every rotor of a configuration on one grid, in rotor order.
-pub fn rotor_fields(
-    loads: &[BladeLoads],
-    placement: &Placement,
-    grid: &ObserverGrid,
-    medium: Medium,
-    options: FieldOptions,
-) -> Result<Vec<RotorField>, PhasingError> {
-    if loads.len() != placement.hubs.len() {
-        return Err(PhasingError::Mismatch(format!(
-            "{} rotor solutions for {} hubs",
-            loads.len(),
-            placement.hubs.len()
-        )));
-    }
-    loads
-        .iter()
-        .zip(&placement.hubs)
-        .map(|(l, hub)| {
-            let rotor = place(l, hub, placement.pitch_attitude_rad, placement.speed_m_s, 0.0);
-            RotorField::compute(&rotor, grid, placement.speed_m_s, medium, options)
-        })
-        .collect()
+/// Mean square of the shaft `orders` of a periodic signal's harmonics, Σ 2|P_n|² [Pa²].
+pub fn kept_mean_square(harmonics: &Harmonics, orders: &[usize]) -> f64 {
+    orders.iter().map(|&n| 2.0 * harmonics.coefficients[n - 1].norm_sqr()).sum()
 }
 
 impl Placement {

@@ -41,9 +41,13 @@ impl LevelSummary {
 /// Sound power through the panels of a closed grid from far-field intensity I = p²/(ρc) [W];
 /// `None` when the grid has no panels.
 pub fn sound_power_w(grid: &ObserverGrid, mean_square_pa2: &[f64], medium: Medium) -> Option<f64> {
+    grid.integrate(&intensity_w_m2(mean_square_pa2, medium))
+}
+
+/// Far-field intensity I = p²/(ρc) at each observer [W/m²].
+pub fn intensity_w_m2(mean_square_pa2: &[f64], medium: Medium) -> Vec<f64> {
     let rho_c = medium.density_kg_m3 * medium.speed_of_sound_m_s;
-    let intensity: Vec<f64> = mean_square_pa2.iter().map(|m| m / rho_c).collect();
-    grid.integrate(&intensity)
+    mean_square_pa2.iter().map(|m| m / rho_c).collect()
 }
 
 /// Sound power level difference 10·log10(P/P_ref) [dB].

@@ -12,7 +12,7 @@ pub mod objective;
 
 pub use config::{Configuration, FieldCache};
 pub use evaluator::{PhaseEvaluator, Scratch, TimeSeries, Weighting, level_db};
-pub use field::{FieldOptions, Placement, RotorField, medium_of, place, rotor_fields};
+pub use field::{FieldOptions, Placement, RotorField, kept_mean_square, medium_of, place};
 pub use objective::{AllPhasesObjective, SectorObjective};
 
 #[derive(Debug, thiserror::Error, PartialEq)]
@@ -31,4 +31,10 @@ pub enum PhasingError {
 pub fn wrap_phase(phase_rad: f64, blades: usize) -> f64 {
     let period = std::f64::consts::TAU / blades as f64;
     (phase_rad + period / 2.0).rem_euclid(period) - period / 2.0
+}
+
+/// Phases [rad] as reported: wrapped (see [`wrap_phase`]), in degrees rounded to 1e-9° so that
+/// round numbers given in degrees print as given.
+pub fn wrapped_deg(phases_rad: &[f64], blades: usize) -> Vec<f64> {
+    phases_rad.iter().map(|&p| (wrap_phase(p, blades).to_degrees() * 1e9).round() / 1e9).collect()
 }

@@ -50,9 +50,35 @@ pub struct RunFields<'a> {
     pub hemisphere_fields: &'a PhaseEvaluator,
 }
 
-fn hemisphere_metrics(f: &RunFields, ms: &[f64], reference_w: Option<f64>) -> HemisphereMetrics {
-    let levels: Vec<f64> = ms.iter().map(|&m| phasing::level_db(m)).collect();
-    let s = metrics::LevelSummary::of(&levels).expect("grid not empty");
+/// Mean squares [Pa²] and levels [dB] of one phase vector and of the unsynchronised reference on
+/// both grids, computed once for the summary, the CSV and the pictures.
+pub struct Maps {
+    pub ground_mean_square: Vec<f64>,
+    pub ground_db: Vec<f64>,
+    pub ground_baseline_db: Vec<f64>,
+    pub hemisphere_mean_square: Vec<f64>,
+    pub hemisphere_db: Vec<f64>,
+    pub hemisphere_baseline_db: Vec<f64>,
+}
+
+impl Maps {
+    pub fn new(f: &RunFields, phases_rad: &[f64]) -> Result<Maps, PhasingError> {
+        let levels = |ms: &[f64]| ms.iter().map(|&m| phasing::level_db(m)).collect::<Vec<f64>>();
+        let ground_mean_square = f.ground_fields.mean_square(phases_rad, Weighting::Flat)?;
+        let hemisphere_mean_square = f.hemisphere_fields.mean_square(phases_rad, Weighting::Flat)?;
+        Ok(Maps {
+            ground_db: levels(&ground_mean_square),
+            ground_baseline_db: levels(f.ground_fields.baseline_mean_square()),
+            hemisphere_db: levels(&hemisphere_mean_square),
+            hemisphere_baseline_db: levels(f.hemisphere_fields.baseline_mean_square()),
+            ground_mean_square,
+            hemisphere_mean_square,
+        })
+    }
+}
+
+fn hemisphere_metrics(f: &RunFields, ms: &[f64], levels: &[f64], reference_w: Option<f64>) -> HemisphereMetrics {
+    let s = metrics::LevelSummary::of(levels).expect("grid not empty");
     let power = metrics::sound_power_w(f.hemisphere, ms, f.config.medium).expect("hemisphere has panels");
     HemisphereMetrics {
         max_spl_db: s.max_db,
@@ -64,11 +90,12 @@ fn hemisphere_metrics(f: &RunFields, ms: &[f64], reference_w: Option<f64>) -> He
 }
 
 /// Summary of one phase vector [rad] against the unsynchronised reference.
-pub fn summary(case: &str, f: &RunFields, phases_rad: &[f64]) -> Result<Summary, PhasingError> {
-    let reference = hemisphere_metrics(f, f.hemisphere_fields.baseline_mean_square(), None);
-    let phased_ms = f.hemisphere_fields.mean_square(phases_rad, Weighting::Flat)?;
-    let phased = hemisphere_metrics(f, &phased_ms, Some(reference.sound_power_w));
-    let levels = f.ground_fields.levels_db(phases_rad, Weighting::Flat)?;
+pub fn summary(case: &str, f: &RunFields, maps: &Maps, phases_rad: &[f64]) -> Result<Summary, PhasingError> {
+    let reference =
+        hemisphere_metrics(f, f.hemisphere_fields.baseline_mean_square(), &maps.hemisphere_baseline_db, None);
+    let phased =
+        hemisphere_metrics(f, &maps.hemisphere_mean_square, &maps.hemisphere_db, Some(reference.sound_power_w));
+    let levels = &maps.ground_db;
     let mut scratch = Scratch::default();
     let mut ground = Vec::new();
     for name in ["front", "port", "starboard"] {
@@ -76,7 +103,7 @@ pub fn summary(case: &str, f: &RunFields, phases_rad: &[f64]) -> Result<Summary,
         let sub = f.ground_fields.restrict(&indices);
         let mean = sub.mean_level_db(phases_rad, &mut scratch)?;
         let base = sub.baseline_mean_level_db();
-        let s = metrics::LevelSummary::of_subset(&levels, &indices).expect("sector not empty");
+        let s = metrics::LevelSummary::of_subset(levels, &indices).expect("sector not empty");
         let xy = |i: usize| [f.ground.points_m[i].x, f.ground.points_m[i].y];
         ground.push(SectorMetrics {
             sector: name.into(),
@@ -92,19 +119,11 @@ pub fn summary(case: &str, f: &RunFields, phases_rad: &[f64]) -> Result<Summary,
     }
     Ok(Summary {
         case: case.into(),
-        phases_deg: phases_rad
-            .iter()
-            .map(|&p| round_deg(phasing::wrap_phase(p, f.config.blades()).to_degrees()))
-            .collect(),
+        phases_deg: phasing::wrapped_deg(phases_rad, f.config.blades()),
         reference,
         phased,
         ground,
         bpf_hz: f.ground_fields.fundamental_hz() * f.config.blades() as f64,
         truncation_loss: f.ground_fields.truncation_loss().max(f.hemisphere_fields.truncation_loss()),
     })
-}
-
-/// Degrees rounded to 1e-9° so converted round numbers print as given.
-pub fn round_deg(value: f64) -> f64 {
-    (value * 1e9).round() / 1e9
 }

@@ -6,7 +6,9 @@ use rand::{RngExt, SeedableRng, rngs::StdRng};
 use rotorphase::acoustics::{ObserverGrid, Sector};
 use rotorphase::aero::{Bemt, BladeLoads};
 use rotorphase::case::vehicle::Case;
-use rotorphase::phasing::{self, Configuration, FieldOptions, PhaseEvaluator, Placement, Scratch, Weighting, level_db};
+use rotorphase::phasing::{
+    self, Configuration, FieldCache, FieldOptions, PhaseEvaluator, Placement, Scratch, Weighting, level_db,
+};
 use std::f64::consts::PI;
 use std::path::Path;
 use std::sync::OnceLock;
@@ -30,8 +32,10 @@ fn quad() -> &'static Quad {
         let loads = case.rotor_loads(&model, &trim).unwrap();
         let placement = Placement::for_case(&case, &trim);
         let grid = ObserverGrid::ground(450.0, 300.0, 150.0, 10.0).unwrap();
-        let fields = phasing::rotor_fields(&loads, &placement, &grid, phasing::medium_of(&case), OPTIONS).unwrap();
-        let evaluator = PhaseEvaluator::new(&fields).unwrap();
+        let config =
+            Configuration { loads: loads.clone(), placement: placement.clone(), medium: phasing::medium_of(&case) };
+        let evaluator =
+            PhaseEvaluator::new(&config.fields(&grid, OPTIONS, &FieldCache::default(), &|_, _| {}).unwrap()).unwrap();
         Quad { case, loads, placement, grid, evaluator }
     })
 }
