@@ -60,12 +60,16 @@ fn main() {
             let (r, x) = (reference.best_value.unwrap(), reference.best_point.unwrap());
             let baseline = sec.baseline_mean_level_db();
             let small = 15 * d;
-            // surrogate runs go on to 30·(N−1) so that medians beyond the 15·(N−1) criterion show
-            let surrogate = 30 * d;
+            // surrogate runs go on to 20·(N−1) so that medians beyond the 15·(N−1) criterion show
+            let surrogate = 20 * d;
             let mut medians = Vec::new();
-            for (method, budget) in
-                [(Method::Gp, surrogate), (Method::Rbf, surrogate), (Method::De, 20_000), (Method::Random, 20_000)]
-            {
+            for (method, budget) in [
+                (Method::Gp, surrogate),
+                (Method::GpScalar, surrogate),
+                (Method::Rbf, surrogate),
+                (Method::De, 20_000),
+                (Method::Random, 20_000),
+            ] {
                 let rules = StopRules { budget, target: Some(r + 0.2), patience: None };
                 let runs: Vec<Outcome> = (0..seeds).into_par_iter().map(|s| run(&obj, method, s, rules)).collect();
                 let to05: Vec<Option<usize>> = runs.iter().map(|o| o.evaluations_to(r, 0.5)).collect();
@@ -81,7 +85,7 @@ fn main() {
                     success
                 );
             }
-            if let (Ok(gp), Ok(de)) = (medians[0].parse::<f64>(), medians[2].parse::<f64>()) {
+            if let (Ok(gp), Ok(de)) = (medians[0].parse::<f64>(), medians[3].parse::<f64>()) {
                 notes.push(format!("{name} {sname}: DE needs {:.0}× the GP's median evaluations to 0.5 dB", de / gp));
             }
             optima.push((sname, x, r, sec));

@@ -21,10 +21,11 @@ pub struct OptimiseArgs {
     /// ground or hemisphere
     #[arg(long, default_value = "ground")]
     pub grid: String,
-    /// gp, rbf, random, de, exhaustive (2° grid) or multistart (compass search)
+    /// gp (a process per observer), gp_scalar (one on the sector mean), rbf, random, de, exhaustive
+    /// (2° grid) or multistart (compass search)
     #[arg(long, default_value = "gp")]
     pub method: String,
-    /// Most objective evaluations [default: gp/rbf 15·(N−1), random/de 1000·(N−1), exhaustive the
+    /// Most objective evaluations [default: gp, gp_scalar, rbf 15·(N−1), random/de 1000·(N−1), exhaustive the
     /// whole grid, multistart 100 000]
     #[arg(long)]
     pub budget: Option<usize>,
@@ -129,7 +130,7 @@ pub fn run(args: OptimiseArgs) -> Result<(), Failure> {
     let space = objective.space().map_err(optim_failure)?;
     let d = space.dim();
     let budget = args.budget.unwrap_or(match method {
-        Method::Gp | Method::Rbf => 15 * d,
+        Method::Gp | Method::GpScalar | Method::Rbf => 15 * d,
         Method::Random | Method::De => 1000 * d,
         Method::Exhaustive => 90usize.saturating_pow(d as u32),
         Method::Multistart => 100_000,

@@ -135,7 +135,19 @@ impl<'a> Driver<'a> {
                 self.space.check(history.len() + i, p)?;
                 self.space.wrap(p);
             }
-            let values = objective.evaluate_batch(&points);
+            let composite = optimizer.wants_components() && objective.has_components();
+            let (values, components): (Vec<_>, Vec<_>) = if composite {
+                objective
+                    .evaluate_batch_components(&points)
+                    .into_iter()
+                    .map(|r| match r {
+                        Ok((v, c)) => (Ok(v), Some(c)),
+                        Err(e) => (Err(e), None),
+                    })
+                    .unzip()
+            } else {
+                (objective.evaluate_batch(&points), Vec::new())
+            };
             if values.len() != points.len() {
                 return Err(OptimError::Invalid(format!(
                     "the objective returned {} values for {} points",
@@ -160,6 +172,11 @@ impl<'a> Driver<'a> {
                 history.push(Record { evaluation: history.len() + 1, iteration, point: point.clone(), value });
             }
             optimizer.tell(&self.space, &points, &told)?;
+            if composite {
+                let components: Vec<Option<Vec<f64>>> =
+                    components.into_iter().zip(&told).map(|(c, v)| c.filter(|_| v.is_some())).collect();
+                optimizer.tell_components(&points, &components);
+            }
             stalled = if improved { 0 } else { stalled + 1 };
             progress(&Event {
                 iteration,

@@ -1,8 +1,15 @@
 //! Gaussian-process (kriging) surrogate on periodic variables: a squared-exponential kernel on the
-//! (cos 2πx/P, sin 2πx/P) embedding of every variable, one length scale shared by all variables or
-//! one per variable, a constant
-//! mean estimated by generalised least squares, a nugget, and maximum-likelihood hyperparameters
-//! from several Nelder–Mead starts on the concentrated likelihood.
+//! (cos 2πx/P, sin 2πx/P) embedding e(x) of every variable, one length scale shared by all variables
+//! or one per variable, optionally plus a weighted additive kernel of order two on the same
+//! embedding, a constant mean estimated by generalised least squares, a nugget, and
+//! maximum-likelihood hyperparameters from several Nelder–Mead starts on the concentrated likelihood.
+//!
+//! The additive part, 1 + Σ_j c_j/d + Σ_{j<k} c_j c_k/C(d, 2) with c_j = cos(2π(x_j − x′_j)/P_j)
+//! (normalised to one at coincidence), spans the constant, the first harmonic of every variable and
+//! the products of the first harmonics of every pair: a Bayesian trend of first-order
+//! trigonometric polynomials with pairwise interactions. Functions that are nearly of that form
+//! (the power of a few coherent sources whose phases are the variables is exactly so) are learnt
+//! from few points, and the squared-exponential part models what is left locally.
 //!
 //! Written on nalgebra rather than egobox-gp: the embedding needs one length scale tied across each
 //! pair of embedded coordinates, and n ≤ a few hundred points keeps dense Cholesky cheap.
@@ -29,12 +36,19 @@ pub struct GpOptions {
     /// conditioning and for an objective summed in single precision, small enough that the
     /// predictor still interpolates a notch a few hundredths of the data range deep.
     pub log10_nugget: (f64, f64),
-    /// Likelihood evaluations per start [60 + 40·d].
+    /// Likelihood evaluations per start [60 + 40 per hyperparameter beyond the first].
     pub evaluations_per_start: Option<usize>,
     /// One length scale shared by every variable [true]: with the few tens of points of a small
     /// budget it is estimated far more reliably than one per variable (quad, three sectors, 10 m
     /// ground grid, 20 seeds each: 29 against 19 of 60 runs within 0.5 dB after 45 evaluations).
     pub isotropic: bool,
+    /// Add the order-two additive kernel, its weight ρ fitted by maximum likelihood within
+    /// `log10_additive` [true]. Quad, thesis ground, 20 seeds, 45 evaluations: within 0.5 dB of the
+    /// reference in 19, 12, 10 runs (front, port, starboard) with it, 15, 6, 2 without.
+    pub additive: bool,
+    /// Bounds of log10 ρ, the additive kernel's variance relative to the squared exponential's
+    /// [−3, 3].
+    pub log10_additive: (f64, f64),
 }
 
 impl Default for GpOptions {
@@ -45,7 +59,51 @@ impl Default for GpOptions {
             log10_nugget: (-10.0, -6.0),
             evaluations_per_start: None,
             isotropic: true,
+            additive: true,
+            log10_additive: (-3.0, 3.0),
         }
+    }
+}
+
+/// Hyperparameters of a fitted process.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Hyper {
+    /// Inverse squared length scales θ_j on the embedding, one per variable.
+    pub theta: Vec<f64>,
+    /// Nugget λ added to the diagonal.
+    pub nugget: f64,
+    /// Weight ρ of the additive kernel (0: none).
+    pub additive: f64,
+}
+
+impl Hyper {
+    /// Kernel value from the per-variable squared embedded distances d_j of two points.
+    pub(super) fn kernel(&self, sq: impl Iterator<Item = f64>) -> f64 {
+        let (mut s, mut c1, mut c2, mut d) = (0.0, 0.0, 0.0, 0usize);
+        for (dj, t) in sq.zip(&self.theta) {
+            s += t * dj;
+            // |e(a) − e(b)|² = 2 − 2 cos: the embedded dot product of one variable
+            let c = 1.0 - 0.5 * dj;
+            c1 += c;
+            c2 += c * c;
+            d += 1;
+        }
+        if self.additive == 0.0 {
+            return (-s).exp();
+        }
+        // (1 + Σ_j c_j/d + Σ_{j<k} c_j c_k/C(d, 2)) normalised to one at coincidence
+        let a = if d > 1 {
+            let pairs = (d * (d - 1) / 2) as f64;
+            (1.0 + c1 / d as f64 + 0.5 * (c1 * c1 - c2) / pairs) / 3.0
+        } else {
+            0.5 * (1.0 + c1)
+        };
+        (-s).exp() + self.additive * a
+    }
+
+    /// Prior variance of a point, in units of σ².
+    pub(super) fn variance(&self) -> f64 {
+        1.0 + self.additive
     }
 }
 
@@ -54,8 +112,7 @@ impl Default for GpOptions {
 pub struct Gp {
     space: Space,
     x: Vec<Vec<f64>>,
-    theta: Vec<f64>,
-    nugget: f64,
+    hyper: Hyper,
     y_offset: f64,
     y_scale: f64,
     mu: f64,
@@ -70,7 +127,7 @@ pub struct Gp {
 }
 
 /// Squared embedded distance of one coordinate: |e(a) − e(b)|² = 4·sin²(π(a − b)/P).
-fn embedded_sq(a: f64, b: f64, period: f64) -> f64 {
+pub(super) fn embedded_sq(a: f64, b: f64, period: f64) -> f64 {
     4.0 * (std::f64::consts::PI * (a - b) / period).sin().powi(2)
 }
 
@@ -84,18 +141,17 @@ struct Fit {
     nll: f64,
 }
 
-/// Cholesky of R = C(θ) + λI and the GLS estimates; None when R is not positive definite.
-fn fit_fixed(distances: &[DMatrix<f64>], y: &DVector<f64>, theta: &[f64], nugget: f64) -> Option<Fit> {
+/// Cholesky of R = K + λI and the GLS estimates; None when R is not positive definite.
+fn fit_fixed(distances: &[DMatrix<f64>], y: &DVector<f64>, hyper: &Hyper) -> Option<Fit> {
     let n = y.len();
     let mut r = DMatrix::<f64>::zeros(n, n);
     for i in 0..n {
         for k in 0..i {
-            let s: f64 = distances.iter().zip(theta).map(|(d, t)| t * d[(i, k)]).sum();
-            let c = (-s).exp();
+            let c = hyper.kernel(distances.iter().map(|d| d[(i, k)]));
             r[(i, k)] = c;
             r[(k, i)] = c;
         }
-        r[(i, i)] = 1.0 + nugget;
+        r[(i, i)] = hyper.variance() + hyper.nugget;
     }
     let chol = r.cholesky()?;
     let l = chol.l();
@@ -114,13 +170,13 @@ fn fit_fixed(distances: &[DMatrix<f64>], y: &DVector<f64>, theta: &[f64], nugget
 
 impl Gp {
     /// Maximum-likelihood fit to values `y` at points `x` (≥ 2 points, finite values). `warm` is a
-    /// previous fit's (θ, nugget), tried as one more start.
+    /// previous fit's hyperparameters, tried as one more start.
     pub fn fit<R: Rng + ?Sized>(
         space: &Space,
         x: &[Vec<f64>],
         y: &[f64],
         options: &GpOptions,
-        warm: Option<(&[f64], f64)>,
+        warm: Option<&Hyper>,
         rng: &mut R,
     ) -> Result<Gp, OptimError> {
         let (distances, ys, offset, scale) = prepare(space, x, y)?;
@@ -128,57 +184,64 @@ impl Gp {
         let d = if options.isotropic { 1 } else { dim };
         let (tl, th) = options.log10_theta;
         let (nl, nh) = options.log10_nugget;
-        let clamp = |p: &[f64]| -> (Vec<f64>, f64) {
-            let theta = (0..dim).map(|j| 10f64.powf(p[j.min(d - 1)].clamp(tl, th))).collect();
-            (theta, 10f64.powf(p[d].clamp(nl, nh)))
+        let (pl, ph) = options.log10_additive;
+        let additive = options.additive;
+        // parameters: d log10 θ, log10 λ, then log10 ρ when the additive kernel is on
+        let clamp = |p: &[f64]| -> Hyper {
+            Hyper {
+                theta: (0..dim).map(|j| 10f64.powf(p[j.min(d - 1)].clamp(tl, th))).collect(),
+                nugget: 10f64.powf(p[d].clamp(nl, nh)),
+                additive: if additive { 10f64.powf(p[d + 1].clamp(pl, ph)) } else { 0.0 },
+            }
         };
         let mut starts: Vec<Vec<f64>> = Vec::new();
-        if let Some((theta, nugget)) = warm {
-            let mut s: Vec<f64> = theta[..d].iter().map(|t| t.log10()).collect();
-            s.push(nugget.log10());
+        if let Some(h) = warm {
+            let mut s: Vec<f64> = h.theta[..d].iter().map(|t| t.log10()).collect();
+            s.push(h.nugget.log10());
+            if additive {
+                s.push(if h.additive > 0.0 { h.additive.log10() } else { 0.5 * (pl + ph) });
+            }
             starts.push(s);
         }
-        // one start with every length scale at the geometric middle of its range
+        // one start with every parameter at the geometric middle of its range
         let mut middle = vec![0.5 * (tl + th); d];
         middle.push(0.5 * (nl + nh));
+        if additive {
+            middle.push(0.5 * (pl + ph));
+        }
         starts.push(middle);
         for _ in 0..options.restarts {
             let mut s: Vec<f64> = (0..d).map(|_| rng.random_range(tl..th)).collect();
             s.push(rng.random_range(nl..nh));
+            if additive {
+                s.push(rng.random_range(pl..ph));
+            }
             starts.push(s);
         }
         let mut step = vec![0.5; d];
         step.push(1.0);
-        let budget = options.evaluations_per_start.unwrap_or(60 + 40 * d);
+        if additive {
+            step.push(1.0);
+        }
+        let budget = options.evaluations_per_start.unwrap_or(60 + 40 * step.len().saturating_sub(1));
         let mut best: Option<(Vec<f64>, f64)> = None;
         for s in starts {
-            let mut f = |p: &[f64]| {
-                let (theta, nugget) = clamp(p);
-                fit_fixed(&distances, &ys, &theta, nugget).map_or(f64::INFINITY, |fit| fit.nll)
-            };
+            let mut f = |p: &[f64]| fit_fixed(&distances, &ys, &clamp(p)).map_or(f64::INFINITY, |fit| fit.nll);
             let m = nelder_mead(&mut f, &s, &step, budget, 1e-6);
             if best.as_ref().is_none_or(|(_, v)| m.value < *v) {
                 best = Some((m.x, m.value));
             }
         }
         let (p, _) = best.expect("at least one start");
-        let (theta, nugget) = clamp(&p);
-        Gp::assemble(space, x, &distances, &ys, offset, scale, theta, nugget)
+        Gp::assemble(space, x, &distances, &ys, offset, scale, clamp(&p))
     }
 
     /// A fit with given hyperparameters (kriging believer: the same process with one more point).
-    pub fn with_hyperparameters(
-        space: &Space,
-        x: &[Vec<f64>],
-        y: &[f64],
-        theta: &[f64],
-        nugget: f64,
-    ) -> Result<Gp, OptimError> {
+    pub fn with_hyperparameters(space: &Space, x: &[Vec<f64>], y: &[f64], hyper: &Hyper) -> Result<Gp, OptimError> {
         let (distances, ys, offset, scale) = prepare(space, x, y)?;
-        Gp::assemble(space, x, &distances, &ys, offset, scale, theta.to_vec(), nugget)
+        Gp::assemble(space, x, &distances, &ys, offset, scale, hyper.clone())
     }
 
-    #[allow(clippy::too_many_arguments)]
     fn assemble(
         space: &Space,
         x: &[Vec<f64>],
@@ -186,16 +249,14 @@ impl Gp {
         ys: &DVector<f64>,
         y_offset: f64,
         y_scale: f64,
-        theta: Vec<f64>,
-        nugget: f64,
+        hyper: Hyper,
     ) -> Result<Gp, OptimError> {
-        let fit = fit_fixed(distances, ys, &theta, nugget)
+        let fit = fit_fixed(distances, ys, &hyper)
             .ok_or_else(|| OptimError::Surrogate("correlation matrix not positive definite".into()))?;
         Ok(Gp {
             space: space.clone(),
             x: x.to_vec(),
-            theta,
-            nugget,
+            hyper,
             y_offset,
             y_scale,
             mu: fit.mu,
@@ -213,21 +274,18 @@ impl Gp {
         let p = self.space.periods();
         let r = DVector::from_iterator(
             self.x.len(),
-            self.x.iter().map(|xi| {
-                let s: f64 = (0..x.len()).map(|j| self.theta[j] * embedded_sq(x[j], xi[j], p[j])).sum();
-                (-s).exp()
-            }),
+            self.x.iter().map(|xi| self.hyper.kernel((0..x.len()).map(|j| embedded_sq(x[j], xi[j], p[j])))),
         );
         let mean = self.mu + r.dot(&self.alpha);
         let v = self.l.solve_lower_triangular(&r).expect("Cholesky factor is non-singular");
         let u = 1.0 - self.l_inv_one.dot(&v);
-        let var = self.sigma2 * (1.0 - v.dot(&v) + u * u / self.one_r_one);
+        let var = self.sigma2 * (self.hyper.variance() - v.dot(&v) + u * u / self.one_r_one);
         (self.y_offset + self.y_scale * mean, self.y_scale * var.max(0.0).sqrt())
     }
 
-    /// Inverse squared length scales θ_j on the embedding and the nugget λ.
-    pub fn hyperparameters(&self) -> (&[f64], f64) {
-        (&self.theta, self.nugget)
+    /// The fitted hyperparameters.
+    pub fn hyperparameters(&self) -> &Hyper {
+        &self.hyper
     }
 
     /// Concentrated negative log-likelihood of the standardised data.
@@ -283,5 +341,34 @@ mod tests {
         let (a, b) = (gp.predict(&[0.3]), gp.predict(&[2.3]));
         assert!((a.0 - b.0).abs() < 1e-12 && (a.1 - b.1).abs() < 1e-12);
         assert!(gp.predict(&[0.125]).1 > gp.predict(&[0.0]).1);
+    }
+
+    /// A first-order trigonometric polynomial with pairwise interactions (19 coefficients in three
+    /// variables) is learnt from 30 points by the additive kernel: worst held-out error below 0.1 %
+    /// of the data range (measured 1e-7), where the squared exponential alone exceeds 1 % (4 %).
+    #[test]
+    fn additive_kernel_learns_pairwise_harmonics() {
+        let space = Space::uniform(3, std::f64::consts::PI).unwrap();
+        let f = |x: &[f64]| {
+            let c = |v: f64| (2.0 * v).cos();
+            let s = |v: f64| (2.0 * v).sin();
+            2.0 + c(x[0]) - 0.7 * s(x[1]) + 0.5 * (2.0 * (x[1] - x[2])).sin() + 0.8 * c(x[0]) * s(x[2])
+                - 0.6 * (2.0 * (x[0] + x[1])).cos()
+        };
+        let mut rng = StdRng::seed_from_u64(5);
+        let mut draw = |n: usize| -> Vec<Vec<f64>> {
+            (0..n).map(|_| (0..3).map(|_| rng.random_range(-1.5..1.5)).collect()).collect()
+        };
+        let (train, test) = (draw(30), draw(200));
+        let y: Vec<f64> = train.iter().map(|p| f(p)).collect();
+        let worst = |options: &GpOptions| {
+            let gp = Gp::fit(&space, &train, &y, options, None, &mut StdRng::seed_from_u64(1)).unwrap();
+            test.iter().map(|p| (gp.predict(p).0 - f(p)).abs()).fold(0.0, f64::max)
+        };
+        let range = 6.0;
+        let with = worst(&GpOptions::default());
+        let without = worst(&GpOptions { additive: false, ..GpOptions::default() });
+        assert!(with < 1e-3 * range, "additive kernel: worst error {with}");
+        assert!(without > 1e-2 * range, "squared exponential alone: worst error {without}");
     }
 }

@@ -1,10 +1,11 @@
 //! The solver side of ask-and-tell: optimisers propose points from what they have heard. Each owns
 //! its seeded random stream and uses it in a fixed order, so a seed fixes the history.
 
+use super::composite::ComponentModel;
 use super::doe::{default_size, maximin_latin_hypercube};
 use super::driver::Record;
 use super::ei::log_expected_improvement;
-use super::gp::{Gp, GpOptions};
+use super::gp::{Gp, GpOptions, Hyper};
 use super::local::nelder_mead;
 use super::rbf::Rbf;
 use super::{OptimError, Space};
@@ -21,6 +22,15 @@ pub trait Optimizer {
         Ok(())
     }
 
+    /// Whether the optimiser models the components of a composite objective.
+    fn wants_components(&self) -> bool {
+        false
+    }
+
+    /// The components of the points just told (`None` for a failed point), when `wants_components`
+    /// and the objective has them.
+    fn tell_components(&mut self, _points: &[Vec<f64>], _components: &[Option<Vec<f64>>]) {}
+
     /// Non-fatal findings since the last call (a surrogate that could not be fitted, …).
     fn take_warnings(&mut self) -> Vec<String> {
         Vec::new()
@@ -31,8 +41,10 @@ pub trait Optimizer {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Method {
-    /// [`SurrogateSearch`] with a Gaussian process.
+    /// [`SurrogateSearch`] with a Gaussian process: on the components when the objective has them.
     Gp,
+    /// [`SurrogateSearch`] with one Gaussian process on the (warped) value alone.
+    GpScalar,
     /// [`SurrogateSearch`] with a cubic RBF.
     Rbf,
     /// [`RandomSearch`].
@@ -46,12 +58,13 @@ pub enum Method {
 }
 
 impl Method {
-    pub const ALL: [Method; 6] =
-        [Method::Gp, Method::Rbf, Method::Random, Method::De, Method::Exhaustive, Method::Multistart];
+    pub const ALL: [Method; 7] =
+        [Method::Gp, Method::GpScalar, Method::Rbf, Method::Random, Method::De, Method::Exhaustive, Method::Multistart];
 
     pub fn name(self) -> &'static str {
         match self {
             Method::Gp => "gp",
+            Method::GpScalar => "gp_scalar",
             Method::Rbf => "rbf",
             Method::Random => "random",
             Method::De => "de",
@@ -79,14 +92,16 @@ impl Method {
         if let Some(s) = warp_scale.filter(|s| !(s.is_finite() && *s > 0.0)) {
             return Err(OptimError::NotFinite { what: "the warping scale", value: s });
         }
-        let surrogate = |kind| {
+        let surrogate = |kind, composite| {
             let mut s = SurrogateSearch::new(kind, space, seed, batch);
             s.warp_scale = warp_scale;
+            s.composite = composite;
             Box::new(s)
         };
         Ok(match self {
-            Method::Gp => surrogate(SurrogateKind::Gp),
-            Method::Rbf => surrogate(SurrogateKind::Rbf),
+            Method::Gp => surrogate(SurrogateKind::Gp, true),
+            Method::GpScalar => surrogate(SurrogateKind::Gp, false),
+            Method::Rbf => surrogate(SurrogateKind::Rbf, false),
             Method::Random => Box::new(RandomSearch::new(seed, batch)),
             Method::De => Box::new(DifferentialEvolution::new(space, seed)),
             Method::Exhaustive => Box::new(Exhaustive::new(space, 90)?),
@@ -344,7 +359,13 @@ pub struct SurrogateSearch {
     pub warp_scale: Option<f64>,
     /// Every k-th GP infill point minimises the predicted mean rather than maximising EI [None].
     pub exploit_every: Option<usize>,
-    warm: Option<(Vec<f64>, f64)>,
+    /// With an objective that has components and one point per iteration, the GP models every
+    /// component ([`ComponentModel`]) and maximises the composite expected improvement [true].
+    pub composite: bool,
+    /// Components told so far, with their points (successful evaluations only, in order).
+    data: Vec<(Vec<f64>, Vec<f64>)>,
+    warm_components: Option<Hyper>,
+    warm: Option<Hyper>,
     warnings: Vec<String>,
     cycle: usize,
     started: bool,
@@ -361,6 +382,9 @@ impl SurrogateSearch {
             infill_starts: 8,
             warp_scale: None,
             exploit_every: None,
+            composite: true,
+            data: Vec::new(),
+            warm_components: None,
             warm: None,
             warnings: Vec::new(),
             cycle: 0,
@@ -387,10 +411,9 @@ impl SurrogateSearch {
     }
 
     fn gp_infill(&mut self, space: &Space, x: &[Vec<f64>], y: &[f64], q: usize) -> Result<Vec<Vec<f64>>, OptimError> {
-        let warm = self.warm.as_ref().map(|(t, n)| (t.as_slice(), *n));
-        let mut gp = Gp::fit(space, x, y, &self.gp_options, warm, &mut self.rng)?;
-        let (theta, nugget) = (gp.hyperparameters().0.to_vec(), gp.hyperparameters().1);
-        self.warm = Some((theta.clone(), nugget));
+        let mut gp = Gp::fit(space, x, y, &self.gp_options, self.warm.as_ref(), &mut self.rng)?;
+        let hyper = gp.hyperparameters().clone();
+        self.warm = Some(hyper.clone());
         let (mut xs, mut ys) = (x.to_vec(), y.to_vec());
         let mut chosen = Vec::with_capacity(q);
         for _ in 0..q {
@@ -439,12 +462,63 @@ impl SurrogateSearch {
             if chosen.len() + 1 < q {
                 xs.push(point.clone());
                 ys.push(gp.predict(&point).0);
-                gp = Gp::with_hyperparameters(space, &xs, &ys, &theta, nugget)?;
+                gp = Gp::with_hyperparameters(space, &xs, &ys, &hyper)?;
             }
             chosen.push(point);
             self.cycle += 1;
         }
         Ok(chosen)
+    }
+
+    /// One point maximising the composite expected improvement of the component processes (the
+    /// predicted mean level where no improvement is expected anywhere).
+    fn composite_infill(&mut self, space: &Space, y: &[f64]) -> Result<Vec<f64>, OptimError> {
+        let (x, c): (Vec<Vec<f64>>, Vec<Vec<f64>>) = self.data.iter().cloned().unzip();
+        let o = self.gp_options;
+        let middle = |(lo, hi): (f64, f64)| 10f64.powf(0.5 * (lo + hi));
+        let start = self.warm_components.clone().unwrap_or_else(|| Hyper {
+            theta: vec![middle(o.log10_theta); space.dim()],
+            nugget: middle(o.log10_nugget),
+            additive: middle(o.log10_additive),
+        });
+        let bounds = [o.log10_theta, o.log10_nugget, o.log10_additive];
+        let model = ComponentModel::fit(space, &x, &c, &start, bounds, 24)?;
+        self.warm_components = Some(model.hyperparameters().clone());
+        let candidates = self.candidates(space, &x, y, 100 * space.dim());
+        let step: Vec<f64> = space.periods().iter().map(|p| 0.05 * p).collect();
+        let budget = 60 * space.dim() + 60;
+        let wrapped = |p: &[f64]| {
+            let mut w = p.to_vec();
+            space.wrap(&mut w);
+            w
+        };
+        let search = |score: &(dyn Fn(&[f64]) -> f64 + Sync)| -> Option<(f64, Vec<f64>)> {
+            let mut scored: Vec<(f64, Vec<f64>)> = candidates.iter().map(|p| (score(p), p.clone())).collect();
+            scored.sort_by(|a, b| b.0.total_cmp(&a.0));
+            // starts are independent; results are collected in order, so threads change nothing
+            let polished: Vec<(f64, Vec<f64>)> = scored
+                .par_iter()
+                .take(self.infill_starts)
+                .map(|(_, start)| {
+                    let mut f = |p: &[f64]| -score(&wrapped(p));
+                    let m = nelder_mead(&mut f, start, &step, budget, 1e-12);
+                    (-m.value, wrapped(&m.x))
+                })
+                .collect();
+            polished
+                .into_iter()
+                .chain(scored.into_iter().take(1))
+                .filter(|(v, p)| v.is_finite() && x.iter().all(|q| space.distance_sq(q, p) > 1e-12))
+                .fold(None, |acc: Option<(f64, Vec<f64>)>, c| match acc {
+                    Some(a) if a.0 >= c.0 => Some(a),
+                    _ => Some(c),
+                })
+        };
+        let pick = match search(&|p| model.expected_improvement(p)) {
+            Some((ei, p)) if ei > 0.0 => Some(p),
+            _ => search(&|p| -model.mean_level(p)).map(|(_, p)| p),
+        };
+        Ok(pick.unwrap_or_else(|| self.farthest(space, &x)))
     }
 
     fn rbf_infill(&mut self, space: &Space, x: &[Vec<f64>], y: &[f64], q: usize) -> Result<Vec<Vec<f64>>, OptimError> {
@@ -512,7 +586,12 @@ impl Optimizer for SurrogateSearch {
         if x.len() < needed {
             return Ok((0..q).map(|_| uniform(space, &mut self.rng)).collect());
         }
+        let composite = self.kind == SurrogateKind::Gp && self.composite && q == 1 && self.data.len() == x.len();
         let infill = match self.kind {
+            SurrogateKind::Gp if composite => {
+                let (_, raw) = successes(history);
+                self.composite_infill(space, &raw).map(|p| vec![p])
+            }
             SurrogateKind::Gp => self.gp_infill(space, &x, &y, q),
             SurrogateKind::Rbf => self.rbf_infill(space, &x, &y, q),
         };
@@ -524,6 +603,18 @@ impl Optimizer for SurrogateSearch {
                 Ok(vec![self.farthest(space, &x)])
             }
             other => other,
+        }
+    }
+
+    fn wants_components(&self) -> bool {
+        self.kind == SurrogateKind::Gp && self.composite
+    }
+
+    fn tell_components(&mut self, points: &[Vec<f64>], components: &[Option<Vec<f64>>]) {
+        for (p, c) in points.iter().zip(components) {
+            if let Some(c) = c {
+                self.data.push((p.clone(), c.clone()));
+            }
         }
     }
 

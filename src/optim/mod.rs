@@ -7,6 +7,7 @@
 //! Pure: no I/O, no clocks; every random choice comes from a seed, and nothing recorded depends on
 //! the thread count.
 
+pub mod composite;
 pub mod doe;
 pub mod driver;
 pub mod ei;

@@ -18,6 +18,17 @@ pub trait Objective {
     fn evaluate_batch(&self, points: &[Vec<f64>]) -> Vec<Result<f64, ObjectiveError>> {
         points.iter().map(|x| self.evaluate(x)).collect()
     }
+
+    /// Whether the value is the mean level of non-negative components, value = mean_k 10·log10(c_k)
+    /// + const, and [`Objective::evaluate_batch_components`] returns them.
+    fn has_components(&self) -> bool {
+        false
+    }
+
+    /// The values with their components, in order (empty components unless `has_components`).
+    fn evaluate_batch_components(&self, points: &[Vec<f64>]) -> Vec<Result<(f64, Vec<f64>), ObjectiveError>> {
+        self.evaluate_batch(points).into_iter().map(|r| r.map(|v| (v, Vec::new()))).collect()
+    }
 }
 
 /// A closure as an objective (tests, analytic functions).

@@ -209,6 +209,19 @@ impl PhaseEvaluator {
         Ok(self.mean_square(phases_rad, weighting)?.into_iter().map(level_db).collect())
     }
 
+    /// The sector objective and the flat mean squares it averages, from one evaluation: ([dB],
+    /// [Pa²] per observer).
+    pub fn mean_level_db_with_mean_squares(
+        &self,
+        phases_rad: &[f64],
+        scratch: &mut Scratch,
+    ) -> Result<(f64, Vec<f64>), PhasingError> {
+        self.check(phases_rad)?;
+        self.evaluate_into(phases_rad, Weighting::Flat, scratch);
+        let level = mean_of_levels_db(&scratch.mean_square);
+        Ok((level, scratch.mean_square.iter().map(|&v| (v as f64).max(1e-30)).collect()))
+    }
+
     /// Mean over the observers of the flat OASPL [dB]: the sector objective (SPEC §6).
     pub fn mean_level_db(&self, phases_rad: &[f64], scratch: &mut Scratch) -> Result<f64, PhasingError> {
         self.check(phases_rad)?;

@@ -43,6 +43,22 @@ impl Objective for SectorObjective<'_> {
             })
             .collect()
     }
+
+    // the objective is mean 10·log10(p²/p_ref²) over observers: the mean squares are its components
+    fn has_components(&self) -> bool {
+        true
+    }
+
+    fn evaluate_batch_components(&self, points: &[Vec<f64>]) -> Vec<Result<(f64, Vec<f64>), ObjectiveError>> {
+        points
+            .par_iter()
+            .map_init(Scratch::default, |scratch, x| {
+                self.evaluator
+                    .mean_level_db_with_mean_squares(&Self::phases(x), scratch)
+                    .map_err(|e| ObjectiveError(e.to_string()))
+            })
+            .collect()
+    }
 }
 
 /// The sector objective over all N phases (rotor 1 included), for perturbing every rotor's phase

@@ -128,18 +128,19 @@ fn quad() -> &'static Quad {
 }
 
 /// Same seed, same history — bit for bit — with the objective's batches and the infill starts on 1
-/// or 2 threads; another seed, another history.
+/// or 2 threads; another seed, another history. Batches of 2, and for the GP also single points
+/// (its component path).
 #[test]
 fn histories_are_reproducible_whatever_the_thread_count() {
     let q = quad();
     let sector = q.evaluator.restrict(&Sector::FRONT.select(&q.grid));
     let obj = SectorObjective { evaluator: &sector };
     let space = obj.space().unwrap();
-    for method in [Method::Gp, Method::Rbf, Method::De] {
+    for (method, batch) in [(Method::Gp, 1), (Method::Gp, 2), (Method::Rbf, 2), (Method::De, 2)] {
         let on = |threads: usize, seed: u64| {
             let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
             pool.install(|| {
-                let mut o = method.optimizer(&space, seed, 2, Some(WARP_DB)).unwrap();
+                let mut o = method.optimizer(&space, seed, batch, Some(WARP_DB)).unwrap();
                 Driver::new(space.clone(), StopRules::budget(40)).run(&obj, o.as_mut(), &mut |_| {}).unwrap()
             })
         };
@@ -149,9 +150,10 @@ fn histories_are_reproducible_whatever_the_thread_count() {
     }
 }
 
-/// Issue 5 acceptance on the quad's front sector (10 m grid): the GP comes within 0.5 dB of the
-/// exhaustive optimum (3° grid polished by Nelder–Mead) within 15·(N−1) = 45 evaluations in at
-/// least 4 of 5 seeds. The README's table has all sectors and 20 seeds on the 5 m grid.
+/// Issue 5 acceptance on the quad's front sector (10 m grid, 10 BPF harmonics): the GP comes
+/// within 0.5 dB of the exhaustive optimum (3° grid polished by Nelder–Mead) within 15·(N−1) = 45
+/// evaluations in at least 80 % of 10 seeds (measured 8). The README's table has all sectors and
+/// 20 seeds on the 5 m grid.
 #[test]
 fn gp_on_the_quad_front_sector_comes_within_half_a_decibel_of_the_exhaustive_optimum() {
     let q = quad();
@@ -166,7 +168,7 @@ fn gp_on_the_quad_front_sector_comes_within_half_a_decibel_of_the_exhaustive_opt
     let polished = nelder_mead(&mut f, &start, &[0.02; 3], 2000, 1e-9);
     let reference = polished.value.min(exhaustive.best_value.unwrap());
     assert!(sector.baseline_mean_level_db() - reference > 10.0, "a deep optimum (thesis ≈ 10 dB)");
-    let gaps: Vec<f64> = (0..5)
+    let gaps: Vec<f64> = (0..10)
         .map(|seed| {
             let mut o = Method::Gp.optimizer(&space, seed, 1, Some(WARP_DB)).unwrap();
             let out = Driver::new(space.clone(), StopRules::budget(45)).run(&obj, o.as_mut(), &mut |_| {}).unwrap();
@@ -174,5 +176,23 @@ fn gp_on_the_quad_front_sector_comes_within_half_a_decibel_of_the_exhaustive_opt
         })
         .collect();
     assert!(gaps.iter().all(|g| *g > -1e-3), "nothing beats the reference: {gaps:?}");
-    assert!(gaps.iter().filter(|g| **g <= 0.5).count() >= 4, "gaps {gaps:?} dB");
+    assert!(gaps.iter().filter(|g| **g <= 0.5).count() >= 8, "gaps {gaps:?} dB");
+}
+
+/// The sector objective's components are its observers' flat mean squares, and the value that
+/// comes with them is the value alone, bit for bit (the composite GP and the others see one
+/// objective).
+#[test]
+fn sector_components_are_the_mean_squares_behind_the_value() {
+    let q = quad();
+    let sector = q.evaluator.restrict(&Sector::PORT.select(&q.grid));
+    let obj = SectorObjective { evaluator: &sector };
+    assert!(obj.has_components());
+    let points = vec![vec![0.3, -1.1, 0.7], vec![-0.2, 0.9, 1.4]];
+    for (x, r) in points.iter().zip(obj.evaluate_batch_components(&points)) {
+        let (value, components) = r.unwrap();
+        assert_eq!(value, obj.evaluate(x).unwrap());
+        let ms = sector.mean_square(&SectorObjective::phases(x), rotorphase::phasing::Weighting::Flat).unwrap();
+        assert_eq!(components, ms);
+    }
 }
