@@ -6,7 +6,7 @@
 //! Reference optimum: the better of a multi-start compass search (100 000 evaluations) and, for
 //! the quad, the exhaustive 2° grid (90³ points) polished by the same search.
 //!
-//! `cargo run --release --example optim_table [-- --seeds 20]`
+//! `cargo run --release --example optim_table [-- --seeds 20] [--methods gp,gp_scalar,rbf,de,random]`
 
 use rayon::prelude::*;
 use rotorphase::acoustics::{ObserverGrid, Sector};
@@ -34,6 +34,11 @@ fn median(mut v: Vec<Option<usize>>) -> String {
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let seeds: u64 = args.iter().position(|a| a == "--seeds").map_or(20, |i| args[i + 1].parse().unwrap());
+    // a subset of the methods, e.g. `--methods gp,gp_scalar`
+    let only: Option<Vec<Method>> = args
+        .iter()
+        .position(|a| a == "--methods")
+        .map(|i| args[i + 1].split(',').map(|m| Method::parse(m).expect("a method name")).collect());
     let grid = ObserverGrid::thesis_ground();
     println!(
         "| case | sector | reference [dB] | baseline [dB] | reduction [dB] | method | budget | median evals to 0.5 dB | to 0.2 dB | within 0.5 dB at 15·(N−1) |"
@@ -70,6 +75,10 @@ fn main() {
                 (Method::De, 20_000),
                 (Method::Random, 20_000),
             ] {
+                if only.as_ref().is_some_and(|o| !o.contains(&method)) {
+                    medians.push("—".into());
+                    continue;
+                }
                 let rules = StopRules { budget, target: Some(r + 0.2), patience: None };
                 let runs: Vec<Outcome> = (0..seeds).into_par_iter().map(|s| run(&obj, method, s, rules)).collect();
                 let to05: Vec<Option<usize>> = runs.iter().map(|o| o.evaluations_to(r, 0.5)).collect();

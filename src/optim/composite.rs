@@ -9,7 +9,7 @@
 //! Astudillo & Frazier (2019), Bayesian optimization of composite functions, ICML (composite
 //! expected improvement); the per-component process is that of [`super::gp`].
 
-use super::gp::{Hyper, embedded_sq};
+use super::gp::{GpOptions, Hyper, Layout, embedded};
 use super::local::nelder_mead;
 use super::{OptimError, Space};
 use nalgebra::{DMatrix, DVector};
@@ -78,7 +78,7 @@ struct Shared {
     nll: f64,
 }
 
-fn shared(distances: &[DMatrix<f64>], y: &DMatrix<f64>, hyper: &Hyper) -> Option<Shared> {
+fn shared(distances: &[DMatrix<(f64, f64)>], y: &DMatrix<f64>, hyper: &Hyper) -> Option<Shared> {
     let (n, m) = y.shape();
     let mut r = DMatrix::<f64>::zeros(n, n);
     for i in 0..n {
@@ -114,15 +114,14 @@ fn shared(distances: &[DMatrix<f64>], y: &DMatrix<f64>, hyper: &Hyper) -> Option
 
 impl ComponentModel {
     /// Fits the processes of `components[i]` (one vector per point of `x`, all of one length m ≥ 1,
-    /// finite and ≥ 0). Hyperparameters: maximum likelihood summed over at most `subset` evenly
-    /// spaced components, by Nelder–Mead from `start` within the same bounds as the scalar
-    /// process's (`bounds`: log10 θ, log10 nugget, log10 additive weight).
+    /// finite and ≥ 0). Hyperparameters: those `options` searches, by maximum likelihood summed
+    /// over at most `subset` evenly spaced components, one Nelder–Mead search from `start`.
     pub fn fit(
         space: &Space,
         x: &[Vec<f64>],
         components: &[Vec<f64>],
+        options: &GpOptions,
         start: &Hyper,
-        bounds: [(f64, f64); 3],
         subset: usize,
     ) -> Result<ComponentModel, OptimError> {
         let n = x.len();
@@ -139,25 +138,17 @@ impl ComponentModel {
         let scale: Vec<f64> =
             (0..m).map(|k| (components.iter().map(|c| c[k]).sum::<f64>() / n as f64).max(f64::MIN_POSITIVE)).collect();
         let y = DMatrix::from_fn(n, m, |i, k| components[i][k] / scale[k]);
-        let distances: Vec<DMatrix<f64>> = (0..space.dim())
-            .map(|j| DMatrix::from_fn(n, n, |i, k| embedded_sq(x[i][j], x[k][j], space.periods()[j])))
+        let distances: Vec<DMatrix<(f64, f64)>> = (0..space.dim())
+            .map(|j| DMatrix::from_fn(n, n, |i, k| embedded(x[i][j], x[k][j], space.periods()[j])))
             .collect();
         let stride = m.div_ceil(subset.max(1));
         let columns: Vec<usize> = (0..m).step_by(stride).collect();
         let y_sub = y.select_columns(&columns);
-        let [(tl, th), (nl, nh), (al, ah)] = bounds;
-        let dim = space.dim();
-        let hyper_of = |p: &[f64]| Hyper {
-            theta: vec![10f64.powf(p[0].clamp(tl, th)); dim],
-            nugget: 10f64.powf(p[1].clamp(nl, nh)),
-            additive: 10f64.powf(p[2].clamp(al, ah)),
-        };
-        let theta0 = start.theta.iter().map(|t| t.log10()).sum::<f64>() / dim as f64;
-        let additive0 = if start.additive > 0.0 { start.additive.log10() } else { 0.5 * (al + ah) };
-        let p0 = [theta0, start.nugget.log10(), additive0];
-        let mut f = |p: &[f64]| shared(&distances, &y_sub, &hyper_of(p)).map_or(f64::INFINITY, |s| s.nll);
-        let found = nelder_mead(&mut f, &p0, &[0.5, 1.0, 1.0], 120, 1e-6);
-        let hyper = hyper_of(&found.x);
+        let layout = Layout::new(options, space.dim());
+        let step = layout.steps();
+        let mut f = |p: &[f64]| shared(&distances, &y_sub, &layout.decode(p)).map_or(f64::INFINITY, |s| s.nll);
+        let found = nelder_mead(&mut f, &layout.encode(start), &step, 60 + 40 * (step.len() - 1), 1e-6);
+        let hyper = layout.decode(&found.x);
         let s = shared(&distances, &y, &hyper)
             .ok_or_else(|| OptimError::Surrogate("component correlation matrix not positive definite".into()))?;
         let best = components.iter().map(|c| level(c.iter().copied(), &scale)).fold(f64::INFINITY, f64::min);
@@ -182,7 +173,7 @@ impl ComponentModel {
         let p = self.space.periods();
         let r = DVector::from_iterator(
             self.x.len(),
-            self.x.iter().map(|xi| self.hyper.kernel((0..x.len()).map(|j| embedded_sq(x[j], xi[j], p[j])))),
+            self.x.iter().map(|xi| self.hyper.kernel((0..x.len()).map(|j| embedded(x[j], xi[j], p[j])))),
         );
         let means = self.alpha.tr_mul(&r);
         let v = self.l.solve_lower_triangular(&r).expect("Cholesky factor is non-singular");
@@ -221,6 +212,7 @@ impl ComponentModel {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::optim::gp::Interactions;
     use crate::optim::{Driver, Method, Objective, ObjectiveError, StopRules, SurrogateKind, SurrogateSearch};
     use rand::{RngExt, SeedableRng, rngs::StdRng};
     use rustfft::num_complex::Complex64;
@@ -296,8 +288,10 @@ mod tests {
         let mut rng = StdRng::seed_from_u64(9);
         let x: Vec<Vec<f64>> = (0..30).map(|_| uniform(&mut rng)).collect();
         let c: Vec<Vec<f64>> = x.iter().map(|p| f.components(p)).collect();
-        let start = Hyper { theta: vec![1.0; 3], nugget: 1e-8, additive: 1.0 };
-        let model = ComponentModel::fit(&space, &x, &c, &start, [(-2.0, 2.0), (-10.0, -6.0), (-3.0, 3.0)], 24).unwrap();
+        let options = GpOptions::default();
+        let start =
+            Hyper { theta: vec![1.0; 3], nugget: 1e-8, additive: 1.0, interactions: Interactions::Pairs, second: 0.0 };
+        let model = ComponentModel::fit(&space, &x, &c, &options, &start, 24).unwrap();
         let origin = vec![0.0; 3];
         let (p0, t0) = (model.mean_level(&origin), f.evaluate(&origin).unwrap());
         let worst = (0..100)

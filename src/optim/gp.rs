@@ -49,6 +49,10 @@ pub struct GpOptions {
     /// Bounds of log10 ρ, the additive kernel's variance relative to the squared exponential's
     /// [−3, 3].
     pub log10_additive: (f64, f64),
+    /// The additive kernel's span [`Interactions::Pairs`].
+    pub interactions: Interactions,
+    /// Bounds of log10 β, the second harmonics' weight with [`Interactions::Differences`] [−2, 1].
+    pub log10_second: (f64, f64),
 }
 
 impl Default for GpOptions {
@@ -61,6 +65,8 @@ impl Default for GpOptions {
             isotropic: true,
             additive: true,
             log10_additive: (-3.0, 3.0),
+            interactions: Interactions::Pairs,
+            log10_second: (-2.0, 1.0),
         }
     }
 }
@@ -74,29 +80,58 @@ pub struct Hyper {
     pub nugget: f64,
     /// Weight ρ of the additive kernel (0: none).
     pub additive: f64,
+    /// Which harmonic interactions the additive kernel spans.
+    pub interactions: Interactions,
+    /// Weight β of the second harmonics of the differences relative to the first
+    /// ([`Interactions::Differences`] only).
+    pub second: f64,
+}
+
+/// The span of the additive kernel.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Interactions {
+    /// The first harmonic of every variable and the products of those of every pair (order-two
+    /// additive kernel): sums and differences of pairs of angles.
+    Pairs,
+    /// The first harmonic of every pairwise difference of the angles, a reference angle at 0
+    /// included (1 + d + C(d, 2) cosines and sines): for functions of relative phases, invariant
+    /// under a common shift of all angles and the reference — the power of coherent sources.
+    Differences,
 }
 
 impl Hyper {
-    /// Kernel value from the per-variable squared embedded distances d_j of two points.
-    pub(super) fn kernel(&self, sq: impl Iterator<Item = f64>) -> f64 {
-        let (mut s, mut c1, mut c2, mut d) = (0.0, 0.0, 0.0, 0usize);
-        for (dj, t) in sq.zip(&self.theta) {
-            s += t * dj;
-            // |e(a) − e(b)|² = 2 − 2 cos: the embedded dot product of one variable
-            let c = 1.0 - 0.5 * dj;
+    /// Kernel value from the per-variable (cos φ_j, sin φ_j) of two points.
+    pub(super) fn kernel(&self, pairs: impl Iterator<Item = (f64, f64)>) -> f64 {
+        let (mut s, mut c1, mut c2, mut s1, mut d) = (0.0, 0.0, 0.0, 0.0, 0usize);
+        let (mut cc2, mut ss2) = (0.0, 0.0);
+        for ((c, sn), t) in pairs.zip(&self.theta) {
+            s += t * (2.0 - 2.0 * c);
             c1 += c;
             c2 += c * c;
+            s1 += sn;
+            cc2 += 2.0 * c * c - 1.0;
+            ss2 += 2.0 * sn * c;
             d += 1;
         }
         if self.additive == 0.0 {
             return (-s).exp();
         }
-        // (1 + Σ_j c_j/d + Σ_{j<k} c_j c_k/C(d, 2)) normalised to one at coincidence
-        let a = if d > 1 {
-            let pairs = (d * (d - 1) / 2) as f64;
-            (1.0 + c1 / d as f64 + 0.5 * (c1 * c1 - c2) / pairs) / 3.0
-        } else {
-            0.5 * (1.0 + c1)
+        let df = d as f64;
+        let a = match self.interactions {
+            // |1 + Σ_j e^{iφ_j}|²/(d + 1)²: the span of cos and sin of every pairwise difference,
+            // the reference variable at 0 included,
+            // and β times the same of the doubled angles
+            Interactions::Differences => {
+                let beta = self.second;
+                (((1.0 + c1).powi(2) + s1 * s1) + beta * ((1.0 + cc2).powi(2) + ss2 * ss2))
+                    / ((1.0 + beta) * (df + 1.0).powi(2))
+            }
+            // (1 + Σ_j c_j/d + Σ_{j<k} c_j c_k/C(d, 2)) normalised to one at coincidence
+            Interactions::Pairs if d > 1 => {
+                let pairs = (d * (d - 1) / 2) as f64;
+                (1.0 + c1 / df + 0.5 * (c1 * c1 - c2) / pairs) / 3.0
+            }
+            Interactions::Pairs => 0.5 * (1.0 + c1),
         };
         (-s).exp() + self.additive * a
     }
@@ -104,6 +139,69 @@ impl Hyper {
     /// Prior variance of a point, in units of σ².
     pub(super) fn variance(&self) -> f64 {
         1.0 + self.additive
+    }
+}
+
+/// The hyperparameters a fit searches, as log10 values within bounds: θ (one, or one per
+/// variable), the nugget, then the additive weight ρ and the second-harmonic weight β when used.
+pub(super) struct Layout {
+    dim: usize,
+    thetas: usize,
+    additive: bool,
+    second: bool,
+    interactions: Interactions,
+    pub(super) bounds: Vec<(f64, f64)>,
+}
+
+impl Layout {
+    pub(super) fn new(options: &GpOptions, dim: usize) -> Layout {
+        let thetas = if options.isotropic { 1 } else { dim };
+        let second = options.additive && options.interactions == Interactions::Differences;
+        let mut bounds = vec![options.log10_theta; thetas];
+        bounds.push(options.log10_nugget);
+        if options.additive {
+            bounds.push(options.log10_additive);
+        }
+        if second {
+            bounds.push(options.log10_second);
+        }
+        Layout { dim, thetas, additive: options.additive, second, interactions: options.interactions, bounds }
+    }
+
+    pub(super) fn decode(&self, p: &[f64]) -> Hyper {
+        let v = |i: usize| 10f64.powf(p[i].clamp(self.bounds[i].0, self.bounds[i].1));
+        let t = self.thetas;
+        Hyper {
+            theta: (0..self.dim).map(|j| v(j.min(t - 1))).collect(),
+            nugget: v(t),
+            additive: if self.additive { v(t + 1) } else { 0.0 },
+            interactions: self.interactions,
+            second: if self.second { v(t + 2) } else { 0.0 },
+        }
+    }
+
+    /// The parameters of `h` (a mean log10 θ when one is shared); a weight that is off in `h`
+    /// starts at the middle of its range.
+    pub(super) fn encode(&self, h: &Hyper) -> Vec<f64> {
+        let log = |v: f64, i: usize| if v > 0.0 { v.log10() } else { 0.5 * (self.bounds[i].0 + self.bounds[i].1) };
+        let mut p: Vec<f64> = if self.thetas == 1 {
+            vec![h.theta.iter().map(|t| t.log10()).sum::<f64>() / h.theta.len() as f64]
+        } else {
+            h.theta.iter().map(|t| t.log10()).collect()
+        };
+        p.push(h.nugget.log10());
+        if self.additive {
+            p.push(log(h.additive, p.len()));
+        }
+        if self.second {
+            p.push(log(h.second, p.len()));
+        }
+        p
+    }
+
+    /// Initial Nelder–Mead steps: half a decade for θ, a decade for the others.
+    pub(super) fn steps(&self) -> Vec<f64> {
+        (0..self.bounds.len()).map(|i| if i < self.thetas { 0.5 } else { 1.0 }).collect()
     }
 }
 
@@ -126,9 +224,11 @@ pub struct Gp {
     nll: f64,
 }
 
-/// Squared embedded distance of one coordinate: |e(a) − e(b)|² = 4·sin²(π(a − b)/P).
-pub(super) fn embedded_sq(a: f64, b: f64, period: f64) -> f64 {
-    4.0 * (std::f64::consts::PI * (a - b) / period).sin().powi(2)
+/// (cos φ, sin φ) of the angle φ = 2π(a − b)/P between two values of one variable: the embedded
+/// dot product and cross product; |e(a) − e(b)|² = 2 − 2 cos φ.
+pub(super) fn embedded(a: f64, b: f64, period: f64) -> (f64, f64) {
+    let (s, c) = (std::f64::consts::TAU * (a - b) / period).sin_cos();
+    (c, s)
 }
 
 struct Fit {
@@ -142,12 +242,12 @@ struct Fit {
 }
 
 /// Cholesky of R = K + λI and the GLS estimates; None when R is not positive definite.
-fn fit_fixed(distances: &[DMatrix<f64>], y: &DVector<f64>, hyper: &Hyper) -> Option<Fit> {
+fn fit_fixed(embedded: &[DMatrix<(f64, f64)>], y: &DVector<f64>, hyper: &Hyper) -> Option<Fit> {
     let n = y.len();
     let mut r = DMatrix::<f64>::zeros(n, n);
     for i in 0..n {
         for k in 0..i {
-            let c = hyper.kernel(distances.iter().map(|d| d[(i, k)]));
+            let c = hyper.kernel(embedded.iter().map(|d| d[(i, k)]));
             r[(i, k)] = c;
             r[(k, i)] = c;
         }
@@ -180,50 +280,19 @@ impl Gp {
         rng: &mut R,
     ) -> Result<Gp, OptimError> {
         let (distances, ys, offset, scale) = prepare(space, x, y)?;
-        let dim = space.dim();
-        let d = if options.isotropic { 1 } else { dim };
-        let (tl, th) = options.log10_theta;
-        let (nl, nh) = options.log10_nugget;
-        let (pl, ph) = options.log10_additive;
-        let additive = options.additive;
-        // parameters: d log10 θ, log10 λ, then log10 ρ when the additive kernel is on
-        let clamp = |p: &[f64]| -> Hyper {
-            Hyper {
-                theta: (0..dim).map(|j| 10f64.powf(p[j.min(d - 1)].clamp(tl, th))).collect(),
-                nugget: 10f64.powf(p[d].clamp(nl, nh)),
-                additive: if additive { 10f64.powf(p[d + 1].clamp(pl, ph)) } else { 0.0 },
-            }
-        };
+        let layout = Layout::new(options, space.dim());
         let mut starts: Vec<Vec<f64>> = Vec::new();
         if let Some(h) = warm {
-            let mut s: Vec<f64> = h.theta[..d].iter().map(|t| t.log10()).collect();
-            s.push(h.nugget.log10());
-            if additive {
-                s.push(if h.additive > 0.0 { h.additive.log10() } else { 0.5 * (pl + ph) });
-            }
-            starts.push(s);
+            starts.push(layout.encode(h));
         }
         // one start with every parameter at the geometric middle of its range
-        let mut middle = vec![0.5 * (tl + th); d];
-        middle.push(0.5 * (nl + nh));
-        if additive {
-            middle.push(0.5 * (pl + ph));
-        }
-        starts.push(middle);
+        starts.push(layout.bounds.iter().map(|(lo, hi)| 0.5 * (lo + hi)).collect());
         for _ in 0..options.restarts {
-            let mut s: Vec<f64> = (0..d).map(|_| rng.random_range(tl..th)).collect();
-            s.push(rng.random_range(nl..nh));
-            if additive {
-                s.push(rng.random_range(pl..ph));
-            }
-            starts.push(s);
+            starts.push(layout.bounds.iter().map(|&(lo, hi)| rng.random_range(lo..hi)).collect());
         }
-        let mut step = vec![0.5; d];
-        step.push(1.0);
-        if additive {
-            step.push(1.0);
-        }
+        let step = layout.steps();
         let budget = options.evaluations_per_start.unwrap_or(60 + 40 * step.len().saturating_sub(1));
+        let clamp = |p: &[f64]| layout.decode(p);
         let mut best: Option<(Vec<f64>, f64)> = None;
         for s in starts {
             let mut f = |p: &[f64]| fit_fixed(&distances, &ys, &clamp(p)).map_or(f64::INFINITY, |fit| fit.nll);
@@ -245,7 +314,7 @@ impl Gp {
     fn assemble(
         space: &Space,
         x: &[Vec<f64>],
-        distances: &[DMatrix<f64>],
+        distances: &[DMatrix<(f64, f64)>],
         ys: &DVector<f64>,
         y_offset: f64,
         y_scale: f64,
@@ -274,7 +343,7 @@ impl Gp {
         let p = self.space.periods();
         let r = DVector::from_iterator(
             self.x.len(),
-            self.x.iter().map(|xi| self.hyper.kernel((0..x.len()).map(|j| embedded_sq(x[j], xi[j], p[j])))),
+            self.x.iter().map(|xi| self.hyper.kernel((0..x.len()).map(|j| embedded(x[j], xi[j], p[j])))),
         );
         let mean = self.mu + r.dot(&self.alpha);
         let v = self.l.solve_lower_triangular(&r).expect("Cholesky factor is non-singular");
@@ -294,9 +363,9 @@ impl Gp {
     }
 }
 
-type Prepared = (Vec<DMatrix<f64>>, DVector<f64>, f64, f64);
+type Prepared = (Vec<DMatrix<(f64, f64)>>, DVector<f64>, f64, f64);
 
-/// Per-variable embedded distance matrices and standardised values.
+/// Per-variable (cos, sin) matrices of the pairwise angles and standardised values.
 fn prepare(space: &Space, x: &[Vec<f64>], y: &[f64]) -> Result<Prepared, OptimError> {
     if x.len() != y.len() || x.len() < 2 {
         return Err(OptimError::Surrogate(format!("{} points and {} values (need ≥ 2)", x.len(), y.len())));
@@ -309,7 +378,7 @@ fn prepare(space: &Space, x: &[Vec<f64>], y: &[f64]) -> Result<Prepared, OptimEr
     }
     let n = x.len();
     let distances = (0..space.dim())
-        .map(|j| DMatrix::from_fn(n, n, |i, k| embedded_sq(x[i][j], x[k][j], space.periods()[j])))
+        .map(|j| DMatrix::from_fn(n, n, |i, k| embedded(x[i][j], x[k][j], space.periods()[j])))
         .collect();
     let offset = y.iter().sum::<f64>() / n as f64;
     let sd = (y.iter().map(|v| (v - offset).powi(2)).sum::<f64>() / n as f64).sqrt();
@@ -370,5 +439,39 @@ mod tests {
         let without = worst(&GpOptions { additive: false, ..GpOptions::default() });
         assert!(with < 1e-3 * range, "additive kernel: worst error {with}");
         assert!(without > 1e-2 * range, "squared exponential alone: worst error {without}");
+    }
+
+    /// A function of the pairwise differences of three angles and a reference at 0 (first and
+    /// second harmonics, like the power of four coherent sources) is learnt from 30 points by the
+    /// difference kernel: worst held-out error below 0.1 % of the data range (measured 2e-6),
+    /// where the order-two additive kernel (19 first-harmonic terms, no second harmonics) exceeds
+    /// 1 % (measured 12 %).
+    #[test]
+    fn difference_kernel_learns_relative_phase_functions() {
+        let period = std::f64::consts::PI;
+        let f = |x: &[f64]| {
+            let t = [0.0, 2.0 * x[0], 2.0 * x[1], 2.0 * x[2]];
+            2.0 + (t[1] - 0.4).cos() + 0.8 * (t[2] - t[3]).sin() - 0.6 * (t[1] - t[3] + 1.0).cos()
+                + 0.2 * (2.0 * (t[1] - t[2])).cos()
+        };
+        let mut rng = StdRng::seed_from_u64(8);
+        let mut draw = |n: usize| -> Vec<Vec<f64>> {
+            (0..n).map(|_| (0..3).map(|_| rng.random_range(-1.5..1.5)).collect()).collect()
+        };
+        let (train, test) = (draw(30), draw(200));
+        let y: Vec<f64> = train.iter().map(|p| f(p)).collect();
+        let worst = |space: &Space| {
+            let options = GpOptions {
+                interactions: if space.is_relative() { Interactions::Differences } else { Interactions::Pairs },
+                ..GpOptions::default()
+            };
+            let gp = Gp::fit(space, &train, &y, &options, None, &mut StdRng::seed_from_u64(1)).unwrap();
+            test.iter().map(|p| (gp.predict(p).0 - f(p)).abs()).fold(0.0, f64::max)
+        };
+        let range = 5.0;
+        let differences = worst(&Space::relative_phases(3, period).unwrap());
+        let pairs = worst(&Space::uniform(3, period).unwrap());
+        assert!(differences < 1e-3 * range, "difference kernel: worst error {differences}");
+        assert!(pairs > 1e-2 * range, "pairs kernel: worst error {pairs}");
     }
 }

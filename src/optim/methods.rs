@@ -5,7 +5,7 @@ use super::composite::ComponentModel;
 use super::doe::{default_size, maximin_latin_hypercube};
 use super::driver::Record;
 use super::ei::log_expected_improvement;
-use super::gp::{Gp, GpOptions, Hyper};
+use super::gp::{Gp, GpOptions, Hyper, Interactions};
 use super::local::nelder_mead;
 use super::rbf::Rbf;
 use super::{OptimError, Space};
@@ -378,7 +378,10 @@ impl SurrogateSearch {
             rng: StdRng::seed_from_u64(seed),
             doe_size: default_size(space.dim()),
             batch: batch.max(1),
-            gp_options: GpOptions::default(),
+            gp_options: GpOptions {
+                interactions: if space.is_relative() { Interactions::Differences } else { Interactions::Pairs },
+                ..GpOptions::default()
+            },
             infill_starts: 8,
             warp_scale: None,
             exploit_every: None,
@@ -480,9 +483,11 @@ impl SurrogateSearch {
             theta: vec![middle(o.log10_theta); space.dim()],
             nugget: middle(o.log10_nugget),
             additive: middle(o.log10_additive),
+            interactions: o.interactions,
+            second: middle(o.log10_second),
         });
-        let bounds = [o.log10_theta, o.log10_nugget, o.log10_additive];
-        let model = ComponentModel::fit(space, &x, &c, &start, bounds, 24)?;
+        let options = GpOptions { isotropic: true, ..o };
+        let model = ComponentModel::fit(space, &x, &c, &options, &start, 24)?;
         self.warm_components = Some(model.hyperparameters().clone());
         let candidates = self.candidates(space, &x, y, 100 * space.dim());
         let step: Vec<f64> = space.periods().iter().map(|p| 0.05 * p).collect();

@@ -47,6 +47,7 @@ pub enum OptimError {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Space {
     periods: Vec<f64>,
+    relative: bool,
 }
 
 impl Space {
@@ -58,12 +59,25 @@ impl Space {
         if let Some((index, &period)) = periods.iter().enumerate().find(|(_, p)| !(p.is_finite() && **p > 0.0)) {
             return Err(OptimError::BadPeriod { index, period });
         }
-        Ok(Space { periods })
+        Ok(Space { periods, relative: false })
     }
 
     /// `d` variables sharing one period.
     pub fn uniform(d: usize, period: f64) -> Result<Space, OptimError> {
         Space::new(vec![period; d])
+    }
+
+    /// `d` angles of one period relative to a reference angle fixed at 0, for functions that
+    /// depend on the angles only through their pairwise differences, the reference's included
+    /// (phases of coherent sources): the Gaussian process then spans those differences
+    /// ([`gp::Interactions::Differences`]).
+    pub fn relative_phases(d: usize, period: f64) -> Result<Space, OptimError> {
+        Ok(Space { relative: true, ..Space::uniform(d, period)? })
+    }
+
+    /// Whether the variables are relative phases ([`Space::relative_phases`]).
+    pub fn is_relative(&self) -> bool {
+        self.relative
     }
 
     pub fn dim(&self) -> usize {

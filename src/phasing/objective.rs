@@ -12,9 +12,11 @@ pub struct SectorObjective<'a> {
 }
 
 impl SectorObjective<'_> {
-    /// The search space: N − 1 phases of period 2π/B; `NoVariables` for a single rotor.
+    /// The search space: N − 1 phases of period 2π/B relative to rotor 1's (the mean squares are
+    /// sums over harmonics of |Σ_k P_k e^{inΔΨ_k}|², functions of the pairwise differences);
+    /// `NoVariables` for a single rotor.
     pub fn space(&self) -> Result<Space, OptimError> {
-        Space::uniform(self.evaluator.rotors() - 1, std::f64::consts::TAU / self.evaluator.blades() as f64)
+        Space::relative_phases(self.evaluator.rotors() - 1, std::f64::consts::TAU / self.evaluator.blades() as f64)
     }
 
     /// The full phase vector [rad] of relative phases `x`: rotor 1 at 0.
