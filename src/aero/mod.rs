@@ -7,6 +7,7 @@ pub mod bemt;
 pub mod inflow;
 pub mod interference;
 pub mod polar;
+pub mod vortex;
 
 use crate::atmosphere::Air;
 use crate::geometry::{Rotation, Rotor};
@@ -91,6 +92,8 @@ pub enum AeroWarning {
     HighMach { max_mach: f64 },
     /// Axial descent slower than twice the induced velocity: momentum theory does not hold there.
     VortexRingState { descent_m_s: f64, induced_velocity_m_s: f64 },
+    /// A time-marching model stopped at its revolution budget before its loads were periodic.
+    NotPeriodic { revolutions: usize, change: f64 },
 }
 
 impl std::fmt::Display for AeroWarning {
@@ -112,6 +115,9 @@ impl std::fmt::Display for AeroWarning {
                 "descent {descent_m_s:.2} m/s within twice the induced velocity \
                  {induced_velocity_m_s:.2} m/s: momentum inflow is not valid (vortex ring state)"
             ),
+            AeroWarning::NotPeriodic { revolutions, change } => {
+                write!(f, "loads not periodic after {revolutions} revolutions (last change {:.2} %)", 100.0 * change)
+            }
         }
     }
 }
@@ -126,6 +132,8 @@ pub enum AeroError {
     InflowNotConverged { section: usize, r_over_radius: f64 },
     #[error("wake skew iteration did not converge in {iterations} passes")]
     SkewNotConverged { iterations: usize },
+    #[error("full simulation: {0}")]
+    Simulation(String),
 }
 
 /// Sectional blade loads over one revolution plus the revolution-averaged hub loads.

@@ -1,0 +1,235 @@
+//! The full simulation: every rotor of a vehicle at once, unsteady lifting lines with a free
+//! vortex wake, all rotors and wakes interacting.
+//!
+//! Each blade is a lifting line of `sections` bound vortex segments on its quarter-chord line
+//! (radial, cosine-spaced towards root and tip). The circulation of a section follows its polar,
+//! Γ = ½·|W|·c·c_l(α) (`aero::polar`), with α from the local velocity W: free stream, blade motion
+//! and the velocity induced by every bound and wake vortex of the vehicle; this is iterated to a
+//! fixed point every step (Prandtl's lifting line, Weissinger-type collocation on the line). The wake
+//! is a lattice of vortex rings shed from the lifting line every time step, holding the circulation
+//! the blade had when it was shed (Kelvin: trailed vorticity is the spanwise change of Γ, shed
+//! vorticity its change in time). Wake nodes move freely with the local velocity (Adams–Bashforth
+//! 2). Cores: Vatistas n = 2 on the tip trailer, Kaufmann–Scully elsewhere, initial radius
+//! 0.8·c(0.75R), Squire growth with the Bhagwat–Leishman turbulent viscosity. The wake is dropped
+//! beyond an age: a few revolutions in hover, in forward flight the time the free stream takes to
+//! carry it two rotor diameters behind the vehicle. Loads: Kutta–Joukowski ρ·W × Γ plus the
+//! unsteady term ρ·c·∂Γ/∂t along the lift, plus profile drag from the polar.
+//!
+//! The simulation is impulsively started and marched until the per-revolution mean thrust of every
+//! rotor is periodic (`VortexOptions::periodicity_tolerance`) or a revolution budget is spent; the
+//! last revolution becomes the `BladeLoads` the acoustic solver takes, so the FW-H path is the same
+//! as for the fast model. A `Simulation` keeps its wake and can continue with new phases or
+//! collectives (restart from a converged wake).
+//!
+//! Frame: the body frame moving with the vehicle (x nose, y left, z up), all rotor axes along +z;
+//! the air streams past at −V (hub velocity of `OperatingPoint`).
+//!
+//! # Reference
+//! Leishman, *Principles of Helicopter Aerodynamics* 2nd ed. (2006), ch. 10 (free-vortex wake
+//! methods, vortex cores, Squire growth); Katz & Plotkin, *Low-Speed Aerodynamics* 2nd ed. (2001),
+//! ch. 13 (unsteady lattice, ∂Γ/∂t load term); Bhagwat & Leishman, "Stability, consistency and
+//! convergence of time-marching free-vortex rotor wake algorithms", J. AHS 46 (2001) 59–71;
+//! Vatistas et al. 1991 and Barnes & Hut 1986 (see `kernel`, `tree`); thesis §2.2.3–2.2.4, §3.1.2.
+
+mod kernel;
+mod sim;
+mod tree;
+
+pub use kernel::{CoreProfile, Multipole, SegmentGeometry, segment_velocity};
+pub use sim::{RotorSetup, Simulation, VortexModel, WakeFilament};
+pub use tree::Tree;
+
+use super::{AeroError, AeroWarning, BladeLoads};
+use serde::{Deserialize, Serialize};
+
+/// Resolution, wake and solver settings of the full simulation. Defaults are quoted per field.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct VortexOptions {
+    /// Lifting-line elements per blade (default 16, the thesis' UPM mesh) [-].
+    pub sections: usize,
+    /// Rotor turn per time step (default 10°; 360/step must be a whole multiple of the blade
+    /// count) [deg].
+    pub step_deg: f64,
+    /// Revolution budget of one `run` (default 30) [-].
+    pub max_revolutions: usize,
+    /// Converged when every rotor's revolution-mean thrust changes by less than this fraction
+    /// between the last two revolutions, once the wake has reached its full length (default 0.01).
+    pub periodicity_tolerance: f64,
+    /// Wake age in hover, in revolutions (default 4) [-].
+    pub hover_wake_revolutions: f64,
+    /// Wake length behind the vehicle in edgewise flight, in rotor diameters (default 2) [-].
+    pub wake_diameters_behind: f64,
+    /// Upper bound of the wake age in edgewise flight, in revolutions (default 12) [-].
+    pub max_wake_revolutions: f64,
+    /// Initial core radius over the chord at 0.75 R (default 0.8) [-].
+    pub core_over_chord75: f64,
+    /// Bhagwat–Leishman coefficient a₁ of the turbulent viscosity δ = 1 + a₁·Γ_v/ν (default 6.5·10⁻⁵) [-].
+    pub core_growth_a1: f64,
+    /// Barnes–Hut opening angle θ (default 0.3: velocities within 1 % of the direct sum, `tree`
+    /// tests; 0 sums every segment directly) [-].
+    pub opening_angle: f64,
+    /// Under-relaxation of the circulation iteration (default 0.5) [-].
+    pub relaxation: f64,
+    /// Circulation iteration stops when no section changes by more than this fraction of the
+    /// largest circulation (default 1e-6) [-].
+    pub circulation_tolerance: f64,
+    /// Iterations of the circulation solve per step before a warning (default 200) [-].
+    pub max_circulation_iterations: usize,
+    pub polar: crate::aero::PolarOptions,
+}
+
+impl Default for VortexOptions {
+    fn default() -> Self {
+        VortexOptions {
+            sections: 16,
+            step_deg: 10.0,
+            max_revolutions: 30,
+            periodicity_tolerance: 0.01,
+            hover_wake_revolutions: 4.0,
+            wake_diameters_behind: 2.0,
+            max_wake_revolutions: 12.0,
+            core_over_chord75: 0.8,
+            core_growth_a1: 6.5e-5,
+            opening_angle: 0.3,
+            relaxation: 0.5,
+            circulation_tolerance: 1e-6,
+            max_circulation_iterations: 200,
+            polar: crate::aero::PolarOptions::default(),
+        }
+    }
+}
+
+impl VortexOptions {
+    pub fn validate(&self, blade_count: usize) -> Result<(), VortexError> {
+        let bad =
+            |what: &'static str, value: f64, range: &'static str| Err(VortexError::Options { what, value, range });
+        if !(4..=100).contains(&self.sections) {
+            return bad("sections", self.sections as f64, "4 to 100");
+        }
+        let per_rev = 360.0 / self.step_deg;
+        if !(self.step_deg.is_finite() && self.step_deg > 0.0 && self.step_deg <= 45.0)
+            || (per_rev - per_rev.round()).abs() > 1e-9
+            || !(per_rev.round() as usize).is_multiple_of(blade_count)
+        {
+            return bad("step [deg]", self.step_deg, "(0, 45], 360/step a whole multiple of the blade count");
+        }
+        if self.max_revolutions == 0 || self.max_revolutions > 1000 {
+            return bad("max revolutions", self.max_revolutions as f64, "1 to 1000");
+        }
+        let checks = [
+            ("periodicity tolerance", self.periodicity_tolerance, 1e-6, 1.0, "[1e-6, 1]"),
+            ("hover wake revolutions", self.hover_wake_revolutions, 0.25, 50.0, "[0.25, 50]"),
+            ("wake diameters behind", self.wake_diameters_behind, 0.0, 50.0, "[0, 50]"),
+            ("max wake revolutions", self.max_wake_revolutions, 0.25, 100.0, "[0.25, 100]"),
+            ("core / c75", self.core_over_chord75, 1e-3, 10.0, "[1e-3, 10]"),
+            ("core growth a1", self.core_growth_a1, 0.0, 1e-2, "[0, 1e-2]"),
+            ("opening angle", self.opening_angle, 0.0, 1.0, "[0, 1]"),
+            ("relaxation", self.relaxation, 0.01, 1.0, "[0.01, 1]"),
+            ("circulation tolerance", self.circulation_tolerance, 1e-12, 0.1, "[1e-12, 0.1]"),
+        ];
+        for (what, value, lo, hi, range) in checks {
+            if !(value.is_finite() && value >= lo && value <= hi) {
+                return bad(what, value, range);
+            }
+        }
+        if self.max_circulation_iterations == 0 {
+            return bad("max circulation iterations", 0.0, "at least 1");
+        }
+        self.polar.validate().map_err(VortexError::Aero)
+    }
+
+    /// Time steps per revolution.
+    pub fn steps_per_revolution(&self) -> usize {
+        (360.0 / self.step_deg).round() as usize
+    }
+}
+
+/// Why a run stopped.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "reason", rename_all = "snake_case")]
+pub enum Termination {
+    /// Revolution-mean thrusts periodic within the tolerance.
+    Periodic { revolutions: usize, change: f64 },
+    /// The revolution budget was spent first; `change` is the last relative change (NaN if the
+    /// wake never reached its full length).
+    Budget { revolutions: usize, change: f64 },
+}
+
+/// Non-fatal findings of a simulation.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub enum VortexWarning {
+    /// Stopped at the revolution budget before the thrust was periodic.
+    NotPeriodic { revolutions: usize, change: f64 },
+    /// Steps whose circulation iteration hit its limit (the last iterate was used).
+    CirculationNotConverged { steps: usize, worst_change: f64 },
+    /// A rotor's loads of the last revolution touched a limit of the section model.
+    Rotor { rotor: usize, warning: AeroWarning },
+}
+
+impl std::fmt::Display for VortexWarning {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            VortexWarning::NotPeriodic { revolutions, change } => write!(
+                f,
+                "not periodic after {revolutions} revolutions (last change of revolution-mean thrust {:.2} %)",
+                100.0 * change
+            ),
+            VortexWarning::CirculationNotConverged { steps, worst_change } => write!(
+                f,
+                "circulation iteration hit its limit in {steps} steps (worst remaining change {worst_change:.1e})"
+            ),
+            VortexWarning::Rotor { rotor, warning } => write!(f, "rotor {rotor}: {warning}"),
+        }
+    }
+}
+
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum VortexError {
+    #[error("vortex model option: {what} = {value} is outside {range}")]
+    Options { what: &'static str, value: f64, range: &'static str },
+    #[error("vortex setup: {0}")]
+    Setup(String),
+    #[error("simulation diverged at step {step} (non-finite wake velocity)")]
+    Diverged { step: usize },
+    #[error("no complete revolution simulated yet")]
+    NoRevolution,
+    #[error(transparent)]
+    Aero(#[from] AeroError),
+}
+
+/// One rotor's result over the last simulated revolution.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RotorResult {
+    /// Loads on the uniform azimuth grid, averaged over the blades (what FW-H takes).
+    pub loads: BladeLoads,
+    /// Induced velocity through the disc at each blade section, positive down, `[azimuth][section]`
+    /// on the grid of `loads` [m/s].
+    pub induced_inflow_m_s: Vec<Vec<f64>>,
+}
+
+/// Result of a run: per-rotor loads, histories, termination and warnings.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Outcome {
+    pub rotors: Vec<RotorResult>,
+    /// Time of every step since the impulsive start [s].
+    pub time_s: Vec<f64>,
+    /// Thrust of every rotor at every step, `[step][rotor]` [N].
+    pub thrust_history_n: Vec<Vec<f64>>,
+    /// Revolution-mean thrust of every rotor, `[revolution][rotor]` [N].
+    pub revolution_thrust_n: Vec<Vec<f64>>,
+    pub termination: Termination,
+    /// Vortex segments in the wake at the end [-].
+    pub wake_segments: usize,
+    pub warnings: Vec<VortexWarning>,
+}
+
+impl Outcome {
+    /// The per-rotor loads, in rotor order.
+    pub fn loads(&self) -> Vec<BladeLoads> {
+        self.rotors.iter().map(|r| r.loads.clone()).collect()
+    }
+
+    pub fn converged(&self) -> bool {
+        matches!(self.termination, Termination::Periodic { .. })
+    }
+}

@@ -1,0 +1,936 @@
+//! The time-marching state of the full simulation and its adapters.
+
+use super::kernel::{CoreProfile, SegmentGeometry, segment_velocity};
+use super::tree::Tree;
+use super::{Outcome, RotorResult, Termination, VortexError, VortexOptions, VortexWarning};
+use crate::aero::polar::{SectionPolar, kinematic_viscosity_m2_s};
+use crate::aero::{AeroError, AeroWarning, BladeLoads, HubLoads, OperatingPoint, RotorModel};
+use crate::atmosphere::Air;
+use crate::geometry::{Hub, Rotor};
+use crate::interp::PeriodicKnots;
+use nalgebra::Vector3;
+use rayon::prelude::*;
+use std::collections::VecDeque;
+use std::f64::consts::{PI, TAU};
+
+/// Lamb–Oseen constant α of the Squire core growth r_c² = r₀² + 4αδνζ (Leishman §10.7.4).
+const LAMB_ALPHA: f64 = 1.25643;
+
+/// One rotor of the simulated vehicle.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RotorSetup {
+    /// The rotor with its rotation sense and collective.
+    pub rotor: Rotor,
+    /// Hub centre in the body frame [m].
+    pub hub_m: Vector3<f64>,
+    /// Phase ΔΨ (SPEC §1): blade 1 starts at azimuth χ·ΔΨ [rad].
+    pub phase_rad: f64,
+}
+
+/// Per-rotor constants of the lifting lines.
+#[derive(Debug, Clone)]
+struct LineGeometry {
+    /// Radii of the bound-vortex end points, root to tip [m].
+    node_r: Vec<f64>,
+    /// Radii of the collocation points [m].
+    colloc_r: Vec<f64>,
+    span_m: Vec<f64>,
+    chord_m: Vec<f64>,
+    area_m2: Vec<f64>,
+    /// Pitch of each section: twist, offset and collective [rad].
+    pitch_rad: Vec<f64>,
+    polar: Vec<SectionPolar>,
+    /// Initial core radius [m].
+    core0_m: f64,
+    /// Panel rows kept in the wake (its age limit over the time step).
+    max_rows: usize,
+}
+
+/// One blade's wake: node rows (row 0 on the lifting line, older rows behind), ring circulations
+/// per panel row (row 0 is the current bound circulation), node velocities now and one step ago.
+#[derive(Debug, Clone)]
+struct Sheet {
+    nodes: VecDeque<Vec<Vector3<f64>>>,
+    rings: VecDeque<Vec<f64>>,
+    velocity: VecDeque<Vec<Vector3<f64>>>,
+    previous: VecDeque<Option<Vec<Vector3<f64>>>>,
+}
+
+/// Which wake element a segment is, to compute its strength from the ring circulations.
+#[derive(Debug, Clone, Copy)]
+enum Element {
+    /// Spanwise segment at node row `row` between columns `col` and `col + 1`.
+    Span { sheet: usize, row: usize, col: usize },
+    /// Trailing segment at column `col` between node rows `row` and `row + 1`.
+    Trail { sheet: usize, row: usize, col: usize },
+}
+
+/// Loads of one blade at one step.
+#[derive(Debug, Clone)]
+struct BladeRecord {
+    /// Azimuth position in [0, 2π) [rad].
+    psi: f64,
+    thrust: Vec<f64>,
+    drag: Vec<f64>,
+    inflow: Vec<f64>,
+}
+
+#[derive(Debug, Clone)]
+struct RotorRecord {
+    blades: Vec<BladeRecord>,
+    /// Force of the air on all blades, body frame [N].
+    force: Vector3<f64>,
+    /// Its moment about the hub [N·m].
+    moment: Vector3<f64>,
+    stalled: usize,
+    reversed: usize,
+    max_mach: f64,
+}
+
+/// Geometry of one blade's wake for output: nodes `[row][column]`, ring circulation
+/// `[row][panel]` (row 0 is the bound circulation) [m²/s].
+#[derive(Debug, Clone, PartialEq)]
+pub struct WakeFilament {
+    pub rotor: usize,
+    pub blade: usize,
+    pub nodes_m: Vec<Vec<Vector3<f64>>>,
+    pub ring_circulation_m2_s: Vec<Vec<f64>>,
+    /// χ of the rotor: a ring's vorticity runs root → tip on its front edge for χ = +1.
+    pub rotation_sign: f64,
+}
+
+/// Rotor index, radial unit vector, unit direction of blade motion, blade velocity of a section.
+type SectionFrame = (usize, Vector3<f64>, Vector3<f64>, Vector3<f64>);
+
+/// The full simulation: set-up, wake state and monitors. `run` continues from the current state.
+#[derive(Debug, Clone)]
+pub struct Simulation {
+    setups: Vec<RotorSetup>,
+    lines: Vec<LineGeometry>,
+    /// `[rotor · blades + blade]`.
+    sheets: Vec<Sheet>,
+    air: Air,
+    /// Velocity of the undisturbed air relative to the vehicle, body frame [m/s].
+    free_stream_m_s: Vector3<f64>,
+    options: VortexOptions,
+    omega_rad_s: f64,
+    dt_s: f64,
+    nu_m2_s: f64,
+    steps: usize,
+    /// Current bound circulation, `[rotor · blades + blade][section]`.
+    gamma: Vec<Vec<f64>>,
+    /// The last revolution's records (at most one revolution), per step per rotor.
+    records: VecDeque<Vec<RotorRecord>>,
+    time_s: Vec<f64>,
+    thrust_history_n: Vec<Vec<f64>>,
+    revolution_thrust_n: Vec<Vec<f64>>,
+    /// Revolution means taken with a full-length wake since the last change of controls.
+    monitor: Vec<Vec<f64>>,
+    /// First step at which every wake had its full length since the last change of controls.
+    wake_full_since: Option<usize>,
+    circulation_failures: usize,
+    worst_circulation_change: f64,
+}
+
+impl Simulation {
+    /// An impulsively started vehicle: every rotor at rest relative to the air flowing past at
+    /// `free_stream_m_s` (body frame) at t = 0, then turning. All rotors must share one shaft speed.
+    pub fn new(
+        setups: Vec<RotorSetup>,
+        air: Air,
+        free_stream_m_s: Vector3<f64>,
+        options: VortexOptions,
+    ) -> Result<Simulation, VortexError> {
+        let first = setups.first().ok_or_else(|| VortexError::Setup("no rotor".into()))?;
+        let blades = first.rotor.blade_count;
+        options.validate(blades)?;
+        let omega = first.rotor.omega_rad_s;
+        for (k, s) in setups.iter().enumerate() {
+            if s.rotor.blade_count != blades || (s.rotor.omega_rad_s - omega).abs() > 1e-9 * omega {
+                return Err(VortexError::Setup(format!(
+                    "rotor {}: every rotor needs the same blade count and shaft speed",
+                    k + 1
+                )));
+            }
+            if !(s.hub_m.iter().all(|v| v.is_finite()) && s.phase_rad.is_finite()) {
+                return Err(VortexError::Setup(format!("rotor {}: hub or phase not finite", k + 1)));
+            }
+            for (j, o) in setups.iter().enumerate().skip(k + 1) {
+                if (s.hub_m - o.hub_m).norm() < s.rotor.radius_m + o.rotor.radius_m
+                    && (s.hub_m.z - o.hub_m.z).abs() < 1e-9
+                {
+                    return Err(VortexError::Setup(format!("rotors {} and {} overlap", k + 1, j + 1)));
+                }
+            }
+        }
+        for (what, value) in [
+            ("density [kg/m³]", air.density_kg_m3),
+            ("speed of sound [m/s]", air.speed_of_sound_m_s),
+            ("temperature [K]", air.temperature_k),
+        ] {
+            if !(value.is_finite() && value > 0.0) {
+                return Err(VortexError::Aero(AeroError::OperatingPoint { what, value }));
+            }
+        }
+        let tip = first.rotor.tip_speed_m_s();
+        if !(free_stream_m_s.iter().all(|v| v.is_finite()) && free_stream_m_s.norm() <= tip) {
+            return Err(VortexError::Setup("free stream not finite or above the tip speed".into()));
+        }
+        let dt_s = options.step_deg.to_radians() / omega;
+        let nu_m2_s = kinematic_viscosity_m2_s(air.temperature_k, air.density_kg_m3);
+        let ages = wake_ages_s(&setups, free_stream_m_s, omega, &options);
+        let lines: Vec<LineGeometry> =
+            setups.iter().zip(&ages).map(|(s, age)| line_geometry(s, &options, nu_m2_s, age / dt_s)).collect();
+        let mut sim = Simulation {
+            sheets: Vec::new(),
+            gamma: vec![vec![0.0; options.sections]; setups.len() * blades],
+            setups,
+            lines,
+            air,
+            free_stream_m_s,
+            options,
+            omega_rad_s: omega,
+            dt_s,
+            nu_m2_s,
+            steps: 0,
+            records: VecDeque::new(),
+            time_s: Vec::new(),
+            thrust_history_n: Vec::new(),
+            revolution_thrust_n: Vec::new(),
+            monitor: Vec::new(),
+            wake_full_since: None,
+            circulation_failures: 0,
+            worst_circulation_change: 0.0,
+        };
+        sim.sheets = (0..sim.setups.len() * blades)
+            .map(|s| {
+                let line = sim.line_nodes(s / blades, s % blades, 0.0);
+                let velocity = vec![free_stream_m_s; line.len()];
+                Sheet {
+                    nodes: VecDeque::from([line]),
+                    rings: VecDeque::new(),
+                    velocity: VecDeque::from([velocity]),
+                    previous: VecDeque::from([None]),
+                }
+            })
+            .collect();
+        Ok(sim)
+    }
+
+    /// Copies of `rotor` at `hubs` with per-hub `collective_rad` and `phases_rad`, the air flowing
+    /// past at −`op.hub_velocity_m_s` (plus `op.interference_inflow_m_s` down through the discs).
+    pub fn for_hubs(
+        rotor: &Rotor,
+        hubs: &[Hub],
+        collective_rad: &[f64],
+        phases_rad: &[f64],
+        op: &OperatingPoint,
+        options: VortexOptions,
+    ) -> Result<Simulation, VortexError> {
+        if collective_rad.len() != hubs.len() || phases_rad.len() != hubs.len() {
+            return Err(VortexError::Setup(format!(
+                "{} hubs, {} collectives, {} phases",
+                hubs.len(),
+                collective_rad.len(),
+                phases_rad.len()
+            )));
+        }
+        let setups = hubs
+            .iter()
+            .zip(collective_rad.iter().zip(phases_rad))
+            .map(|(h, (&c, &p))| RotorSetup {
+                rotor: rotor.with_rotation(h.rotation).with_collective(c),
+                hub_m: h.position_m,
+                phase_rad: p,
+            })
+            .collect();
+        Simulation::new(setups, op.air, free_stream(op), options)
+    }
+
+    pub fn rotors(&self) -> usize {
+        self.setups.len()
+    }
+
+    pub fn options(&self) -> &VortexOptions {
+        &self.options
+    }
+
+    /// Time steps taken since the impulsive start.
+    pub fn steps(&self) -> usize {
+        self.steps
+    }
+
+    /// Vortex segments in the wake and on the blades now.
+    pub fn wake_segments(&self) -> usize {
+        let ns = self.options.sections;
+        self.sheets.iter().map(|s| (s.nodes.len() - 1) * (2 * ns + 1)).sum()
+    }
+
+    /// New phases and collectives [rad] on the current wake (restart): the wake is kept, the
+    /// periodicity monitor starts again.
+    pub fn set_controls(&mut self, phases_rad: &[f64], collective_rad: &[f64]) -> Result<(), VortexError> {
+        let n = self.setups.len();
+        if phases_rad.len() != n || collective_rad.len() != n {
+            return Err(VortexError::Setup(format!(
+                "{} phases and {} collectives for {n} rotors",
+                phases_rad.len(),
+                collective_rad.len()
+            )));
+        }
+        if phases_rad.iter().chain(collective_rad).any(|v| !v.is_finite() || v.abs() > 10.0) {
+            return Err(VortexError::Setup("phases and collectives must be finite angles".into()));
+        }
+        for k in 0..n {
+            self.setups[k].phase_rad = phases_rad[k];
+            self.setups[k].rotor.collective_rad = collective_rad[k];
+            let rotor = &self.setups[k].rotor;
+            let radius = rotor.radius_m;
+            self.lines[k].pitch_rad = self.lines[k].colloc_r.iter().map(|r| rotor.pitch_rad(r / radius)).collect();
+        }
+        self.monitor.clear();
+        self.wake_full_since = None;
+        Ok(())
+    }
+
+    fn blades(&self) -> usize {
+        self.setups[0].rotor.blade_count
+    }
+
+    /// Azimuth of blade `b` of rotor `k` at time `t` (not wrapped) [rad].
+    fn azimuth(&self, k: usize, b: usize, t: f64) -> f64 {
+        let s = &self.setups[k];
+        let chi = s.rotor.rotation.sign();
+        chi * (s.phase_rad + self.omega_rad_s * t + TAU * b as f64 / s.rotor.blade_count as f64)
+    }
+
+    fn line_nodes(&self, k: usize, b: usize, t: f64) -> Vec<Vector3<f64>> {
+        let (s, c) = self.azimuth(k, b, t).sin_cos();
+        let hub = self.setups[k].hub_m;
+        self.lines[k].node_r.iter().map(|r| hub + Vector3::new(r * c, r * s, 0.0)).collect()
+    }
+
+    /// Core radius of a wake element of age `age_s` on rotor `k` [m] (Squire growth).
+    fn core_m(&self, k: usize, age_s: f64, delta: &[f64]) -> f64 {
+        let r0 = self.lines[k].core0_m;
+        (r0 * r0 + 4.0 * LAMB_ALPHA * delta[k] * self.nu_m2_s * age_s).sqrt()
+    }
+
+    /// Every segment of the current wake (geometry and identity), sheet by sheet.
+    fn segments(&self) -> (Vec<SegmentGeometry>, Vec<Element>) {
+        let ns = self.options.sections;
+        let blades = self.blades();
+        let delta: Vec<f64> = (0..self.rotors())
+            .map(|k| {
+                let g = (0..blades).flat_map(|b| self.gamma[k * blades + b].iter()).fold(0.0f64, |m, v| m.max(v.abs()));
+                1.0 + self.options.core_growth_a1 * g / self.nu_m2_s
+            })
+            .collect();
+        let mut geometry = Vec::with_capacity(self.wake_segments());
+        let mut elements = Vec::with_capacity(self.wake_segments());
+        for (s, sheet) in self.sheets.iter().enumerate() {
+            let k = s / blades;
+            let rows = sheet.nodes.len();
+            for row in 0..rows - 1 {
+                let core_span = self.core_m(k, row as f64 * self.dt_s, &delta);
+                let core_trail = self.core_m(k, (row as f64 + 0.5) * self.dt_s, &delta);
+                let (here, next) = (&sheet.nodes[row], &sheet.nodes[row + 1]);
+                for col in 0..ns {
+                    geometry.push(SegmentGeometry {
+                        start_m: here[col],
+                        end_m: here[col + 1],
+                        core_m: core_span,
+                        profile: CoreProfile::KaufmannScully,
+                    });
+                    elements.push(Element::Span { sheet: s, row, col });
+                }
+                for col in 0..=ns {
+                    let profile = if col == ns { CoreProfile::Vatistas2 } else { CoreProfile::KaufmannScully };
+                    geometry.push(SegmentGeometry {
+                        start_m: here[col],
+                        end_m: next[col],
+                        core_m: core_trail,
+                        profile,
+                    });
+                    elements.push(Element::Trail { sheet: s, row, col });
+                }
+            }
+        }
+        (geometry, elements)
+    }
+
+    /// Strength of every element from the ring circulations; the bound rings (row 0) count as zero
+    /// when `without_bound`.
+    fn strengths(&self, elements: &[Element], without_bound: bool) -> Vec<f64> {
+        let blades = self.blades();
+        let ring = |sheet: usize, row: usize, col: usize| -> f64 {
+            if without_bound && row == 0 {
+                return 0.0;
+            }
+            self.sheets[sheet].rings[row][col]
+        };
+        let ns = self.options.sections;
+        elements
+            .iter()
+            .map(|e| match *e {
+                Element::Span { sheet, row, col } => {
+                    let chi = self.setups[sheet / blades].rotor.rotation.sign();
+                    let newer = if row == 0 { 0.0 } else { ring(sheet, row - 1, col) };
+                    chi * (ring(sheet, row, col) - newer)
+                }
+                Element::Trail { sheet, row, col } => {
+                    let chi = self.setups[sheet / blades].rotor.rotation.sign();
+                    let inner = if col == 0 { 0.0 } else { ring(sheet, row, col - 1) };
+                    let outer = if col == ns { 0.0 } else { ring(sheet, row, col) };
+                    chi * (inner - outer)
+                }
+            })
+            .collect()
+    }
+
+    /// Advance one time step: convect the wake, move the blades, solve the bound circulation,
+    /// record the loads, compute the new wake velocities.
+    pub fn step(&mut self) -> Result<(), VortexError> {
+        let dt = self.dt_s;
+        let ns = self.options.sections;
+        let blades = self.blades();
+        // 1. Convect every node (Adams–Bashforth 2; Euler for a node's first move) and shed a row.
+        for (s, sheet) in self.sheets.iter_mut().enumerate() {
+            let max_rows = self.lines[s / blades].max_rows;
+            let moved: Vec<Vec<Vector3<f64>>> = sheet
+                .nodes
+                .iter()
+                .zip(sheet.velocity.iter().zip(&sheet.previous))
+                .map(|(row, (u, prev))| match prev {
+                    Some(p) => {
+                        row.iter().zip(u.iter().zip(p)).map(|(x, (u, p))| x + dt * (1.5 * u - 0.5 * p)).collect()
+                    }
+                    None => row.iter().zip(u).map(|(x, u)| x + dt * u).collect(),
+                })
+                .collect();
+            sheet.nodes = VecDeque::from(moved);
+            let velocity = std::mem::take(&mut sheet.velocity);
+            sheet.previous = velocity.into_iter().map(Some).collect();
+            sheet.rings.push_front(vec![0.0; ns]);
+            while sheet.nodes.len() > max_rows + 1 {
+                sheet.nodes.pop_back();
+                sheet.previous.pop_back();
+            }
+            sheet.rings.truncate(sheet.nodes.len());
+        }
+        self.steps += 1;
+        let t = self.steps as f64 * dt;
+        for s in 0..self.sheets.len() {
+            let line = self.line_nodes(s / blades, s % blades, t);
+            self.sheets[s].nodes.push_front(line);
+            self.sheets[s].previous.push_front(None);
+            let rows = self.sheets[s].nodes.len();
+            self.sheets[s].rings.truncate(rows - 1);
+        }
+
+        // 2. Bound circulation: the fixed part of the induced velocity from the tree, the bound
+        // rings' part from their exact influence matrix.
+        let (geometry, elements) = self.segments();
+        let mut tree = Tree::build(geometry, self.options.opening_angle);
+        tree.set_strengths(&self.strengths(&elements, true));
+        let points = self.collocation_points(t);
+        let fixed: Vec<Vector3<f64>> = points.par_iter().map(|p| self.free_stream_m_s + tree.velocity(p)).collect();
+        let rings = self.bound_ring_influence(&points);
+        let previous_gamma = self.gamma.clone();
+        let (gamma, air_velocity) = self.solve_circulation(t, &points, &fixed, &rings);
+        for (s, g) in gamma.iter().enumerate() {
+            self.sheets[s].rings[0].clone_from(g);
+        }
+        self.gamma = gamma;
+        let record = self.loads(t, &points, &air_velocity, &previous_gamma);
+        self.record(t, record);
+
+        // 3. Wake velocities at the new state.
+        tree.set_strengths(&self.strengths(&elements, false));
+        let flat: Vec<Vector3<f64>> = self.sheets.iter().flat_map(|s| s.nodes.iter().flatten().copied()).collect();
+        let velocities: Vec<Vector3<f64>> = flat.par_iter().map(|p| self.free_stream_m_s + tree.velocity(p)).collect();
+        if velocities.iter().any(|v| !v.iter().all(|c| c.is_finite())) {
+            return Err(VortexError::Diverged { step: self.steps });
+        }
+        let mut it = velocities.into_iter();
+        for sheet in &mut self.sheets {
+            sheet.velocity = sheet.nodes.iter().map(|row| it.by_ref().take(row.len()).collect()).collect();
+        }
+        Ok(())
+    }
+
+    /// Collocation points of every section, `[(rotor · blades + blade) · sections + section]`.
+    fn collocation_points(&self, t: f64) -> Vec<Vector3<f64>> {
+        let blades = self.blades();
+        (0..self.sheets.len())
+            .flat_map(|s| {
+                let (k, b) = (s / blades, s % blades);
+                let (sn, cs) = self.azimuth(k, b, t).sin_cos();
+                let hub = self.setups[k].hub_m;
+                self.lines[k].colloc_r.iter().map(move |r| hub + Vector3::new(r * cs, r * sn, 0.0)).collect::<Vec<_>>()
+            })
+            .collect()
+    }
+
+    /// Velocity at every collocation point per unit circulation of every bound ring,
+    /// `[point][ring]` with rings indexed like the points.
+    fn bound_ring_influence(&self, points: &[Vector3<f64>]) -> Vec<Vec<Vector3<f64>>> {
+        let ns = self.options.sections;
+        let blades = self.blades();
+        let delta = vec![1.0; self.rotors()];
+        let mut rings: Vec<[SegmentGeometry; 4]> = Vec::with_capacity(points.len());
+        for (s, sheet) in self.sheets.iter().enumerate() {
+            let k = s / blades;
+            let (front, back) = (&sheet.nodes[0], &sheet.nodes[1]);
+            let bound = self.core_m(k, 0.0, &delta);
+            let trail = self.core_m(k, 0.5 * self.dt_s, &delta);
+            let shed = self.core_m(k, self.dt_s, &delta);
+            for j in 0..ns {
+                let seg = |a: Vector3<f64>, b: Vector3<f64>, core_m: f64, profile| SegmentGeometry {
+                    start_m: a,
+                    end_m: b,
+                    core_m,
+                    profile,
+                };
+                let outer = if j + 1 == ns { CoreProfile::Vatistas2 } else { CoreProfile::KaufmannScully };
+                rings.push([
+                    seg(front[j], front[j + 1], bound, CoreProfile::KaufmannScully),
+                    seg(front[j + 1], back[j + 1], trail, outer),
+                    seg(back[j + 1], back[j], shed, CoreProfile::KaufmannScully),
+                    seg(back[j], front[j], trail, CoreProfile::KaufmannScully),
+                ]);
+            }
+        }
+        let chi: Vec<f64> = (0..rings.len()).map(|q| self.setups[q / (ns * blades)].rotor.rotation.sign()).collect();
+        points
+            .par_iter()
+            .map(|p| rings.iter().zip(&chi).map(|(r, &c)| r.iter().map(|s| segment_velocity(p, s, c)).sum()).collect())
+            .collect()
+    }
+
+    /// Blade frame at section point `x` of rotor `k`: (radial, motion direction, blade velocity).
+    fn blade_frame(&self, k: usize, psi: f64, r: f64) -> (Vector3<f64>, Vector3<f64>, Vector3<f64>) {
+        let chi = self.setups[k].rotor.rotation.sign();
+        let (s, c) = psi.sin_cos();
+        let radial = Vector3::new(c, s, 0.0);
+        let motion = Vector3::new(-s, c, 0.0) * chi;
+        (radial, motion, motion * (self.omega_rad_s * r))
+    }
+
+    /// Fixed-point iteration of Γ = ½|W|c·c_l(α) with under-relaxation; returns Γ and the air
+    /// velocity (free stream + induced) at every collocation point.
+    fn solve_circulation(
+        &mut self,
+        t: f64,
+        points: &[Vector3<f64>],
+        fixed: &[Vector3<f64>],
+        rings: &[Vec<Vector3<f64>>],
+    ) -> (Vec<Vec<f64>>, Vec<Vector3<f64>>) {
+        let ns = self.options.sections;
+        let blades = self.blades();
+        let mut gamma: Vec<f64> = self.gamma.iter().flatten().copied().collect();
+        let frames: Vec<SectionFrame> = (0..points.len())
+            .map(|i| {
+                let (s, sec) = (i / ns, i % ns);
+                let k = s / blades;
+                let psi = self.azimuth(k, s % blades, t);
+                let (radial, motion, v) = self.blade_frame(k, psi, self.lines[k].colloc_r[sec]);
+                (k, radial, motion, v)
+            })
+            .collect();
+        let air = |gamma: &[f64]| -> Vec<Vector3<f64>> {
+            fixed
+                .iter()
+                .zip(rings)
+                .map(|(f, row)| f + row.iter().zip(gamma).map(|(u, g)| u * *g).sum::<Vector3<f64>>())
+                .collect()
+        };
+        let mut change = f64::INFINITY;
+        let mut velocity = air(&gamma);
+        for _ in 0..self.options.max_circulation_iterations {
+            let target: Vec<f64> = (0..points.len())
+                .map(|i| {
+                    let (k, _, motion, v) = frames[i];
+                    let w = velocity[i] - v;
+                    let (u_t, u_p) = (-w.dot(&motion), -w.z);
+                    let speed = u_t.hypot(u_p);
+                    let line = &self.lines[k];
+                    let sec = i % ns;
+                    let c = line.polar[sec]
+                        .coefficients(line.pitch_rad[sec] - u_p.atan2(u_t), speed / self.air.speed_of_sound_m_s);
+                    0.5 * speed * line.chord_m[sec] * c.cl
+                })
+                .collect();
+            let scale = target.iter().fold(1e-12f64, |m, g| m.max(g.abs()));
+            change = target.iter().zip(&gamma).fold(0.0f64, |m, (a, b)| m.max((a - b).abs())) / scale;
+            let w = self.options.relaxation;
+            gamma.iter_mut().zip(&target).for_each(|(g, t)| *g += w * (t - *g));
+            velocity = air(&gamma);
+            if change < self.options.circulation_tolerance {
+                break;
+            }
+        }
+        if change >= self.options.circulation_tolerance {
+            self.circulation_failures += 1;
+            self.worst_circulation_change = self.worst_circulation_change.max(change);
+        }
+        (gamma.chunks(ns).map(<[f64]>::to_vec).collect(), velocity)
+    }
+
+    /// Sectional and hub loads of every rotor at time `t`.
+    #[allow(clippy::needless_range_loop)] // `sec` indexes six per-section arrays in step
+    fn loads(&self, t: f64, points: &[Vector3<f64>], air: &[Vector3<f64>], previous: &[Vec<f64>]) -> Vec<RotorRecord> {
+        let ns = self.options.sections;
+        let blades = self.blades();
+        let rho = self.air.density_kg_m3;
+        (0..self.rotors())
+            .map(|k| {
+                let chi = self.setups[k].rotor.rotation.sign();
+                let line = &self.lines[k];
+                let hub = self.setups[k].hub_m;
+                let mut rec = RotorRecord {
+                    blades: Vec::with_capacity(blades),
+                    force: Vector3::zeros(),
+                    moment: Vector3::zeros(),
+                    stalled: 0,
+                    reversed: 0,
+                    max_mach: 0.0,
+                };
+                for b in 0..blades {
+                    let s = k * blades + b;
+                    let psi = self.azimuth(k, b, t);
+                    let mut blade = BladeRecord {
+                        psi: psi.rem_euclid(TAU),
+                        thrust: vec![0.0; ns],
+                        drag: vec![0.0; ns],
+                        inflow: vec![0.0; ns],
+                    };
+                    for sec in 0..ns {
+                        let i = s * ns + sec;
+                        let (radial, motion, v) = self.blade_frame(k, psi, line.colloc_r[sec]);
+                        let w = air[i] - v;
+                        let w_perp = w - radial * w.dot(&radial);
+                        let speed = w_perp.norm();
+                        let (u_t, u_p) = (-w.dot(&motion), -w.z);
+                        let mach = speed / self.air.speed_of_sound_m_s;
+                        let c = line.polar[sec].coefficients(line.pitch_rad[sec] - u_p.atan2(u_t), mach);
+                        let g = self.gamma[s][sec];
+                        let lift_dir = if speed > 0.0 { w.cross(&(radial * chi)) / speed } else { Vector3::z() };
+                        let dgamma_dt = (g - previous[s][sec]) / self.dt_s;
+                        let force = w.cross(&(radial * chi)) * (rho * g)
+                            + lift_dir * (rho * line.chord_m[sec] * dgamma_dt)
+                            + w_perp * (0.5 * rho * speed * line.chord_m[sec] * c.cd);
+                        blade.thrust[sec] = force.z;
+                        blade.drag[sec] = -force.dot(&motion);
+                        blade.inflow[sec] = -(air[i] - self.free_stream_m_s).z;
+                        let f = force * line.span_m[sec];
+                        rec.force += f;
+                        rec.moment += (points[i] - hub).cross(&f);
+                        rec.stalled += usize::from(c.stalled);
+                        rec.reversed += usize::from(u_t < 0.0);
+                        rec.max_mach = rec.max_mach.max(mach);
+                    }
+                    rec.blades.push(blade);
+                }
+                rec
+            })
+            .collect()
+    }
+
+    fn record(&mut self, t: f64, record: Vec<RotorRecord>) {
+        let per_rev = self.options.steps_per_revolution();
+        self.time_s.push(t);
+        self.thrust_history_n.push(record.iter().map(|r| r.force.z).collect());
+        self.records.push_back(record);
+        if self.records.len() > per_rev {
+            self.records.pop_front();
+        }
+        let full =
+            self.sheets.iter().enumerate().all(|(s, sh)| sh.nodes.len() > self.lines[s / self.blades()].max_rows);
+        if full && self.wake_full_since.is_none() {
+            self.wake_full_since = Some(self.steps);
+        }
+        if self.steps.is_multiple_of(per_rev) {
+            let n = self.thrust_history_n.len();
+            let rows = &self.thrust_history_n[n - per_rev..];
+            let mean: Vec<f64> =
+                (0..self.rotors()).map(|k| rows.iter().map(|r| r[k]).sum::<f64>() / per_rev as f64).collect();
+            self.revolution_thrust_n.push(mean.clone());
+            if self.wake_full_since.is_some_and(|s| s + per_rev <= self.steps + 1) {
+                self.monitor.push(mean);
+            }
+        }
+    }
+
+    /// Largest relative change of a rotor's revolution-mean thrust between the last two monitored
+    /// revolutions (NaN before two exist).
+    pub fn periodicity_change(&self) -> f64 {
+        let n = self.monitor.len();
+        if n < 2 {
+            return f64::NAN;
+        }
+        let (a, b) = (&self.monitor[n - 2], &self.monitor[n - 1]);
+        let scale = b.iter().fold(0.0f64, |m, v| m.max(v.abs())).max(1e-12);
+        a.iter().zip(b).fold(0.0f64, |m, (x, y)| m.max((x - y).abs() / y.abs().max(1e-3 * scale)))
+    }
+
+    /// March until periodic or `options.max_revolutions` more revolutions have been simulated;
+    /// `progress(revolution, change)` after each revolution.
+    pub fn run(&mut self, progress: &dyn Fn(usize, f64)) -> Result<Outcome, VortexError> {
+        let per_rev = self.options.steps_per_revolution();
+        let mut done = 0;
+        let termination = loop {
+            for _ in 0..per_rev {
+                self.step()?;
+            }
+            done += 1;
+            let change = self.periodicity_change();
+            progress(self.steps / per_rev, change);
+            if change < self.options.periodicity_tolerance {
+                break Termination::Periodic { revolutions: self.steps / per_rev, change };
+            }
+            if done >= self.options.max_revolutions {
+                break Termination::Budget { revolutions: self.steps / per_rev, change };
+            }
+        };
+        self.outcome(termination)
+    }
+
+    /// The result of the revolution simulated last.
+    pub fn outcome(&self, termination: Termination) -> Result<Outcome, VortexError> {
+        let per_rev = self.options.steps_per_revolution();
+        if self.records.len() < per_rev {
+            return Err(VortexError::NoRevolution);
+        }
+        let mut warnings = Vec::new();
+        if let Termination::Budget { revolutions, change } = termination {
+            warnings.push(VortexWarning::NotPeriodic { revolutions, change });
+        }
+        if self.circulation_failures > 0 {
+            warnings.push(VortexWarning::CirculationNotConverged {
+                steps: self.circulation_failures,
+                worst_change: self.worst_circulation_change,
+            });
+        }
+        let rotors = (0..self.rotors())
+            .map(|k| {
+                let (result, rotor_warnings) = self.rotor_result(k)?;
+                warnings.extend(rotor_warnings.into_iter().map(|w| VortexWarning::Rotor { rotor: k + 1, warning: w }));
+                Ok(result)
+            })
+            .collect::<Result<Vec<_>, VortexError>>()?;
+        Ok(Outcome {
+            rotors,
+            time_s: self.time_s.clone(),
+            thrust_history_n: self.thrust_history_n.clone(),
+            revolution_thrust_n: self.revolution_thrust_n.clone(),
+            termination,
+            wake_segments: self.wake_segments(),
+            warnings,
+        })
+    }
+
+    /// Rotor `k`'s last revolution on the uniform azimuth grid, blades averaged.
+    fn rotor_result(&self, k: usize) -> Result<(RotorResult, Vec<AeroWarning>), VortexError> {
+        let n = self.options.steps_per_revolution();
+        let ns = self.options.sections;
+        let blades = self.blades();
+        let h = TAU / n as f64;
+        let setup = &self.setups[k];
+        let chi = setup.rotor.rotation.sign();
+        let offset = (chi * setup.phase_rad).rem_euclid(h);
+        let offset = if h - offset < 1e-9 { 0.0 } else { offset };
+        let mut sums = [vec![vec![0.0; ns]; n], vec![vec![0.0; ns]; n], vec![vec![0.0; ns]; n]];
+        let mut counts = vec![0usize; n];
+        let (mut force, mut moment) = (Vector3::zeros(), Vector3::zeros());
+        let (mut stalled, mut reversed, mut max_mach) = (0, 0, 0.0f64);
+        for step in &self.records {
+            let rec = &step[k];
+            force += rec.force;
+            moment += rec.moment;
+            stalled += rec.stalled;
+            reversed += rec.reversed;
+            max_mach = max_mach.max(rec.max_mach);
+            for blade in &rec.blades {
+                let m = ((blade.psi - offset) / h).round() as usize % n;
+                counts[m] += 1;
+                for (table, values) in sums.iter_mut().zip([&blade.thrust, &blade.drag, &blade.inflow]) {
+                    table[m].iter_mut().zip(values).for_each(|(sum, v)| *sum += v);
+                }
+            }
+        }
+        if counts.contains(&0) {
+            return Err(VortexError::Setup("azimuth grid not covered by the last revolution".into()));
+        }
+        for table in &mut sums {
+            for (row, &c) in table.iter_mut().zip(&counts) {
+                row.iter_mut().for_each(|v| *v /= c as f64);
+            }
+        }
+        let grid = |table: &Vec<Vec<f64>>| -> Result<Vec<Vec<f64>>, VortexError> {
+            if offset == 0.0 {
+                return Ok(table.clone());
+            }
+            let knots: Vec<f64> = (0..n).map(|m| offset + m as f64 * h).collect();
+            let spline = PeriodicKnots::new(&knots, TAU).map_err(|e| VortexError::Setup(e.to_string()))?;
+            let mut out = vec![vec![0.0; ns]; n];
+            for sec in 0..ns {
+                let column: Vec<f64> = table.iter().map(|row| row[sec]).collect();
+                let fit = spline.fit(&column).map_err(|e| VortexError::Setup(e.to_string()))?;
+                for (j, row) in out.iter_mut().enumerate() {
+                    row[sec] = fit.eval(j as f64 * h).0;
+                }
+            }
+            Ok(out)
+        };
+        let steps = self.records.len() as f64;
+        let (force, moment) = (force / steps, moment / steps);
+        let torque = -chi * moment.z;
+        let hub = HubLoads {
+            thrust_n: force.z,
+            h_force_n: -force.x,
+            y_force_n: force.y,
+            torque_nm: torque,
+            power_w: torque * self.omega_rad_s,
+            roll_moment_nm: moment.x,
+            pitch_moment_nm: moment.y,
+        };
+        let line = &self.lines[k];
+        let rotor = &setup.rotor;
+        let total = n * ns * blades;
+        let mut warnings = Vec::new();
+        if stalled > 0 {
+            warnings.push(AeroWarning::Stall {
+                elements: stalled,
+                total,
+                min_r_over_radius: line.colloc_r[0] / rotor.radius_m,
+                max_r_over_radius: line.colloc_r[ns - 1] / rotor.radius_m,
+            });
+        }
+        if reversed > 0 {
+            warnings.push(AeroWarning::ReverseFlow { elements: reversed, total });
+        }
+        if max_mach > 0.8 {
+            warnings.push(AeroWarning::HighMach { max_mach });
+        }
+        let loads = BladeLoads {
+            blade_count: blades,
+            rotation: rotor.rotation,
+            omega_rad_s: self.omega_rad_s,
+            radius_m: rotor.radius_m,
+            section_radius_m: line.colloc_r.clone(),
+            section_span_m: line.span_m.clone(),
+            section_chord_m: line.chord_m.clone(),
+            section_area_m2: line.area_m2.clone(),
+            azimuth_deg: (0..n).map(|j| j as f64 * 360.0 / n as f64).collect(),
+            thrust_per_span_n_m: grid(&sums[0])?,
+            drag_per_span_n_m: grid(&sums[1])?,
+            hub,
+            warnings: warnings.clone(),
+        };
+        Ok((RotorResult { loads, induced_inflow_m_s: grid(&sums[2])? }, warnings))
+    }
+
+    /// Every blade's wake as it stands, for output.
+    pub fn wake(&self) -> Vec<WakeFilament> {
+        let blades = self.blades();
+        self.sheets
+            .iter()
+            .enumerate()
+            .map(|(s, sheet)| WakeFilament {
+                rotor: s / blades,
+                blade: s % blades,
+                nodes_m: sheet.nodes.iter().cloned().collect(),
+                ring_circulation_m2_s: sheet.rings.iter().cloned().collect(),
+                rotation_sign: self.setups[s / blades].rotor.rotation.sign(),
+            })
+            .collect()
+    }
+}
+
+/// Velocity of the air relative to the hubs at `op`, body frame: −V, plus the interference inflow
+/// down through the discs [m/s].
+fn free_stream(op: &OperatingPoint) -> Vector3<f64> {
+    -op.hub_velocity_m_s - Vector3::new(0.0, 0.0, op.interference_inflow_m_s)
+}
+
+/// Wake age of each rotor [s]: `hover_wake_revolutions` without edgewise flow; otherwise the time
+/// the in-plane free stream takes to carry the wake from the hub past the vehicle's rearmost disc
+/// and `wake_diameters_behind` diameters further, within [hover, max] revolutions.
+fn wake_ages_s(setups: &[RotorSetup], free_stream_m_s: Vector3<f64>, omega: f64, options: &VortexOptions) -> Vec<f64> {
+    let period = TAU / omega;
+    let hover = options.hover_wake_revolutions * period;
+    let in_plane = Vector3::new(free_stream_m_s.x, free_stream_m_s.y, 0.0);
+    let speed = in_plane.norm();
+    let radius = setups.iter().fold(0.0f64, |m, s| m.max(s.rotor.radius_m));
+    if speed < 1e-3 * omega * radius {
+        return vec![hover; setups.len()];
+    }
+    let downstream = in_plane / speed;
+    let rear = setups.iter().map(|s| s.hub_m.dot(&downstream)).fold(f64::NEG_INFINITY, f64::max);
+    setups
+        .iter()
+        .map(|s| {
+            let distance =
+                rear - s.hub_m.dot(&downstream) + 2.0 * radius + 2.0 * radius * options.wake_diameters_behind;
+            (distance / speed).clamp(hover, (options.max_wake_revolutions * period).max(hover))
+        })
+        .collect()
+}
+
+fn line_geometry(setup: &RotorSetup, options: &VortexOptions, nu_m2_s: f64, max_age_steps: f64) -> LineGeometry {
+    let rotor = &setup.rotor;
+    let radius = rotor.radius_m;
+    let root = rotor.root_cutout;
+    let ns = options.sections;
+    // Cosine spacing: fine panels at root and tip, where Γ changes fastest.
+    let at = |x: f64| radius * (root + (1.0 - root) * 0.5 * (1.0 - (PI * x / ns as f64).cos()));
+    let node_r: Vec<f64> = (0..=ns).map(|j| at(j as f64)).collect();
+    let colloc_r: Vec<f64> = (0..ns).map(|i| at(i as f64 + 0.5)).collect();
+    let span_m: Vec<f64> = node_r.windows(2).map(|w| w[1] - w[0]).collect();
+    let chord_m: Vec<f64> = colloc_r.iter().map(|r| rotor.blade.chord_over_radius(r / radius) * radius).collect();
+    let alpha0 = rotor.blade.section(1.0).zero_lift_angle_rad();
+    let polar = colloc_r
+        .iter()
+        .zip(&chord_m)
+        .map(|(r, c)| {
+            let reynolds = rotor.omega_rad_s * r * c / nu_m2_s;
+            options.polar.section(reynolds, rotor.blade.section(r / radius).thickness_ratio, alpha0)
+        })
+        .collect();
+    LineGeometry {
+        area_m2: colloc_r.iter().zip(&chord_m).map(|(r, c)| rotor.blade.section(r / radius).area_m2(*c)).collect(),
+        pitch_rad: colloc_r.iter().map(|r| rotor.pitch_rad(r / radius)).collect(),
+        core0_m: options.core_over_chord75 * rotor.blade.chord_over_radius(0.75) * radius,
+        max_rows: (max_age_steps.ceil() as usize).max(2),
+        node_r,
+        colloc_r,
+        span_m,
+        chord_m,
+        polar,
+    }
+}
+
+/// The full simulation as a `RotorModel`: one isolated rotor at the hub, impulsively started and
+/// run to periodicity (or its budget, then with a warning). Slow; for trims that want it.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct VortexModel {
+    pub options: VortexOptions,
+}
+
+impl RotorModel for VortexModel {
+    fn solve(&self, rotor: &Rotor, op: &OperatingPoint) -> Result<BladeLoads, AeroError> {
+        let setup = RotorSetup { rotor: rotor.clone(), hub_m: Vector3::zeros(), phase_rad: 0.0 };
+        let to_aero = |e: VortexError| match e {
+            VortexError::Aero(a) => a,
+            VortexError::Options { what, value, range } => AeroError::Options { what, value, range },
+            other => AeroError::Simulation(other.to_string()),
+        };
+        let mut sim = Simulation::new(vec![setup], op.air, free_stream(op), self.options).map_err(to_aero)?;
+        let outcome = sim.run(&|_, _| {}).map_err(to_aero)?;
+        let mut loads = outcome.rotors[0].loads.clone();
+        if let Termination::Budget { revolutions, change } = outcome.termination {
+            loads.warnings.push(AeroWarning::NotPeriodic { revolutions, change });
+        }
+        Ok(loads)
+    }
+}
