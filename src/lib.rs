@@ -12,5 +12,6 @@ pub mod interp;
 pub mod optim;
 pub mod phasing;
 pub mod report;
+pub mod simulate;
 pub mod trim;
 pub mod validate;

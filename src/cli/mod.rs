@@ -9,6 +9,7 @@ mod fwh;
 mod optimise;
 mod plots;
 mod run;
+mod simulate;
 mod trim;
 mod validate;
 
@@ -36,6 +37,8 @@ pub enum Command {
     Optimise(optimise::OptimiseArgs),
     /// Everything for one case and phase vector: summary, footprint CSV, pictures
     Run(run::RunArgs),
+    /// Full simulation, all rotors and wakes interacting: loads, thrust history, wake (VTK), footprint
+    Simulate(simulate::SimulateArgs),
     /// Reproduce a validation experiment: `nasa`, the dual-rotor phase-synchronisation rig
     Validate(validate::ValidateArgs),
 }
@@ -71,5 +74,6 @@ pub fn run(cli: Cli) -> Result<(), Failure> {
         Command::Validate(args) => validate::run(args),
         Command::Run(args) => run::run(args),
         Command::Optimise(args) => optimise::run(args),
+        Command::Simulate(args) => simulate::run(args),
     }
 }

@@ -3,3 +3,4 @@
 pub mod fwh;
 pub mod run;
 pub mod svg;
+pub mod vtk;

@@ -12,3 +12,4 @@ mod optim;
 mod phasing;
 mod trim;
 mod util;
+mod vortex;

@@ -36,7 +36,7 @@ mod sim;
 mod tree;
 
 pub use kernel::{CoreProfile, Multipole, SegmentGeometry, segment_velocity};
-pub use sim::{RotorSetup, Simulation, VortexModel, WakeFilament};
+pub use sim::{RotorSetup, SegmentKind, Simulation, VortexModel, WakeFilament, WakeSegment};
 pub use tree::Tree;
 
 use super::{AeroError, AeroWarning, BladeLoads};

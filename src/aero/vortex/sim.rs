@@ -102,6 +102,31 @@ pub struct WakeFilament {
 /// Rotor index, radial unit vector, unit direction of blade motion, blade velocity of a section.
 type SectionFrame = (usize, Vector3<f64>, Vector3<f64>, Vector3<f64>);
 
+/// What a wake segment is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SegmentKind {
+    /// On the lifting line.
+    Bound,
+    /// Trailed from the line (spanwise change of Γ).
+    Trailed,
+    /// Shed from the line (change of Γ in time).
+    Shed,
+}
+
+/// One vortex segment as it stands, for output.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WakeSegment {
+    pub start_m: Vector3<f64>,
+    pub end_m: Vector3<f64>,
+    /// Circulation from start to end [m²/s].
+    pub circulation_m2_s: f64,
+    pub core_m: f64,
+    /// 0-based rotor index.
+    pub rotor: usize,
+    pub kind: SegmentKind,
+}
+
 /// The full simulation: set-up, wake state and monitors. `run` continues from the current state.
 #[derive(Debug, Clone)]
 pub struct Simulation {
@@ -828,6 +853,34 @@ impl Simulation {
             warnings: warnings.clone(),
         };
         Ok((RotorResult { loads, induced_inflow_m_s: grid(&sums[2])? }, warnings))
+    }
+
+    /// Every bound and wake segment with its circulation, for output.
+    pub fn segment_list(&self) -> Vec<WakeSegment> {
+        let (geometry, elements) = self.segments();
+        let strengths = self.strengths(&elements, false);
+        let blades = self.blades();
+        geometry
+            .iter()
+            .zip(&elements)
+            .zip(strengths)
+            .map(|((g, e), circulation_m2_s)| {
+                let (sheet, kind) = match *e {
+                    Element::Span { sheet, row, .. } => {
+                        (sheet, if row == 0 { SegmentKind::Bound } else { SegmentKind::Shed })
+                    }
+                    Element::Trail { sheet, .. } => (sheet, SegmentKind::Trailed),
+                };
+                WakeSegment {
+                    start_m: g.start_m,
+                    end_m: g.end_m,
+                    circulation_m2_s,
+                    core_m: g.core_m,
+                    rotor: sheet / blades,
+                    kind,
+                }
+            })
+            .collect()
     }
 
     /// Every blade's wake as it stands, for output.

@@ -1,0 +1,249 @@
+//! `rotorphase simulate CASE --phases … --out DIR`: the full simulation (all rotors and wakes
+//! interacting) at a phase vector: loads, thrust history, wake geometry, ground footprint.
+
+use super::{Failure, common};
+use anyhow::Context;
+use rotorphase::acoustics::ObserverGrid;
+use rotorphase::aero::vortex::{SegmentKind, Termination, VortexOptions, VortexWarning};
+use rotorphase::phasing::{FieldOptions, wrapped_deg};
+use rotorphase::report::svg::{self, Axis, Heatmap, Overlay, Series};
+use rotorphase::report::vtk;
+use rotorphase::simulate::{self, SimulateError};
+use std::io::Write;
+use std::path::PathBuf;
+
+#[derive(Debug, clap::Args)]
+pub struct SimulateArgs {
+    /// Case file (TOML) or shipped case name, e.g. hexa_forward
+    pub case: String,
+    /// Phases ΔΨ_k [deg], one per rotor (default: the case's rig phases, or all zero)
+    #[arg(long, allow_hyphen_values = true)]
+    pub phases: Option<String>,
+    /// Revolution budget; the run stops earlier once the thrust is periodic
+    #[arg(long, default_value_t = VortexOptions::default().max_revolutions)]
+    pub revolutions: usize,
+    /// Rotor turn per time step [deg]; 360/step must be a multiple of the blade count
+    #[arg(long, default_value_t = VortexOptions::default().step_deg)]
+    pub step_deg: f64,
+    /// Ground sector whose mean OASPL is reported (front, port, starboard, custom:…)
+    #[arg(long, default_value = "front")]
+    pub sector: String,
+    /// BPF harmonics kept in the footprint
+    #[arg(long, default_value_t = 20)]
+    pub bpf_harmonics: usize,
+    /// Output directory (created)
+    #[arg(long)]
+    pub out: PathBuf,
+    /// summary.json on stdout as well
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// A JSON number, or null when not finite.
+fn finite(v: f64) -> serde_json::Value {
+    if v.is_finite() { serde_json::json!(v) } else { serde_json::Value::Null }
+}
+
+fn failure(e: SimulateError) -> Failure {
+    match e {
+        SimulateError::Input(_) | SimulateError::Vortex(rotorphase::aero::vortex::VortexError::Options { .. }) => {
+            Failure::bad_input(e)
+        }
+        other => Failure::other(anyhow::Error::new(other)),
+    }
+}
+
+pub fn run(args: SimulateArgs) -> Result<(), Failure> {
+    let case = common::load_case(&args.case)?;
+    let sector = common::sector(&args.sector)?;
+    let (fast, trim) = common::configuration(&case)?;
+    let phases = match (&args.phases, &case.kind) {
+        (Some(text), _) => common::phases(text, fast.rotors(), "--phases")?,
+        (None, rotorphase::case::vehicle::CaseKind::Rig { phases_rad, .. }) => phases_rad.clone(),
+        (None, _) => vec![0.0; fast.rotors()],
+    };
+    let options =
+        VortexOptions { step_deg: args.step_deg, max_revolutions: args.revolutions, ..VortexOptions::default() };
+    std::fs::create_dir_all(&args.out).map_err(|e| Failure::bad_input(format!("{}: {e}", args.out.display())))?;
+    let mut sim = simulate::simulation(&case, &trim, &phases, options).map_err(failure)?;
+    let bar = common::progress(args.json, "full simulation, revolutions");
+    bar.set_length(args.revolutions as u64);
+    let outcome = sim.run(&|rev, _| bar.set_position(rev as u64)).map_err(|e| failure(SimulateError::Vortex(e)))?;
+    bar.finish_and_clear();
+
+    let write = |name: &str, text: String| {
+        std::fs::write(args.out.join(name), text)
+            .map_err(|e| Failure::bad_input(format!("{}: {e}", args.out.join(name).display())))
+    };
+    let to_json = |v: &serde_json::Value| serde_json::to_string_pretty(v).map_err(|e| Failure::other(e.into()));
+
+    // Loads (the acoustic solver's input) and the thrust history.
+    write("loads.json", to_json(&serde_json::to_value(outcome.loads()).map_err(|e| Failure::other(e.into()))?)?)?;
+    let period = std::f64::consts::TAU / fast.loads[0].omega_rad_s;
+    let mut csv = String::from("time_s,revolution");
+    (1..=fast.rotors()).for_each(|k| csv.push_str(&format!(",thrust_rotor{k}_n")));
+    csv.push('\n');
+    for (t, row) in outcome.time_s.iter().zip(&outcome.thrust_history_n) {
+        csv.push_str(&format!("{t:.6},{:.4}", t / period));
+        row.iter().for_each(|v| csv.push_str(&format!(",{v:.4}")));
+        csv.push('\n');
+    }
+    write("thrust_history.csv", csv)?;
+    let series: Vec<Series> = (0..fast.rotors())
+        .map(|k| {
+            let points =
+                outcome.time_s.iter().zip(&outcome.thrust_history_n).map(|(t, r)| (t / period, r[k])).collect();
+            Series::new(format!("rotor {}", k + 1), points)
+        })
+        .collect();
+    write(
+        "thrust_history.svg",
+        svg::line_chart(
+            &format!("{}: rotor thrust from the impulsive start", case.name),
+            &Axis::linear("revolutions"),
+            &Axis::linear("thrust [N]"),
+            &series,
+        ),
+    )?;
+
+    // Wake geometry for ParaView.
+    let segments = sim.segment_list();
+    let ends: Vec<([f64; 3], [f64; 3])> = segments.iter().map(|s| (s.start_m.into(), s.end_m.into())).collect();
+    let kind = |k: SegmentKind| match k {
+        SegmentKind::Bound => 0.0,
+        SegmentKind::Trailed => 1.0,
+        SegmentKind::Shed => 2.0,
+    };
+    write(
+        "wake.vtk",
+        vtk::segments(
+            &format!("rotorphase {} wake, body frame [m]", case.name),
+            &ends,
+            &[
+                ("circulation_m2_s", segments.iter().map(|s| s.circulation_m2_s).collect()),
+                ("core_radius_m", segments.iter().map(|s| s.core_m).collect()),
+                ("rotor", segments.iter().map(|s| (s.rotor + 1) as f64).collect()),
+                ("kind_bound0_trailed1_shed2", segments.iter().map(|s| kind(s.kind)).collect()),
+            ],
+        ),
+    )?;
+
+    // Footprint of the simulated loads beside the fast model's: the thesis ground plane for a
+    // vehicle, the microphone arcs for a rig (no sector there).
+    let full = simulate::full_configuration(&fast, &outcome).map_err(failure)?;
+    let is_rig = matches!(case.kind, rotorphase::case::vehicle::CaseKind::Rig { .. });
+    let ground = if is_rig { ObserverGrid::nasa_arcs() } else { ObserverGrid::thesis_ground() };
+    let field_options = FieldOptions::for_harmonics(args.bpf_harmonics, fast.blades());
+    let sector_used = if is_rig { None } else { Some(&sector) };
+    let cmp = simulate::compare(&fast, &full, &ground, sector_used, &phases, field_options).map_err(failure)?;
+    let mut csv = String::from("x_m,y_m,z_m,full_oaspl_db,fast_oaspl_db,difference_db\n");
+    for (i, p) in ground.points_m.iter().enumerate() {
+        let (a, b) = (cmp.full_db[i], cmp.fast_db[i]);
+        csv.push_str(&format!("{},{},{},{a:.4},{b:.4},{:.4}\n", p.x, p.y, p.z, a - b));
+    }
+    write(if is_rig { "arcs_levels.csv" } else { "ground_footprint.csv" }, csv)?;
+    let dedup = |it: &mut dyn Iterator<Item = f64>| {
+        let mut v: Vec<f64> = it.collect();
+        v.sort_by(f64::total_cmp);
+        v.dedup();
+        v
+    };
+    let xs = dedup(&mut ground.points_m.iter().map(|p| p.x));
+    let ys = dedup(&mut ground.points_m.iter().map(|p| p.y));
+    let map = |values: Vec<f64>, label: &str, diverging: bool| Heatmap {
+        x_m: xs.clone(),
+        y_m: ys.clone(),
+        values,
+        label: label.into(),
+        diverging,
+    };
+    let difference: Vec<f64> = cmp.full_db.iter().zip(&cmp.fast_db).map(|(a, b)| a - b).collect();
+    if !is_rig {
+        write(
+            "ground_footprint.svg",
+            svg::contour_map(
+                &format!("{}: ground OASPL 150 m below, full simulation", case.name),
+                &map(cmp.full_db.clone(), "OASPL [dB]", false),
+                &Overlay::default(),
+            ),
+        )?;
+        write(
+            "ground_difference.svg",
+            svg::contour_map(
+                &format!("{}: full simulation − fast model", case.name),
+                &map(difference, "ΔOASPL [dB]", true),
+                &Overlay::default(),
+            ),
+        )?;
+    }
+
+    let (reason, revolutions, change) = match outcome.termination {
+        Termination::Periodic { revolutions, change } => ("periodic", revolutions, change),
+        Termination::Budget { revolutions, change } => ("budget", revolutions, change),
+    };
+    let rotors: Vec<serde_json::Value> = outcome
+        .rotors
+        .iter()
+        .zip(&fast.loads)
+        .enumerate()
+        .map(|(k, (r, f))| {
+            serde_json::json!({
+                "rotor": k + 1,
+                "thrust_full_n": r.loads.hub.thrust_n,
+                "thrust_fast_n": f.hub.thrust_n,
+                "power_full_w": r.loads.hub.power_w,
+                "power_fast_w": f.hub.power_w,
+            })
+        })
+        .collect();
+    let warnings: Vec<String> = outcome.warnings.iter().map(VortexWarning::to_string).collect();
+    let summary = serde_json::json!({
+        "case": case.name,
+        "phases_deg": wrapped_deg(&phases, fast.blades()),
+        "step_deg": options.step_deg,
+        "termination": reason,
+        "revolutions": revolutions,
+        "last_change": finite(change),
+        "wake_segments": outcome.wake_segments,
+        "rotors": rotors,
+        "sector": if is_rig { serde_json::Value::Null } else { serde_json::json!(args.sector) },
+        "sector_mean_oaspl_full_db": finite(cmp.full_sector_mean_db),
+        "sector_mean_oaspl_fast_db": finite(cmp.fast_sector_mean_db),
+        "warnings": warnings,
+    });
+    write("summary.json", to_json(&summary)?)?;
+
+    let mut out = std::io::stdout().lock();
+    if args.json {
+        serde_json::to_writer(&mut out, &summary).context("writing JSON")?;
+        writeln!(out).context("writing")?;
+        return Ok(());
+    }
+    writeln!(
+        out,
+        "{}: {reason} after {revolutions} revolutions, {} wake segments → {}",
+        case.name,
+        outcome.wake_segments,
+        args.out.display()
+    )
+    .context("writing")?;
+    writeln!(out, "rotor   thrust full [N]   fast [N]").context("writing")?;
+    for (k, (r, f)) in outcome.rotors.iter().zip(&fast.loads).enumerate() {
+        writeln!(out, "{:>5} {:>17.1} {:>10.1}", k + 1, r.loads.hub.thrust_n, f.hub.thrust_n).context("writing")?;
+    }
+    if !is_rig {
+        writeln!(
+            out,
+            "ground sector {}: mean OASPL full {:.2} dB, fast {:.2} dB ({:+.2} dB)",
+            args.sector,
+            cmp.full_sector_mean_db,
+            cmp.fast_sector_mean_db,
+            cmp.full_sector_mean_db - cmp.fast_sector_mean_db
+        )
+        .context("writing")?;
+    }
+    for w in &warnings {
+        writeln!(out, "warning: {w}").context("writing")?;
+    }
+    Ok(())
+}

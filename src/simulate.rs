@@ -1,0 +1,98 @@
+//! The full simulation of a case: `aero::vortex` on the trimmed vehicle (or the fixed-pitch rig)
+//! at a phase vector, and its loads placed for the acoustic solver exactly as the fast model's are.
+//!
+//! This is the confirm step of the pipeline: the same `Placement`, grid and FW-H path as the fast
+//! isolated-rotor configuration, only the loads differ (all rotors and wakes interacting), so the
+//! difference of two maps is the interaction alone.
+
+use crate::acoustics::{ObserverGrid, Sector};
+use crate::aero::OperatingPoint;
+use crate::aero::vortex::{Outcome, Simulation, VortexError, VortexOptions};
+use crate::case::vehicle::{Case, CaseKind};
+use crate::phasing::{Configuration, FieldCache, FieldOptions, PhaseEvaluator, PhasingError, Scratch, Weighting};
+use crate::trim::TrimResult;
+
+#[derive(Debug, thiserror::Error)]
+pub enum SimulateError {
+    #[error(transparent)]
+    Vortex(#[from] VortexError),
+    #[error(transparent)]
+    Phasing(#[from] PhasingError),
+    #[error("{0}")]
+    Input(String),
+}
+
+/// The simulation of `case` at its trim state `trim` (collectives, attitude; rigs: fixed pitch)
+/// with rotor phases `phases_rad`, impulsively started, not yet run.
+pub fn simulation(
+    case: &Case,
+    trim: &TrimResult,
+    phases_rad: &[f64],
+    options: VortexOptions,
+) -> Result<Simulation, SimulateError> {
+    let (hubs, op) = match &case.kind {
+        CaseKind::Vehicle { vehicle, flight, .. } => {
+            (vehicle.hubs.clone(), flight.operating_point(trim.state.pitch_attitude_rad))
+        }
+        CaseKind::Rig { hubs, .. } => (hubs.clone(), OperatingPoint::hover(case.air)),
+    };
+    if phases_rad.len() != hubs.len() {
+        return Err(SimulateError::Input(format!("{} phases for {} rotors", phases_rad.len(), hubs.len())));
+    }
+    Ok(Simulation::for_hubs(&case.rotor, &hubs, &trim.state.collective_rad, phases_rad, &op, options)?)
+}
+
+/// The fast configuration with its loads replaced by the simulated ones (same placement, air).
+pub fn full_configuration(fast: &Configuration, outcome: &Outcome) -> Result<Configuration, SimulateError> {
+    if outcome.rotors.len() != fast.rotors() {
+        return Err(SimulateError::Input(format!(
+            "{} simulated rotors for {} placed ones",
+            outcome.rotors.len(),
+            fast.rotors()
+        )));
+    }
+    Ok(Configuration { loads: outcome.loads(), ..fast.clone() })
+}
+
+/// Levels of the fast and the full model at the same phases on one grid.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Comparison {
+    /// OASPL at every observer, fast model [dB].
+    pub fast_db: Vec<f64>,
+    /// OASPL at every observer, full simulation [dB].
+    pub full_db: Vec<f64>,
+    /// Mean OASPL over the sector's observers, fast and full [dB] (NaN without a sector).
+    pub fast_sector_mean_db: f64,
+    pub full_sector_mean_db: f64,
+}
+
+/// Phase-shifted levels of `fast` and `full` on `grid` at `phases_rad`; sector means over `sector`.
+pub fn compare(
+    fast: &Configuration,
+    full: &Configuration,
+    grid: &ObserverGrid,
+    sector: Option<&Sector>,
+    phases_rad: &[f64],
+    options: FieldOptions,
+) -> Result<Comparison, SimulateError> {
+    let cache = FieldCache::default();
+    let evaluate = |config: &Configuration| -> Result<(Vec<f64>, f64), SimulateError> {
+        let fields = config.fields(grid, options, &cache, &|_, _| {})?;
+        let evaluator = PhaseEvaluator::new(&fields)?;
+        let levels = evaluator.levels_db(phases_rad, Weighting::Flat)?;
+        let mean = match sector {
+            Some(s) => {
+                let indices = s.select(grid);
+                if indices.is_empty() {
+                    return Err(SimulateError::Input("the sector holds no observer of the grid".into()));
+                }
+                evaluator.restrict(&indices).mean_level_db(phases_rad, &mut Scratch::default())?
+            }
+            None => f64::NAN,
+        };
+        Ok((levels, mean))
+    };
+    let (fast_db, fast_sector_mean_db) = evaluate(fast)?;
+    let (full_db, full_sector_mean_db) = evaluate(full)?;
+    Ok(Comparison { fast_db, full_db, fast_sector_mean_db, full_sector_mean_db })
+}
