@@ -1,0 +1,85 @@
+//! Full-simulation cost: the wake sweep (velocity at every wake node from every segment) by the
+//! Barnes–Hut tree against the direct sum as the wake grows (the N log N trend), and one time step
+//! of a hovering rotor with a four-revolution wake at the default settings.
+
+use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
+use nalgebra::Vector3;
+use rayon::prelude::*;
+use rotorphase::aero::OperatingPoint;
+use rotorphase::aero::vortex::{CoreProfile, SegmentGeometry, Simulation, Tree, VortexOptions};
+use rotorphase::case::vehicle::Case;
+use rotorphase::geometry::Hub;
+use std::hint::black_box;
+use std::path::Path;
+
+/// A rotor-like wake of `n` segments: 17 helical filaments contracting and descending, 2 blades.
+fn helical_wake(n: usize) -> Vec<SegmentGeometry> {
+    let per_filament = n / 34;
+    (0..34)
+        .flat_map(|f| {
+            let r0 = 0.3 + 0.7 * (f % 17) as f64 / 16.0;
+            let phase = std::f64::consts::PI * (f / 17) as f64;
+            let point = move |k: usize| {
+                let t = k as f64 * 10f64.to_radians();
+                let r = r0 * (0.78 + 0.22 * (-t / 3.0).exp());
+                Vector3::new(r * (t + phase).cos(), r * (t + phase).sin(), -0.02 * t)
+            };
+            (0..per_filament).map(move |k| SegmentGeometry {
+                start_m: point(k),
+                end_m: point(k + 1),
+                core_m: 0.02,
+                profile: CoreProfile::KaufmannScully,
+            })
+        })
+        .collect()
+}
+
+fn wake_sweep(c: &mut Criterion) {
+    let mut group = c.benchmark_group("wake sweep");
+    group.sample_size(10);
+    for n in [4_080, 16_320, 65_280] {
+        let segments = helical_wake(n);
+        let targets: Vec<Vector3<f64>> = segments.iter().map(|s| s.start_m).collect();
+        let strengths = vec![0.1; segments.len()];
+        let mut tree = Tree::build(segments.clone(), 0.3);
+        tree.set_strengths(&strengths);
+        group.bench_with_input(BenchmarkId::new("tree theta 0.3", n), &n, |b, _| {
+            b.iter(|| {
+                let mut t = Tree::build(black_box(segments.clone()), 0.3);
+                t.set_strengths(&strengths);
+                targets.par_iter().map(|p| t.velocity(p)).collect::<Vec<_>>()
+            })
+        });
+        if n <= 16_320 {
+            group.bench_with_input(BenchmarkId::new("direct", n), &n, |b, _| {
+                b.iter(|| targets.par_iter().map(|p| tree.velocity_direct(p)).collect::<Vec<_>>())
+            });
+        }
+    }
+    group.finish();
+}
+
+fn hover_step(c: &mut Criterion) {
+    let case = Case::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("cases/nasa_single.toml")).unwrap();
+    let op = OperatingPoint::hover(case.air);
+    let hub = Hub { number: 1, azimuth_rad: 0.0, position_m: Vector3::zeros(), rotation: case.rotor.rotation };
+    let options = VortexOptions::default();
+    let mut sim =
+        Simulation::for_hubs(&case.rotor, &[hub], &[case.rotor.collective_rad], &[0.0], &op, options).unwrap();
+    for _ in 0..4 * options.steps_per_revolution() {
+        sim.step().unwrap();
+    }
+    let mut group = c.benchmark_group("full simulation");
+    group.sample_size(10);
+    group.bench_function(format!("hover step, {} segments", sim.wake_segments()), |b| {
+        b.iter(|| {
+            let mut s = sim.clone();
+            s.step().unwrap();
+            s
+        })
+    });
+    group.finish();
+}
+
+criterion_group!(benches, wake_sweep, hover_step);
+criterion_main!(benches);
