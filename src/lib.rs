@@ -11,6 +11,8 @@ pub mod geometry;
 pub mod interp;
 pub mod optim;
 pub mod phasing;
+pub mod pipeline;
 pub mod report;
+pub mod service;
 pub mod trim;
 pub mod validate;

@@ -3,11 +3,11 @@
 
 use super::Failure;
 use indicatif::{ProgressBar, ProgressStyle};
-use rotorphase::acoustics::{HemisphereResolution, ObserverGrid, Sector};
-use rotorphase::aero::Bemt;
+use rotorphase::acoustics::{ObserverGrid, Sector};
 use rotorphase::case::{shipped, vehicle::Case};
 use rotorphase::phasing::{Configuration, FieldCache, FieldOptions, PhaseEvaluator};
-use rotorphase::trim::{TrimError, TrimResult};
+use rotorphase::pipeline::{self, GridSpec, PipelineError, SolvedGrid};
+use rotorphase::trim::TrimResult;
 use std::path::Path;
 
 /// A case file, or the name of a shipped case (`quad_forward`, `nasa_co_90`, …).
@@ -26,10 +26,7 @@ pub fn load_case(spec: &str) -> Result<Case, Failure> {
 
 /// Trim (rigs: fixed pitch) and the isolated solution of every rotor.
 pub fn configuration(case: &Case) -> Result<(Configuration, TrimResult), Failure> {
-    Configuration::from_case(case, &Bemt { options: case.model }).map_err(|e| match e {
-        TrimError::Aero(_) => Failure::other(anyhow::Error::new(e)),
-        other => Failure::bad_input(other),
-    })
+    pipeline::solve(case).map_err(pipeline_failure)
 }
 
 /// A progress bar on stderr, hidden when `quiet` (JSON runs keep stderr for errors only).
@@ -66,36 +63,38 @@ pub fn evaluator(
     PhaseEvaluator::new(&fields).map_err(Failure::bad_input)
 }
 
-/// `ground` (thesis plane, 450 × 300 m at 150 m, 5 m) or `hemisphere` (14.5 m, 5° × 5°).
-pub fn grid(name: &str) -> Result<ObserverGrid, Failure> {
-    match name {
-        "ground" => Ok(ObserverGrid::thesis_ground()),
-        "hemisphere" => Ok(ObserverGrid::hemisphere(14.5, HemisphereResolution::DEFAULT).expect("fixed layout")),
-        other => Err(Failure::bad_input(format!("--grid {other}: expected ground or hemisphere"))),
-    }
+/// `ground[:SPACING_M]` (thesis plane, 450 × 300 m at 150 m, 5 m) or `hemisphere[:STEP_DEG]`
+/// (14.5 m, 5° × 5°).
+pub fn grid(text: &str) -> Result<GridSpec, Failure> {
+    GridSpec::parse(text).map_err(|e| Failure::bad_input(format!("--grid: {e}")))
 }
 
 /// `front`, `port`, `starboard`, or `custom:CENTRE_DEG:HALF_WIDTH_DEG:RADIUS_M`.
 pub fn sector(spec: &str) -> Result<Sector, Failure> {
-    if let Some(s) = Sector::named(spec) {
-        return Ok(s);
-    }
-    let bad = || {
-        Failure::bad_input(format!(
-            "--sector {spec}: expected front, port, starboard or custom:CENTRE_DEG:HALF_WIDTH_DEG:RADIUS_M"
-        ))
-    };
-    let parts: Vec<&str> = spec.strip_prefix("custom:").ok_or_else(bad)?.split(':').collect();
-    let numbers: Vec<f64> =
-        parts.iter().map(|p| p.trim().parse::<f64>()).collect::<Result<_, _>>().map_err(|_| bad())?;
-    match numbers[..] {
-        [centre_deg, half_width_deg, radius_m]
-            if centre_deg.is_finite() && half_width_deg > 0.0 && half_width_deg <= 180.0 && radius_m > 0.0 =>
-        {
-            Ok(Sector { centre_deg, half_width_deg, radius_m })
-        }
-        _ => Err(bad()),
-    }
+    pipeline::parse_sector(spec).map_err(|e| Failure::bad_input(format!("--sector: {e}")))
+}
+
+/// Exit code 2 for rejected input, 1 for a failed computation.
+pub fn pipeline_failure(e: PipelineError) -> Failure {
+    if e.is_bad_input() { Failure::bad_input(e) } else { Failure::other(anyhow::Error::new(e)) }
+}
+
+/// The rotor fields of a configuration on the grid of `spec` and their evaluator.
+pub fn solved_grid(
+    config: &Configuration,
+    spec: GridSpec,
+    options: FieldOptions,
+    cache: &FieldCache,
+    quiet: bool,
+) -> Result<SolvedGrid, Failure> {
+    let bar = progress(quiet, &format!("rotor fields on the {} grid", spec.name()));
+    let solved = SolvedGrid::build(config, spec, options, cache, &|done, total| {
+        bar.set_length(total as u64);
+        bar.set_position(done as u64);
+    })
+    .map_err(pipeline_failure)?;
+    bar.finish_and_clear();
+    Ok(solved)
 }
 
 /// A comma-separated phase vector in degrees with one value per rotor → radians.

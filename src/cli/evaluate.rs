@@ -21,7 +21,7 @@ pub struct EvaluateArgs {
     /// front, port, starboard or custom:CENTRE_DEG:HALF_WIDTH_DEG:RADIUS_M
     #[arg(long, default_value = "front")]
     pub sector: String,
-    /// ground or hemisphere
+    /// ground[:SPACING_M] (default 5 m) or hemisphere[:STEP_DEG] (default 5°)
     #[arg(long, default_value = "ground")]
     pub grid: String,
     /// BPF harmonics kept
@@ -72,7 +72,7 @@ pub struct BatchResult {
 
 pub fn run(args: EvaluateArgs) -> Result<(), Failure> {
     let case = common::load_case(&args.case)?;
-    let grid = common::grid(&args.grid)?;
+    let grid = common::grid(&args.grid)?.build().map_err(common::pipeline_failure)?;
     let sector = common::sector(&args.sector)?;
     let (config, _) = common::configuration(&case)?;
     let options = FieldOptions::for_harmonics(args.bpf_harmonics, config.blades());

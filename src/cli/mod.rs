@@ -9,6 +9,7 @@ mod fwh;
 mod optimise;
 mod plots;
 mod run;
+mod serve;
 mod trim;
 mod validate;
 
@@ -38,6 +39,10 @@ pub enum Command {
     Run(run::RunArgs),
     /// Reproduce a validation experiment: `nasa`, the dual-rotor phase-synchronisation rig
     Validate(validate::ValidateArgs),
+    /// The HTTP service: cached solutions, evaluations, optimisation jobs
+    Serve(serve::ServeArgs),
+    /// The service's OpenAPI description (YAML, as in api/openapi.yaml) on stdout
+    Openapi,
 }
 
 /// A failed run: the one-line message for stderr and the process exit code.
@@ -71,5 +76,7 @@ pub fn run(cli: Cli) -> Result<(), Failure> {
         Command::Validate(args) => validate::run(args),
         Command::Run(args) => run::run(args),
         Command::Optimise(args) => optimise::run(args),
+        Command::Serve(args) => serve::run(args),
+        Command::Openapi => serve::openapi(),
     }
 }

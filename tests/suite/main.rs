@@ -10,5 +10,6 @@ mod invariants;
 mod nasa;
 mod optim;
 mod phasing;
+mod service;
 mod trim;
 mod util;

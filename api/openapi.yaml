@@ -1,0 +1,1480 @@
+openapi: 3.1.0
+info:
+  title: rotorphase
+  description: 'Tonal noise of multirotors and the rotor phases that steer it: cached solutions, acoustic evaluations and optimisation jobs. Every error is an RFC 9457 problem document.'
+  license:
+    name: ''
+  version: 0.1.0
+paths:
+  /healthz:
+    get:
+      tags:
+      - operations
+      summary: 'Liveness: the process answers.'
+      operationId: healthz
+      responses:
+        '200':
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Health'
+  /metrics:
+    get:
+      tags:
+      - operations
+      summary: Prometheus metrics (text exposition format).
+      operationId: metrics_text
+      responses:
+        '200':
+          description: Metrics
+          content:
+            text/plain:
+              schema:
+                type: string
+  /readyz:
+    get:
+      tags:
+      - operations
+      summary: 'Readiness: the store answers and its migrations are applied.'
+      operationId: readyz
+      responses:
+        '200':
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Health'
+        '503':
+          description: Store unreachable or not migrated
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+  /v1/cases:
+    get:
+      tags:
+      - cases
+      summary: The shipped cases.
+      operationId: list_cases
+      responses:
+        '200':
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/CaseList'
+  /v1/cases/{name}:
+    get:
+      tags:
+      - cases
+      summary: One shipped case with its TOML text.
+      operationId: get_case
+      parameters:
+      - name: name
+        in: path
+        description: Shipped case name, e.g. quad_forward
+        required: true
+        schema:
+          type: string
+      responses:
+        '200':
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/CaseDetail'
+        '400':
+          description: Malformed path
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '404':
+          description: No such case
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+  /v1/jobs:
+    get:
+      tags:
+      - jobs
+      summary: The jobs, oldest first, optionally in one state.
+      operationId: list_jobs
+      parameters:
+      - name: state
+        in: query
+        description: Only jobs in this state.
+        required: false
+        schema:
+          $ref: '#/components/schemas/JobState'
+      - name: page_size
+        in: query
+        description: Items per page, 1 to 100 (default 20).
+        required: false
+        schema:
+          type: integer
+          format: int32
+          minimum: 0
+      - name: page_token
+        in: query
+        description: The `next_page_token` of the previous page.
+        required: false
+        schema:
+          type: string
+      responses:
+        '200':
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/JobList'
+        '400':
+          description: Bad state, page_size or page_token
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+    post:
+      tags:
+      - jobs
+      summary: |-
+        Submits an optimisation: 202 with its `Location`. With an `Idempotency-Key`, the same key and
+        body give the same job; the same key with another body is refused (422).
+      operationId: create_job
+      parameters:
+      - name: Idempotency-Key
+        in: header
+        description: 'Makes retries safe: same key and body, same job'
+        required: false
+        schema:
+          type:
+          - string
+          - 'null'
+      requestBody:
+        content:
+          application/json:
+            schema:
+              $ref: '#/components/schemas/JobRequest'
+        required: true
+      responses:
+        '202':
+          description: Queued (or the job of this idempotency key)
+          headers:
+            Location:
+              schema:
+                type: string
+              description: The job
+            Retry-After:
+              schema:
+                type: integer
+                format: int64
+                minimum: 0
+              description: Seconds
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/JobView'
+        '400':
+          description: Malformed JSON
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '401':
+          description: Missing or wrong bearer token
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '413':
+          description: Body too large
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '415':
+          description: Not JSON
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '422':
+          description: Invalid request, or an idempotency key reused with another body
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '429':
+          description: The queue is full
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+                format: int64
+                minimum: 0
+              description: Seconds
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+      security:
+      - bearer: []
+  /v1/jobs/{id}:
+    get:
+      tags:
+      - jobs
+      summary: State, progress (evaluations done and budget) and best so far; `ETag` for conditional polls.
+      operationId: get_job
+      parameters:
+      - name: id
+        in: path
+        description: Job id
+        required: true
+        schema:
+          type: string
+      - name: If-None-Match
+        in: header
+        description: 'An ETag of this job: 304 while unchanged'
+        required: false
+        schema:
+          type:
+          - string
+          - 'null'
+      responses:
+        '200':
+          headers:
+            ETag:
+              schema:
+                type: string
+              description: Changes with every change of the job
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/JobView'
+        '304':
+          description: Unchanged since the given ETag
+        '400':
+          description: Malformed path
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '404':
+          description: No such job
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+    delete:
+      tags:
+      - jobs
+      summary: Deletes a finished job with its trials and result.
+      operationId: delete_job
+      parameters:
+      - name: id
+        in: path
+        description: Job id
+        required: true
+        schema:
+          type: string
+      responses:
+        '204':
+          description: Deleted
+        '400':
+          description: Malformed path
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '401':
+          description: Missing or wrong bearer token
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '404':
+          description: No such job
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '409':
+          description: The job is not finished
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+      security:
+      - bearer: []
+  /v1/jobs/{id}/cancel:
+    post:
+      tags:
+      - jobs
+      summary: |-
+        Cancels a job: a queued job at once (200), a running one after its current batch (202,
+        `cancelling`, then `cancelled` with the best so far as its result).
+      operationId: cancel_job
+      parameters:
+      - name: id
+        in: path
+        description: Job id
+        required: true
+        schema:
+          type: string
+      responses:
+        '200':
+          description: Cancelled
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/JobView'
+        '202':
+          description: Cancelling
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/JobView'
+        '400':
+          description: Malformed path
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '401':
+          description: Missing or wrong bearer token
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '404':
+          description: No such job
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '409':
+          description: The job has finished
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+      security:
+      - bearer: []
+  /v1/jobs/{id}/events:
+    get:
+      tags:
+      - jobs
+      summary: |-
+        Server-sent events: `job` with the job's state document on every change; the stream ends when
+        the job is final or the server stops.
+      operationId: job_events
+      parameters:
+      - name: id
+        in: path
+        description: Job id
+        required: true
+        schema:
+          type: string
+      responses:
+        '200':
+          description: An event stream of JobView documents
+          content:
+            text/event-stream:
+              schema:
+                type: string
+        '400':
+          description: Malformed path
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '404':
+          description: No such job
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+  /v1/jobs/{id}/result:
+    get:
+      tags:
+      - jobs
+      summary: 'The result of a succeeded (or cancelled) job: best phases, fast and confirmed values, history.'
+      operationId: job_result
+      parameters:
+      - name: id
+        in: path
+        description: Job id
+        required: true
+        schema:
+          type: string
+      responses:
+        '200':
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/OptimiseReport'
+        '400':
+          description: Malformed path
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '404':
+          description: No such job
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '409':
+          description: Not finished, failed, or cancelled before any evaluation
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+  /v1/jobs/{id}/trials:
+    get:
+      tags:
+      - jobs
+      summary: Trials after evaluation `after`, in order (incremental polling for dashboards).
+      operationId: job_trials
+      parameters:
+      - name: id
+        in: path
+        description: Job id
+        required: true
+        schema:
+          type: string
+      - name: after
+        in: query
+        description: Only trials with a larger evaluation number (default 0).
+        required: false
+        schema:
+          type: integer
+          format: int64
+          minimum: 0
+      - name: limit
+        in: query
+        description: Most trials returned, 1 to 10 000 (default 1000).
+        required: false
+        schema:
+          type: integer
+          format: int32
+          minimum: 0
+      responses:
+        '200':
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/TrialPage'
+        '400':
+          description: Malformed path or query
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '404':
+          description: No such job
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+  /v1/solutions:
+    get:
+      tags:
+      - solutions
+      summary: The solutions, oldest first.
+      operationId: list_solutions
+      parameters:
+      - name: page_size
+        in: query
+        description: Items per page, 1 to 100 (default 20).
+        required: false
+        schema:
+          type: integer
+          format: int32
+          minimum: 0
+      - name: page_token
+        in: query
+        description: The `next_page_token` of the previous page.
+        required: false
+        schema:
+          type: string
+      responses:
+        '200':
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/SolutionList'
+        '400':
+          description: Bad page_size or page_token
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+    post:
+      tags:
+      - solutions
+      summary: |-
+        Trims the case and builds its isolated-rotor solutions and rotor fields: 200 with the cached
+        solution when it exists, else 202 and its `Location` (poll it until `ready`).
+      operationId: create_solution
+      requestBody:
+        content:
+          application/json:
+            schema:
+              $ref: '#/components/schemas/SolutionRequest'
+        required: true
+      responses:
+        '200':
+          description: The solution exists
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/SolutionView'
+        '202':
+          description: Being built
+          headers:
+            Location:
+              schema:
+                type: string
+              description: The solution
+            Retry-After:
+              schema:
+                type: integer
+                format: int64
+                minimum: 0
+              description: Seconds
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/SolutionView'
+        '400':
+          description: Malformed JSON
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '401':
+          description: Missing or wrong bearer token
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '413':
+          description: Body too large
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '415':
+          description: Not JSON
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '422':
+          description: Invalid case, grid or harmonics
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+      security:
+      - bearer: []
+  /v1/solutions/{id}:
+    get:
+      tags:
+      - solutions
+      summary: 'One solution: status, trim state, per-rotor loads, grids.'
+      operationId: get_solution
+      parameters:
+      - name: id
+        in: path
+        description: Solution id
+        required: true
+        schema:
+          type: string
+      responses:
+        '200':
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/SolutionView'
+        '400':
+          description: Malformed path
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '404':
+          description: No such solution
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+    delete:
+      tags:
+      - solutions
+      summary: Deletes a solution and its cache; refused while it is built or used by a live job.
+      operationId: delete_solution
+      parameters:
+      - name: id
+        in: path
+        description: Solution id
+        required: true
+        schema:
+          type: string
+      responses:
+        '204':
+          description: Deleted
+        '400':
+          description: Malformed path
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '401':
+          description: Missing or wrong bearer token
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '404':
+          description: No such solution
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '409':
+          description: Being built or used by a live job
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+      security:
+      - bearer: []
+  /v1/solutions/{id}/evaluations:
+    post:
+      tags:
+      - solutions
+      summary: Metrics of one or many phase vectors by phase superposition (synchronous).
+      operationId: evaluate
+      parameters:
+      - name: id
+        in: path
+        description: Solution id
+        required: true
+        schema:
+          type: string
+      requestBody:
+        content:
+          application/json:
+            schema:
+              $ref: '#/components/schemas/EvaluationRequest'
+        required: true
+      responses:
+        '200':
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/EvaluationResponse'
+        '400':
+          description: Malformed JSON or path
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '404':
+          description: No such solution
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '409':
+          description: The solution is being built or failed
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '413':
+          description: Body too large
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '415':
+          description: Not JSON
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '422':
+          description: Bad grid, sector, phase vectors or limits
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+components:
+  schemas:
+    CaseDetail:
+      allOf:
+      - $ref: '#/components/schemas/CaseSummary'
+      - type: object
+        required:
+        - toml
+        properties:
+          toml:
+            type: string
+            description: The case file (TOML), units in every key.
+    CaseList:
+      type: object
+      required:
+      - cases
+      properties:
+        cases:
+          type: array
+          items:
+            $ref: '#/components/schemas/CaseSummary'
+    CaseSummary:
+      type: object
+      required:
+      - name
+      - description
+      - kind
+      - rotors
+      - blades
+      properties:
+        name:
+          type: string
+        description:
+          type: string
+        kind:
+          type: string
+          description: '`vehicle` (trimmed in level flight) or `rig` (fixed pitch, hover).'
+        rotors:
+          type: integer
+          minimum: 0
+        blades:
+          type: integer
+          minimum: 0
+    Confirmation:
+      type: object
+      description: The best phases re-evaluated by the most faithful model available, beside the fast value.
+      required:
+      - model
+      - sector_observers
+      - fast_sector_mean_oaspl_db
+      - confirmed_sector_mean_oaspl_db
+      - difference_db
+      properties:
+        model:
+          type: string
+          description: The model of the confirmed value.
+        sector_observers:
+          type: integer
+          minimum: 0
+        fast_sector_mean_oaspl_db:
+          type: number
+          format: double
+          description: Phase superposition of the cached fields (f32 harmonics), the optimiser's objective [dB].
+        confirmed_sector_mean_oaspl_db:
+          type: number
+          format: double
+          description: The confirming model [dB].
+        difference_db:
+          type: number
+          format: double
+          description: Confirmed minus fast [dB].
+    EvaluationRequest:
+      type: object
+      description: Phase vectors to evaluate on one grid of a solution, and what to report.
+      required:
+      - phases_deg
+      properties:
+        grid:
+          type:
+          - string
+          - 'null'
+          description: '`ground` or `hemisphere` (default: the solution''s first grid).'
+        sector:
+          type:
+          - string
+          - 'null'
+          description: '`front`, `port`, `starboard` or `custom:CENTRE_DEG:HALF_WIDTH_DEG:RADIUS_M` (default front).'
+        phases_deg:
+          type: array
+          items:
+            type: array
+            items:
+              type: number
+              format: double
+          description: |-
+            One or many phase vectors [deg], one value per rotor (rotor 1 is the reference); at most
+            1000 per request.
+        grid_metrics:
+          type: boolean
+          description: Also max, min, mean OASPL over the grid, mean dB(A), sound power (closed grids).
+        map:
+          type: boolean
+          description: Also the OASPL at every observer (at most 16 phase vectors).
+        spectra_at:
+          type: array
+          items:
+            type: integer
+            format: int32
+            minimum: 0
+          description: Also the spectra at these observer indices (at most 16 observers and 16 phase vectors).
+      additionalProperties: false
+    EvaluationResponse:
+      type: object
+      required:
+      - solution_id
+      - grid
+      - sector
+      - observers
+      - sector_observers
+      - baseline_sector_mean_oaspl_db
+      - truncation_loss
+      - results
+      properties:
+        solution_id:
+          type: string
+        grid:
+          type: string
+        sector:
+          type: string
+        observers:
+          type: integer
+          minimum: 0
+        sector_observers:
+          type: integer
+          minimum: 0
+        baseline_sector_mean_oaspl_db:
+          type: number
+          format: double
+          description: 'Unsynchronised: per observer the incoherent sum of the rotors'' mean squares.'
+        truncation_loss:
+          type: number
+          format: double
+          description: Largest share of any rotor's mean square outside the kept harmonics [-].
+        results:
+          type: array
+          items:
+            $ref: '#/components/schemas/Metrics'
+    GridMetrics:
+      type: object
+      required:
+      - max_oaspl_db
+      - min_oaspl_db
+      - mean_oaspl_db
+      - mean_oaspl_a_db
+      properties:
+        max_oaspl_db:
+          type: number
+          format: double
+        min_oaspl_db:
+          type: number
+          format: double
+        mean_oaspl_db:
+          type: number
+          format: double
+        mean_oaspl_a_db:
+          type: number
+          format: double
+        sound_power_w:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: Closed grids only (the hemisphere) [W].
+    GridSpec:
+      oneOf:
+      - type: object
+        description: The thesis ground plane, 450 m × 300 m, 150 m below; `spacing_m` 5 gives 91 × 61 points.
+        required:
+        - kind
+        properties:
+          spacing_m:
+            type: number
+            format: double
+            description: Point spacing [m], 5 to 150 (default 5).
+          kind:
+            type: string
+            enum:
+            - ground
+      - type: object
+        description: The 14.5 m hemisphere below the vehicle; `step_deg` 5 gives 19 rings × 72 meridians.
+        required:
+        - kind
+        properties:
+          step_deg:
+            type: number
+            format: double
+            description: Ring and meridian spacing [deg], a divisor of 90 between 5 and 45 (default 5).
+          kind:
+            type: string
+            enum:
+            - hemisphere
+      description: An observer grid moving with the vehicle, by kind and resolution.
+    Health:
+      type: object
+      required:
+      - status
+      properties:
+        status:
+          type: string
+          description: '`ok`.'
+    HistoryEntry:
+      type: object
+      required:
+      - evaluation
+      - phases_deg
+      properties:
+        evaluation:
+          type: integer
+          minimum: 0
+        phases_deg:
+          type: array
+          items:
+            type: number
+            format: double
+        value_db:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: null when the evaluation failed.
+    JobBest:
+      type: object
+      required:
+      - sector_mean_oaspl_db
+      - phases_deg
+      properties:
+        sector_mean_oaspl_db:
+          type: number
+          format: double
+        phases_deg:
+          type: array
+          items:
+            type: number
+            format: double
+    JobList:
+      type: object
+      required:
+      - jobs
+      properties:
+        jobs:
+          type: array
+          items:
+            $ref: '#/components/schemas/JobView'
+        next_page_token:
+          type:
+          - string
+          - 'null'
+          description: Pass as `page_token` for the next page; absent on the last.
+    JobProgress:
+      type: object
+      required:
+      - evaluations
+      - budget
+      properties:
+        evaluations:
+          type: integer
+          format: int64
+        budget:
+          type: integer
+          format: int64
+    JobRequest:
+      type: object
+      description: |-
+        An optimisation: the solution (or a case to build it from), the sector, the method and its
+        budget and seed.
+      properties:
+        solution_id:
+          type:
+          - string
+          - 'null'
+          description: A solution made before; give this, `case` or `case_toml`.
+        case:
+          type:
+          - string
+          - 'null'
+          description: A shipped case, solved (and cached) first.
+        case_toml:
+          type:
+          - string
+          - 'null'
+          description: An inline case file (TOML text), solved (and cached) first.
+        grids:
+          type:
+          - array
+          - 'null'
+          items:
+            $ref: '#/components/schemas/GridSpec'
+          description: 'With `case`/`case_toml`: the grids of the solution (default: the 5 m ground plane).'
+        bpf_harmonics:
+          type:
+          - integer
+          - 'null'
+          format: int32
+          description: 'With `case`/`case_toml`: BPF harmonics kept (default 20).'
+          minimum: 0
+        grid:
+          type:
+          - string
+          - 'null'
+          description: 'The grid of the objective, `ground` or `hemisphere` (default: the solution''s first grid).'
+        sector:
+          type:
+          - string
+          - 'null'
+          description: '`front`, `port`, `starboard` or `custom:CENTRE_DEG:HALF_WIDTH_DEG:RADIUS_M` (default front).'
+        method:
+          type:
+          - string
+          - 'null'
+          description: gp (default), rbf, random, de, exhaustive or multistart.
+        budget:
+          type:
+          - integer
+          - 'null'
+          format: int64
+          description: |-
+            Most evaluations (default: gp/rbf 15·(N−1), random/de 1000·(N−1), exhaustive the 2° grid,
+            multistart 100 000); at most 500 for gp/rbf and 1 000 000 otherwise.
+          minimum: 0
+        seed:
+          type:
+          - integer
+          - 'null'
+          format: int64
+          description: 'Seed of every random choice (default 0): the same seed gives the same history.'
+          minimum: 0
+        batch:
+          type:
+          - integer
+          - 'null'
+          format: int32
+          description: Points per surrogate or random iteration, 1 to 64 (default 1).
+          minimum: 0
+        phase_error_deg:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: 'Phase-controller error σ [deg]: adds the robustness block.'
+        samples:
+          type:
+          - integer
+          - 'null'
+          format: int32
+          description: Monte Carlo samples of the robustness block, 1 to 100 000 (default 2000).
+          minimum: 0
+        confirm:
+          type:
+          - boolean
+          - 'null'
+          description: Re-evaluate the best phases with the direct time-domain FW-H of the assembled configuration.
+      additionalProperties: false
+    JobState:
+      type: string
+      description: States of a job; `queued`, `running` and `cancelling` are live, the rest final.
+      enum:
+      - queued
+      - running
+      - cancelling
+      - succeeded
+      - failed
+      - cancelled
+    JobView:
+      type: object
+      required:
+      - id
+      - state
+      - solution_id
+      - grid
+      - sector
+      - method
+      - seed
+      - confirm
+      - progress
+      - attempts
+      - created_at_ms
+      - updated_at_ms
+      properties:
+        id:
+          type: string
+        state:
+          $ref: '#/components/schemas/JobState'
+        solution_id:
+          type: string
+        grid:
+          type: string
+        sector:
+          type: string
+        method:
+          type: string
+        seed:
+          type: integer
+          format: int64
+          minimum: 0
+        confirm:
+          type: boolean
+        progress:
+          $ref: '#/components/schemas/JobProgress'
+        best:
+          oneOf:
+          - $ref: '#/components/schemas/JobBest'
+            description: Best so far.
+          - type: 'null'
+        error:
+          type:
+          - string
+          - 'null'
+          description: Why the job failed.
+        attempts:
+          type: integer
+          format: int64
+          description: Starts by a worker; above 1 after a resume.
+        created_at_ms:
+          type: integer
+          format: int64
+        updated_at_ms:
+          type: integer
+          format: int64
+    Metrics:
+      type: object
+      description: The metrics of one phase vector (field names are a contract).
+      required:
+      - phases_deg
+      - sector_mean_oaspl_db
+      properties:
+        phases_deg:
+          type: array
+          items:
+            type: number
+            format: double
+          description: Wrapped to [−180°/B, 180°/B).
+        sector_mean_oaspl_db:
+          type: number
+          format: double
+        grid:
+          oneOf:
+          - $ref: '#/components/schemas/GridMetrics'
+            description: Grid-wide figures, when asked for.
+          - type: 'null'
+        oaspl_map_db:
+          type:
+          - array
+          - 'null'
+          items:
+            type: number
+            format: double
+          description: OASPL at every observer of the grid [dB], when asked for.
+        spectra:
+          type: array
+          items:
+            $ref: '#/components/schemas/Spectrum'
+    OptimiseReport:
+      type: object
+      description: |-
+        The optimisation result (field names are a contract of `rotorphase optimise --json` and of the
+        service's job result).
+      required:
+      - case
+      - grid
+      - sector
+      - sector_observers
+      - method
+      - seed
+      - budget
+      - best_phases_deg
+      - sector_mean_oaspl_db
+      - baseline_sector_mean_oaspl_db
+      - reduction_db
+      - evaluations
+      - termination
+      - history
+      - warnings
+      properties:
+        case:
+          type: string
+        grid:
+          type: string
+        sector:
+          type: string
+        sector_observers:
+          type: integer
+          minimum: 0
+        method:
+          type: string
+        seed:
+          type: integer
+          format: int64
+          minimum: 0
+        budget:
+          type: integer
+          minimum: 0
+        best_phases_deg:
+          type: array
+          items:
+            type: number
+            format: double
+          description: One per rotor, rotor 1 = 0, wrapped to [−180°/B, 180°/B).
+        sector_mean_oaspl_db:
+          type: number
+          format: double
+        baseline_sector_mean_oaspl_db:
+          type: number
+          format: double
+          description: 'Unsynchronised: per observer the incoherent sum of the rotors'' mean squares.'
+        reduction_db:
+          type: number
+          format: double
+          description: Baseline minus optimum [dB].
+        evaluations:
+          type: integer
+          minimum: 0
+        termination:
+          type: string
+        history:
+          type: array
+          items:
+            $ref: '#/components/schemas/HistoryEntry'
+        warnings:
+          type: array
+          items:
+            type: string
+          description: Non-fatal findings of the optimiser and of a resumed run.
+        robustness:
+          oneOf:
+          - $ref: '#/components/schemas/Robustness'
+          - type: 'null'
+        confirmation:
+          oneOf:
+          - $ref: '#/components/schemas/Confirmation'
+          - type: 'null'
+    Problem:
+      type: object
+      description: An RFC 9457 problem document.
+      required:
+      - type
+      - title
+      - status
+      - detail
+      properties:
+        type:
+          type: string
+          description: Stable identifier of the error class, e.g. `urn:rotorphase:problem:not-found`.
+        title:
+          type: string
+          description: Short summary of the class.
+        status:
+          type: integer
+          format: int32
+          description: The HTTP status code.
+          minimum: 0
+        detail:
+          type: string
+          description: What went wrong with this request.
+    Robustness:
+      type: object
+      description: Sector mean OASPL under controller error, seeded Monte Carlo (seed = the run's seed).
+      required:
+      - phase_error_deg
+      - samples
+      - optimum_mean_db
+      - optimum_p90_db
+      - baseline_mean_db
+      - baseline_p90_db
+      properties:
+        phase_error_deg:
+          type: number
+          format: double
+        samples:
+          type: integer
+          minimum: 0
+        optimum_mean_db:
+          type: number
+          format: double
+          description: Every rotor's phase off by an independent N(0, σ²) error from the optimum.
+        optimum_p90_db:
+          type: number
+          format: double
+        baseline_mean_db:
+          type: number
+          format: double
+          description: |-
+            Every rotor's phase independent and uniform: the unsynchronised controller. Its mean of dB
+            values lies below `baseline_sector_mean_oaspl_db`, the dB of the mean squares (Jensen).
+        baseline_p90_db:
+          type: number
+          format: double
+    SolutionList:
+      type: object
+      required:
+      - solutions
+      properties:
+        solutions:
+          type: array
+          items:
+            $ref: '#/components/schemas/SolutionView'
+        next_page_token:
+          type:
+          - string
+          - 'null'
+          description: Pass as `page_token` for the next page; absent on the last.
+    SolutionRequest:
+      type: object
+      description: A case by shipped name or inline TOML, with the grids and harmonics to build.
+      properties:
+        case:
+          type:
+          - string
+          - 'null'
+          description: A shipped case (`GET /v1/cases`); give this or `case_toml`.
+        case_toml:
+          type:
+          - string
+          - 'null'
+          description: An inline case file (TOML text); give this or `case`.
+        grids:
+          type:
+          - array
+          - 'null'
+          items:
+            $ref: '#/components/schemas/GridSpec'
+          description: 'Grids to build the rotor fields on, at most one per kind (default: the 5 m ground plane).'
+        bpf_harmonics:
+          type:
+          - integer
+          - 'null'
+          format: int32
+          description: BPF harmonics kept, 1 to 40 (default 20).
+          minimum: 0
+      additionalProperties: false
+    SolutionStatus:
+      type: string
+      description: Build state of a solution.
+      enum:
+      - building
+      - ready
+      - failed
+    SolutionView:
+      type: object
+      required:
+      - id
+      - case
+      - status
+      - created_at_ms
+      - updated_at_ms
+      properties:
+        id:
+          type: string
+          description: Content hash of the validated case, grids, harmonics and model version.
+        case:
+          type: string
+        status:
+          $ref: '#/components/schemas/SolutionStatus'
+        summary:
+          type:
+          - object
+          - 'null'
+          description: 'Trim state, per-rotor loads, grids: once ready.'
+        error:
+          type:
+          - string
+          - 'null'
+          description: Why the build failed.
+        created_at_ms:
+          type: integer
+          format: int64
+        updated_at_ms:
+          type: integer
+          format: int64
+    Spectrum:
+      type: object
+      description: The kept harmonics at one observer.
+      required:
+      - observer
+      - position_m
+      - frequency_hz
+      - spl_db
+      properties:
+        observer:
+          type: integer
+          minimum: 0
+        position_m:
+          type: array
+          items:
+            type: number
+            format: double
+        frequency_hz:
+          type: array
+          items:
+            type: number
+            format: double
+        spl_db:
+          type: array
+          items:
+            type: number
+            format: double
+          description: 20·log10(|2P_n|/√2 / 20 µPa) per kept order [dB].
+    TrialPage:
+      type: object
+      required:
+      - job_id
+      - trials
+      - next_after
+      - state
+      properties:
+        job_id:
+          type: string
+        trials:
+          type: array
+          items:
+            $ref: '#/components/schemas/TrialView'
+        next_after:
+          type: integer
+          format: int64
+          description: Pass as `after` for the next trials.
+        state:
+          $ref: '#/components/schemas/JobState'
+    TrialView:
+      type: object
+      required:
+      - evaluation
+      - iteration
+      - phases_deg
+      properties:
+        evaluation:
+          type: integer
+          format: int64
+        iteration:
+          type: integer
+          format: int64
+        phases_deg:
+          type: array
+          items:
+            type: number
+            format: double
+          description: The full phase vector, rotor 1 = 0 [deg].
+        value_db:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: Sector mean OASPL; null when the evaluation failed.
+        error:
+          type:
+          - string
+          - 'null'
+  securitySchemes:
+    bearer:
+      type: http
+      scheme: bearer
+tags:
+- name: cases
+  description: The shipped case files
+- name: solutions
+  description: Cached isolated-rotor solutions and their rotor fields
+- name: jobs
+  description: Phase optimisation jobs
+- name: operations
+  description: Health, readiness, metrics

@@ -1,0 +1,117 @@
+//! `rotorphase serve [--addr 127.0.0.1:8080] [--database URL]`: the HTTP service, and
+//! `rotorphase openapi`: its OpenAPI description (the source of `api/openapi.yaml`).
+
+use super::Failure;
+use anyhow::Context;
+use rotorphase::service::{self, Config, Limits};
+use std::net::SocketAddr;
+use std::path::PathBuf;
+use std::time::Duration;
+
+#[derive(Debug, clap::Args)]
+pub struct ServeArgs {
+    /// Address to listen on; port 0 picks a free port (printed on stdout)
+    #[arg(long, default_value = "127.0.0.1:8080")]
+    pub addr: SocketAddr,
+    /// sqlite://PATH (created when missing) or postgres://USER@HOST/DB
+    #[arg(long, default_value = "sqlite://rotorphase.db")]
+    pub database: String,
+    /// Directory of the solution cache files [default: rotorphase-cache beside an SQLite database,
+    /// else in the working directory]
+    #[arg(long)]
+    pub cache_dir: Option<PathBuf>,
+    /// File holding the bearer token of the mutating routes (else the ROTORPHASE_TOKEN variable)
+    #[arg(long)]
+    pub token_file: Option<PathBuf>,
+    /// Require the token on the read routes too
+    #[arg(long)]
+    pub protect_reads: bool,
+    /// Jobs running at once
+    #[arg(long, default_value_t = Limits::default().job_workers)]
+    pub job_workers: usize,
+    /// Jobs waiting in the queue before submissions get 429
+    #[arg(long, default_value_t = Limits::default().max_queued_jobs)]
+    pub max_queued_jobs: usize,
+    /// Largest request body [bytes]
+    #[arg(long, default_value_t = Limits::default().max_body_bytes)]
+    pub max_body_bytes: usize,
+    /// In-memory solution cache [MiB]
+    #[arg(long, default_value_t = Limits::default().cache_bytes >> 20)]
+    pub cache_mib: usize,
+    /// Time allowed for one request [s]
+    #[arg(long, default_value_t = Limits::default().request_timeout.as_secs())]
+    pub request_timeout_s: u64,
+}
+
+fn token(args: &ServeArgs) -> Result<Option<String>, Failure> {
+    let raw = match &args.token_file {
+        Some(path) => Some(
+            std::fs::read_to_string(path)
+                .map_err(|e| Failure::bad_input(format!("--token-file {}: {e}", path.display())))?,
+        ),
+        None => std::env::var("ROTORPHASE_TOKEN").ok(),
+    };
+    match raw.map(|t| t.trim().to_string()) {
+        Some(t) if t.len() < 16 => Err(Failure::bad_input("the bearer token needs at least 16 characters")),
+        other => Ok(other),
+    }
+}
+
+pub fn run(args: ServeArgs) -> Result<(), Failure> {
+    tracing_subscriber::fmt()
+        .with_env_filter(
+            tracing_subscriber::EnvFilter::try_from_env("ROTORPHASE_LOG")
+                .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("info,sqlx=warn")),
+        )
+        .with_writer(std::io::stderr)
+        .with_ansi(std::io::IsTerminal::is_terminal(&std::io::stderr()))
+        .init();
+    let cache_dir = args.cache_dir.clone().unwrap_or_else(|| {
+        let db = args.database.strip_prefix("sqlite://").map(PathBuf::from);
+        match db.as_ref().and_then(|p| p.parent()) {
+            Some(dir) if !dir.as_os_str().is_empty() => dir.join("rotorphase-cache"),
+            _ => PathBuf::from("rotorphase-cache"),
+        }
+    });
+    let config = Config {
+        addr: args.addr,
+        database_url: args.database.clone(),
+        cache_dir,
+        token: token(&args)?,
+        protect_reads: args.protect_reads,
+        limits: Limits {
+            job_workers: args.job_workers.max(1),
+            max_queued_jobs: args.max_queued_jobs,
+            max_body_bytes: args.max_body_bytes,
+            cache_bytes: args.cache_mib << 20,
+            request_timeout: Duration::from_secs(args.request_timeout_s.max(1)),
+            ..Limits::default()
+        },
+    };
+    if config.token.is_none() && !config.addr.ip().is_loopback() {
+        return Err(Failure::bad_input(format!(
+            "refusing to listen on {} without a bearer token: set ROTORPHASE_TOKEN or --token-file, or bind to loopback",
+            config.addr
+        )));
+    }
+    let runtime = tokio::runtime::Builder::new_multi_thread().enable_all().build().context("starting the runtime")?;
+    runtime
+        .block_on(service::serve(config, |addr| {
+            use std::io::Write;
+            let mut out = std::io::stdout().lock();
+            let _ = writeln!(out, "listening on http://{addr}");
+            let _ = out.flush();
+        }))
+        .map_err(|e| match e {
+            service::ServiceError::Config(_) => Failure::bad_input(e),
+            other => Failure::other(anyhow::Error::new(other)),
+        })
+}
+
+/// `rotorphase openapi`: the YAML of `api/openapi.yaml` on stdout.
+pub fn openapi() -> Result<(), Failure> {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    out.write_all(service::api::openapi_yaml().as_bytes()).context("writing")?;
+    Ok(())
+}

@@ -1,0 +1,707 @@
+//! The steps from a validated case to evaluations and an optimisation, shared by the CLI and the
+//! service so that both compute the same numbers by construction: trim and isolated-rotor
+//! solutions, rotor fields on a grid, the metrics of phase vectors, the optimisation (resumable
+//! from recorded trials) and its confirm step. Pure like the physics below it: no I/O, no clock.
+
+use crate::acoustics::{HemisphereResolution, ObserverGrid, Sector};
+use crate::aero::Bemt;
+use crate::case::vehicle::Case;
+use crate::optim::{Driver, Event, Method, Objective, ObjectiveError, OptimError, StopRules, Termination, robust};
+use crate::phasing::{
+    self, AllPhasesObjective, Configuration, FieldCache, FieldOptions, PhaseEvaluator, PhasingError, RotorField,
+    Scratch, SectorObjective, Weighting, metrics,
+};
+use crate::trim::{TrimError, TrimResult};
+use serde::{Deserialize, Serialize};
+use std::cell::RefCell;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+/// Version of the models behind a solution; part of every solution's content hash, so a change of
+/// the physics never serves a stale cached solution.
+pub const MODEL_VERSION: &str = concat!("rotorphase-", env!("CARGO_PKG_VERSION"), "/bemt-isolated/f1a-compact");
+
+/// Output warping of the surrogates for a level in dB: 10/ln 10 models the power ratio.
+const WARP_DB: f64 = 10.0 / std::f64::consts::LN_10;
+
+#[derive(Debug, thiserror::Error)]
+pub enum PipelineError {
+    /// The request cannot be honoured as asked (bad grid, empty sector, wrong phase count, …).
+    #[error("{0}")]
+    Invalid(String),
+    #[error(transparent)]
+    Trim(#[from] TrimError),
+    #[error(transparent)]
+    Phasing(#[from] PhasingError),
+    #[error(transparent)]
+    Optim(#[from] OptimError),
+    /// A hook of the caller (recording trials) failed; the run stopped.
+    #[error("recording trials: {0}")]
+    Hook(String),
+    /// The run stopped (`termination`) before any evaluation succeeded.
+    #[error("no evaluation succeeded before the run stopped ({0:?})")]
+    NoResult(Termination),
+}
+
+impl PipelineError {
+    /// Whether the input is to blame (4xx, exit code 2) rather than the computation.
+    pub fn is_bad_input(&self) -> bool {
+        match self {
+            PipelineError::Invalid(_) | PipelineError::Phasing(_) => true,
+            PipelineError::Trim(e) => !matches!(e, TrimError::Aero(_)),
+            PipelineError::Optim(e) => !matches!(e, OptimError::Surrogate(_)),
+            PipelineError::Hook(_) | PipelineError::NoResult(_) => false,
+        }
+    }
+}
+
+/// An observer grid moving with the vehicle, by kind and resolution.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum GridSpec {
+    /// The thesis ground plane, 450 m × 300 m, 150 m below; `spacing_m` 5 gives 91 × 61 points.
+    Ground {
+        /// Point spacing [m], 5 to 150 (default 5).
+        #[serde(default = "default_spacing_m")]
+        spacing_m: f64,
+    },
+    /// The 14.5 m hemisphere below the vehicle; `step_deg` 5 gives 19 rings × 72 meridians.
+    Hemisphere {
+        /// Ring and meridian spacing [deg], a divisor of 90 between 5 and 45 (default 5).
+        #[serde(default = "default_step_deg")]
+        step_deg: f64,
+    },
+}
+
+fn default_spacing_m() -> f64 {
+    5.0
+}
+
+fn default_step_deg() -> f64 {
+    5.0
+}
+
+impl GridSpec {
+    pub const GROUND: GridSpec = GridSpec::Ground { spacing_m: 5.0 };
+    pub const HEMISPHERE: GridSpec = GridSpec::Hemisphere { step_deg: 5.0 };
+
+    /// `ground`, `ground:SPACING_M`, `hemisphere` or `hemisphere:STEP_DEG` (the command line's form).
+    pub fn parse(text: &str) -> Result<GridSpec, PipelineError> {
+        let (kind, value) = match text.split_once(':') {
+            Some((k, v)) => (
+                k,
+                Some(
+                    v.trim()
+                        .parse::<f64>()
+                        .map_err(|_| PipelineError::Invalid(format!("grid `{text}`: `{v}` is not a number")))?,
+                ),
+            ),
+            None => (text, None),
+        };
+        match kind {
+            "ground" => Ok(GridSpec::Ground { spacing_m: value.unwrap_or(5.0) }),
+            "hemisphere" => Ok(GridSpec::Hemisphere { step_deg: value.unwrap_or(5.0) }),
+            _ => Err(PipelineError::Invalid(format!(
+                "grid `{text}`: expected ground[:SPACING_M] or hemisphere[:STEP_DEG]"
+            ))),
+        }
+    }
+
+    /// `ground` or `hemisphere`: a solution holds at most one grid of each kind.
+    pub fn name(&self) -> &'static str {
+        match self {
+            GridSpec::Ground { .. } => "ground",
+            GridSpec::Hemisphere { .. } => "hemisphere",
+        }
+    }
+
+    /// The grid, or why the resolution is refused (the limits bound the cost of a field build).
+    pub fn build(&self) -> Result<ObserverGrid, PipelineError> {
+        match *self {
+            GridSpec::Ground { spacing_m } => {
+                if !(5.0..=150.0).contains(&spacing_m) {
+                    return Err(PipelineError::Invalid(format!(
+                        "ground grid: spacing_m {spacing_m} outside 5 to 150 m"
+                    )));
+                }
+                ObserverGrid::ground(450.0, 300.0, 150.0, spacing_m).map_err(|e| PipelineError::Invalid(e.to_string()))
+            }
+            GridSpec::Hemisphere { step_deg } => {
+                let rings = 90.0 / step_deg;
+                if !(5.0..=45.0).contains(&step_deg) || (rings - rings.round()).abs() > 1e-9 {
+                    return Err(PipelineError::Invalid(format!(
+                        "hemisphere grid: step_deg {step_deg} is not a divisor of 90 between 5 and 45"
+                    )));
+                }
+                let resolution = HemisphereResolution {
+                    elevations: rings.round() as usize + 1,
+                    azimuths: (360.0 / step_deg).round() as usize,
+                };
+                ObserverGrid::hemisphere(14.5, resolution).map_err(|e| PipelineError::Invalid(e.to_string()))
+            }
+        }
+    }
+}
+
+/// `front`, `port`, `starboard`, or `custom:CENTRE_DEG:HALF_WIDTH_DEG:RADIUS_M`.
+pub fn parse_sector(spec: &str) -> Result<Sector, PipelineError> {
+    if let Some(s) = Sector::named(spec) {
+        return Ok(s);
+    }
+    let bad = || {
+        PipelineError::Invalid(format!(
+            "sector `{spec}`: expected front, port, starboard or custom:CENTRE_DEG:HALF_WIDTH_DEG:RADIUS_M"
+        ))
+    };
+    let parts: Vec<&str> = spec.strip_prefix("custom:").ok_or_else(bad)?.split(':').collect();
+    let numbers: Vec<f64> =
+        parts.iter().map(|p| p.trim().parse::<f64>()).collect::<Result<_, _>>().map_err(|_| bad())?;
+    match numbers[..] {
+        [centre_deg, half_width_deg, radius_m]
+            if centre_deg.is_finite()
+                && half_width_deg > 0.0
+                && half_width_deg <= 180.0
+                && radius_m > 0.0
+                && radius_m.is_finite() =>
+        {
+            Ok(Sector { centre_deg, half_width_deg, radius_m })
+        }
+        _ => Err(bad()),
+    }
+}
+
+/// Trim (rigs: fixed pitch) and the isolated solution of every rotor, with the fast rotor model.
+pub fn solve(case: &Case) -> Result<(Configuration, TrimResult), PipelineError> {
+    Ok(Configuration::from_case(case, &Bemt { options: case.model })?)
+}
+
+/// A configuration's rotor fields on one grid and their evaluator.
+#[derive(Debug, Clone)]
+pub struct SolvedGrid {
+    pub spec: GridSpec,
+    pub grid: ObserverGrid,
+    pub options: FieldOptions,
+    pub fields: Vec<Arc<RotorField>>,
+    pub evaluator: PhaseEvaluator,
+}
+
+impl SolvedGrid {
+    /// Builds (or takes from `cache`) every rotor's field on the grid of `spec`;
+    /// `progress(done, total)` after each rotor.
+    pub fn build(
+        config: &Configuration,
+        spec: GridSpec,
+        options: FieldOptions,
+        cache: &FieldCache,
+        progress: &dyn Fn(usize, usize),
+    ) -> Result<SolvedGrid, PipelineError> {
+        let grid = spec.build()?;
+        let fields = config.fields(&grid, options, cache, progress)?;
+        SolvedGrid::from_fields(spec, grid, options, fields)
+    }
+
+    /// From fields computed before (a cache on disk) on the grid of `spec`.
+    pub fn from_fields(
+        spec: GridSpec,
+        grid: ObserverGrid,
+        options: FieldOptions,
+        fields: Vec<Arc<RotorField>>,
+    ) -> Result<SolvedGrid, PipelineError> {
+        if fields.iter().any(|f| f.observers != grid.len()) {
+            return Err(PipelineError::Invalid(format!("fields do not match the {} grid", spec.name())));
+        }
+        let evaluator = PhaseEvaluator::new(&fields)?;
+        Ok(SolvedGrid { spec, grid, options, fields, evaluator })
+    }
+
+    /// The observer indices of `sector`; an empty sector is refused.
+    pub fn sector_indices(&self, sector_name: &str, sector: &Sector) -> Result<Vec<usize>, PipelineError> {
+        let indices = sector.select(&self.grid);
+        if indices.is_empty() {
+            return Err(PipelineError::Invalid(format!(
+                "sector {sector_name}: no observer of the {} grid lies in it",
+                self.spec.name()
+            )));
+        }
+        Ok(indices)
+    }
+}
+
+/// What to compute for each phase vector beyond the sector mean.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct EvaluationDetail {
+    /// Max, min and mean OASPL over the whole grid, mean dB(A), sound power on closed grids.
+    pub grid_metrics: bool,
+    /// OASPL at every observer of the grid.
+    pub map: bool,
+    /// Observer indices at which to report the spectrum.
+    pub spectra_at: Vec<usize>,
+}
+
+/// The metrics of one phase vector (field names are a contract).
+#[derive(Debug, Clone, Serialize, utoipa::ToSchema)]
+pub struct Metrics {
+    /// Wrapped to [−180°/B, 180°/B).
+    pub phases_deg: Vec<f64>,
+    pub sector_mean_oaspl_db: f64,
+    /// Grid-wide figures, when asked for.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub grid: Option<GridMetrics>,
+    /// OASPL at every observer of the grid [dB], when asked for.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub oaspl_map_db: Option<Vec<f64>>,
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub spectra: Vec<Spectrum>,
+}
+
+#[derive(Debug, Clone, Serialize, utoipa::ToSchema)]
+pub struct GridMetrics {
+    pub max_oaspl_db: f64,
+    pub min_oaspl_db: f64,
+    pub mean_oaspl_db: f64,
+    pub mean_oaspl_a_db: f64,
+    /// Closed grids only (the hemisphere) [W].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub sound_power_w: Option<f64>,
+}
+
+/// The kept harmonics at one observer.
+#[derive(Debug, Clone, Serialize, utoipa::ToSchema)]
+pub struct Spectrum {
+    pub observer: usize,
+    pub position_m: [f64; 3],
+    pub frequency_hz: Vec<f64>,
+    /// 20·log10(|2P_n|/√2 / 20 µPa) per kept order [dB].
+    pub spl_db: Vec<f64>,
+}
+
+/// The metrics of every phase vector [rad] on `solved`, in order, restricted evaluator given.
+pub fn evaluate(
+    solved: &SolvedGrid,
+    config: &Configuration,
+    in_sector: &PhaseEvaluator,
+    phases_rad: &[Vec<f64>],
+    detail: &EvaluationDetail,
+) -> Result<Vec<Metrics>, PipelineError> {
+    let evaluator = &solved.evaluator;
+    if let Some(&bad) = detail.spectra_at.iter().find(|&&i| i >= solved.grid.len()) {
+        return Err(PipelineError::Invalid(format!(
+            "spectra_at: observer {bad} does not exist ({} observers)",
+            solved.grid.len()
+        )));
+    }
+    let mut scratch = Scratch::default();
+    phases_rad
+        .iter()
+        .map(|phases| {
+            let sector_mean = in_sector.mean_level_db(phases, &mut scratch)?;
+            let (grid, map) = if detail.grid_metrics || detail.map {
+                let mean_square = evaluator.mean_square(phases, Weighting::Flat)?;
+                let levels: Vec<f64> = mean_square.iter().map(|&m| phasing::level_db(m)).collect();
+                let grid = if detail.grid_metrics {
+                    let all = metrics::LevelSummary::of(&levels).expect("grids are not empty");
+                    let levels_a = evaluator.levels_db(phases, Weighting::A)?;
+                    Some(GridMetrics {
+                        max_oaspl_db: all.max_db,
+                        min_oaspl_db: all.min_db,
+                        mean_oaspl_db: all.mean_db,
+                        mean_oaspl_a_db: levels_a.iter().sum::<f64>() / levels_a.len() as f64,
+                        sound_power_w: metrics::sound_power_w(&solved.grid, &mean_square, config.medium),
+                    })
+                } else {
+                    None
+                };
+                (grid, detail.map.then_some(levels))
+            } else {
+                (None, None)
+            };
+            let spectra = detail
+                .spectra_at
+                .iter()
+                .map(|&i| {
+                    let p = solved.grid.points_m[i];
+                    Ok(Spectrum {
+                        observer: i,
+                        position_m: [p.x, p.y, p.z],
+                        frequency_hz: evaluator
+                            .orders()
+                            .iter()
+                            .map(|&n| n as f64 * evaluator.fundamental_hz())
+                            .collect(),
+                        spl_db: evaluator
+                            .spectrum(i, phases)?
+                            .iter()
+                            .map(|h| phasing::level_db(2.0 * h.norm_sqr()))
+                            .collect(),
+                    })
+                })
+                .collect::<Result<_, PipelineError>>()?;
+            Ok(Metrics {
+                phases_deg: phasing::wrapped_deg(phases, evaluator.blades()),
+                sector_mean_oaspl_db: sector_mean,
+                grid,
+                oaspl_map_db: map,
+                spectra,
+            })
+        })
+        .collect()
+}
+
+/// How to optimise: method, budget, seed and the optional robustness and confirm steps.
+#[derive(Debug, Clone, PartialEq)]
+pub struct OptimiseSettings {
+    pub method: Method,
+    /// Most objective evaluations; `None`: gp/rbf 15·(N−1), random/de 1000·(N−1), exhaustive the
+    /// grid, multistart 100 000.
+    pub budget: Option<usize>,
+    pub seed: u64,
+    /// Points proposed per surrogate or random iteration (≥ 1).
+    pub batch: usize,
+    /// Standard deviation of each rotor's phase-controller error [deg]: adds the robustness block.
+    pub phase_error_deg: Option<f64>,
+    /// Monte Carlo samples of the robustness block.
+    pub samples: usize,
+    /// Re-evaluate the best phases with the most faithful model available.
+    pub confirm: bool,
+}
+
+impl OptimiseSettings {
+    /// The budget used for `d` variables.
+    pub fn budget_for(&self, d: usize) -> usize {
+        self.budget.unwrap_or(match self.method {
+            Method::Gp | Method::Rbf => 15 * d,
+            Method::Random | Method::De => 1000 * d,
+            Method::Exhaustive => 90usize.saturating_pow(d as u32),
+            Method::Multistart => 100_000,
+        })
+    }
+
+    fn check(&self) -> Result<(), PipelineError> {
+        if let Some(s) = self.phase_error_deg.filter(|s| !(s.is_finite() && *s >= 0.0)) {
+            return Err(PipelineError::Invalid(format!("phase_error_deg {s}: expected a finite value ≥ 0")));
+        }
+        if self.phase_error_deg.is_some() && self.samples == 0 {
+            return Err(PipelineError::Invalid("samples: at least 1 for the robustness block".into()));
+        }
+        Ok(())
+    }
+}
+
+/// One recorded objective evaluation.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Trial {
+    /// 1-based position in the history.
+    pub evaluation: usize,
+    /// 1-based ask-tell round that proposed it.
+    pub iteration: usize,
+    /// The relative phases ΔΨ_2..ΔΨ_N [rad], as the optimiser proposed them.
+    pub point: Vec<f64>,
+    /// Sector mean OASPL [dB], or why the evaluation failed.
+    pub value: Result<f64, String>,
+}
+
+/// What the caller hears and controls during a run.
+pub struct Hooks<'a> {
+    /// Trials recorded by an earlier, interrupted run of the same request: the optimiser is
+    /// replayed through them (same seed, same proposals) and they are not evaluated again.
+    pub replay: &'a [Trial],
+    /// Raised by another thread to stop after the current batch.
+    pub cancel: Option<&'a AtomicBool>,
+    /// New trials, before the optimiser hears their values; an error stops the run.
+    pub on_trials: &'a mut dyn FnMut(&[Trial]) -> Result<(), String>,
+    /// After every iteration.
+    pub on_progress: &'a mut dyn FnMut(&Event),
+}
+
+impl Hooks<'_> {
+    /// No replay, no cancel, nothing recorded.
+    pub fn none<R>(f: impl FnOnce(&mut Hooks) -> R) -> R {
+        let (mut t, mut p) = (|_: &[Trial]| Ok(()), |_: &Event| {});
+        f(&mut Hooks { replay: &[], cancel: None, on_trials: &mut t, on_progress: &mut p })
+    }
+}
+
+/// The optimisation result (field names are a contract of `rotorphase optimise --json` and of the
+/// service's job result).
+#[derive(Debug, Clone, Serialize, utoipa::ToSchema)]
+pub struct OptimiseReport {
+    pub case: String,
+    pub grid: String,
+    pub sector: String,
+    pub sector_observers: usize,
+    #[schema(value_type = String)]
+    pub method: Method,
+    pub seed: u64,
+    pub budget: usize,
+    /// One per rotor, rotor 1 = 0, wrapped to [−180°/B, 180°/B).
+    pub best_phases_deg: Vec<f64>,
+    pub sector_mean_oaspl_db: f64,
+    /// Unsynchronised: per observer the incoherent sum of the rotors' mean squares.
+    pub baseline_sector_mean_oaspl_db: f64,
+    /// Baseline minus optimum [dB].
+    pub reduction_db: f64,
+    pub evaluations: usize,
+    #[schema(value_type = String)]
+    pub termination: Termination,
+    pub history: Vec<HistoryEntry>,
+    /// Non-fatal findings of the optimiser and of a resumed run.
+    pub warnings: Vec<String>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub robustness: Option<Robustness>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub confirmation: Option<Confirmation>,
+}
+
+#[derive(Debug, Clone, Serialize, utoipa::ToSchema)]
+pub struct HistoryEntry {
+    pub evaluation: usize,
+    pub phases_deg: Vec<f64>,
+    /// null when the evaluation failed.
+    pub value_db: Option<f64>,
+}
+
+/// Sector mean OASPL under controller error, seeded Monte Carlo (seed = the run's seed).
+#[derive(Debug, Clone, Serialize, utoipa::ToSchema)]
+pub struct Robustness {
+    pub phase_error_deg: f64,
+    pub samples: usize,
+    /// Every rotor's phase off by an independent N(0, σ²) error from the optimum.
+    pub optimum_mean_db: f64,
+    pub optimum_p90_db: f64,
+    /// Every rotor's phase independent and uniform: the unsynchronised controller. Its mean of dB
+    /// values lies below `baseline_sector_mean_oaspl_db`, the dB of the mean squares (Jensen).
+    pub baseline_mean_db: f64,
+    pub baseline_p90_db: f64,
+}
+
+/// The best phases re-evaluated by the most faithful model available, beside the fast value.
+#[derive(Debug, Clone, Serialize, utoipa::ToSchema)]
+pub struct Confirmation {
+    /// The model of the confirmed value.
+    pub model: String,
+    pub sector_observers: usize,
+    /// Phase superposition of the cached fields (f32 harmonics), the optimiser's objective [dB].
+    pub fast_sector_mean_oaspl_db: f64,
+    /// The confirming model [dB].
+    pub confirmed_sector_mean_oaspl_db: f64,
+    /// Confirmed minus fast [dB].
+    pub difference_db: f64,
+}
+
+/// Today's most faithful model: the direct time-domain FW-H of the assembled configuration, all
+/// rotors phased together, at the sector's observers (the full interacting simulation replaces it
+/// in its own issue).
+pub fn confirm(
+    config: &Configuration,
+    solved: &SolvedGrid,
+    indices: &[usize],
+    phases_rad: &[f64],
+    fast_db: f64,
+) -> Result<Confirmation, PipelineError> {
+    let points = indices.iter().map(|&i| solved.grid.points_m[i]).collect();
+    let sector_grid = ObserverGrid::custom(&format!("{}_sector", solved.grid.name), points)
+        .map_err(|e| PipelineError::Invalid(e.to_string()))?;
+    let mean_square = config.direct_mean_square(&sector_grid, phases_rad, solved.options)?;
+    let confirmed = mean_square.iter().map(|&m| phasing::level_db(m)).sum::<f64>() / mean_square.len() as f64;
+    Ok(Confirmation {
+        model: "direct time-domain FW-H (F1A) of the assembled, phased configuration; isolated-rotor loads".into(),
+        sector_observers: indices.len(),
+        fast_sector_mean_oaspl_db: fast_db,
+        confirmed_sector_mean_oaspl_db: confirmed,
+        difference_db: confirmed - fast_db,
+    })
+}
+
+/// The sector objective with a record of every evaluation and a replay of an earlier run.
+struct Recording<'a, 'h> {
+    inner: SectorObjective<'a>,
+    replay: &'h [Trial],
+    cancel: Option<&'h AtomicBool>,
+    /// Raised to stop the driver: by `cancel`, or when recording failed.
+    stop: &'h AtomicBool,
+    state: RefCell<RecordingState<'h>>,
+}
+
+struct RecordingState<'h> {
+    /// Evaluations so far (replayed and new).
+    done: usize,
+    /// Ask-tell rounds so far.
+    iteration: usize,
+    /// Still following the recorded trials.
+    replaying: bool,
+    on_trials: &'h mut dyn FnMut(&[Trial]) -> Result<(), String>,
+    failure: Option<String>,
+    warnings: Vec<String>,
+}
+
+impl Objective for Recording<'_, '_> {
+    fn dim(&self) -> usize {
+        self.inner.dim()
+    }
+
+    fn evaluate(&self, x: &[f64]) -> Result<f64, ObjectiveError> {
+        self.evaluate_batch(&[x.to_vec()]).pop().expect("one point, one value")
+    }
+
+    fn evaluate_batch(&self, points: &[Vec<f64>]) -> Vec<Result<f64, ObjectiveError>> {
+        let mut state = self.state.borrow_mut();
+        state.iteration += 1;
+        let start = state.done;
+        let mut values: Vec<Option<Result<f64, ObjectiveError>>> = vec![None; points.len()];
+        if state.replaying {
+            for (i, p) in points.iter().enumerate() {
+                match self.replay.get(start + i) {
+                    Some(t) if t.point == *p => values[i] = Some(t.value.clone().map_err(ObjectiveError)),
+                    Some(_) => {
+                        state.replaying = false;
+                        state.warnings.push(format!(
+                            "resume: the optimiser proposed another point than recorded trial {}; evaluated afresh from there",
+                            start + i + 1
+                        ));
+                        break;
+                    }
+                    None => {
+                        state.replaying = false;
+                        break;
+                    }
+                }
+            }
+        }
+        let fresh: Vec<usize> = (0..points.len()).filter(|&i| values[i].is_none()).collect();
+        if !fresh.is_empty() {
+            let batch: Vec<Vec<f64>> = fresh.iter().map(|&i| points[i].clone()).collect();
+            let computed = self.inner.evaluate_batch(&batch);
+            let trials: Vec<Trial> = fresh
+                .iter()
+                .zip(&computed)
+                .map(|(&i, v)| Trial {
+                    evaluation: start + i + 1,
+                    iteration: state.iteration,
+                    point: points[i].clone(),
+                    value: v.clone().map_err(|e| e.0),
+                })
+                .collect();
+            if let Err(e) = (state.on_trials)(&trials) {
+                state.failure.get_or_insert(e);
+                self.stop.store(true, Ordering::Relaxed);
+            }
+            for (&i, v) in fresh.iter().zip(computed) {
+                values[i] = Some(v);
+            }
+        }
+        state.done += points.len();
+        // a cancel raised before the resume takes effect once the recorded trials are replayed
+        let replayed = !state.replaying || state.done >= self.replay.len();
+        if replayed && self.cancel.is_some_and(|c| c.load(Ordering::Relaxed)) {
+            self.stop.store(true, Ordering::Relaxed);
+        }
+        values.into_iter().map(|v| v.expect("every point has a value")).collect()
+    }
+}
+
+/// Minimises the mean OASPL over `sector` on `solved`; trials are reported through `hooks` before
+/// the optimiser hears them, and a replay of recorded trials resumes an interrupted run exactly.
+pub fn optimise(
+    case_name: &str,
+    config: &Configuration,
+    solved: &SolvedGrid,
+    sector_name: &str,
+    settings: &OptimiseSettings,
+    hooks: &mut Hooks,
+) -> Result<OptimiseReport, PipelineError> {
+    settings.check()?;
+    if config.rotors() < 2 {
+        return Err(PipelineError::Invalid(format!("{case_name}: one rotor, no relative phase to optimise")));
+    }
+    let sector = parse_sector(sector_name)?;
+    let indices = solved.sector_indices(sector_name, &sector)?;
+    let in_sector = solved.evaluator.restrict(&indices);
+    let objective = SectorObjective { evaluator: &in_sector };
+    let space = objective.space()?;
+    let budget = settings.budget_for(space.dim());
+    let mut optimizer = settings.method.optimizer(&space, settings.seed, settings.batch, Some(WARP_DB))?;
+    let stop = AtomicBool::new(hooks.cancel.is_some_and(|c| c.load(Ordering::Relaxed)) && hooks.replay.is_empty());
+    let recording = Recording {
+        inner: objective,
+        replay: hooks.replay,
+        cancel: hooks.cancel,
+        stop: &stop,
+        state: RefCell::new(RecordingState {
+            done: 0,
+            iteration: 0,
+            replaying: !hooks.replay.is_empty(),
+            on_trials: &mut *hooks.on_trials,
+            failure: None,
+            warnings: Vec::new(),
+        }),
+    };
+    let mut driver = Driver::new(space, StopRules::budget(budget));
+    driver.cancel = Some(&stop);
+    let outcome = driver.run(&recording, optimizer.as_mut(), &mut *hooks.on_progress)?;
+    let state = recording.state.into_inner();
+    if let Some(e) = state.failure {
+        return Err(PipelineError::Hook(e));
+    }
+    let blades = config.blades();
+    let wrap = |phases: &[f64]| phasing::wrapped_deg(phases, blades);
+    let baseline = in_sector.baseline_mean_level_db();
+    let (best_full, value) = match (&outcome.best_point, outcome.best_value) {
+        (Some(p), Some(v)) => (SectorObjective::phases(p), v),
+        _ => return Err(PipelineError::NoResult(outcome.termination)),
+    };
+    let robustness = match settings.phase_error_deg {
+        None => None,
+        Some(sigma_deg) => {
+            let all = AllPhasesObjective { evaluator: &in_sector };
+            let all_space = all.space()?;
+            let at_optimum = robust::perturbed(
+                &all,
+                &all_space,
+                &best_full,
+                sigma_deg.to_radians(),
+                settings.samples,
+                settings.seed,
+            )?;
+            let unsynchronised = robust::uniform(&all, &all_space, settings.samples, settings.seed)?;
+            Some(Robustness {
+                phase_error_deg: sigma_deg,
+                samples: settings.samples,
+                optimum_mean_db: at_optimum.mean,
+                optimum_p90_db: at_optimum.p90,
+                baseline_mean_db: unsynchronised.mean,
+                baseline_p90_db: unsynchronised.p90,
+            })
+        }
+    };
+    let confirmation =
+        if settings.confirm { Some(confirm(config, solved, &indices, &best_full, value)?) } else { None };
+    let mut warnings = outcome.warnings.clone();
+    warnings.extend(state.warnings);
+    Ok(OptimiseReport {
+        case: case_name.to_string(),
+        grid: solved.spec.name().to_string(),
+        sector: sector_name.to_string(),
+        sector_observers: indices.len(),
+        method: settings.method,
+        seed: settings.seed,
+        budget,
+        best_phases_deg: wrap(&best_full),
+        sector_mean_oaspl_db: value,
+        baseline_sector_mean_oaspl_db: baseline,
+        reduction_db: baseline - value,
+        evaluations: outcome.history.len(),
+        termination: outcome.termination,
+        history: outcome
+            .history
+            .iter()
+            .map(|r| HistoryEntry {
+                evaluation: r.evaluation,
+                phases_deg: wrap(&SectorObjective::phases(&r.point)),
+                value_db: r.value.as_ref().ok().copied(),
+            })
+            .collect(),
+        warnings,
+        robustness,
+        confirmation,
+    })
+}

@@ -1,0 +1,356 @@
+//! The optimisation job runner. Jobs are persisted queued before they are acknowledged; a
+//! dispatcher claims the oldest queued job whenever one of `workers` slots is free and runs it on
+//! a blocking thread through [`pipeline::optimise`]. Every batch of trials is committed with the
+//! job's progress before the optimiser hears its values, so a job interrupted by a crash or a stop
+//! is queued again at start-up and resumed by replaying its recorded trials (the optimisers are
+//! deterministic for a seed): no trial is lost or evaluated twice.
+
+use super::solutions::{SolutionError, Solutions};
+use super::store::{Finish, JobRow, JobState, Progress, Store, TrialRow};
+use crate::optim::{Method, Termination};
+use crate::phasing;
+use crate::pipeline::{self, Hooks, OptimiseSettings, PipelineError, Trial};
+use serde::{Deserialize, Serialize};
+use std::collections::HashMap;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex};
+use std::time::Duration;
+use tokio::sync::{Notify, Semaphore, broadcast, watch};
+
+/// The validated, stored form of a job request.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct JobSpec {
+    pub solution_id: String,
+    pub grid: String,
+    pub sector: String,
+    pub method: String,
+    pub budget: Option<usize>,
+    pub seed: u64,
+    pub batch: usize,
+    pub phase_error_deg: Option<f64>,
+    pub samples: usize,
+    pub confirm: bool,
+}
+
+impl JobSpec {
+    pub fn settings(&self) -> Result<OptimiseSettings, PipelineError> {
+        let method = Method::parse(&self.method).ok_or_else(|| {
+            let names: Vec<&str> = Method::ALL.iter().map(|m| m.name()).collect();
+            PipelineError::Invalid(format!("method `{}`: expected one of {}", self.method, names.join(", ")))
+        })?;
+        Ok(OptimiseSettings {
+            method,
+            budget: self.budget,
+            seed: self.seed,
+            batch: self.batch,
+            phase_error_deg: self.phase_error_deg,
+            samples: self.samples,
+            confirm: self.confirm,
+        })
+    }
+}
+
+/// A change of some job, for event streams.
+#[derive(Debug, Clone)]
+pub struct Changed(pub String);
+
+/// Flags of a running job.
+#[derive(Debug, Default)]
+struct Running {
+    /// Stops the driver after the current batch (cancel or shutdown).
+    stop: AtomicBool,
+    /// The stop is a user's cancel (else a shutdown: the job is queued again).
+    cancelled: AtomicBool,
+}
+
+pub struct Jobs {
+    store: Arc<dyn Store>,
+    solutions: Arc<Solutions>,
+    workers: Arc<Semaphore>,
+    worker_count: usize,
+    wake: Notify,
+    running: Mutex<HashMap<String, Arc<Running>>>,
+    shutdown: watch::Sender<bool>,
+    changes: broadcast::Sender<Changed>,
+}
+
+impl Jobs {
+    pub fn new(store: Arc<dyn Store>, solutions: Arc<Solutions>, workers: usize) -> Arc<Jobs> {
+        Arc::new(Jobs {
+            store,
+            solutions,
+            workers: Arc::new(Semaphore::new(workers)),
+            worker_count: workers,
+            wake: Notify::new(),
+            running: Mutex::default(),
+            shutdown: watch::channel(false).0,
+            changes: broadcast::channel(1024).0,
+        })
+    }
+
+    pub fn subscribe(&self) -> broadcast::Receiver<Changed> {
+        self.changes.subscribe()
+    }
+
+    pub fn shutdown_signal(&self) -> watch::Receiver<bool> {
+        self.shutdown.subscribe()
+    }
+
+    fn changed(&self, id: &str) {
+        let _ = self.changes.send(Changed(id.to_string()));
+    }
+
+    /// A new job was queued.
+    pub fn wake(&self) {
+        self.wake.notify_one();
+    }
+
+    /// Raises the stop of a running job for a user's cancel (the store is already `cancelling`).
+    pub fn cancel(&self, id: &str) {
+        if let Some(r) = self.running.lock().expect("running lock").get(id) {
+            r.cancelled.store(true, Ordering::Relaxed);
+            r.stop.store(true, Ordering::Relaxed);
+        }
+        self.changed(id);
+    }
+
+    pub fn notify(&self, id: &str) {
+        self.changed(id);
+    }
+
+    /// Claims and runs queued jobs until shutdown.
+    pub fn start(self: &Arc<Self>) {
+        let this = self.clone();
+        tokio::spawn(async move {
+            let mut shutdown = this.shutdown.subscribe();
+            loop {
+                if *shutdown.borrow() {
+                    break;
+                }
+                let permit = tokio::select! {
+                    p = this.workers.clone().acquire_owned() => p.expect("semaphore is never closed"),
+                    _ = shutdown.changed() => break,
+                };
+                let claimed = match this.store.claim_next().await {
+                    Ok(c) => c,
+                    Err(e) => {
+                        tracing::error!(error = %e, "claiming a job");
+                        None
+                    }
+                };
+                let Some(job) = claimed else {
+                    drop(permit);
+                    tokio::select! {
+                        _ = this.wake.notified() => {}
+                        _ = tokio::time::sleep(Duration::from_secs(1)) => {}
+                        _ = shutdown.changed() => break,
+                    }
+                    continue;
+                };
+                this.changed(&job.id);
+                let runner = this.clone();
+                tokio::spawn(async move {
+                    let id = job.id.clone();
+                    runner.run(job).await;
+                    runner.running.lock().expect("running lock").remove(&id);
+                    runner.changed(&id);
+                    drop(permit);
+                    runner.wake();
+                });
+            }
+        });
+    }
+
+    /// Stops claiming, raises every running job's stop and waits (at most `grace`) for them to
+    /// checkpoint and return to the queue.
+    pub async fn shutdown(&self, grace: Duration) {
+        let _ = self.shutdown.send(true);
+        for r in self.running.lock().expect("running lock").values() {
+            r.stop.store(true, Ordering::Relaxed);
+        }
+        let all = u32::try_from(self.worker_count).unwrap_or(u32::MAX);
+        if tokio::time::timeout(grace, self.workers.acquire_many(all)).await.is_err() {
+            tracing::warn!("jobs still running after the grace period; they resume from their trials on restart");
+        }
+    }
+
+    async fn run(self: &Arc<Self>, job: JobRow) {
+        let id = job.id.clone();
+        let flags = Arc::new(Running::default());
+        if job.cancel_requested {
+            flags.cancelled.store(true, Ordering::Relaxed);
+            flags.stop.store(true, Ordering::Relaxed);
+        }
+        if *self.shutdown.borrow() {
+            flags.stop.store(true, Ordering::Relaxed);
+        }
+        self.running.lock().expect("running lock").insert(id.clone(), flags.clone());
+        // a cancel between the claim and the line above found no flags to raise
+        if let Ok(Some(now)) = self.store.job(&id).await
+            && (now.cancel_requested || now.state == JobState::Cancelling)
+        {
+            flags.cancelled.store(true, Ordering::Relaxed);
+            flags.stop.store(true, Ordering::Relaxed);
+        }
+        let finish = match self.execute(&job, &flags).await {
+            Ok(finish) => finish,
+            Err(e) => Some(Finish { state: JobState::Failed, result: None, error: Some(e) }),
+        };
+        let outcome = match finish {
+            Some(f) => {
+                let state = f.state;
+                tracing::info!(job = %id, state = state.as_str(), "job finished");
+                metrics::counter!("rotorphase_jobs_finished_total", "state" => state.as_str()).increment(1);
+                self.store.finish(&id, f).await
+            }
+            // interrupted by a shutdown: back to the queue, resumed from its trials
+            None => self.store.transition(&id, &[JobState::Running], JobState::Queued, false).await.map(|_| ()),
+        };
+        if let Err(e) = outcome {
+            tracing::error!(job = %id, error = %e, "recording the end of a job");
+        }
+    }
+
+    /// Runs one job; `None` when a shutdown interrupted it.
+    async fn execute(self: &Arc<Self>, job: &JobRow, flags: &Arc<Running>) -> Result<Option<Finish>, String> {
+        let spec: JobSpec = serde_json::from_str(&job.request).map_err(|e| format!("stored request: {e}"))?;
+        let solution = match self.solutions.wait(&spec.solution_id).await {
+            Ok(s) => s,
+            Err(SolutionError::Failed { error, .. }) => return Err(format!("the solution failed: {error}")),
+            Err(e) => return Err(e.to_string()),
+        };
+        let replay = self.replay(&job.id).await?;
+        let settings = spec.settings().map_err(|e| e.to_string())?;
+        let handle = tokio::runtime::Handle::current();
+        let (store, id, flags_run) = (self.store.clone(), job.id.clone(), flags.clone());
+        let this = self.clone();
+        let blades = solution.config.blades();
+        let mut best: (Option<f64>, Option<String>) = (job.best_value_db, job.best_phases_deg.clone());
+        for t in &replay {
+            if let Ok(v) = t.value
+                && best.0.is_none_or(|b| v < b)
+            {
+                best = (Some(v), Some(phases_json(&t.point, blades)));
+            }
+        }
+        let outcome = tokio::task::spawn_blocking(move || {
+            let grid = solution
+                .grid(&spec.grid)
+                .ok_or_else(|| PipelineError::Invalid(format!("the solution has no {} grid", spec.grid)))?;
+            let mut on_trials = |trials: &[Trial]| -> Result<(), String> {
+                let rows: Vec<TrialRow> = trials.iter().map(|t| trial_row(t, blades)).collect();
+                for t in trials {
+                    if let Ok(v) = t.value
+                        && best.0.is_none_or(|b| v < b)
+                    {
+                        best = (Some(v), Some(phases_json(&t.point, blades)));
+                    }
+                }
+                let evaluations = trials.last().map_or(0, |t| t.evaluation) as i64;
+                let progress = Progress { evaluations, best_value_db: best.0, best_phases_deg: best.1.clone() };
+                handle.block_on(store.record(&id, rows, progress)).map_err(|e| e.to_string())?;
+                metrics::counter!("rotorphase_trials_total").increment(trials.len() as u64);
+                this.changed(&id);
+                Ok(())
+            };
+            let mut on_progress = |_: &crate::optim::Event| {};
+            let mut hooks = Hooks {
+                replay: &replay,
+                cancel: Some(&flags_run.stop),
+                on_trials: &mut on_trials,
+                on_progress: &mut on_progress,
+            };
+            pipeline::optimise(&solution.case_name, &solution.config, grid, &spec.sector, &settings, &mut hooks)
+        })
+        .await
+        .map_err(|e| format!("the job's thread failed: {e}"))?;
+        let cancelled = flags.cancelled.load(Ordering::Relaxed);
+        let stopped = flags.stop.load(Ordering::Relaxed);
+        match outcome {
+            Ok(report) if report.termination == Termination::Cancelled && !cancelled => Ok(None),
+            Ok(report) => {
+                let state = if report.termination == Termination::Cancelled {
+                    JobState::Cancelled
+                } else {
+                    JobState::Succeeded
+                };
+                let result = serde_json::to_string(&report).map_err(|e| e.to_string())?;
+                Ok(Some(Finish { state, result: Some(result), error: None }))
+            }
+            Err(PipelineError::NoResult(Termination::Cancelled)) if !cancelled => Ok(None),
+            Err(PipelineError::NoResult(Termination::Cancelled)) => {
+                Ok(Some(Finish { state: JobState::Cancelled, result: None, error: None }))
+            }
+            Err(PipelineError::Hook(_)) if stopped && !cancelled => Ok(None),
+            Err(e) => Err(e.to_string()),
+        }
+    }
+
+    /// The job's recorded trials as the optimiser's history.
+    async fn replay(&self, id: &str) -> Result<Vec<Trial>, String> {
+        let mut trials = Vec::new();
+        let mut after = 0;
+        loop {
+            let page = self.store.trials(id, after, 10_000).await.map_err(|e| e.to_string())?;
+            let Some(last) = page.last() else { break };
+            after = last.evaluation;
+            for row in page {
+                let point =
+                    decode_point(&row.point).ok_or_else(|| format!("stored trial {}: bad point", row.evaluation))?;
+                trials.push(Trial {
+                    evaluation: row.evaluation as usize,
+                    iteration: row.iteration as usize,
+                    point,
+                    value: match (row.value_db, row.error) {
+                        (Some(v), _) => Ok(v),
+                        (None, e) => Err(e.unwrap_or_default()),
+                    },
+                });
+            }
+        }
+        if trials.iter().enumerate().any(|(i, t)| t.evaluation != i + 1) {
+            return Err("the recorded trials are not contiguous".into());
+        }
+        Ok(trials)
+    }
+}
+
+fn phases_json(point: &[f64], blades: usize) -> String {
+    let full = crate::phasing::SectorObjective::phases(point);
+    serde_json::to_string(&phasing::wrapped_deg(&full, blades)).expect("numbers serialise")
+}
+
+fn trial_row(t: &Trial, blades: usize) -> TrialRow {
+    TrialRow {
+        evaluation: t.evaluation as i64,
+        iteration: t.iteration as i64,
+        point: encode_point(&t.point),
+        phases_deg: phases_json(&t.point, blades),
+        value_db: t.value.as_ref().ok().copied(),
+        error: t.value.as_ref().err().cloned(),
+    }
+}
+
+/// The optimiser's variables as the hex of their bits: the replay compares the optimiser's
+/// proposals with the recorded points bit for bit, which a decimal round trip need not keep.
+fn encode_point(point: &[f64]) -> String {
+    point.iter().map(|v| format!("{:016x}", v.to_bits())).collect::<Vec<_>>().join(",")
+}
+
+fn decode_point(text: &str) -> Option<Vec<f64>> {
+    if text.is_empty() {
+        return Some(Vec::new());
+    }
+    text.split(',').map(|h| u64::from_str_radix(h, 16).ok().map(f64::from_bits)).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn points_round_trip_bit_for_bit() {
+        let point = [0.1 + 0.2, -1.2345678901234567, f64::MIN_POSITIVE, 1e-300, -0.0];
+        let back = super::decode_point(&super::encode_point(&point)).unwrap();
+        assert!(point.iter().zip(&back).all(|(a, b)| a.to_bits() == b.to_bits()));
+        assert_eq!(super::decode_point("zz"), None);
+    }
+}

@@ -1,0 +1,574 @@
+//! Cached solutions: trimmed isolated-rotor solutions and their rotor fields on the requested
+//! grids, built once per content hash on the CPU pool, kept in an on-disk cache (one file per
+//! solution) with an in-memory LRU bounded in bytes in front of it.
+
+use super::Cpu;
+use super::store::{SolutionRow, SolutionStatus, Store, StoreError};
+use crate::acoustics::{Medium, ObserverGrid, Sector};
+use crate::aero::BladeLoads;
+use crate::case::{shipped, vehicle::Case};
+use crate::geometry::Hub;
+use crate::phasing::{Configuration, FieldCache, FieldOptions, PhaseEvaluator, Placement, RotorField};
+use crate::pipeline::{self, GridSpec, MODEL_VERSION, PipelineError, SolvedGrid};
+use crate::trim::TrimResult;
+use rustfft::num_complex::Complex64;
+use serde::{Deserialize, Serialize};
+use sha2::{Digest, Sha256};
+use std::collections::HashMap;
+use std::io::{Read, Write};
+use std::num::NonZeroUsize;
+use std::path::PathBuf;
+use std::sync::{Arc, Mutex};
+
+/// What a solution is built from: the case (its TOML text), the grids and the kept harmonics.
+/// Stored with the solution, so a lost cache file can be rebuilt.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SolutionSpec {
+    pub case_name: String,
+    pub case_toml: String,
+    pub grids: Vec<GridSpec>,
+    pub bpf_harmonics: usize,
+}
+
+impl SolutionSpec {
+    /// Validates the case and the grids; the id is the content hash of the validated inputs.
+    pub fn validate(&self) -> Result<(String, Case), PipelineError> {
+        let case = Case::parse(&self.case_toml, &format!("case {}", self.case_name))
+            .map_err(|e| PipelineError::Invalid(e.to_string()))?;
+        if self.grids.is_empty() {
+            return Err(PipelineError::Invalid("grids: at least one grid".into()));
+        }
+        for (i, g) in self.grids.iter().enumerate() {
+            g.build()?;
+            if self.grids[..i].iter().any(|o| o.name() == g.name()) {
+                return Err(PipelineError::Invalid(format!("grids: two {} grids", g.name())));
+            }
+        }
+        if !(1..=40).contains(&self.bpf_harmonics) {
+            return Err(PipelineError::Invalid(format!("bpf_harmonics {}: expected 1 to 40", self.bpf_harmonics)));
+        }
+        let mut grids = self.grids.clone();
+        grids.sort_by_key(|g| g.name());
+        // the validated case's debug form is canonical: no comments, key order or unit spellings
+        let canonical = serde_json::json!({
+            "model": MODEL_VERSION,
+            "case": format!("{case:?}"),
+            "grids": grids,
+            "bpf_harmonics": self.bpf_harmonics,
+        });
+        let digest = Sha256::digest(canonical.to_string().as_bytes());
+        let id = digest.iter().take(16).map(|b| format!("{b:02x}")).collect();
+        Ok((id, case))
+    }
+
+    /// A shipped case by name.
+    pub fn shipped(name: &str, grids: Vec<GridSpec>, bpf_harmonics: usize) -> Option<SolutionSpec> {
+        shipped::CASES.iter().find(|(n, _)| *n == name).map(|(n, text)| SolutionSpec {
+            case_name: n.to_string(),
+            case_toml: text.to_string(),
+            grids,
+            bpf_harmonics,
+        })
+    }
+}
+
+/// A built solution in memory.
+#[derive(Debug)]
+pub struct Solution {
+    pub id: String,
+    pub case_name: String,
+    pub config: Configuration,
+    pub trim: TrimResult,
+    pub options: FieldOptions,
+    /// Field data is dropped once the evaluators hold it.
+    pub grids: Vec<SolvedGrid>,
+    sectors: Mutex<HashMap<(String, String), Arc<PhaseEvaluator>>>,
+}
+
+/// Restricted evaluators kept per solution; evaluations and jobs reuse them.
+const SECTORS_KEPT: usize = 64;
+
+impl Solution {
+    pub fn grid(&self, name: &str) -> Option<&SolvedGrid> {
+        self.grids.iter().find(|g| g.spec.name() == name)
+    }
+
+    /// The evaluator restricted to `sector` on `grid`, cached.
+    pub fn sector(
+        &self,
+        grid: &SolvedGrid,
+        sector_name: &str,
+        sector: &Sector,
+    ) -> Result<(Arc<PhaseEvaluator>, usize), PipelineError> {
+        let key = (grid.spec.name().to_string(), sector_name.to_string());
+        if let Some(e) = self.sectors.lock().expect("sector lock").get(&key) {
+            return Ok((e.clone(), e.observers()));
+        }
+        let indices = grid.sector_indices(sector_name, sector)?;
+        let restricted = Arc::new(grid.evaluator.restrict(&indices));
+        let mut sectors = self.sectors.lock().expect("sector lock");
+        if sectors.len() >= SECTORS_KEPT {
+            sectors.clear();
+        }
+        sectors.insert(key, restricted.clone());
+        Ok((restricted, indices.len()))
+    }
+
+    /// Approximate memory held [bytes].
+    fn bytes(&self) -> usize {
+        let loads: usize = self
+            .config
+            .loads
+            .iter()
+            .map(|l| 16 * l.azimuth_deg.len() * l.section_radius_m.len() + 64 * l.section_radius_m.len())
+            .sum();
+        let grids: usize = self
+            .grids
+            .iter()
+            .map(|g| {
+                let e = &g.evaluator;
+                8 * e.orders().len() * e.rotors() * e.observers() + 32 * g.grid.len()
+            })
+            .sum();
+        loads + grids + 4096
+    }
+
+    /// The summary the API shows: trim state, per-rotor loads, grids.
+    pub fn summary(&self) -> serde_json::Value {
+        let s = &self.trim.state;
+        serde_json::json!({
+            "trim": {
+                "pitch_attitude_deg": s.pitch_attitude_rad.to_degrees(),
+                "collective_deg": s.collective_rad.iter().map(|c| c.to_degrees()).collect::<Vec<_>>(),
+                "residual": s.residual,
+                "iterations": s.iterations,
+                "converged": self.trim.converged,
+                "warnings": self.trim.warnings.iter().map(|w| w.to_string()).collect::<Vec<_>>(),
+            },
+            "rotors": self.config.loads.iter().zip(&s.rotor_loads).enumerate().map(|(k, (l, h))| serde_json::json!({
+                "rotor": k + 1,
+                "rotation": l.rotation,
+                "blades": l.blade_count,
+                "rpm": l.omega_rad_s * 60.0 / std::f64::consts::TAU,
+                "thrust_n": h.thrust_n,
+                "torque_nm": h.torque_nm,
+                "power_w": h.power_w,
+                "interference_inflow_m_s": s.interference_inflow_m_s.get(k),
+                "warnings": l.warnings.iter().map(|w| w.to_string()).collect::<Vec<_>>(),
+            })).collect::<Vec<_>>(),
+            "grids": self.grids.iter().map(|g| serde_json::json!({
+                "name": g.spec.name(),
+                "spec": g.spec,
+                "observers": g.grid.len(),
+                "truncation_loss": g.evaluator.truncation_loss(),
+            })).collect::<Vec<_>>(),
+            "bpf_harmonics": self.options.bpf_harmonics,
+            "samples_per_revolution": self.options.samples_per_revolution,
+            "model": MODEL_VERSION,
+        })
+    }
+}
+
+/// Builds a solution from its spec (CPU-heavy: run it on the pool).
+fn build(id: &str, spec: &SolutionSpec) -> Result<Solution, PipelineError> {
+    let (_, case) = spec.validate()?;
+    let (config, trim) = pipeline::solve(&case)?;
+    let options = FieldOptions::for_harmonics(spec.bpf_harmonics, config.blades());
+    let cache = FieldCache::default();
+    let grids = spec
+        .grids
+        .iter()
+        .map(|&g| SolvedGrid::build(&config, g, options, &cache, &|_, _| {}))
+        .collect::<Result<_, _>>()?;
+    Ok(Solution {
+        id: id.to_string(),
+        case_name: spec.case_name.clone(),
+        config,
+        trim,
+        options,
+        grids,
+        sectors: Mutex::default(),
+    })
+}
+
+// ---- on-disk cache -----------------------------------------------------------------------------
+
+const MAGIC: &[u8; 8] = b"RPSOL01\n";
+
+#[derive(Serialize, Deserialize)]
+struct Header {
+    id: String,
+    case_name: String,
+    model: String,
+    loads: Vec<BladeLoads>,
+    hubs: Vec<Hub>,
+    pitch_attitude_rad: f64,
+    speed_m_s: f64,
+    density_kg_m3: f64,
+    speed_of_sound_m_s: f64,
+    trim: TrimResult,
+    bpf_harmonics: usize,
+    samples_per_revolution: usize,
+    grids: Vec<GridHeader>,
+}
+
+#[derive(Serialize, Deserialize)]
+struct GridHeader {
+    spec: GridSpec,
+    fields: Vec<FieldHeader>,
+}
+
+#[derive(Serialize, Deserialize)]
+struct FieldHeader {
+    grid_name: String,
+    blades: usize,
+    fundamental_hz: f64,
+    orders: Vec<usize>,
+    observers: usize,
+    truncation_loss: f64,
+}
+
+/// JSON header, then every field's harmonics as little-endian f64 (re, im) pairs.
+fn encode(solution: &Solution) -> Vec<u8> {
+    let c = &solution.config;
+    let header = Header {
+        id: solution.id.clone(),
+        case_name: solution.case_name.clone(),
+        model: MODEL_VERSION.into(),
+        loads: c.loads.clone(),
+        hubs: c.placement.hubs.clone(),
+        pitch_attitude_rad: c.placement.pitch_attitude_rad,
+        speed_m_s: c.placement.speed_m_s,
+        density_kg_m3: c.medium.density_kg_m3,
+        speed_of_sound_m_s: c.medium.speed_of_sound_m_s,
+        trim: solution.trim.clone(),
+        bpf_harmonics: solution.options.bpf_harmonics,
+        samples_per_revolution: solution.options.samples_per_revolution,
+        grids: solution
+            .grids
+            .iter()
+            .map(|g| GridHeader {
+                spec: g.spec,
+                fields: g
+                    .fields
+                    .iter()
+                    .map(|f| FieldHeader {
+                        grid_name: f.grid_name.clone(),
+                        blades: f.blades,
+                        fundamental_hz: f.fundamental_hz,
+                        orders: f.orders.clone(),
+                        observers: f.observers,
+                        truncation_loss: f.truncation_loss,
+                    })
+                    .collect(),
+            })
+            .collect(),
+    };
+    let json = serde_json::to_vec(&header).expect("plain data serialises");
+    let mut out = Vec::with_capacity(json.len() + 16);
+    out.extend_from_slice(MAGIC);
+    out.extend_from_slice(&(json.len() as u64).to_le_bytes());
+    out.extend_from_slice(&json);
+    for g in &solution.grids {
+        for f in &g.fields {
+            for h in &f.harmonics {
+                out.extend_from_slice(&h.re.to_le_bytes());
+                out.extend_from_slice(&h.im.to_le_bytes());
+            }
+        }
+    }
+    out
+}
+
+fn decode(bytes: &[u8]) -> Result<Solution, String> {
+    let rest = bytes.strip_prefix(MAGIC.as_slice()).ok_or("not a solution file")?;
+    let (len, rest) = rest.split_at_checked(8).ok_or("truncated")?;
+    let len = u64::from_le_bytes(len.try_into().expect("8 bytes")) as usize;
+    let (json, mut data) = rest.split_at_checked(len).ok_or("truncated header")?;
+    let h: Header = serde_json::from_slice(json).map_err(|e| e.to_string())?;
+    if h.model != MODEL_VERSION {
+        return Err(format!("written by model {}", h.model));
+    }
+    let config = Configuration {
+        loads: h.loads,
+        placement: Placement { hubs: h.hubs, pitch_attitude_rad: h.pitch_attitude_rad, speed_m_s: h.speed_m_s },
+        medium: Medium { density_kg_m3: h.density_kg_m3, speed_of_sound_m_s: h.speed_of_sound_m_s },
+    };
+    let options = FieldOptions { bpf_harmonics: h.bpf_harmonics, samples_per_revolution: h.samples_per_revolution };
+    let mut grids = Vec::new();
+    for g in h.grids {
+        let grid: ObserverGrid = g.spec.build().map_err(|e| e.to_string())?;
+        let mut fields = Vec::new();
+        for f in g.fields {
+            let n = f.observers * f.orders.len();
+            let (chunk, tail) = data.split_at_checked(16 * n).ok_or("truncated fields")?;
+            data = tail;
+            let harmonics = chunk
+                .chunks_exact(16)
+                .map(|c| {
+                    let re = f64::from_le_bytes(c[..8].try_into().expect("8 bytes"));
+                    let im = f64::from_le_bytes(c[8..].try_into().expect("8 bytes"));
+                    Complex64::new(re, im)
+                })
+                .collect();
+            fields.push(Arc::new(RotorField {
+                grid_name: f.grid_name,
+                blades: f.blades,
+                fundamental_hz: f.fundamental_hz,
+                orders: f.orders,
+                harmonics,
+                observers: f.observers,
+                truncation_loss: f.truncation_loss,
+            }));
+        }
+        grids.push(SolvedGrid::from_fields(g.spec, grid, options, fields).map_err(|e| e.to_string())?);
+    }
+    if !data.is_empty() {
+        return Err("trailing bytes".into());
+    }
+    Ok(Solution { id: h.id, case_name: h.case_name, config, trim: h.trim, options, grids, sectors: Mutex::default() })
+}
+
+// ---- registry ----------------------------------------------------------------------------------
+
+#[derive(Debug, thiserror::Error)]
+pub enum SolutionError {
+    #[error("solution {0} does not exist")]
+    NotFound(String),
+    #[error("solution {0} is still being built")]
+    Building(String),
+    #[error("solution {id} failed: {error}")]
+    Failed { id: String, error: String },
+    #[error(transparent)]
+    Store(#[from] StoreError),
+    #[error("{0}")]
+    Internal(String),
+}
+
+/// Memory LRU bounded in bytes.
+struct Lru {
+    entries: lru::LruCache<String, Arc<Solution>>,
+    bytes: usize,
+    capacity_bytes: usize,
+}
+
+impl Lru {
+    fn insert(&mut self, solution: Arc<Solution>) {
+        let size = solution.bytes();
+        if let Some(old) = self.entries.put(solution.id.clone(), solution) {
+            self.bytes -= old.bytes();
+        }
+        self.bytes += size;
+        // the entry just inserted stays even when alone it exceeds the bound
+        while self.bytes > self.capacity_bytes && self.entries.len() > 1 {
+            if let Some((_, evicted)) = self.entries.pop_lru() {
+                self.bytes -= evicted.bytes();
+            }
+        }
+        metrics::gauge!("rotorphase_solution_cache_bytes").set(self.bytes as f64);
+    }
+
+    fn remove(&mut self, id: &str) {
+        if let Some(old) = self.entries.pop(id) {
+            self.bytes -= old.bytes();
+        }
+    }
+}
+
+/// Resolves to the outcome of a build once it ends.
+type BuildDone = tokio::sync::watch::Receiver<Option<Result<(), String>>>;
+
+/// The solutions the service knows: metadata in the store, payloads on disk and in memory.
+pub struct Solutions {
+    store: Arc<dyn Store>,
+    dir: PathBuf,
+    cpu: Cpu,
+    lru: Mutex<Lru>,
+    /// Builds in progress, to wait on.
+    building: Mutex<HashMap<String, BuildDone>>,
+}
+
+impl Solutions {
+    pub fn new(store: Arc<dyn Store>, dir: PathBuf, cpu: Cpu, capacity_bytes: usize) -> Solutions {
+        Solutions {
+            store,
+            dir,
+            cpu,
+            lru: Mutex::new(Lru {
+                entries: lru::LruCache::new(NonZeroUsize::new(4096).expect("non-zero")),
+                bytes: 0,
+                capacity_bytes,
+            }),
+            building: Mutex::default(),
+        }
+    }
+
+    fn path(&self, id: &str) -> PathBuf {
+        self.dir.join(format!("{id}.sol"))
+    }
+
+    /// Registers `spec` and starts its build unless it exists: (row, created).
+    pub async fn ensure(self: &Arc<Self>, spec: &SolutionSpec) -> Result<(SolutionRow, bool), SolutionError> {
+        let (id, _) = spec.validate().map_err(|e| SolutionError::Internal(e.to_string()))?;
+        let request = serde_json::to_string(spec).expect("plain data serialises");
+        if let Some(row) = self.store.insert_solution(&id, &spec.case_name, &request).await? {
+            self.start_build(id, spec.clone());
+            return Ok((row, true));
+        }
+        let row = self.store.solution(&id).await?.ok_or_else(|| SolutionError::NotFound(id.clone()))?;
+        if row.status == SolutionStatus::Failed {
+            // a failed build is retried on the next request (the failure may have been transient)
+            self.store.set_solution(&id, SolutionStatus::Building, None, None).await?;
+            self.start_build(id.clone(), spec.clone());
+            let row = self.store.solution(&id).await?.ok_or_else(|| SolutionError::NotFound(id.clone()))?;
+            return Ok((row, true));
+        }
+        Ok((row, false))
+    }
+
+    /// At start-up: builds interrupted by a stop are started again.
+    pub async fn resume_builds(self: &Arc<Self>) -> Result<usize, SolutionError> {
+        let rows = self.store.solutions_building().await?;
+        for row in &rows {
+            let spec: SolutionSpec = serde_json::from_str(&row.request)
+                .map_err(|e| SolutionError::Internal(format!("stored request of {}: {e}", row.id)))?;
+            self.start_build(row.id.clone(), spec);
+        }
+        Ok(rows.len())
+    }
+
+    fn start_build(self: &Arc<Self>, id: String, spec: SolutionSpec) {
+        let (tx, rx) = tokio::sync::watch::channel(None);
+        {
+            let mut building = self.building.lock().expect("building lock");
+            if building.contains_key(&id) {
+                return;
+            }
+            building.insert(id.clone(), rx);
+        }
+        let this = self.clone();
+        tokio::spawn(async move {
+            let outcome = this.build_and_save(&id, &spec).await;
+            let status = match &outcome {
+                Ok(solution) => {
+                    let summary = solution.summary().to_string();
+                    this.lru.lock().expect("lru lock").insert(solution.clone());
+                    this.store.set_solution(&id, SolutionStatus::Ready, Some(summary), None).await
+                }
+                Err(e) => {
+                    tracing::warn!(solution = %id, error = %e, "solution build failed");
+                    this.store.set_solution(&id, SolutionStatus::Failed, None, Some(e.clone())).await
+                }
+            };
+            if let Err(e) = &status {
+                tracing::error!(solution = %id, error = %e, "recording a solution build");
+            }
+            this.building.lock().expect("building lock").remove(&id);
+            let _ = tx.send(Some(outcome.map(|_| ()).and(status.map_err(|e| e.to_string()))));
+        });
+    }
+
+    async fn build_and_save(&self, id: &str, spec: &SolutionSpec) -> Result<Arc<Solution>, String> {
+        let started = std::time::Instant::now();
+        let (id_owned, spec) = (id.to_string(), spec.clone());
+        let path = self.path(id);
+        let solution = self
+            .cpu
+            .run(move || -> Result<Solution, String> {
+                let mut solution = build(&id_owned, &spec).map_err(|e| e.to_string())?;
+                let bytes = encode(&solution);
+                write_atomically(&path, &bytes).map_err(|e| format!("writing the cache file: {e}"))?;
+                for g in &mut solution.grids {
+                    g.fields.clear();
+                }
+                Ok(solution)
+            })
+            .await
+            .map_err(|e| e.to_string())??;
+        metrics::histogram!("rotorphase_solution_build_seconds").record(started.elapsed().as_secs_f64());
+        Ok(Arc::new(solution))
+    }
+
+    /// The built solution `id`: from memory, else from the disk cache, else rebuilt from its
+    /// stored spec when the cache file is gone.
+    pub async fn get(&self, id: &str) -> Result<Arc<Solution>, SolutionError> {
+        if let Some(hit) = self.lru.lock().expect("lru lock").entries.get(id) {
+            return Ok(hit.clone());
+        }
+        let row = self.store.solution(id).await?.ok_or_else(|| SolutionError::NotFound(id.to_string()))?;
+        match row.status {
+            SolutionStatus::Building => return Err(SolutionError::Building(id.to_string())),
+            SolutionStatus::Failed => {
+                return Err(SolutionError::Failed { id: id.to_string(), error: row.error.unwrap_or_default() });
+            }
+            SolutionStatus::Ready => {}
+        }
+        let path = self.path(id);
+        let spec: SolutionSpec = serde_json::from_str(&row.request)
+            .map_err(|e| SolutionError::Internal(format!("stored request of {id}: {e}")))?;
+        let id_owned = id.to_string();
+        let solution = self
+            .cpu
+            .run(move || -> Result<Solution, String> {
+                let cached = std::fs::File::open(&path).and_then(|mut f| {
+                    let mut bytes = Vec::new();
+                    f.read_to_end(&mut bytes).map(|_| bytes)
+                });
+                let decoded = cached.map_err(|e| e.to_string()).and_then(|b| decode(&b));
+                let mut solution = match decoded {
+                    Ok(s) => s,
+                    Err(why) => {
+                        tracing::warn!(solution = %id_owned, why, "cache file unusable; rebuilding");
+                        let s = build(&id_owned, &spec).map_err(|e| e.to_string())?;
+                        write_atomically(&path, &encode(&s)).map_err(|e| format!("writing the cache file: {e}"))?;
+                        s
+                    }
+                };
+                for g in &mut solution.grids {
+                    g.fields.clear();
+                }
+                Ok(solution)
+            })
+            .await
+            .map_err(|e| SolutionError::Internal(e.to_string()))?
+            .map_err(SolutionError::Internal)?;
+        let solution = Arc::new(solution);
+        self.lru.lock().expect("lru lock").insert(solution.clone());
+        Ok(solution)
+    }
+
+    /// Waits for a build in progress, then [`Solutions::get`].
+    pub async fn wait(&self, id: &str) -> Result<Arc<Solution>, SolutionError> {
+        let rx = self.building.lock().expect("building lock").get(id).cloned();
+        if let Some(mut rx) = rx {
+            let _ = rx.wait_for(|s| s.is_some()).await;
+        }
+        self.get(id).await
+    }
+
+    /// Removes metadata, cache file and memory copy.
+    pub async fn delete(&self, id: &str) -> Result<bool, SolutionError> {
+        let deleted = self.store.delete_solution(id).await?;
+        self.lru.lock().expect("lru lock").remove(id);
+        match std::fs::remove_file(self.path(id)) {
+            Ok(()) => {}
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+            Err(e) => return Err(SolutionError::Internal(format!("removing the cache file: {e}"))),
+        }
+        Ok(deleted)
+    }
+
+    pub fn is_building(&self, id: &str) -> bool {
+        self.building.lock().expect("building lock").contains_key(id)
+    }
+}
+
+fn write_atomically(path: &std::path::Path, bytes: &[u8]) -> std::io::Result<()> {
+    let tmp = path.with_extension("tmp");
+    {
+        let mut f = std::fs::File::create(&tmp)?;
+        f.write_all(bytes)?;
+        f.sync_all()?;
+    }
+    std::fs::rename(&tmp, path)
+}

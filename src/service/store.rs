@@ -1,0 +1,637 @@
+//! Persistence of solution metadata, jobs, trials and results behind the [`Store`] trait. The one
+//! implementation, [`SqlStore`], runs the same portable SQL on SQLite (the default, a file created
+//! on first start) and PostgreSQL through sqlx's `Any` driver; migrations live in `migrations/`.
+//! Every write is committed before the call returns, so what a handler acknowledges is on disk.
+
+use futures_util::future::BoxFuture;
+use sqlx::any::{AnyPoolOptions, AnyRow};
+use sqlx::{AnyPool, Row};
+use std::time::{SystemTime, UNIX_EPOCH};
+
+#[derive(Debug, thiserror::Error)]
+pub enum StoreError {
+    #[error("database: {0}")]
+    Database(#[from] sqlx::Error),
+    #[error("migrations: {0}")]
+    Migrate(#[from] sqlx::migrate::MigrateError),
+    #[error("database URL `{0}`: expected sqlite://PATH or postgres://…")]
+    Url(String),
+    #[error("stored row is malformed: {0}")]
+    Malformed(String),
+}
+
+pub type StoreResult<'a, T> = BoxFuture<'a, Result<T, StoreError>>;
+
+/// States of a job; `queued`, `running` and `cancelling` are live, the rest final.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize, utoipa::ToSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum JobState {
+    Queued,
+    Running,
+    Cancelling,
+    Succeeded,
+    Failed,
+    Cancelled,
+}
+
+impl JobState {
+    pub const ALL: [JobState; 6] = [
+        JobState::Queued,
+        JobState::Running,
+        JobState::Cancelling,
+        JobState::Succeeded,
+        JobState::Failed,
+        JobState::Cancelled,
+    ];
+
+    pub fn as_str(self) -> &'static str {
+        match self {
+            JobState::Queued => "queued",
+            JobState::Running => "running",
+            JobState::Cancelling => "cancelling",
+            JobState::Succeeded => "succeeded",
+            JobState::Failed => "failed",
+            JobState::Cancelled => "cancelled",
+        }
+    }
+
+    pub fn parse(text: &str) -> Option<JobState> {
+        JobState::ALL.into_iter().find(|s| s.as_str() == text)
+    }
+
+    pub fn is_final(self) -> bool {
+        matches!(self, JobState::Succeeded | JobState::Failed | JobState::Cancelled)
+    }
+}
+
+/// Build state of a solution.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize, utoipa::ToSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum SolutionStatus {
+    Building,
+    Ready,
+    Failed,
+}
+
+impl SolutionStatus {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            SolutionStatus::Building => "building",
+            SolutionStatus::Ready => "ready",
+            SolutionStatus::Failed => "failed",
+        }
+    }
+
+    fn parse(text: &str) -> Result<SolutionStatus, StoreError> {
+        match text {
+            "building" => Ok(SolutionStatus::Building),
+            "ready" => Ok(SolutionStatus::Ready),
+            "failed" => Ok(SolutionStatus::Failed),
+            other => Err(StoreError::Malformed(format!("solution status `{other}`"))),
+        }
+    }
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct SolutionRow {
+    pub id: String,
+    pub seq: i64,
+    pub case_name: String,
+    /// The canonical request (JSON), enough to rebuild the solution.
+    pub request: String,
+    pub status: SolutionStatus,
+    /// JSON summary once ready.
+    pub summary: Option<String>,
+    pub error: Option<String>,
+    pub created_at_ms: i64,
+    pub updated_at_ms: i64,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct JobRow {
+    pub id: String,
+    pub seq: i64,
+    pub idempotency_key: Option<String>,
+    pub request_hash: String,
+    /// The validated job request (JSON).
+    pub request: String,
+    pub solution_id: String,
+    pub state: JobState,
+    pub cancel_requested: bool,
+    pub evaluations: i64,
+    pub budget: i64,
+    pub best_value_db: Option<f64>,
+    /// JSON array.
+    pub best_phases_deg: Option<String>,
+    /// JSON result document once finished with one.
+    pub result: Option<String>,
+    pub error: Option<String>,
+    /// How many times a worker has started the job (> 1 after a resume).
+    pub attempts: i64,
+    /// Grows with every change; the ETag.
+    pub version: i64,
+    pub created_at_ms: i64,
+    pub updated_at_ms: i64,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct NewJob {
+    pub id: String,
+    pub idempotency_key: Option<String>,
+    pub request_hash: String,
+    pub request: String,
+    pub solution_id: String,
+    pub budget: i64,
+}
+
+/// The outcome of inserting a job with an idempotency key.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Inserted {
+    New(JobRow),
+    /// A job with this key exists already.
+    Existing(JobRow),
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct TrialRow {
+    pub evaluation: i64,
+    pub iteration: i64,
+    /// The optimiser's variables [rad], exact: the hex of each f64's bits, comma-separated.
+    pub point: String,
+    /// JSON array of the full phase vector [deg].
+    pub phases_deg: String,
+    pub value_db: Option<f64>,
+    pub error: Option<String>,
+}
+
+/// Where a job's progress stands after a batch of trials.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Progress {
+    pub evaluations: i64,
+    pub best_value_db: Option<f64>,
+    pub best_phases_deg: Option<String>,
+}
+
+/// A final or intermediate state change of a job.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Finish {
+    pub state: JobState,
+    pub result: Option<String>,
+    pub error: Option<String>,
+}
+
+/// What the service keeps. Methods commit before they resolve.
+pub trait Store: Send + Sync + 'static {
+    /// Reachable and migrated.
+    fn ready(&self) -> StoreResult<'_, ()>;
+
+    fn insert_solution(&self, id: &str, case_name: &str, request: &str) -> StoreResult<'_, Option<SolutionRow>>;
+    fn solution(&self, id: &str) -> StoreResult<'_, Option<SolutionRow>>;
+    /// Ordered by creation, after `after_seq`.
+    fn solutions(&self, after_seq: i64, limit: i64) -> StoreResult<'_, Vec<SolutionRow>>;
+    fn set_solution(
+        &self,
+        id: &str,
+        status: SolutionStatus,
+        summary: Option<String>,
+        error: Option<String>,
+    ) -> StoreResult<'_, ()>;
+    fn delete_solution(&self, id: &str) -> StoreResult<'_, bool>;
+    fn solutions_building(&self) -> StoreResult<'_, Vec<SolutionRow>>;
+
+    fn insert_job(&self, job: NewJob) -> StoreResult<'_, Inserted>;
+    fn job(&self, id: &str) -> StoreResult<'_, Option<JobRow>>;
+    fn job_by_key(&self, key: &str) -> StoreResult<'_, Option<JobRow>>;
+    /// Ordered by creation, after `after_seq`, optionally in one state.
+    fn jobs(&self, state: Option<JobState>, after_seq: i64, limit: i64) -> StoreResult<'_, Vec<JobRow>>;
+    fn count_jobs(&self, states: &[JobState]) -> StoreResult<'_, i64>;
+    /// Jobs using a solution that are not final.
+    fn live_jobs_of(&self, solution_id: &str) -> StoreResult<'_, i64>;
+    /// The oldest queued job, now running (attempts + 1).
+    fn claim_next(&self) -> StoreResult<'_, Option<JobRow>>;
+    /// Moves a job from one of `from` to `to`; false when it was in none of them.
+    fn transition(&self, id: &str, from: &[JobState], to: JobState, cancel: bool) -> StoreResult<'_, bool>;
+    /// Records trials (replacing any of the same evaluation) and the progress, in one transaction.
+    fn record(&self, id: &str, trials: Vec<TrialRow>, progress: Progress) -> StoreResult<'_, ()>;
+    /// Sets the state, result and error of a running or cancelling job.
+    fn finish(&self, id: &str, finish: Finish) -> StoreResult<'_, ()>;
+    fn trials(&self, id: &str, after: i64, limit: i64) -> StoreResult<'_, Vec<TrialRow>>;
+    /// Deletes a final job and its trials; false when it is not final or does not exist.
+    fn delete_job(&self, id: &str) -> StoreResult<'_, bool>;
+    /// At start-up: jobs left running or cancelling by a stopped server are queued again.
+    fn requeue_interrupted(&self) -> StoreResult<'_, u64>;
+}
+
+pub fn now_ms() -> i64 {
+    SystemTime::now().duration_since(UNIX_EPOCH).map_or(0, |d| d.as_millis() as i64)
+}
+
+/// The store on an sqlx pool (SQLite or PostgreSQL).
+#[derive(Debug, Clone)]
+pub struct SqlStore {
+    pool: AnyPool,
+}
+
+static MIGRATOR: sqlx::migrate::Migrator = sqlx::migrate!("./migrations");
+
+impl SqlStore {
+    /// Connects (creating an SQLite file when missing) and applies the migrations.
+    pub async fn connect(url: &str) -> Result<SqlStore, StoreError> {
+        sqlx::any::install_default_drivers();
+        let sqlite = url.starts_with("sqlite:");
+        if !(sqlite || url.starts_with("postgres://") || url.starts_with("postgresql://")) {
+            return Err(StoreError::Url(url.to_string()));
+        }
+        let url = if sqlite && !url.contains('?') { format!("{url}?mode=rwc") } else { url.to_string() };
+        let pool = AnyPoolOptions::new()
+            .max_connections(if sqlite { 4 } else { 8 })
+            .after_connect(move |conn, _| {
+                Box::pin(async move {
+                    if sqlite {
+                        // WAL lets readers go on while a job records trials; a writer waits its turn
+                        sqlx::query("PRAGMA journal_mode = WAL").execute(&mut *conn).await?;
+                        sqlx::query("PRAGMA busy_timeout = 10000").execute(&mut *conn).await?;
+                        sqlx::query("PRAGMA synchronous = FULL").execute(&mut *conn).await?;
+                    }
+                    Ok(())
+                })
+            })
+            .connect(&url)
+            .await?;
+        MIGRATOR.run(&pool).await?;
+        Ok(SqlStore { pool })
+    }
+}
+
+const SOLUTION_COLUMNS: &str = "id, seq, case_name, request, status, summary, error, created_at, updated_at";
+const JOB_COLUMNS: &str = "id, seq, idempotency_key, request_hash, request, solution_id, state, cancel_requested, \
+     evaluations, budget, best_value_db, best_phases_deg, result, error, attempts, version, created_at, updated_at";
+
+fn solution_row(row: &AnyRow) -> Result<SolutionRow, StoreError> {
+    Ok(SolutionRow {
+        id: row.try_get("id")?,
+        seq: row.try_get("seq")?,
+        case_name: row.try_get("case_name")?,
+        request: row.try_get("request")?,
+        status: SolutionStatus::parse(&row.try_get::<String, _>("status")?)?,
+        summary: row.try_get("summary")?,
+        error: row.try_get("error")?,
+        created_at_ms: row.try_get("created_at")?,
+        updated_at_ms: row.try_get("updated_at")?,
+    })
+}
+
+fn job_row(row: &AnyRow) -> Result<JobRow, StoreError> {
+    let state: String = row.try_get("state")?;
+    Ok(JobRow {
+        id: row.try_get("id")?,
+        seq: row.try_get("seq")?,
+        idempotency_key: row.try_get("idempotency_key")?,
+        request_hash: row.try_get("request_hash")?,
+        request: row.try_get("request")?,
+        solution_id: row.try_get("solution_id")?,
+        state: JobState::parse(&state).ok_or_else(|| StoreError::Malformed(format!("job state `{state}`")))?,
+        cancel_requested: row.try_get::<i64, _>("cancel_requested")? != 0,
+        evaluations: row.try_get("evaluations")?,
+        budget: row.try_get("budget")?,
+        best_value_db: row.try_get("best_value_db")?,
+        best_phases_deg: row.try_get("best_phases_deg")?,
+        result: row.try_get("result")?,
+        error: row.try_get("error")?,
+        attempts: row.try_get("attempts")?,
+        version: row.try_get("version")?,
+        created_at_ms: row.try_get("created_at")?,
+        updated_at_ms: row.try_get("updated_at")?,
+    })
+}
+
+fn trial_row(row: &AnyRow) -> Result<TrialRow, StoreError> {
+    Ok(TrialRow {
+        evaluation: row.try_get("evaluation")?,
+        iteration: row.try_get("iteration")?,
+        point: row.try_get("point")?,
+        phases_deg: row.try_get("phases_deg")?,
+        value_db: row.try_get("value_db")?,
+        error: row.try_get("error")?,
+    })
+}
+
+/// `'a', 'b'` for an IN list of fixed state names (never user text).
+fn state_list(states: &[JobState]) -> String {
+    states.iter().map(|s| format!("'{}'", s.as_str())).collect::<Vec<_>>().join(", ")
+}
+
+fn sql(text: String) -> sqlx::AssertSqlSafe<String> {
+    sqlx::AssertSqlSafe(text)
+}
+
+impl Store for SqlStore {
+    fn ready(&self) -> StoreResult<'_, ()> {
+        Box::pin(async move {
+            let applied: i64 = sqlx::query_scalar("SELECT COUNT(*) FROM _sqlx_migrations WHERE success = TRUE")
+                .fetch_one(&self.pool)
+                .await?;
+            let expected = MIGRATOR.iter().count() as i64;
+            if applied < expected {
+                return Err(StoreError::Malformed(format!("{applied} of {expected} migrations applied")));
+            }
+            Ok(())
+        })
+    }
+
+    fn insert_solution(&self, id: &str, case_name: &str, request: &str) -> StoreResult<'_, Option<SolutionRow>> {
+        let (id, case_name, request) = (id.to_string(), case_name.to_string(), request.to_string());
+        Box::pin(async move {
+            let now = now_ms();
+            let inserted = sqlx::query(
+                "INSERT INTO solutions (id, seq, case_name, request, status, created_at, updated_at) \
+                 SELECT $1, COALESCE(MAX(seq), 0) + 1, $2, $3, 'building', $4, $4 FROM solutions \
+                 WHERE TRUE ON CONFLICT (id) DO NOTHING",
+            )
+            .bind(&id)
+            .bind(&case_name)
+            .bind(&request)
+            .bind(now)
+            .execute(&self.pool)
+            .await?
+            .rows_affected();
+            if inserted == 0 { Ok(None) } else { self.solution(&id).await }
+        })
+    }
+
+    fn solution(&self, id: &str) -> StoreResult<'_, Option<SolutionRow>> {
+        let id = id.to_string();
+        Box::pin(async move {
+            let q = sql(format!("SELECT {SOLUTION_COLUMNS} FROM solutions WHERE id = $1"));
+            sqlx::query(q).bind(id).fetch_optional(&self.pool).await?.map(|r| solution_row(&r)).transpose()
+        })
+    }
+
+    fn solutions(&self, after_seq: i64, limit: i64) -> StoreResult<'_, Vec<SolutionRow>> {
+        Box::pin(async move {
+            let q = sql(format!("SELECT {SOLUTION_COLUMNS} FROM solutions WHERE seq > $1 ORDER BY seq LIMIT $2"));
+            let rows = sqlx::query(q).bind(after_seq).bind(limit).fetch_all(&self.pool).await?;
+            rows.iter().map(solution_row).collect()
+        })
+    }
+
+    fn set_solution(
+        &self,
+        id: &str,
+        status: SolutionStatus,
+        summary: Option<String>,
+        error: Option<String>,
+    ) -> StoreResult<'_, ()> {
+        let id = id.to_string();
+        Box::pin(async move {
+            sqlx::query("UPDATE solutions SET status = $1, summary = $2, error = $3, updated_at = $4 WHERE id = $5")
+                .bind(status.as_str())
+                .bind(summary)
+                .bind(error)
+                .bind(now_ms())
+                .bind(id)
+                .execute(&self.pool)
+                .await?;
+            Ok(())
+        })
+    }
+
+    fn delete_solution(&self, id: &str) -> StoreResult<'_, bool> {
+        let id = id.to_string();
+        Box::pin(async move {
+            let n = sqlx::query("DELETE FROM solutions WHERE id = $1").bind(id).execute(&self.pool).await?;
+            Ok(n.rows_affected() > 0)
+        })
+    }
+
+    fn solutions_building(&self) -> StoreResult<'_, Vec<SolutionRow>> {
+        Box::pin(async move {
+            let q = sql(format!("SELECT {SOLUTION_COLUMNS} FROM solutions WHERE status = 'building' ORDER BY seq"));
+            let rows = sqlx::query(q).fetch_all(&self.pool).await?;
+            rows.iter().map(solution_row).collect()
+        })
+    }
+
+    fn insert_job(&self, job: NewJob) -> StoreResult<'_, Inserted> {
+        Box::pin(async move {
+            let now = now_ms();
+            let result = sqlx::query(
+                "INSERT INTO jobs (id, seq, idempotency_key, request_hash, request, solution_id, state, \
+                 cancel_requested, evaluations, budget, attempts, version, created_at, updated_at) \
+                 SELECT $1, COALESCE(MAX(seq), 0) + 1, $2, $3, $4, $5, 'queued', 0, 0, $6, 0, 1, $7, $7 FROM jobs",
+            )
+            .bind(&job.id)
+            .bind(&job.idempotency_key)
+            .bind(&job.request_hash)
+            .bind(&job.request)
+            .bind(&job.solution_id)
+            .bind(job.budget)
+            .bind(now)
+            .execute(&self.pool)
+            .await;
+            match result {
+                Ok(_) => {}
+                Err(sqlx::Error::Database(e)) if e.is_unique_violation() && job.idempotency_key.is_some() => {
+                    let q = sql(format!("SELECT {JOB_COLUMNS} FROM jobs WHERE idempotency_key = $1"));
+                    let row = sqlx::query(q).bind(&job.idempotency_key).fetch_one(&self.pool).await?;
+                    return Ok(Inserted::Existing(job_row(&row)?));
+                }
+                Err(e) => return Err(e.into()),
+            }
+            let row = self.job(&job.id).await?.ok_or_else(|| StoreError::Malformed("inserted job vanished".into()))?;
+            Ok(Inserted::New(row))
+        })
+    }
+
+    fn job(&self, id: &str) -> StoreResult<'_, Option<JobRow>> {
+        let id = id.to_string();
+        Box::pin(async move {
+            let q = sql(format!("SELECT {JOB_COLUMNS} FROM jobs WHERE id = $1"));
+            sqlx::query(q).bind(id).fetch_optional(&self.pool).await?.map(|r| job_row(&r)).transpose()
+        })
+    }
+
+    fn job_by_key(&self, key: &str) -> StoreResult<'_, Option<JobRow>> {
+        let key = key.to_string();
+        Box::pin(async move {
+            let q = sql(format!("SELECT {JOB_COLUMNS} FROM jobs WHERE idempotency_key = $1"));
+            sqlx::query(q).bind(key).fetch_optional(&self.pool).await?.map(|r| job_row(&r)).transpose()
+        })
+    }
+
+    fn jobs(&self, state: Option<JobState>, after_seq: i64, limit: i64) -> StoreResult<'_, Vec<JobRow>> {
+        Box::pin(async move {
+            let rows = match state {
+                Some(s) => {
+                    let q = sql(format!(
+                        "SELECT {JOB_COLUMNS} FROM jobs WHERE state = $1 AND seq > $2 ORDER BY seq LIMIT $3"
+                    ));
+                    sqlx::query(q).bind(s.as_str()).bind(after_seq).bind(limit).fetch_all(&self.pool).await?
+                }
+                None => {
+                    let q = sql(format!("SELECT {JOB_COLUMNS} FROM jobs WHERE seq > $1 ORDER BY seq LIMIT $2"));
+                    sqlx::query(q).bind(after_seq).bind(limit).fetch_all(&self.pool).await?
+                }
+            };
+            rows.iter().map(job_row).collect()
+        })
+    }
+
+    fn count_jobs(&self, states: &[JobState]) -> StoreResult<'_, i64> {
+        let q = sql(format!("SELECT COUNT(*) FROM jobs WHERE state IN ({})", state_list(states)));
+        Box::pin(async move { Ok(sqlx::query_scalar(q).fetch_one(&self.pool).await?) })
+    }
+
+    fn live_jobs_of(&self, solution_id: &str) -> StoreResult<'_, i64> {
+        let id = solution_id.to_string();
+        let q = sql(format!(
+            "SELECT COUNT(*) FROM jobs WHERE solution_id = $1 AND state IN ({})",
+            state_list(&[JobState::Queued, JobState::Running, JobState::Cancelling])
+        ));
+        Box::pin(async move { Ok(sqlx::query_scalar(q).bind(id).fetch_one(&self.pool).await?) })
+    }
+
+    fn claim_next(&self) -> StoreResult<'_, Option<JobRow>> {
+        Box::pin(async move {
+            loop {
+                let next: Option<String> =
+                    sqlx::query_scalar("SELECT id FROM jobs WHERE state = 'queued' ORDER BY seq LIMIT 1")
+                        .fetch_optional(&self.pool)
+                        .await?;
+                let Some(id) = next else { return Ok(None) };
+                let claimed = sqlx::query(
+                    "UPDATE jobs SET state = 'running', attempts = attempts + 1, version = version + 1, \
+                     updated_at = $1 WHERE id = $2 AND state = 'queued'",
+                )
+                .bind(now_ms())
+                .bind(&id)
+                .execute(&self.pool)
+                .await?;
+                // another worker (or a cancel) may have taken it between the two statements
+                if claimed.rows_affected() == 1 {
+                    return self.job(&id).await;
+                }
+            }
+        })
+    }
+
+    fn transition(&self, id: &str, from: &[JobState], to: JobState, cancel: bool) -> StoreResult<'_, bool> {
+        let id = id.to_string();
+        let q = sql(format!(
+            "UPDATE jobs SET state = $1, cancel_requested = CASE WHEN $2 = 1 THEN 1 ELSE cancel_requested END, \
+             version = version + 1, updated_at = $3 WHERE id = $4 AND state IN ({})",
+            state_list(from)
+        ));
+        Box::pin(async move {
+            let n = sqlx::query(q)
+                .bind(to.as_str())
+                .bind(i64::from(cancel))
+                .bind(now_ms())
+                .bind(id)
+                .execute(&self.pool)
+                .await?;
+            Ok(n.rows_affected() == 1)
+        })
+    }
+
+    fn record(&self, id: &str, trials: Vec<TrialRow>, progress: Progress) -> StoreResult<'_, ()> {
+        let id = id.to_string();
+        Box::pin(async move {
+            let mut tx = self.pool.begin().await?;
+            for t in &trials {
+                sqlx::query(
+                    "INSERT INTO trials (job_id, evaluation, iteration, point, phases_deg, value_db, error) \
+                     VALUES ($1, $2, $3, $4, $5, $6, $7) ON CONFLICT (job_id, evaluation) DO UPDATE SET \
+                     iteration = excluded.iteration, point = excluded.point, phases_deg = excluded.phases_deg, \
+                     value_db = excluded.value_db, error = excluded.error",
+                )
+                .bind(&id)
+                .bind(t.evaluation)
+                .bind(t.iteration)
+                .bind(&t.point)
+                .bind(&t.phases_deg)
+                .bind(t.value_db)
+                .bind(&t.error)
+                .execute(&mut *tx)
+                .await?;
+            }
+            sqlx::query(
+                "UPDATE jobs SET evaluations = $1, best_value_db = $2, best_phases_deg = $3, version = version + 1, \
+                 updated_at = $4 WHERE id = $5",
+            )
+            .bind(progress.evaluations)
+            .bind(progress.best_value_db)
+            .bind(progress.best_phases_deg)
+            .bind(now_ms())
+            .bind(&id)
+            .execute(&mut *tx)
+            .await?;
+            tx.commit().await?;
+            Ok(())
+        })
+    }
+
+    fn finish(&self, id: &str, finish: Finish) -> StoreResult<'_, ()> {
+        let id = id.to_string();
+        Box::pin(async move {
+            sqlx::query(
+                "UPDATE jobs SET state = $1, result = $2, error = $3, version = version + 1, updated_at = $4 \
+                 WHERE id = $5",
+            )
+            .bind(finish.state.as_str())
+            .bind(finish.result)
+            .bind(finish.error)
+            .bind(now_ms())
+            .bind(id)
+            .execute(&self.pool)
+            .await?;
+            Ok(())
+        })
+    }
+
+    fn trials(&self, id: &str, after: i64, limit: i64) -> StoreResult<'_, Vec<TrialRow>> {
+        let id = id.to_string();
+        Box::pin(async move {
+            let rows = sqlx::query(
+                "SELECT evaluation, iteration, point, phases_deg, value_db, error FROM trials \
+                 WHERE job_id = $1 AND evaluation > $2 ORDER BY evaluation LIMIT $3",
+            )
+            .bind(id)
+            .bind(after)
+            .bind(limit)
+            .fetch_all(&self.pool)
+            .await?;
+            rows.iter().map(trial_row).collect()
+        })
+    }
+
+    fn delete_job(&self, id: &str) -> StoreResult<'_, bool> {
+        let id = id.to_string();
+        let q = sql(format!(
+            "DELETE FROM jobs WHERE id = $1 AND state IN ({})",
+            state_list(&[JobState::Succeeded, JobState::Failed, JobState::Cancelled])
+        ));
+        Box::pin(async move {
+            let mut tx = self.pool.begin().await?;
+            let n = sqlx::query(q).bind(&id).execute(&mut *tx).await?.rows_affected();
+            if n == 1 {
+                sqlx::query("DELETE FROM trials WHERE job_id = $1").bind(&id).execute(&mut *tx).await?;
+            }
+            tx.commit().await?;
+            Ok(n == 1)
+        })
+    }
+
+    fn requeue_interrupted(&self) -> StoreResult<'_, u64> {
+        Box::pin(async move {
+            let n = sqlx::query(
+                "UPDATE jobs SET cancel_requested = CASE WHEN state = 'cancelling' THEN 1 ELSE cancel_requested END, \
+                 state = 'queued', version = version + 1, updated_at = $1 WHERE state IN ('running', 'cancelling')",
+            )
+            .bind(now_ms())
+            .execute(&self.pool)
+            .await?;
+            Ok(n.rows_affected())
+        })
+    }
+}

@@ -1,0 +1,533 @@
+//! The HTTP service through a real client (reqwest) against the real binary on an ephemeral port:
+//! the user flow against the CLI, durability across SIGKILL and SIGTERM, idempotency, cancel,
+//! pagination, conditional polling, the error paths and auth; the committed OpenAPI file.
+//! Grids are coarse (ground plane at 20 m, 384 observers) to keep the suite fast.
+
+use reqwest::StatusCode;
+use serde_json::{Value, json};
+use std::io::{BufRead, BufReader};
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+const BIN: &str = env!("CARGO_BIN_EXE_rotorphase");
+const TOKEN: &str = "test-token-0123456789abcdef";
+const GRID: &str = "ground:20";
+/// The quad's rotor phases of thesis table 5.2 (front sector) [deg].
+const THESIS_FRONT: [f64; 4] = [0.0, 90.0, -45.0, -45.0];
+
+/// A fresh working directory for one test's server(s).
+fn workdir(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("rotorphase-service-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+struct Server {
+    child: Child,
+    base: String,
+    http: reqwest::Client,
+}
+
+impl Server {
+    /// `rotorphase serve` on 127.0.0.1:0 with its database and cache in `dir`.
+    fn start(dir: &Path, extra: &[&str], token: Option<&str>) -> Server {
+        let db = format!("sqlite://{}", dir.join("service.db").display());
+        let cache = dir.join("cache");
+        let mut command = Command::new(BIN);
+        command
+            .args(["serve", "--addr", "127.0.0.1:0", "--database", &db, "--cache-dir"])
+            .arg(&cache)
+            .args(extra)
+            .env("ROTORPHASE_LOG", "warn")
+            .env_remove("ROTORPHASE_TOKEN")
+            .stdout(Stdio::piped())
+            .stderr(Stdio::inherit());
+        if let Some(t) = token {
+            command.env("ROTORPHASE_TOKEN", t);
+        }
+        let mut child = command.spawn().unwrap();
+        let mut line = String::new();
+        BufReader::new(child.stdout.take().unwrap()).read_line(&mut line).unwrap();
+        let base =
+            line.trim().strip_prefix("listening on ").unwrap_or_else(|| panic!("server said `{line}`")).to_string();
+        Server { child, base, http: reqwest::Client::new() }
+    }
+
+    fn url(&self, path: &str) -> String {
+        format!("{}{path}", self.base)
+    }
+
+    async fn get(&self, path: &str) -> (StatusCode, Value) {
+        let r = self.http.get(self.url(path)).send().await.unwrap();
+        let status = r.status();
+        (status, r.json().await.unwrap_or(Value::Null))
+    }
+
+    fn post(&self, path: &str) -> reqwest::RequestBuilder {
+        self.http.post(self.url(path)).bearer_auth(TOKEN)
+    }
+
+    async fn send(request: reqwest::RequestBuilder) -> (StatusCode, reqwest::header::HeaderMap, Value) {
+        let r = request.send().await.unwrap();
+        let (status, headers) = (r.status(), r.headers().clone());
+        (status, headers, r.json().await.unwrap_or(Value::Null))
+    }
+
+    /// A ready solution of the quad on the coarse ground grid.
+    async fn quad_solution(&self) -> String {
+        let body = json!({"case": "quad_forward", "grids": [{"kind": "ground", "spacing_m": 20.0}]});
+        let (status, _, view) = Server::send(self.post("/v1/solutions").json(&body)).await;
+        assert!(status == StatusCode::ACCEPTED || status == StatusCode::OK, "{status} {view}");
+        let id = view["id"].as_str().unwrap().to_string();
+        self.until(&format!("/v1/solutions/{id}"), |v| v["status"] == "ready").await;
+        id
+    }
+
+    async fn submit(&self, body: Value) -> String {
+        let (status, headers, view) = Server::send(self.post("/v1/jobs").json(&body)).await;
+        assert_eq!(status, StatusCode::ACCEPTED, "{view}");
+        let id = view["id"].as_str().unwrap().to_string();
+        assert_eq!(headers["location"], format!("/v1/jobs/{id}").as_str());
+        assert!(headers.contains_key("retry-after"));
+        id
+    }
+
+    /// Polls `path` until `done` holds (bounded wait, not a timing assertion).
+    async fn until(&self, path: &str, done: impl Fn(&Value) -> bool) -> Value {
+        let deadline = Instant::now() + Duration::from_secs(180);
+        loop {
+            let (status, v) = self.get(path).await;
+            assert_eq!(status, StatusCode::OK, "{path}: {v}");
+            if done(&v) {
+                return v;
+            }
+            assert!(v["state"] != "failed", "{path}: {v}");
+            assert!(Instant::now() < deadline, "{path} never got there: {v}");
+            tokio::time::sleep(Duration::from_millis(50)).await;
+        }
+    }
+
+    async fn trials(&self, job: &str) -> Vec<Value> {
+        let (status, page) = self.get(&format!("/v1/jobs/{job}/trials?after=0&limit=10000")).await;
+        assert_eq!(status, StatusCode::OK);
+        page["trials"].as_array().unwrap().clone()
+    }
+
+    fn kill(mut self) {
+        self.child.kill().unwrap();
+        self.child.wait().unwrap();
+    }
+
+    /// SIGTERM, then the exit status.
+    fn terminate(mut self) -> std::process::ExitStatus {
+        let pid = self.child.id().to_string();
+        assert!(Command::new("kill").args(["-TERM", &pid]).status().unwrap().success());
+        self.child.wait().unwrap()
+    }
+}
+
+impl Drop for Server {
+    fn drop(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+}
+
+fn cli_json(args: &[&str]) -> Value {
+    let out = Command::new(BIN).args(args).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
+fn is_problem(headers: &reqwest::header::HeaderMap, body: &Value, status: StatusCode) {
+    assert_eq!(headers["content-type"], "application/problem+json", "{body}");
+    assert_eq!(body["status"], status.as_u16(), "{body}");
+    assert!(body["type"].as_str().unwrap().starts_with("urn:rotorphase:problem:"), "{body}");
+    assert!(body["detail"].is_string(), "{body}");
+}
+
+/// List cases → create the quad solution → evaluate the thesis front phases → a front-sector job
+/// → poll (ETag) to succeeded → the result equals the CLI's for the same seed.
+/// Tolerances: evaluation 1e-9 dB and optimum 0.5 dB (the acceptance criterion) against
+/// `rotorphase evaluate/optimise` on the same grid; confirmed vs fast value 0.05 dB (the
+/// phasor ≡ direct FW-H tolerance of tests/suite/phasing.rs).
+#[tokio::test]
+async fn user_flow_matches_the_cli() {
+    let dir = workdir("flow");
+    let server = Server::start(&dir, &[], None);
+    let (status, cases) = server.get("/v1/cases").await;
+    assert_eq!(status, StatusCode::OK);
+    assert!(cases["cases"].as_array().unwrap().iter().any(|c| c["name"] == "quad_forward" && c["rotors"] == 4));
+
+    let solution = server.quad_solution().await;
+    let body = json!({"case": "quad_forward", "grids": [{"kind": "ground", "spacing_m": 20.0}]});
+    let (status, _, again) = Server::send(server.post("/v1/solutions").json(&body)).await;
+    assert_eq!((status, again["id"].as_str()), (StatusCode::OK, Some(solution.as_str())), "cached: 200, same id");
+
+    let request = json!({"sector": "front", "phases_deg": [THESIS_FRONT, [0.0, 0.0, 0.0, 0.0]], "grid_metrics": true});
+    let (status, _, evaluation) =
+        Server::send(server.post(&format!("/v1/solutions/{solution}/evaluations")).json(&request)).await;
+    assert_eq!(status, StatusCode::OK, "{evaluation}");
+    let phases = THESIS_FRONT.map(|p| p.to_string()).join(",");
+    let cli =
+        cli_json(&["evaluate", "quad_forward", "--phases", &phases, "--sector", "front", "--grid", GRID, "--json"]);
+    let served = evaluation["results"][0]["sector_mean_oaspl_db"].as_f64().unwrap();
+    assert!((served - cli["sector_mean_oaspl_db"].as_f64().unwrap()).abs() < 1e-9, "{served} vs {cli}");
+    assert!(
+        (evaluation["results"][0]["grid"]["max_oaspl_db"].as_f64().unwrap() - cli["max_oaspl_db"].as_f64().unwrap())
+            .abs()
+            < 1e-9
+    );
+    assert!(
+        served < evaluation["baseline_sector_mean_oaspl_db"].as_f64().unwrap() - 5.0,
+        "the front phases quieten the front"
+    );
+
+    let job = server
+        .submit(json!({"solution_id": solution, "sector": "front", "method": "gp", "budget": 30, "seed": 3, "confirm": true}))
+        .await;
+    let (mut polls, mut not_modified, mut tag) = (0, 0, String::new());
+    loop {
+        let mut r = server.http.get(server.url(&format!("/v1/jobs/{job}")));
+        if !tag.is_empty() {
+            r = r.header("if-none-match", &tag);
+        }
+        let r = r.send().await.unwrap();
+        polls += 1;
+        if r.status() == StatusCode::NOT_MODIFIED {
+            not_modified += 1;
+            continue;
+        }
+        assert_eq!(r.status(), StatusCode::OK);
+        tag = r.headers()["etag"].to_str().unwrap().to_string();
+        let v: Value = r.json().await.unwrap();
+        if v["state"] == "succeeded" {
+            break;
+        }
+        assert!(polls < 100_000 && v["state"] != "failed", "{v}");
+        tokio::time::sleep(Duration::from_millis(5)).await;
+    }
+    // after the final state the ETag stays: a conditional poll is 304
+    let r = server.http.get(server.url(&format!("/v1/jobs/{job}"))).header("if-none-match", &tag).send().await.unwrap();
+    assert_eq!(r.status(), StatusCode::NOT_MODIFIED);
+    assert!(not_modified <= polls);
+
+    let (status, result) = server.get(&format!("/v1/jobs/{job}/result")).await;
+    assert_eq!(status, StatusCode::OK);
+    let cli = cli_json(&[
+        "optimise",
+        "quad_forward",
+        "--sector",
+        "front",
+        "--grid",
+        GRID,
+        "--method",
+        "gp",
+        "--budget",
+        "30",
+        "--seed",
+        "3",
+        "--json",
+    ]);
+    let (ours, theirs) =
+        (result["sector_mean_oaspl_db"].as_f64().unwrap(), cli["sector_mean_oaspl_db"].as_f64().unwrap());
+    assert!((ours - theirs).abs() <= 0.5, "service {ours} dB, CLI {theirs} dB");
+    assert_eq!(result["evaluations"], 30);
+    let c = &result["confirmation"];
+    assert!(c["difference_db"].as_f64().unwrap().abs() <= 0.05, "{c}");
+    assert_eq!(c["fast_sector_mean_oaspl_db"], result["sector_mean_oaspl_db"]);
+    let trials = server.trials(&job).await;
+    assert_eq!(trials.len(), 30);
+    for (t, h) in trials.iter().zip(result["history"].as_array().unwrap()) {
+        assert_eq!((&t["evaluation"], &t["value_db"]), (&h["evaluation"], &h["value_db"]));
+    }
+    let (status, t) = server.get(&format!("/v1/jobs/{job}/trials?after=25")).await;
+    assert_eq!((status, t["trials"].as_array().unwrap().len(), &t["next_after"]), (StatusCode::OK, 5, &json!(30)));
+
+    // the event stream of a finished job: its state, then the end of the stream
+    let text =
+        server.http.get(server.url(&format!("/v1/jobs/{job}/events"))).send().await.unwrap().text().await.unwrap();
+    assert!(text.contains("event: job") && text.contains("\"state\":\"succeeded\""), "{text}");
+    let metrics = server.http.get(server.url("/metrics")).send().await.unwrap().text().await.unwrap();
+    assert!(metrics.contains("rotorphase_http_requests_total"), "{metrics}");
+    server.kill();
+}
+
+/// SIGKILL while a job runs, restart on the same database: the job finishes, no trial is lost or
+/// changed, earlier results are intact; a SIGTERM later checkpoints it (exit 0) and it finishes
+/// after the next start. Random search replays exactly, so the result equals an uninterrupted
+/// CLI run with the same seed (tolerance 1e-12 dB).
+#[tokio::test]
+async fn durability_across_kill_and_restart() {
+    let dir = workdir("durability");
+    let server = Server::start(&dir, &[], None);
+    let solution = server.quad_solution().await;
+    let earlier = server.submit(json!({"solution_id": solution, "method": "random", "budget": 40, "seed": 1})).await;
+    server.until(&format!("/v1/jobs/{earlier}"), |v| v["state"] == "succeeded").await;
+    let (_, earlier_result) = server.get(&format!("/v1/jobs/{earlier}/result")).await;
+
+    let budget = 1500;
+    let job = server.submit(json!({"solution_id": solution, "method": "random", "budget": budget, "seed": 7})).await;
+    let seen = server.until(&format!("/v1/jobs/{job}"), |v| v["progress"]["evaluations"].as_i64() > Some(100)).await;
+    assert_eq!(seen["state"], "running", "{seen}");
+    let before = server.trials(&job).await;
+    server.kill();
+
+    let server = Server::start(&dir, &[], None);
+    let (_, resumed) = server.get(&format!("/v1/jobs/{job}")).await;
+    assert!(resumed["progress"]["evaluations"].as_i64().unwrap() >= before.len() as i64, "{resumed}");
+    server
+        .until(&format!("/v1/jobs/{job}"), |v| {
+            v["attempts"] == 2 && v["progress"]["evaluations"].as_i64() > Some(before.len() as i64 + 50)
+        })
+        .await;
+    let status = server.terminate();
+    assert!(status.success(), "graceful stop: {status}");
+
+    let server = Server::start(&dir, &[], None);
+    let done = server.until(&format!("/v1/jobs/{job}"), |v| v["state"] == "succeeded").await;
+    assert_eq!(done["attempts"], 3, "{done}");
+    let after = server.trials(&job).await;
+    assert_eq!(after.len(), budget);
+    for (i, t) in after.iter().enumerate() {
+        assert_eq!(t["evaluation"], i + 1);
+    }
+    assert_eq!(&after[..before.len()], &before[..], "recorded trials are kept as they were");
+    let (_, result) = server.get(&format!("/v1/jobs/{job}/result")).await;
+    let cli = cli_json(&[
+        "optimise",
+        "quad_forward",
+        "--sector",
+        "front",
+        "--grid",
+        GRID,
+        "--method",
+        "random",
+        "--budget",
+        "1500",
+        "--seed",
+        "7",
+        "--json",
+    ]);
+    let (ours, theirs) =
+        (result["sector_mean_oaspl_db"].as_f64().unwrap(), cli["sector_mean_oaspl_db"].as_f64().unwrap());
+    assert!((ours - theirs).abs() <= 1e-12, "resumed {ours} dB, uninterrupted {theirs} dB");
+    assert_eq!(result["best_phases_deg"], cli["best_phases_deg"]);
+    assert!(result["warnings"].as_array().unwrap().is_empty(), "{}", result["warnings"]);
+    let (_, earlier_again) = server.get(&format!("/v1/jobs/{earlier}/result")).await;
+    assert_eq!(earlier_again, earlier_result);
+    server.kill();
+}
+
+/// Idempotency keys, cancel of running and queued jobs, pagination and the state filter, the
+/// queue limit (429), the body limit (413), 404/409/422, every one a problem document.
+#[tokio::test]
+async fn jobs_contract_and_error_paths() {
+    let dir = workdir("contract");
+    let server = Server::start(&dir, &["--max-queued-jobs", "3", "--max-body-bytes", "8192"], None);
+    let solution = server.quad_solution().await;
+    let long = json!({"solution_id": solution, "method": "random", "budget": 1000000, "batch": 1, "seed": 5});
+
+    // idempotency: same key and body → the same job; same key, other body → 422
+    let keyed = |body: &Value| server.post("/v1/jobs").header("idempotency-key", "k-1").json(body);
+    let (s1, _, first) = Server::send(keyed(&long)).await;
+    let (s2, _, second) = Server::send(keyed(&long)).await;
+    assert_eq!((s1, s2), (StatusCode::ACCEPTED, StatusCode::ACCEPTED));
+    assert_eq!(first["id"], second["id"]);
+    let other = json!({"solution_id": solution, "method": "random", "budget": 1000000, "seed": 6});
+    let (s3, h3, p3) = Server::send(keyed(&other)).await;
+    is_problem(&h3, &p3, StatusCode::UNPROCESSABLE_ENTITY);
+    assert_eq!(s3, StatusCode::UNPROCESSABLE_ENTITY);
+    let running = first["id"].as_str().unwrap().to_string();
+    server.until(&format!("/v1/jobs/{running}"), |v| v["state"] == "running").await;
+
+    // three queued behind it fill the queue; the next is 429 with Retry-After
+    let mut queued = Vec::new();
+    for seed in 0..3 {
+        queued.push(
+            server.submit(json!({"solution_id": solution, "method": "random", "budget": 10, "seed": seed})).await,
+        );
+    }
+    let (status, headers, problem) =
+        Server::send(server.post("/v1/jobs").json(&json!({"solution_id": solution, "method": "random", "budget": 10})))
+            .await;
+    assert_eq!(status, StatusCode::TOO_MANY_REQUESTS);
+    is_problem(&headers, &problem, status);
+    assert!(headers.contains_key("retry-after"));
+
+    // pagination over the four jobs, oldest first, and the state filter
+    let mut ids = Vec::new();
+    let mut token: Option<String> = None;
+    loop {
+        let path = match &token {
+            Some(t) => format!("/v1/jobs?page_size=3&page_token={t}"),
+            None => "/v1/jobs?page_size=3".to_string(),
+        };
+        let (status, page) = server.get(&path).await;
+        assert_eq!(status, StatusCode::OK, "{page}");
+        ids.extend(page["jobs"].as_array().unwrap().iter().map(|j| j["id"].as_str().unwrap().to_string()));
+        match page["next_page_token"].as_str() {
+            Some(t) => token = Some(t.to_string()),
+            None => break,
+        }
+    }
+    let expected: Vec<String> = std::iter::once(running.clone()).chain(queued.iter().cloned()).collect();
+    assert_eq!(ids, expected);
+    let (_, page) = server.get("/v1/jobs?state=queued").await;
+    assert_eq!(page["jobs"].as_array().unwrap().len(), 3);
+    let (status, headers, problem) = Server::send(server.http.get(server.url("/v1/jobs?page_token=zz"))).await;
+    assert_eq!(status, StatusCode::BAD_REQUEST);
+    is_problem(&headers, &problem, status);
+    let (status, headers, problem) = Server::send(server.http.get(server.url("/v1/jobs?state=sleeping"))).await;
+    assert_eq!(status, StatusCode::BAD_REQUEST);
+    is_problem(&headers, &problem, status);
+
+    // 409: no result yet, a live job cannot be deleted, the solution is in use
+    let (status, headers, problem) =
+        Server::send(server.http.get(server.url(&format!("/v1/jobs/{running}/result")))).await;
+    assert_eq!(status, StatusCode::CONFLICT);
+    is_problem(&headers, &problem, status);
+    let (status, _, _) = Server::send(server.http.delete(server.url(&format!("/v1/jobs/{running}")))).await;
+    assert_eq!(status, StatusCode::CONFLICT);
+    let (status, _, _) = Server::send(server.http.delete(server.url(&format!("/v1/solutions/{solution}")))).await;
+    assert_eq!(status, StatusCode::CONFLICT);
+
+    // cancel: a queued job at once (200), the running one after its batch (202, then cancelled)
+    let (status, _, view) = Server::send(server.post(&format!("/v1/jobs/{}/cancel", queued[2]))).await;
+    assert_eq!((status, &view["state"]), (StatusCode::OK, &json!("cancelled")));
+    let (status, _, view) = Server::send(server.post(&format!("/v1/jobs/{running}/cancel"))).await;
+    assert_eq!(status, StatusCode::ACCEPTED, "{view}");
+    let done = server.until(&format!("/v1/jobs/{running}"), |v| v["state"] == "cancelled").await;
+    let evaluations = done["progress"]["evaluations"].as_i64().unwrap();
+    assert!(evaluations > 0 && evaluations < 1_000_000, "{done}");
+    let (status, result) = server.get(&format!("/v1/jobs/{running}/result")).await;
+    assert_eq!((status, &result["termination"]), (StatusCode::OK, &json!("cancelled")));
+    assert_eq!(result["evaluations"].as_i64(), Some(evaluations));
+    let (status, headers, problem) = Server::send(server.post(&format!("/v1/jobs/{running}/cancel"))).await;
+    assert_eq!(status, StatusCode::CONFLICT);
+    is_problem(&headers, &problem, status);
+    let (status, _, _) = Server::send(server.http.delete(server.url(&format!("/v1/jobs/{}", queued[2])))).await;
+    assert_eq!(status, StatusCode::NO_CONTENT);
+    let (status, _) = server.get(&format!("/v1/jobs/{}", queued[2])).await;
+    assert_eq!(status, StatusCode::NOT_FOUND);
+
+    // 404s
+    for path in ["/v1/jobs/nope", "/v1/solutions/nope", "/v1/cases/nope", "/v1/nowhere", "/v1/jobs/nope/trials"] {
+        let (status, headers, problem) = Server::send(server.http.get(server.url(path))).await;
+        assert_eq!(status, StatusCode::NOT_FOUND, "{path}");
+        is_problem(&headers, &problem, status);
+    }
+
+    // 413 over the body limit; 400 malformed JSON; 415 not JSON; 422 bad values
+    let big = json!({"phases_deg": vec![[0.0, 90.0, -45.0, -45.0]; 400]});
+    let evaluations = format!("/v1/solutions/{solution}/evaluations");
+    let (status, headers, problem) = Server::send(server.post(&evaluations).json(&big)).await;
+    assert_eq!(status, StatusCode::PAYLOAD_TOO_LARGE);
+    is_problem(&headers, &problem, status);
+    let bad_json = server.post(&evaluations).header("content-type", "application/json").body("{\"phases_deg\": [[0,");
+    let (status, headers, problem) = Server::send(bad_json).await;
+    assert_eq!(status, StatusCode::BAD_REQUEST);
+    is_problem(&headers, &problem, status);
+    let (status, headers, problem) = Server::send(server.post(&evaluations).body("phases")).await;
+    assert_eq!(status, StatusCode::UNSUPPORTED_MEDIA_TYPE);
+    is_problem(&headers, &problem, status);
+    let invalid = [
+        (evaluations.as_str(), json!({"phases_deg": [[0.0, 90.0, -45.0]]})),
+        (evaluations.as_str(), json!({"phases_deg": [[0.0, 90.0, -45.0, -45.0]], "sector": "aft"})),
+        (evaluations.as_str(), json!({"phases_deg": [[0.0, 90.0, -45.0, -45.0]], "grid": "hemisphere"})),
+        (evaluations.as_str(), json!({"phases_deg": "all"})),
+        (evaluations.as_str(), json!({"phases_deg": [[0.0, 90.0, -45.0, -45.0]], "spectra_at": [100000]})),
+        ("/v1/solutions", json!({"case": "quad_forward", "grids": [{"kind": "ground", "spacing_m": 1.0}]})),
+        ("/v1/solutions", json!({"case": "zeppelin"})),
+        ("/v1/solutions", json!({"case_toml": "[case]\nname = 3"})),
+        ("/v1/jobs", json!({"solution_id": solution, "method": "simplex"})),
+        ("/v1/jobs", json!({"solution_id": solution, "budget": 100000})),
+        ("/v1/jobs", json!({"case": "nasa_single"})),
+        ("/v1/jobs", json!({"solution_id": "nope"})),
+        ("/v1/jobs", json!({"solution_id": solution, "case": "quad_forward"})),
+    ];
+    for (path, body) in invalid {
+        let (status, headers, problem) = Server::send(server.post(path).json(&body)).await;
+        assert_eq!(status, StatusCode::UNPROCESSABLE_ENTITY, "{path} {body}: {problem}");
+        is_problem(&headers, &problem, status);
+    }
+    let (_, page) = server.get("/v1/jobs").await;
+    assert_eq!(page["jobs"].as_array().unwrap().len(), 3, "rejected submissions left no job");
+    server.kill();
+}
+
+/// With a token, every mutating route answers 401 without it or with a wrong one and changes
+/// nothing; reads stay public. Without a token a non-loopback address is refused at start.
+#[tokio::test]
+async fn bearer_token_guards_mutations() {
+    let dir = workdir("auth");
+    let server = Server::start(&dir, &[], Some(TOKEN));
+    let body = json!({"case": "quad_forward", "grids": [{"kind": "ground", "spacing_m": 20.0}]});
+    let anonymous = server.http.post(server.url("/v1/solutions")).json(&body);
+    let wrong = server.http.post(server.url("/v1/solutions")).bearer_auth("not-the-token-at-all").json(&body);
+    let job = json!({"case": "quad_forward", "method": "random", "budget": 10});
+    let attempts = [
+        anonymous,
+        wrong,
+        server.http.post(server.url("/v1/jobs")).json(&job),
+        server.http.post(server.url("/v1/jobs")).bearer_auth("x").json(&job),
+        server.http.post(server.url("/v1/jobs/nope/cancel")),
+        server.http.delete(server.url("/v1/jobs/nope")),
+        server.http.delete(server.url("/v1/solutions/nope")),
+    ];
+    for request in attempts {
+        let (status, headers, problem) = Server::send(request).await;
+        assert_eq!(status, StatusCode::UNAUTHORIZED, "{problem}");
+        is_problem(&headers, &problem, status);
+        assert_eq!(headers["www-authenticate"], "Bearer");
+    }
+    let (status, solutions) = server.get("/v1/solutions").await;
+    assert_eq!((status, solutions["solutions"].as_array().unwrap().len()), (StatusCode::OK, 0), "no effect");
+    let (_, jobs) = server.get("/v1/jobs").await;
+    assert!(jobs["jobs"].as_array().unwrap().is_empty());
+    let id = server.quad_solution().await;
+    let (status, _) = server.get(&format!("/v1/solutions/{id}")).await;
+    assert_eq!(status, StatusCode::OK);
+    server.kill();
+
+    let out = Command::new(BIN)
+        .args(["serve", "--addr", "0.0.0.0:0", "--database"])
+        .arg(format!("sqlite://{}", dir.join("open.db").display()))
+        .env_remove("ROTORPHASE_TOKEN")
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("without a bearer token"));
+    assert!(!dir.join("open.db").exists(), "refused before touching the database");
+}
+
+/// `api/openapi.yaml` is the description the code generates (regenerate with
+/// `cargo run --release -- openapi > api/openapi.yaml`), and every error response of every
+/// operation is documented as problem+json.
+#[test]
+fn openapi_file_is_current_and_documents_problems() {
+    let committed = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("api/openapi.yaml")).unwrap();
+    let generated = rotorphase::service::api::openapi_yaml();
+    assert!(committed == generated, "api/openapi.yaml drifted: cargo run --release -- openapi > api/openapi.yaml");
+    let doc: Value = serde_json::from_str(&rotorphase::service::api::openapi_json()).unwrap();
+    let mut operations = 0;
+    for (path, item) in doc["paths"].as_object().unwrap() {
+        for (method, op) in item.as_object().unwrap() {
+            operations += 1;
+            for (code, response) in op["responses"].as_object().unwrap() {
+                if code.starts_with('4') || code.starts_with('5') {
+                    assert!(response["content"]["application/problem+json"].is_object(), "{method} {path} {code}");
+                }
+            }
+            let secured = op.get("security").is_some();
+            let mutating = method != "get" && !path.ends_with("/evaluations");
+            assert_eq!(secured, mutating, "{method} {path}: security");
+            if secured {
+                assert!(op["responses"]["401"].is_object(), "{method} {path}: 401 documented");
+            }
+        }
+    }
+    assert_eq!(operations, 18);
+}
