@@ -112,7 +112,8 @@ paths:
         schema:
           type: integer
           format: int32
-          minimum: 0
+          maximum: 100
+          minimum: 1
       - name: page_token
         in: query
         description: The `next_page_token` of the previous page.
@@ -456,7 +457,8 @@ paths:
         schema:
           type: integer
           format: int32
-          minimum: 0
+          maximum: 10000
+          minimum: 1
       responses:
         '200':
           content:
@@ -489,7 +491,8 @@ paths:
         schema:
           type: integer
           format: int32
-          minimum: 0
+          maximum: 100
+          minimum: 1
       - name: page_token
         in: query
         description: The `next_page_token` of the previous page.
@@ -807,6 +810,8 @@ components:
           description: |-
             One or many phase vectors [deg], one value per rotor (rotor 1 is the reference); at most
             1000 per request.
+          maxItems: 1000
+          minItems: 1
         grid_metrics:
           type: boolean
           description: Also max, min, mean OASPL over the grid, mean dB(A), sound power (closed grids).
@@ -820,6 +825,7 @@ components:
             format: int32
             minimum: 0
           description: Also the spectra at these observer indices (at most 16 observers and 16 phase vectors).
+          maxItems: 16
       additionalProperties: false
     EvaluationResponse:
       type: object
@@ -1013,8 +1019,9 @@ components:
           - integer
           - 'null'
           format: int32
-          description: 'With `case`/`case_toml`: BPF harmonics kept (default 20).'
-          minimum: 0
+          description: 'With `case`/`case_toml`: BPF harmonics kept, 1 to 40 (default 20).'
+          maximum: 40
+          minimum: 1
         grid:
           type:
           - string
@@ -1038,7 +1045,8 @@ components:
           description: |-
             Most evaluations (default: gp/rbf 15·(N−1), random/de 1000·(N−1), exhaustive the 2° grid,
             multistart 100 000); at most 500 for gp/rbf and 1 000 000 otherwise.
-          minimum: 0
+          maximum: 1000000
+          minimum: 1
         seed:
           type:
           - integer
@@ -1052,7 +1060,8 @@ components:
           - 'null'
           format: int32
           description: Points per surrogate or random iteration, 1 to 64 (default 1).
-          minimum: 0
+          maximum: 64
+          minimum: 1
         phase_error_deg:
           type:
           - number
@@ -1065,7 +1074,8 @@ components:
           - 'null'
           format: int32
           description: Monte Carlo samples of the robustness block, 1 to 100 000 (default 2000).
-          minimum: 0
+          maximum: 100000
+          minimum: 1
         confirm:
           type:
           - boolean
@@ -1347,7 +1357,8 @@ components:
           - 'null'
           format: int32
           description: BPF harmonics kept, 1 to 40 (default 20).
-          minimum: 0
+          maximum: 40
+          minimum: 1
       additionalProperties: false
     SolutionStatus:
       type: string

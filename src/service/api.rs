@@ -148,7 +148,7 @@ pub struct SolutionRequest {
     /// Grids to build the rotor fields on, at most one per kind (default: the 5 m ground plane).
     pub grids: Option<Vec<GridSpec>>,
     /// BPF harmonics kept, 1 to 40 (default 20).
-    #[schema(minimum = 0)]
+    #[schema(minimum = 1, maximum = 40)]
     pub bpf_harmonics: Option<u32>,
 }
 
@@ -211,6 +211,7 @@ pub struct SolutionList {
 #[serde(deny_unknown_fields)]
 pub struct PageParams {
     /// Items per page, 1 to 100 (default 20).
+    #[param(minimum = 1, maximum = 100)]
     pub page_size: Option<u32>,
     /// The `next_page_token` of the previous page.
     pub page_token: Option<String>,
@@ -223,6 +224,7 @@ pub struct JobListParams {
     /// Only jobs in this state.
     pub state: Option<JobState>,
     /// Items per page, 1 to 100 (default 20).
+    #[param(minimum = 1, maximum = 100)]
     pub page_size: Option<u32>,
     /// The `next_page_token` of the previous page.
     pub page_token: Option<String>,
@@ -258,6 +260,7 @@ pub struct EvaluationRequest {
     pub sector: Option<String>,
     /// One or many phase vectors [deg], one value per rotor (rotor 1 is the reference); at most
     /// 1000 per request.
+    #[schema(min_items = 1, max_items = 1000)]
     pub phases_deg: Vec<Vec<f64>>,
     /// Also max, min, mean OASPL over the grid, mean dB(A), sound power (closed grids).
     #[serde(default)]
@@ -267,6 +270,7 @@ pub struct EvaluationRequest {
     pub map: bool,
     /// Also the spectra at these observer indices (at most 16 observers and 16 phase vectors).
     #[serde(default)]
+    #[schema(max_items = 16)]
     pub spectra_at: Vec<u32>,
 }
 
@@ -297,8 +301,8 @@ pub struct JobRequest {
     pub case_toml: Option<String>,
     /// With `case`/`case_toml`: the grids of the solution (default: the 5 m ground plane).
     pub grids: Option<Vec<GridSpec>>,
-    /// With `case`/`case_toml`: BPF harmonics kept (default 20).
-    #[schema(minimum = 0)]
+    /// With `case`/`case_toml`: BPF harmonics kept, 1 to 40 (default 20).
+    #[schema(minimum = 1, maximum = 40)]
     pub bpf_harmonics: Option<u32>,
     /// The grid of the objective, `ground` or `hemisphere` (default: the solution's first grid).
     pub grid: Option<String>,
@@ -308,18 +312,18 @@ pub struct JobRequest {
     pub method: Option<String>,
     /// Most evaluations (default: gp/rbf 15·(N−1), random/de 1000·(N−1), exhaustive the 2° grid,
     /// multistart 100 000); at most 500 for gp/rbf and 1 000 000 otherwise.
-    #[schema(minimum = 0)]
+    #[schema(minimum = 1, maximum = 1000000)]
     pub budget: Option<u64>,
     /// Seed of every random choice (default 0): the same seed gives the same history.
     #[schema(minimum = 0)]
     pub seed: Option<u64>,
     /// Points per surrogate or random iteration, 1 to 64 (default 1).
-    #[schema(minimum = 0)]
+    #[schema(minimum = 1, maximum = 64)]
     pub batch: Option<u32>,
     /// Phase-controller error σ [deg]: adds the robustness block.
     pub phase_error_deg: Option<f64>,
     /// Monte Carlo samples of the robustness block, 1 to 100 000 (default 2000).
-    #[schema(minimum = 0)]
+    #[schema(minimum = 1, maximum = 100000)]
     pub samples: Option<u32>,
     /// Re-evaluate the best phases with the direct time-domain FW-H of the assembled configuration.
     pub confirm: Option<bool>,
@@ -422,6 +426,7 @@ pub struct TrialParams {
     #[param(minimum = 0)]
     pub after: Option<i64>,
     /// Most trials returned, 1 to 10 000 (default 1000).
+    #[param(minimum = 1, maximum = 10000)]
     pub limit: Option<u32>,
 }
 
