@@ -212,10 +212,11 @@ pub fn app(state: AppState) -> Router {
                 tracing::info_span!("request", method = %request.method(), uri = %request.uri(), request_id = %id)
             }))
             .layer(PropagateRequestIdLayer::new(REQUEST_ID.clone()))
+            // outside the problem rewriting, which reads the bodies it replaces
+            .layer(CompressionLayer::new())
             .layer(middleware::from_fn(record_metrics))
             .layer(middleware::from_fn(error::problem_responses))
             .layer(CatchPanicLayer::custom(error::panic_response))
-            .layer(CompressionLayer::new())
             .layer(RequestBodyLimitLayer::new(limits.max_body_bytes)),
     )
     .with_state(state)
