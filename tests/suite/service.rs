@@ -283,8 +283,13 @@ async fn durability_across_kill_and_restart() {
             v["attempts"] == 2 && v["progress"]["evaluations"].as_i64() > Some(before.len() as i64 + 50)
         })
         .await;
+    // an open event stream must not hold the graceful stop: the server ends it and exits 0
+    let events = server.http.get(server.url(&format!("/v1/jobs/{job}/events"))).send().await.unwrap();
+    assert_eq!(events.status(), StatusCode::OK);
     let status = server.terminate();
     assert!(status.success(), "graceful stop: {status}");
+    let text = events.text().await.unwrap();
+    assert!(text.contains("event: job") && text.contains("\"state\":\"running\""), "{text}");
 
     let server = Server::start(&dir, &[], None);
     let done = server.until(&format!("/v1/jobs/{job}"), |v| v["state"] == "succeeded").await;
