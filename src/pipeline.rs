@@ -82,8 +82,8 @@ fn default_step_deg() -> f64 {
 }
 
 impl GridSpec {
+    /// The thesis ground plane at 5 m, the default grid.
     pub const GROUND: GridSpec = GridSpec::Ground { spacing_m: 5.0 };
-    pub const HEMISPHERE: GridSpec = GridSpec::Hemisphere { step_deg: 5.0 };
 
     /// `ground`, `ground:SPACING_M`, `hemisphere` or `hemisphere:STEP_DEG` (the command line's form).
     pub fn parse(text: &str) -> Result<GridSpec, PipelineError> {
@@ -411,14 +411,6 @@ pub struct Hooks<'a> {
     pub on_trials: &'a mut dyn FnMut(&[Trial]) -> Result<(), String>,
     /// After every iteration.
     pub on_progress: &'a mut dyn FnMut(&Event),
-}
-
-impl Hooks<'_> {
-    /// No replay, no cancel, nothing recorded.
-    pub fn none<R>(f: impl FnOnce(&mut Hooks) -> R) -> R {
-        let (mut t, mut p) = (|_: &[Trial]| Ok(()), |_: &Event| {});
-        f(&mut Hooks { replay: &[], cancel: None, on_trials: &mut t, on_progress: &mut p })
-    }
 }
 
 /// The optimisation result (field names are a contract of `rotorphase optimise --json` and of the

@@ -10,6 +10,7 @@ mod invariants;
 mod nasa;
 mod optim;
 mod phasing;
+mod pipeline;
 mod service;
 mod trim;
 mod util;
