@@ -10,6 +10,8 @@ mod invariants;
 mod nasa;
 mod optim;
 mod phasing;
+mod pipeline;
+mod service;
 mod trim;
 mod util;
 mod vortex;
