@@ -9,7 +9,7 @@
 //! Astudillo & Frazier (2019), Bayesian optimization of composite functions, ICML (composite
 //! expected improvement); the per-component process is that of [`super::gp`].
 
-use super::gp::{GpOptions, Hyper, Layout, embedded};
+use super::gp::{GpOptions, Hyper, Layout, embedded, fit_fixed};
 use super::local::nelder_mead;
 use super::{OptimError, Space};
 use nalgebra::{DMatrix, DVector};
@@ -66,52 +66,6 @@ pub struct ComponentModel {
     best: f64,
 }
 
-/// Cholesky of the shared correlation matrix, the GLS means and the processes' variances, and the
-/// concentrated negative log-likelihood summed over the columns of `y`.
-struct Shared {
-    l: DMatrix<f64>,
-    alpha: DMatrix<f64>,
-    mu: Vec<f64>,
-    sigma2: Vec<f64>,
-    l_inv_one: DVector<f64>,
-    one_r_one: f64,
-    nll: f64,
-}
-
-fn shared(distances: &[DMatrix<(f64, f64)>], y: &DMatrix<f64>, hyper: &Hyper) -> Option<Shared> {
-    let (n, m) = y.shape();
-    let mut r = DMatrix::<f64>::zeros(n, n);
-    for i in 0..n {
-        for k in 0..i {
-            let c = hyper.kernel(distances.iter().map(|d| d[(i, k)]));
-            r[(i, k)] = c;
-            r[(k, i)] = c;
-        }
-        r[(i, i)] = hyper.variance() + hyper.nugget;
-    }
-    let chol = r.cholesky()?;
-    let l = chol.l();
-    let ones = DVector::from_element(n, 1.0);
-    let l_inv_one = l.solve_lower_triangular(&ones)?;
-    let l_inv_y = l.solve_lower_triangular(y)?;
-    let one_r_one = l_inv_one.dot(&l_inv_one);
-    let log_det: f64 = 2.0 * (0..n).map(|i| l[(i, i)].ln()).sum::<f64>();
-    let (mut mu, mut sigma2) = (Vec::with_capacity(m), Vec::with_capacity(m));
-    let mut nll = 0.0;
-    let mut centred = y.clone();
-    for k in 0..m {
-        let mk = l_inv_one.dot(&l_inv_y.column(k)) / one_r_one;
-        let res = l_inv_y.column(k) - &l_inv_one * mk;
-        let s2 = (res.dot(&res) / n as f64).max(1e-300);
-        nll += 0.5 * (n as f64 * s2.ln() + log_det);
-        centred.column_mut(k).add_scalar_mut(-mk);
-        mu.push(mk);
-        sigma2.push(s2);
-    }
-    let alpha = chol.solve(&centred);
-    Some(Shared { l, alpha, mu, sigma2, l_inv_one, one_r_one, nll })
-}
-
 impl ComponentModel {
     /// Fits the processes of `components[i]` (one vector per point of `x`, all of one length m ≥ 1,
     /// finite and ≥ 0). Hyperparameters: those `options` searches, by maximum likelihood summed
@@ -146,10 +100,10 @@ impl ComponentModel {
         let y_sub = y.select_columns(&columns);
         let layout = Layout::new(options, space.dim());
         let step = layout.steps();
-        let mut f = |p: &[f64]| shared(&distances, &y_sub, &layout.decode(p)).map_or(f64::INFINITY, |s| s.nll);
+        let mut f = |p: &[f64]| fit_fixed(&distances, &y_sub, &layout.decode(p)).map_or(f64::INFINITY, |s| s.nll);
         let found = nelder_mead(&mut f, &layout.encode(start), &step, 60 + 40 * (step.len() - 1), 1e-6);
         let hyper = layout.decode(&found.x);
-        let s = shared(&distances, &y, &hyper)
+        let s = fit_fixed(&distances, &y, &hyper)
             .ok_or_else(|| OptimError::Surrogate("component correlation matrix not positive definite".into()))?;
         let best = components.iter().map(|c| level(c.iter().copied(), &scale)).fold(f64::INFINITY, f64::min);
         Ok(ComponentModel {

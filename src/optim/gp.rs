@@ -231,19 +231,23 @@ pub(super) fn embedded(a: f64, b: f64, period: f64) -> (f64, f64) {
     (c, s)
 }
 
-struct Fit {
-    l: DMatrix<f64>,
-    alpha: DVector<f64>,
-    l_inv_one: DVector<f64>,
-    one_r_one: f64,
-    mu: f64,
-    sigma2: f64,
-    nll: f64,
+/// One correlation matrix fitted to one or more columns of values: Cholesky factor, GLS mean and
+/// variance of each column, R⁻¹(Y − 1μᵀ), and the concentrated negative log-likelihood summed
+/// over the columns.
+pub(super) struct Fit {
+    pub(super) l: DMatrix<f64>,
+    pub(super) alpha: DMatrix<f64>,
+    pub(super) l_inv_one: DVector<f64>,
+    pub(super) one_r_one: f64,
+    pub(super) mu: Vec<f64>,
+    pub(super) sigma2: Vec<f64>,
+    pub(super) nll: f64,
 }
 
-/// Cholesky of R = K + λI and the GLS estimates; None when R is not positive definite.
-fn fit_fixed(embedded: &[DMatrix<(f64, f64)>], y: &DVector<f64>, hyper: &Hyper) -> Option<Fit> {
-    let n = y.len();
+/// Cholesky of R = K + λI and the GLS estimates of every column of `y`; None when R is not
+/// positive definite.
+pub(super) fn fit_fixed(embedded: &[DMatrix<(f64, f64)>], y: &DMatrix<f64>, hyper: &Hyper) -> Option<Fit> {
+    let (n, m) = y.shape();
     let mut r = DMatrix::<f64>::zeros(n, n);
     for i in 0..n {
         for k in 0..i {
@@ -259,12 +263,20 @@ fn fit_fixed(embedded: &[DMatrix<(f64, f64)>], y: &DVector<f64>, hyper: &Hyper) 
     let l_inv_one = l.solve_lower_triangular(&ones)?;
     let l_inv_y = l.solve_lower_triangular(y)?;
     let one_r_one = l_inv_one.dot(&l_inv_one);
-    let mu = l_inv_one.dot(&l_inv_y) / one_r_one;
-    let l_inv_res = &l_inv_y - &l_inv_one * mu;
-    let sigma2 = (l_inv_res.dot(&l_inv_res) / n as f64).max(1e-300);
-    let log_det: f64 = (0..n).map(|i| l[(i, i)].ln()).sum::<f64>() * 2.0;
-    let nll = 0.5 * (n as f64 * sigma2.ln() + log_det);
-    let alpha = chol.solve(&(y - &ones * mu));
+    let log_det: f64 = 2.0 * (0..n).map(|i| l[(i, i)].ln()).sum::<f64>();
+    let (mut mu, mut sigma2) = (Vec::with_capacity(m), Vec::with_capacity(m));
+    let mut nll = 0.0;
+    let mut centred = y.clone();
+    for k in 0..m {
+        let mk = l_inv_one.dot(&l_inv_y.column(k)) / one_r_one;
+        let res = l_inv_y.column(k) - &l_inv_one * mk;
+        let s2 = (res.dot(&res) / n as f64).max(1e-300);
+        nll += 0.5 * (n as f64 * s2.ln() + log_det);
+        centred.column_mut(k).add_scalar_mut(-mk);
+        mu.push(mk);
+        sigma2.push(s2);
+    }
+    let alpha = chol.solve(&centred);
     Some(Fit { l, alpha, l_inv_one, one_r_one, mu, sigma2, nll })
 }
 
@@ -292,17 +304,16 @@ impl Gp {
         }
         let step = layout.steps();
         let budget = options.evaluations_per_start.unwrap_or(60 + 40 * step.len().saturating_sub(1));
-        let clamp = |p: &[f64]| layout.decode(p);
         let mut best: Option<(Vec<f64>, f64)> = None;
         for s in starts {
-            let mut f = |p: &[f64]| fit_fixed(&distances, &ys, &clamp(p)).map_or(f64::INFINITY, |fit| fit.nll);
+            let mut f = |p: &[f64]| fit_fixed(&distances, &ys, &layout.decode(p)).map_or(f64::INFINITY, |fit| fit.nll);
             let m = nelder_mead(&mut f, &s, &step, budget, 1e-6);
             if best.as_ref().is_none_or(|(_, v)| m.value < *v) {
                 best = Some((m.x, m.value));
             }
         }
         let (p, _) = best.expect("at least one start");
-        Gp::assemble(space, x, &distances, &ys, offset, scale, clamp(&p))
+        Gp::assemble(space, x, &distances, &ys, offset, scale, layout.decode(&p))
     }
 
     /// A fit with given hyperparameters (kriging believer: the same process with one more point).
@@ -315,7 +326,7 @@ impl Gp {
         space: &Space,
         x: &[Vec<f64>],
         distances: &[DMatrix<(f64, f64)>],
-        ys: &DVector<f64>,
+        ys: &DMatrix<f64>,
         y_offset: f64,
         y_scale: f64,
         hyper: Hyper,
@@ -328,10 +339,10 @@ impl Gp {
             hyper,
             y_offset,
             y_scale,
-            mu: fit.mu,
-            sigma2: fit.sigma2,
+            mu: fit.mu[0],
+            sigma2: fit.sigma2[0],
             l: fit.l,
-            alpha: fit.alpha,
+            alpha: fit.alpha.column(0).into_owned(),
             l_inv_one: fit.l_inv_one,
             one_r_one: fit.one_r_one,
             nll: fit.nll,
@@ -363,9 +374,9 @@ impl Gp {
     }
 }
 
-type Prepared = (Vec<DMatrix<(f64, f64)>>, DVector<f64>, f64, f64);
+type Prepared = (Vec<DMatrix<(f64, f64)>>, DMatrix<f64>, f64, f64);
 
-/// Per-variable (cos, sin) matrices of the pairwise angles and standardised values.
+/// Per-variable (cos, sin) matrices of the pairwise angles and the standardised values (one column).
 fn prepare(space: &Space, x: &[Vec<f64>], y: &[f64]) -> Result<Prepared, OptimError> {
     if x.len() != y.len() || x.len() < 2 {
         return Err(OptimError::Surrogate(format!("{} points and {} values (need ≥ 2)", x.len(), y.len())));
@@ -383,7 +394,7 @@ fn prepare(space: &Space, x: &[Vec<f64>], y: &[f64]) -> Result<Prepared, OptimEr
     let offset = y.iter().sum::<f64>() / n as f64;
     let sd = (y.iter().map(|v| (v - offset).powi(2)).sum::<f64>() / n as f64).sqrt();
     let scale = if sd > 0.0 { sd } else { 1.0 };
-    let ys = DVector::from_iterator(n, y.iter().map(|v| (v - offset) / scale));
+    let ys = DMatrix::from_iterator(n, 1, y.iter().map(|v| (v - offset) / scale));
     Ok((distances, ys, offset, scale))
 }
 
