@@ -69,13 +69,14 @@ pub struct ComponentModel {
 impl ComponentModel {
     /// Fits the processes of `components[i]` (one vector per point of `x`, all of one length m ≥ 1,
     /// finite and ≥ 0). Hyperparameters: those `options` searches, by maximum likelihood summed
-    /// over at most `subset` evenly spaced components, one Nelder–Mead search from `start`.
+    /// over at most `subset` evenly spaced components, one Nelder–Mead search from `start` (a
+    /// previous fit's) or from the middle of every range.
     pub fn fit(
         space: &Space,
         x: &[Vec<f64>],
         components: &[Vec<f64>],
         options: &GpOptions,
-        start: &Hyper,
+        start: Option<&Hyper>,
         subset: usize,
     ) -> Result<ComponentModel, OptimError> {
         let n = x.len();
@@ -101,7 +102,8 @@ impl ComponentModel {
         let layout = Layout::new(options, space.dim());
         let step = layout.steps();
         let mut f = |p: &[f64]| fit_fixed(&distances, &y_sub, &layout.decode(p)).map_or(f64::INFINITY, |s| s.nll);
-        let found = nelder_mead(&mut f, &layout.encode(start), &step, 60 + 40 * (step.len() - 1), 1e-6);
+        let p0 = start.map_or_else(|| layout.middle(), |h| layout.encode(h));
+        let found = nelder_mead(&mut f, &p0, &step, 60 + 40 * (step.len() - 1), 1e-6);
         let hyper = layout.decode(&found.x);
         let s = fit_fixed(&distances, &y, &hyper)
             .ok_or_else(|| OptimError::Surrogate("component correlation matrix not positive definite".into()))?;
@@ -245,7 +247,7 @@ mod tests {
         let options = GpOptions::default();
         let start =
             Hyper { theta: vec![1.0; 3], nugget: 1e-8, additive: 1.0, interactions: Interactions::Pairs, second: 0.0 };
-        let model = ComponentModel::fit(&space, &x, &c, &options, &start, 24).unwrap();
+        let model = ComponentModel::fit(&space, &x, &c, &options, Some(&start), 24).unwrap();
         let origin = vec![0.0; 3];
         let (p0, t0) = (model.mean_level(&origin), f.evaluate(&origin).unwrap());
         let worst = (0..100)

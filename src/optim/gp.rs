@@ -199,6 +199,11 @@ impl Layout {
         p
     }
 
+    /// Every parameter at the middle of its range.
+    pub(super) fn middle(&self) -> Vec<f64> {
+        self.bounds.iter().map(|(lo, hi)| 0.5 * (lo + hi)).collect()
+    }
+
     /// Initial Nelder–Mead steps: half a decade for θ, a decade for the others.
     pub(super) fn steps(&self) -> Vec<f64> {
         (0..self.bounds.len()).map(|i| if i < self.thetas { 0.5 } else { 1.0 }).collect()
@@ -298,7 +303,7 @@ impl Gp {
             starts.push(layout.encode(h));
         }
         // one start with every parameter at the geometric middle of its range
-        starts.push(layout.bounds.iter().map(|(lo, hi)| 0.5 * (lo + hi)).collect());
+        starts.push(layout.middle());
         for _ in 0..options.restarts {
             starts.push(layout.bounds.iter().map(|&(lo, hi)| rng.random_range(lo..hi)).collect());
         }

@@ -119,6 +119,45 @@ fn successes(history: &[Record]) -> (Vec<Vec<f64>>, Vec<f64>) {
     history.iter().filter_map(|r| r.value.as_ref().ok().map(|v| (r.point.clone(), *v))).unzip()
 }
 
+/// The maximum of `score` over the torus: every candidate scored, the best `starts` polished by
+/// Nelder–Mead (on the universal cover, wrapped), the best result that is not a point already
+/// `taken`. Starts are independent and collected in order, so threads change nothing.
+fn maximise(
+    space: &Space,
+    candidates: &[Vec<f64>],
+    score: &(dyn Fn(&[f64]) -> f64 + Sync),
+    taken: &[Vec<f64>],
+    starts: usize,
+    f_tolerance: f64,
+) -> Option<(f64, Vec<f64>)> {
+    let wrapped = |p: &[f64]| {
+        let mut w = p.to_vec();
+        space.wrap(&mut w);
+        w
+    };
+    let mut scored: Vec<(f64, Vec<f64>)> = candidates.iter().map(|p| (score(p), p.clone())).collect();
+    scored.sort_by(|a, b| b.0.total_cmp(&a.0));
+    let step: Vec<f64> = space.periods().iter().map(|p| 0.05 * p).collect();
+    let budget = 60 * space.dim() + 60;
+    let polished: Vec<(f64, Vec<f64>)> = scored
+        .par_iter()
+        .take(starts)
+        .map(|(_, start)| {
+            let mut f = |p: &[f64]| -score(&wrapped(p));
+            let m = nelder_mead(&mut f, start, &step, budget, f_tolerance);
+            (-m.value, wrapped(&m.x))
+        })
+        .collect();
+    polished
+        .into_iter()
+        .chain(scored.into_iter().take(1))
+        .filter(|(v, p)| v.is_finite() && taken.iter().all(|q| space.distance_sq(q, p) > 1e-12))
+        .fold(None, |acc: Option<(f64, Vec<f64>)>, c| match acc {
+            Some(a) if a.0 >= c.0 => Some(a),
+            _ => Some(c),
+        })
+}
+
 /// Uniform random search, `batch` points per iteration.
 #[derive(Debug)]
 pub struct RandomSearch {
@@ -429,34 +468,7 @@ impl SurrogateSearch {
                 let (m, s) = gp.predict(p);
                 if exploit { -m } else { log_expected_improvement(m, s, best) }
             };
-            let mut scored: Vec<(f64, Vec<f64>)> = candidates.into_iter().map(|p| (score(&p), p)).collect();
-            scored.sort_by(|a, b| b.0.total_cmp(&a.0));
-            let step: Vec<f64> = space.periods().iter().map(|p| 0.05 * p).collect();
-            let budget = 60 * space.dim() + 60;
-            // starts are independent; results are collected in order, so threads change nothing
-            let polished: Vec<(f64, Vec<f64>)> = scored
-                .par_iter()
-                .take(self.infill_starts)
-                .map(|(_, start)| {
-                    let mut f = |p: &[f64]| {
-                        let mut w = p.to_vec();
-                        space.wrap(&mut w);
-                        -score(&w)
-                    };
-                    let m = nelder_mead(&mut f, start, &step, budget, 1e-9);
-                    let mut w = m.x;
-                    space.wrap(&mut w);
-                    (-m.value, w)
-                })
-                .collect();
-            let pick = polished
-                .into_iter()
-                .chain(scored.into_iter().take(1))
-                .filter(|(v, p)| v.is_finite() && xs.iter().all(|x| space.distance_sq(x, p) > 1e-12))
-                .fold(None::<(f64, Vec<f64>)>, |acc, c| match acc {
-                    Some(a) if a.0 >= c.0 => Some(a),
-                    _ => Some(c),
-                });
+            let pick = maximise(space, &candidates, &score, &xs, self.infill_starts, 1e-9);
             let point = match pick {
                 Some((_, p)) => p,
                 None => self.farthest(space, &xs),
@@ -474,51 +486,16 @@ impl SurrogateSearch {
     }
 
     /// One point maximising the composite expected improvement of the component processes (the
-    /// predicted mean level where no improvement is expected anywhere).
+    /// predicted mean level where no improvement is expected anywhere). `y` ranks the told points
+    /// for the candidate set.
     fn composite_infill(&mut self, space: &Space, y: &[f64]) -> Result<Vec<f64>, OptimError> {
         let (x, c): (Vec<Vec<f64>>, Vec<Vec<f64>>) = self.data.iter().cloned().unzip();
-        let o = self.gp_options;
-        let middle = |(lo, hi): (f64, f64)| 10f64.powf(0.5 * (lo + hi));
-        let start = self.warm_components.clone().unwrap_or_else(|| Hyper {
-            theta: vec![middle(o.log10_theta); space.dim()],
-            nugget: middle(o.log10_nugget),
-            additive: middle(o.log10_additive),
-            interactions: o.interactions,
-            second: middle(o.log10_second),
-        });
-        let options = GpOptions { isotropic: true, ..o };
-        let model = ComponentModel::fit(space, &x, &c, &options, &start, 24)?;
+        let options = GpOptions { isotropic: true, ..self.gp_options };
+        let model = ComponentModel::fit(space, &x, &c, &options, self.warm_components.as_ref(), 24)?;
         self.warm_components = Some(model.hyperparameters().clone());
         let candidates = self.candidates(space, &x, y, 100 * space.dim());
-        let step: Vec<f64> = space.periods().iter().map(|p| 0.05 * p).collect();
-        let budget = 60 * space.dim() + 60;
-        let wrapped = |p: &[f64]| {
-            let mut w = p.to_vec();
-            space.wrap(&mut w);
-            w
-        };
-        let search = |score: &(dyn Fn(&[f64]) -> f64 + Sync)| -> Option<(f64, Vec<f64>)> {
-            let mut scored: Vec<(f64, Vec<f64>)> = candidates.iter().map(|p| (score(p), p.clone())).collect();
-            scored.sort_by(|a, b| b.0.total_cmp(&a.0));
-            // starts are independent; results are collected in order, so threads change nothing
-            let polished: Vec<(f64, Vec<f64>)> = scored
-                .par_iter()
-                .take(self.infill_starts)
-                .map(|(_, start)| {
-                    let mut f = |p: &[f64]| -score(&wrapped(p));
-                    let m = nelder_mead(&mut f, start, &step, budget, 1e-12);
-                    (-m.value, wrapped(&m.x))
-                })
-                .collect();
-            polished
-                .into_iter()
-                .chain(scored.into_iter().take(1))
-                .filter(|(v, p)| v.is_finite() && x.iter().all(|q| space.distance_sq(q, p) > 1e-12))
-                .fold(None, |acc: Option<(f64, Vec<f64>)>, c| match acc {
-                    Some(a) if a.0 >= c.0 => Some(a),
-                    _ => Some(c),
-                })
-        };
+        let search =
+            |score: &(dyn Fn(&[f64]) -> f64 + Sync)| maximise(space, &candidates, score, &x, self.infill_starts, 1e-12);
         let pick = match search(&|p| model.expected_improvement(p)) {
             Some((ei, p)) if ei > 0.0 => Some(p),
             _ => search(&|p| -model.mean_level(p)).map(|(_, p)| p),
@@ -593,10 +570,8 @@ impl Optimizer for SurrogateSearch {
         }
         let composite = self.kind == SurrogateKind::Gp && self.composite && q == 1 && self.data.len() == x.len();
         let infill = match self.kind {
-            SurrogateKind::Gp if composite => {
-                let (_, raw) = successes(history);
-                self.composite_infill(space, &raw).map(|p| vec![p])
-            }
+            // the candidates only rank the values, which the warping keeps in order
+            SurrogateKind::Gp if composite => self.composite_infill(space, &y).map(|p| vec![p]),
             SurrogateKind::Gp => self.gp_infill(space, &x, &y, q),
             SurrogateKind::Rbf => self.rbf_infill(space, &x, &y, q),
         };
