@@ -526,24 +526,24 @@ struct RecordingState<'h> {
     warnings: Vec<String>,
 }
 
-impl Objective for Recording<'_, '_> {
-    fn dim(&self) -> usize {
-        self.inner.dim()
-    }
+/// A value with its components (empty when not asked for), or why the point failed.
+type Evaluated = Result<(f64, Vec<f64>), ObjectiveError>;
 
-    fn evaluate(&self, x: &[f64]) -> Result<f64, ObjectiveError> {
-        self.evaluate_batch(&[x.to_vec()]).pop().expect("one point, one value")
-    }
-
-    fn evaluate_batch(&self, points: &[Vec<f64>]) -> Vec<Result<f64, ObjectiveError>> {
+impl Recording<'_, '_> {
+    /// Values (and, with `components`, the components) of a batch: recorded trials replayed while
+    /// the optimiser follows them, fresh points evaluated once and reported before they are
+    /// returned. Replayed points' components, which are not recorded, come from the objective.
+    fn record(&self, points: &[Vec<f64>], components: bool) -> Vec<Evaluated> {
         let mut state = self.state.borrow_mut();
         state.iteration += 1;
         let start = state.done;
-        let mut values: Vec<Option<Result<f64, ObjectiveError>>> = vec![None; points.len()];
+        let mut values: Vec<Option<Evaluated>> = vec![None; points.len()];
         if state.replaying {
             for (i, p) in points.iter().enumerate() {
                 match self.replay.get(start + i) {
-                    Some(t) if t.point == *p => values[i] = Some(t.value.clone().map_err(ObjectiveError)),
+                    Some(t) if t.point == *p => {
+                        values[i] = Some(t.value.clone().map(|v| (v, Vec::new())).map_err(ObjectiveError))
+                    }
                     Some(_) => {
                         state.replaying = false;
                         state.warnings.push(format!(
@@ -559,10 +559,22 @@ impl Objective for Recording<'_, '_> {
                 }
             }
         }
-        let fresh: Vec<usize> = (0..points.len()).filter(|&i| values[i].is_none()).collect();
+        let (replayed, fresh): (Vec<usize>, Vec<usize>) = (0..points.len()).partition(|&i| values[i].is_some());
+        if components && !replayed.is_empty() {
+            let batch: Vec<Vec<f64>> = replayed.iter().map(|&i| points[i].clone()).collect();
+            for (&i, c) in replayed.iter().zip(self.inner.evaluate_batch_components(&batch)) {
+                if let (Some(Ok((_, slot))), Ok((_, c))) = (values[i].as_mut(), c) {
+                    *slot = c;
+                }
+            }
+        }
         if !fresh.is_empty() {
             let batch: Vec<Vec<f64>> = fresh.iter().map(|&i| points[i].clone()).collect();
-            let computed = self.inner.evaluate_batch(&batch);
+            let computed: Vec<Evaluated> = if components {
+                self.inner.evaluate_batch_components(&batch)
+            } else {
+                self.inner.evaluate_batch(&batch).into_iter().map(|r| r.map(|v| (v, Vec::new()))).collect()
+            };
             let trials: Vec<Trial> = fresh
                 .iter()
                 .zip(&computed)
@@ -570,7 +582,7 @@ impl Objective for Recording<'_, '_> {
                     evaluation: start + i + 1,
                     iteration: state.iteration,
                     point: points[i].clone(),
-                    value: v.clone().map_err(|e| e.0),
+                    value: v.as_ref().map(|(v, _)| *v).map_err(|e| e.0.clone()),
                 })
                 .collect();
             if let Err(e) = (state.on_trials)(&trials) {
@@ -589,17 +601,27 @@ impl Objective for Recording<'_, '_> {
         }
         values.into_iter().map(|v| v.expect("every point has a value")).collect()
     }
+}
+
+impl Objective for Recording<'_, '_> {
+    fn dim(&self) -> usize {
+        self.inner.dim()
+    }
+
+    fn evaluate(&self, x: &[f64]) -> Result<f64, ObjectiveError> {
+        self.evaluate_batch(&[x.to_vec()]).pop().expect("one point, one value")
+    }
+
+    fn evaluate_batch(&self, points: &[Vec<f64>]) -> Vec<Result<f64, ObjectiveError>> {
+        self.record(points, false).into_iter().map(|r| r.map(|(v, _)| v)).collect()
+    }
 
     fn has_components(&self) -> bool {
         self.inner.has_components()
     }
 
-    // the values go through the record and the replay; the components of the same points are
-    // recomputed from the fast objective (microseconds each, beside a surrogate fit)
     fn evaluate_batch_components(&self, points: &[Vec<f64>]) -> Vec<Result<(f64, Vec<f64>), ObjectiveError>> {
-        let values = self.evaluate_batch(points);
-        let components = self.inner.evaluate_batch_components(points);
-        values.into_iter().zip(components).map(|(v, c)| Ok((v?, c?.1))).collect()
+        self.record(points, true)
     }
 }
 
