@@ -5,7 +5,7 @@
 use crate::acoustics::{HemisphereResolution, ObserverGrid};
 use crate::aero::{AeroError, Bemt};
 use crate::case::shipped;
-use crate::case::vehicle::{CaseError, CaseKind};
+use crate::case::vehicle::{Case, CaseError, CaseKind};
 use crate::phasing::{Configuration, FieldCache, FieldOptions, PhaseEvaluator, PhasingError, Weighting, metrics};
 use crate::trim::TrimError;
 use serde::Serialize;
@@ -59,10 +59,22 @@ const TABLE: [(&str, &str, &str, f64, f64, f64, f64); 6] = [
 /// Rig microphone radius and the sound-power hemisphere (thesis §4.1) [m].
 const RADIUS_M: f64 = 1.9;
 
-/// The six cases, in table order; `progress(done, total)` after each.
+/// The six cases with the fast model's loads, in table order; `progress(done, total)` after each.
 pub fn nasa(
     options: FieldOptions,
     cache: &FieldCache,
+    progress: &dyn Fn(usize, usize),
+) -> Result<Vec<NasaCase>, ValidateError> {
+    let fast = |case: &Case| Ok(Configuration::from_case(case, &Bemt { options: case.model })?.0);
+    nasa_with(options, cache, &fast, progress)
+}
+
+/// The six cases with the rotors' loads of `configure` (the full simulation, say) for each rig
+/// case; the same acoustics, table and reference values as [`nasa`].
+pub fn nasa_with(
+    options: FieldOptions,
+    cache: &FieldCache,
+    configure: &dyn Fn(&Case) -> Result<Configuration, ValidateError>,
     progress: &dyn Fn(usize, usize),
 ) -> Result<Vec<NasaCase>, ValidateError> {
     let hemisphere = ObserverGrid::hemisphere(RADIUS_M, HemisphereResolution::DEFAULT).expect("fixed layout");
@@ -73,7 +85,7 @@ pub fn nasa(
         TABLE.into_iter().enumerate()
     {
         let case = shipped::case(name).expect("shipped")?;
-        let (config, _) = Configuration::from_case(&case, &Bemt { options: case.model })?;
+        let config = configure(&case)?;
         let phases = match &case.kind {
             CaseKind::Rig { phases_rad, .. } => phases_rad.clone(),
             CaseKind::Vehicle { .. } => unreachable!("NASA cases are rigs"),
