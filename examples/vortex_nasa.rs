@@ -41,6 +41,7 @@ fn main() {
         let revolutions = match outcome.termination {
             Termination::Periodic { revolutions, .. } => format!("{revolutions}"),
             Termination::Budget { revolutions, .. } => format!("{revolutions} (budget)"),
+            Termination::Stopped { revolutions, .. } => format!("{revolutions} (stopped)"),
         };
         extras.borrow_mut().push(Extra {
             fast_thrust_n: fast.loads.iter().map(|l| l.hub.thrust_n).sum(),

@@ -180,6 +180,7 @@ pub fn run(args: SimulateArgs) -> Result<(), Failure> {
     let (reason, revolutions, change) = match outcome.termination {
         Termination::Periodic { revolutions, change } => ("periodic", revolutions, change),
         Termination::Budget { revolutions, change } => ("budget", revolutions, change),
+        Termination::Stopped { revolutions, change } => ("stopped", revolutions, change),
     };
     let rotors: Vec<serde_json::Value> = outcome
         .rotors

@@ -153,12 +153,14 @@ pub enum Termination {
     /// The revolution budget was spent first; `change` is the last relative change (NaN if the
     /// wake never reached its full length).
     Budget { revolutions: usize, change: f64 },
+    /// Stopped by the caller (`Simulation::run_until`) after `revolutions`.
+    Stopped { revolutions: usize, change: f64 },
 }
 
 /// Non-fatal findings of a simulation.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub enum VortexWarning {
-    /// Stopped at the revolution budget before the thrust was periodic.
+    /// Stopped at the revolution budget, or by the caller, before the thrust was periodic.
     NotPeriodic { revolutions: usize, change: f64 },
     /// Steps whose circulation iteration hit its limit (the last iterate was used).
     CirculationNotConverged { steps: usize, worst_change: f64 },

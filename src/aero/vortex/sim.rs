@@ -701,6 +701,15 @@ impl Simulation {
     /// March until periodic or `options.max_revolutions` more revolutions have been simulated;
     /// `progress(revolution, change)` after each revolution.
     pub fn run(&mut self, progress: &dyn Fn(usize, f64)) -> Result<Outcome, VortexError> {
+        self.run_until(&mut |revolution, change| {
+            progress(revolution, change);
+            true
+        })
+    }
+
+    /// `run`, with `progress(revolution, change)` deciding after each revolution whether to go on
+    /// (false: stop with `Termination::Stopped`).
+    pub fn run_until(&mut self, progress: &mut dyn FnMut(usize, f64) -> bool) -> Result<Outcome, VortexError> {
         let per_rev = self.options.steps_per_revolution();
         let mut done = 0;
         let termination = loop {
@@ -709,12 +718,15 @@ impl Simulation {
             }
             done += 1;
             let change = self.periodicity_change();
-            progress(self.steps / per_rev, change);
+            let go_on = progress(self.steps / per_rev, change);
             if change < self.options.periodicity_tolerance {
                 break Termination::Periodic { revolutions: self.steps / per_rev, change };
             }
             if done >= self.options.max_revolutions {
                 break Termination::Budget { revolutions: self.steps / per_rev, change };
+            }
+            if !go_on {
+                break Termination::Stopped { revolutions: self.steps / per_rev, change };
             }
         };
         self.outcome(termination)
@@ -727,7 +739,8 @@ impl Simulation {
             return Err(VortexError::NoRevolution);
         }
         let mut warnings = Vec::new();
-        if let Termination::Budget { revolutions, change } = termination {
+        if let Termination::Budget { revolutions, change } | Termination::Stopped { revolutions, change } = termination
+        {
             warnings.push(VortexWarning::NotPeriodic { revolutions, change });
         }
         if self.circulation_failures > 0 {
@@ -981,7 +994,9 @@ impl RotorModel for VortexModel {
         let mut sim = Simulation::new(vec![setup], op.air, free_stream(op), self.options).map_err(to_aero)?;
         let outcome = sim.run(&|_, _| {}).map_err(to_aero)?;
         let mut loads = outcome.rotors[0].loads.clone();
-        if let Termination::Budget { revolutions, change } = outcome.termination {
+        if let Termination::Budget { revolutions, change } | Termination::Stopped { revolutions, change } =
+            outcome.termination
+        {
             loads.warnings.push(AeroWarning::NotPeriodic { revolutions, change });
         }
         Ok(loads)
