@@ -57,6 +57,28 @@ fn hover_run_stops_on_periodicity() {
     assert!(out.warnings.is_empty(), "{:?}", out.warnings);
 }
 
+/// Slipstream contraction (issue 7 acceptance): the tip-vortex radius one radius below the disc
+/// lies in 0.75–0.85 R. The hover wake is aperiodic beyond about two revolutions of age (as
+/// measured wakes are), so the radius is the time mean over one more revolution of where each
+/// blade's tip vortex first crosses z = −R. Measured 0.786 R at this 20° step, 0.777 R at 10° and
+/// 5° (`examples/vortex_hover`); at 0.25 R below it is steady at 0.795 R.
+#[test]
+fn hover_slipstream_contracts() {
+    let mut sim = hover().0.clone();
+    let radius = case("nasa_single").rotor.radius_m;
+    let mut radii = Vec::new();
+    for _ in 0..coarse().steps_per_revolution() {
+        sim.step().unwrap();
+        for path in sim.tip_vortices() {
+            let w = path.windows(2).find(|w| w[0].z >= -radius && w[1].z < -radius).expect("the wake passes 1 R");
+            let p = w[0] + (w[1] - w[0]) * ((w[0].z + radius) / (w[0].z - w[1].z));
+            radii.push(p.xy().norm() / radius);
+        }
+    }
+    let mean = radii.iter().sum::<f64>() / radii.len() as f64;
+    assert!((0.75..=0.85).contains(&mean), "tip vortex at {mean:.3} R one radius below the disc");
+}
+
 /// The loads table and the hub loads describe the same forces: blade count × the revolution mean
 /// of one blade's integrated thrust equals the hub thrust (phase 0 needs no interpolation; 1e-9).
 #[test]

@@ -36,7 +36,7 @@ mod sim;
 mod tree;
 
 pub use kernel::{CoreProfile, Multipole, SegmentGeometry, segment_velocity};
-pub use sim::{RotorSetup, SegmentKind, Simulation, VortexModel, WakeFilament, WakeSegment};
+pub use sim::{RotorSetup, SegmentKind, Simulation, VortexModel, WakeSegment};
 pub use tree::Tree;
 
 use super::{AeroError, AeroWarning, BladeLoads};
@@ -50,12 +50,19 @@ pub struct VortexOptions {
     /// Rotor turn per time step (default 10°; 360/step must be a whole multiple of the blade
     /// count) [deg].
     pub step_deg: f64,
+    /// Time march of the wake nodes (default PC2B).
+    pub convection: Convection,
     /// Revolution budget of one `run` (default 30) [-].
     pub max_revolutions: usize,
     /// Converged when every rotor's revolution-mean thrust changes by less than this fraction
     /// between the last two revolutions, once the wake has reached its full length (default 0.01).
     pub periodicity_tolerance: f64,
-    /// Wake age in hover, in revolutions (default 4) [-].
+    /// Age up to which each blade's wake is a sheet of trailed and shed vorticity (default 30°);
+    /// older rows are rolled up into a tip and a root vortex of the peak circulation (Leishman
+    /// §10.5; a value beyond the wake age keeps the whole sheet) [deg of rotor turn].
+    pub near_wake_deg: f64,
+    /// Wake age in hover, in revolutions (default 8: the slipstream one radius below the disc is
+    /// then clear of the truncation) [-].
     pub hover_wake_revolutions: f64,
     /// Wake length behind the vehicle in edgewise flight, in rotor diameters (default 2) [-].
     pub wake_diameters_behind: f64,
@@ -83,9 +90,11 @@ impl Default for VortexOptions {
         VortexOptions {
             sections: 16,
             step_deg: 10.0,
+            convection: Convection::PredictorCorrector,
             max_revolutions: 30,
             periodicity_tolerance: 0.01,
-            hover_wake_revolutions: 4.0,
+            near_wake_deg: 30.0,
+            hover_wake_revolutions: 8.0,
             wake_diameters_behind: 2.0,
             max_wake_revolutions: 12.0,
             core_over_chord75: 0.8,
@@ -118,6 +127,7 @@ impl VortexOptions {
         }
         let checks = [
             ("periodicity tolerance", self.periodicity_tolerance, 1e-6, 1.0, "[1e-6, 1]"),
+            ("near wake [deg]", self.near_wake_deg, 1.0, 36_000.0, "[1, 36000]"),
             ("hover wake revolutions", self.hover_wake_revolutions, 0.25, 50.0, "[0.25, 50]"),
             ("wake diameters behind", self.wake_diameters_behind, 0.0, 50.0, "[0, 50]"),
             ("max wake revolutions", self.max_wake_revolutions, 0.25, 100.0, "[0.25, 100]"),
@@ -142,6 +152,17 @@ impl VortexOptions {
     pub fn steps_per_revolution(&self) -> usize {
         (360.0 / self.step_deg).round() as usize
     }
+}
+
+/// How wake nodes are marched in time.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Convection {
+    /// Adams–Bashforth 2: one velocity sweep per step, weakly unstable for the wake's neutral modes.
+    AdamsBashforth2,
+    /// PC2B (Bhagwat & Leishman 2001): Adams–Bashforth predictor, second-order backward corrector;
+    /// two sweeps per step.
+    PredictorCorrector,
 }
 
 /// Why a run stopped.

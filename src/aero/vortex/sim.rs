@@ -2,7 +2,7 @@
 
 use super::kernel::{CoreProfile, SegmentGeometry, segment_velocity};
 use super::tree::Tree;
-use super::{Outcome, RotorResult, Termination, VortexError, VortexOptions, VortexWarning};
+use super::{Convection, Outcome, RotorResult, Termination, VortexError, VortexOptions, VortexWarning};
 use crate::aero::polar::{SectionPolar, kinematic_viscosity_m2_s};
 use crate::aero::{AeroError, AeroWarning, BladeLoads, HubLoads, OperatingPoint, RotorModel};
 use crate::atmosphere::Air;
@@ -44,16 +44,98 @@ struct LineGeometry {
     core0_m: f64,
     /// Panel rows kept in the wake (its age limit over the time step).
     max_rows: usize,
+    /// Panel rows of the near-wake sheet; older rows are rolled up (`FarWake`).
+    near_rows: usize,
 }
 
-/// One blade's wake: node rows (row 0 on the lifting line, older rows behind), ring circulations
-/// per panel row (row 0 is the current bound circulation), node velocities now and one step ago.
+/// One row of wake nodes (root to tip) with the history the time march needs.
+#[derive(Debug, Clone, Default)]
+struct Row {
+    /// Positions now [m].
+    x: Vec<Vector3<f64>>,
+    /// Velocities at `x` from the last sweep (empty before the first) [m/s].
+    u: Vec<Vector3<f64>>,
+    /// Velocities one step earlier (None: the row was on the blade).
+    u_prev: Option<Vec<Vector3<f64>>>,
+    /// Positions one step earlier (None: the row was on the blade).
+    x_prev: Option<Vec<Vector3<f64>>>,
+    /// Positions at the start of the current step, while the corrector is pending.
+    start: Option<Vec<Vector3<f64>>>,
+}
+
+impl Row {
+    fn on_line(x: Vec<Vector3<f64>>) -> Row {
+        Row { x, ..Row::default() }
+    }
+
+    /// The row rolled up into its root and tip points, history included.
+    fn rolled(&self, root: &[f64], tip: &[f64]) -> Row {
+        let roll = |v: &Vec<Vector3<f64>>| if v.is_empty() { Vec::new() } else { rolled(v, root, tip).to_vec() };
+        Row {
+            x: roll(&self.x),
+            u: roll(&self.u),
+            u_prev: self.u_prev.as_ref().map(roll),
+            x_prev: self.x_prev.as_ref().map(roll),
+            start: self.start.as_ref().map(roll),
+        }
+    }
+}
+
+/// One blade's wake. The near wake is a sheet: node rows (row 0 on the lifting line, older rows
+/// behind) and ring circulations per panel row (row 0 is the current bound circulation, ring `j`
+/// between node rows `j` and `j + 1`). Behind it the far wake is rolled up: per row a root and a
+/// tip node (the centroids of the inboard and outboard trailed vorticity when the row left the
+/// sheet) and one ring holding the peak circulation of the sheet row it replaced, so a tip vortex
+/// of Γ_max and a root vortex of −Γ_max trail, with the change of Γ_max in time shed between them
+/// (Kelvin holds row by row). Far ring `i` runs from far row `i − 1` (for `i = 0` from the roll-up
+/// of the sheet's last row) to far row `i`.
 #[derive(Debug, Clone)]
 struct Sheet {
-    nodes: VecDeque<Vec<Vector3<f64>>>,
+    rows: VecDeque<Row>,
     rings: VecDeque<Vec<f64>>,
-    velocity: VecDeque<Vec<Vector3<f64>>>,
-    previous: VecDeque<Option<Vec<Vector3<f64>>>>,
+    far: VecDeque<Row>,
+    far_rings: VecDeque<f64>,
+}
+
+/// Roll-up of a sheet row: the outermost peak of the ring circulation and, per node of the row,
+/// its weight in the root and in the tip centroid (trailed strength of the sense of that side of
+/// the peak; the end nodes when none is trailed).
+fn rollup_weights(ring: &[f64]) -> (f64, Vec<f64>, Vec<f64>) {
+    let ns = ring.len();
+    // Betz: the tip vortex gathers the vorticity outboard of the outermost maximum (a twisted
+    // blade may carry more circulation at the root, which stays in the root vortex).
+    let mut peak = ns - 1;
+    while peak > 0 && ring[peak - 1].abs() >= ring[peak].abs() {
+        peak -= 1;
+    }
+    let gamma = ring[peak];
+    let sign = if gamma < 0.0 { -1.0 } else { 1.0 };
+    let at = |j: isize| if j < 0 || j as usize >= ns { 0.0 } else { ring[j as usize] };
+    let mut root = vec![0.0; ns + 1];
+    let mut tip = vec![0.0; ns + 1];
+    for c in 0..=ns {
+        let trailed = sign * (at(c as isize - 1) - at(c as isize));
+        if c <= peak {
+            root[c] = (-trailed).max(0.0);
+        } else {
+            tip[c] = trailed.max(0.0);
+        }
+    }
+    for (w, end) in [(&mut root, 0), (&mut tip, ns)] {
+        let total: f64 = w.iter().sum();
+        if total > 0.0 {
+            w.iter_mut().for_each(|v| *v /= total);
+        } else {
+            w[end] = 1.0;
+        }
+    }
+    (gamma, root, tip)
+}
+
+/// The root and tip points of `row` under roll-up weights.
+fn rolled(row: &[Vector3<f64>], root: &[f64], tip: &[f64]) -> [Vector3<f64>; 2] {
+    let centroid = |w: &[f64]| row.iter().zip(w).map(|(x, w)| x * *w).sum::<Vector3<f64>>();
+    [centroid(root), centroid(tip)]
 }
 
 /// Which wake element a segment is, to compute its strength from the ring circulations.
@@ -63,6 +145,12 @@ enum Element {
     Span { sheet: usize, row: usize, col: usize },
     /// Trailing segment at column `col` between node rows `row` and `row + 1`.
     Trail { sheet: usize, row: usize, col: usize },
+    /// Far wake: root-to-tip segment at the roll-up of the sheet's last row.
+    FarOpen { sheet: usize },
+    /// Far wake: root-to-tip segment at row `row`.
+    FarSpan { sheet: usize, row: usize },
+    /// Far wake: root (`tip` false) or tip vortex of ring `row`.
+    FarTrail { sheet: usize, row: usize, tip: bool },
 }
 
 /// Loads of one blade at one step.
@@ -85,18 +173,6 @@ struct RotorRecord {
     stalled: usize,
     reversed: usize,
     max_mach: f64,
-}
-
-/// Geometry of one blade's wake for output: nodes `[row][column]`, ring circulation
-/// `[row][panel]` (row 0 is the bound circulation) [m²/s].
-#[derive(Debug, Clone, PartialEq)]
-pub struct WakeFilament {
-    pub rotor: usize,
-    pub blade: usize,
-    pub nodes_m: Vec<Vec<Vector3<f64>>>,
-    pub ring_circulation_m2_s: Vec<Vec<f64>>,
-    /// χ of the rotor: a ring's vorticity runs root → tip on its front edge for χ = +1.
-    pub rotation_sign: f64,
 }
 
 /// Rotor index, radial unit vector, unit direction of blade motion, blade velocity of a section.
@@ -230,12 +306,12 @@ impl Simulation {
         sim.sheets = (0..sim.setups.len() * blades)
             .map(|s| {
                 let line = sim.line_nodes(s / blades, s % blades, 0.0);
-                let velocity = vec![free_stream_m_s; line.len()];
+                let u = vec![free_stream_m_s; line.len()];
                 Sheet {
-                    nodes: VecDeque::from([line]),
+                    rows: VecDeque::from([Row { u, ..Row::on_line(line) }]),
                     rings: VecDeque::new(),
-                    velocity: VecDeque::from([velocity]),
-                    previous: VecDeque::from([None]),
+                    far: VecDeque::new(),
+                    far_rings: VecDeque::new(),
                 }
             })
             .collect();
@@ -288,7 +364,13 @@ impl Simulation {
     /// Vortex segments in the wake and on the blades now.
     pub fn wake_segments(&self) -> usize {
         let ns = self.options.sections;
-        self.sheets.iter().map(|s| (s.nodes.len() - 1) * (2 * ns + 1)).sum()
+        let far = |n: usize| if n == 0 { 0 } else { ns + 1 + 2 * n + (n - 1) };
+        self.sheets.iter().map(|s| (s.rows.len() - 1) * (2 * ns + 1) + far(s.far.len())).sum()
+    }
+
+    /// Wake nodes (sheet and rolled-up) now.
+    pub fn wake_nodes(&self) -> usize {
+        self.sheets.iter().map(|s| s.rows.iter().chain(&s.far).map(|r| r.x.len()).sum::<usize>()).sum()
     }
 
     /// New phases and collectives [rad] on the current wake (restart): the wake is kept, the
@@ -354,11 +436,11 @@ impl Simulation {
         let mut elements = Vec::with_capacity(self.wake_segments());
         for (s, sheet) in self.sheets.iter().enumerate() {
             let k = s / blades;
-            let rows = sheet.nodes.len();
+            let rows = sheet.rows.len();
             for row in 0..rows - 1 {
                 let core_span = self.core_m(k, row as f64 * self.dt_s, &delta);
                 let core_trail = self.core_m(k, (row as f64 + 0.5) * self.dt_s, &delta);
-                let (here, next) = (&sheet.nodes[row], &sheet.nodes[row + 1]);
+                let (here, next) = (&sheet.rows[row].x, &sheet.rows[row + 1].x);
                 for col in 0..ns {
                     geometry.push(SegmentGeometry {
                         start_m: here[col],
@@ -379,6 +461,54 @@ impl Simulation {
                     elements.push(Element::Trail { sheet: s, row, col });
                 }
             }
+            if sheet.far.is_empty() {
+                continue;
+            }
+            // The sheet closes on its last row; the far wake opens on that row rolled up.
+            let last = rows - 1;
+            let core_last = self.core_m(k, last as f64 * self.dt_s, &delta);
+            let edge = &sheet.rows[last].x;
+            for col in 0..ns {
+                geometry.push(SegmentGeometry {
+                    start_m: edge[col],
+                    end_m: edge[col + 1],
+                    core_m: core_last,
+                    profile: CoreProfile::KaufmannScully,
+                });
+                elements.push(Element::Span { sheet: s, row: last, col });
+            }
+            let (_, root_w, tip_w) = rollup_weights(&sheet.rings[last - 1]);
+            let junction = rolled(edge, &root_w, &tip_w);
+            let far: Vec<&[Vector3<f64>]> = sheet.far.iter().map(|r| r.x.as_slice()).collect();
+            geometry.push(SegmentGeometry {
+                start_m: junction[0],
+                end_m: junction[1],
+                core_m: core_last,
+                profile: CoreProfile::KaufmannScully,
+            });
+            elements.push(Element::FarOpen { sheet: s });
+            for (i, pair) in far.iter().enumerate() {
+                let newer = if i == 0 { &junction[..] } else { far[i - 1] };
+                let core_trail = self.core_m(k, (last + i) as f64 * self.dt_s + 0.5 * self.dt_s, &delta);
+                for (side, tip) in [(0, false), (1, true)] {
+                    geometry.push(SegmentGeometry {
+                        start_m: newer[side],
+                        end_m: pair[side],
+                        core_m: core_trail,
+                        profile: CoreProfile::Vatistas2,
+                    });
+                    elements.push(Element::FarTrail { sheet: s, row: i, tip });
+                }
+                if i + 1 < far.len() {
+                    geometry.push(SegmentGeometry {
+                        start_m: pair[0],
+                        end_m: pair[1],
+                        core_m: self.core_m(k, (last + i + 1) as f64 * self.dt_s, &delta),
+                        profile: CoreProfile::KaufmannScully,
+                    });
+                    elements.push(Element::FarSpan { sheet: s, row: i });
+                }
+            }
         }
         (geometry, elements)
     }
@@ -391,8 +521,9 @@ impl Simulation {
             if without_bound && row == 0 {
                 return 0.0;
             }
-            self.sheets[sheet].rings[row][col]
+            self.sheets[sheet].rings.get(row).map_or(0.0, |r| r[col])
         };
+        let far = |sheet: usize, row: usize| self.sheets[sheet].far_rings[row];
         let ns = self.options.sections;
         elements
             .iter()
@@ -408,6 +539,14 @@ impl Simulation {
                     let outer = if col == ns { 0.0 } else { ring(sheet, row, col) };
                     chi * (inner - outer)
                 }
+                Element::FarOpen { sheet } => self.setups[sheet / blades].rotor.rotation.sign() * far(sheet, 0),
+                Element::FarSpan { sheet, row } => {
+                    self.setups[sheet / blades].rotor.rotation.sign() * (far(sheet, row + 1) - far(sheet, row))
+                }
+                Element::FarTrail { sheet, row, tip } => {
+                    let chi = self.setups[sheet / blades].rotor.rotation.sign();
+                    if tip { chi * far(sheet, row) } else { -chi * far(sheet, row) }
+                }
             })
             .collect()
     }
@@ -416,40 +555,61 @@ impl Simulation {
     /// record the loads, compute the new wake velocities.
     pub fn step(&mut self) -> Result<(), VortexError> {
         let dt = self.dt_s;
-        let ns = self.options.sections;
         let blades = self.blades();
-        // 1. Convect every node (Adams–Bashforth 2; Euler for a node's first move) and shed a row.
-        for (s, sheet) in self.sheets.iter_mut().enumerate() {
-            let max_rows = self.lines[s / blades].max_rows;
-            let moved: Vec<Vec<Vector3<f64>>> = sheet
-                .nodes
-                .iter()
-                .zip(sheet.velocity.iter().zip(&sheet.previous))
-                .map(|(row, (u, prev))| match prev {
-                    Some(p) => {
-                        row.iter().zip(u.iter().zip(p)).map(|(x, (u, p))| x + dt * (1.5 * u - 0.5 * p)).collect()
-                    }
-                    None => row.iter().zip(u).map(|(x, u)| x + dt * u).collect(),
-                })
-                .collect();
-            sheet.nodes = VecDeque::from(moved);
-            let velocity = std::mem::take(&mut sheet.velocity);
-            sheet.previous = velocity.into_iter().map(Some).collect();
-            sheet.rings.push_front(vec![0.0; ns]);
-            while sheet.nodes.len() > max_rows + 1 {
-                sheet.nodes.pop_back();
-                sheet.previous.pop_back();
-            }
-            sheet.rings.truncate(sheet.nodes.len());
+        // 1. Move every node (Adams–Bashforth 2, Euler for a node's first move: the final scheme,
+        // or the predictor of PC2B), shed a row holding the current circulation and roll up the
+        // sheet's rows beyond the near wake.
+        for row in self.sheets.iter_mut().flat_map(|s| s.rows.iter_mut().chain(s.far.iter_mut())) {
+            let u = std::mem::take(&mut row.u);
+            let moved = match &row.u_prev {
+                Some(p) => row.x.iter().zip(u.iter().zip(p)).map(|(x, (u, p))| x + dt * (1.5 * u - 0.5 * p)).collect(),
+                None => row.x.iter().zip(&u).map(|(x, u)| x + dt * u).collect(),
+            };
+            row.start = Some(std::mem::replace(&mut row.x, moved));
+            row.u_prev = Some(u);
         }
         self.steps += 1;
         let t = self.steps as f64 * dt;
         for s in 0..self.sheets.len() {
             let line = self.line_nodes(s / blades, s % blades, t);
-            self.sheets[s].nodes.push_front(line);
-            self.sheets[s].previous.push_front(None);
-            let rows = self.sheets[s].nodes.len();
-            self.sheets[s].rings.truncate(rows - 1);
+            let (max_rows, near_rows) = (self.lines[s / blades].max_rows, self.lines[s / blades].near_rows);
+            let gamma = self.gamma[s].clone();
+            let sheet = &mut self.sheets[s];
+            sheet.rows.push_front(Row::on_line(line));
+            sheet.rings.push_front(gamma);
+            while sheet.rows.len() > near_rows.min(max_rows) + 1 {
+                let (row, ring) = (sheet.rows.pop_back(), sheet.rings.pop_back());
+                if let (Some(row), Some(ring), true) = (row, ring, near_rows < max_rows) {
+                    let (gamma, root_w, tip_w) = rollup_weights(&ring);
+                    sheet.far.push_front(row.rolled(&root_w, &tip_w));
+                    sheet.far_rings.push_front(gamma);
+                }
+            }
+            sheet.rings.truncate(sheet.rows.len() - 1);
+            let far_rows = max_rows.saturating_sub(sheet.rows.len() - 1);
+            sheet.far.truncate(far_rows);
+            sheet.far_rings.truncate(far_rows);
+        }
+        // PC2B corrector (Bhagwat & Leishman 2001): second-order backward difference with the
+        // velocity at the predicted wake, r₊ = (4r − r₋ + 2Δt·u(r̃₊))/3; trapezoidal for a node's first
+        // move. Its numerical damping of the wake's neutral modes keeps the hover wake from breaking up.
+        if self.options.convection == Convection::PredictorCorrector {
+            let predicted = self.wake_velocities()?;
+            let mut it = predicted.into_iter();
+            for row in self.sheets.iter_mut().flat_map(|s| s.rows.iter_mut().chain(s.far.iter_mut())) {
+                let u: Vec<Vector3<f64>> = it.by_ref().take(row.x.len()).collect();
+                let Some(start) = row.start.as_ref() else { continue };
+                row.x = match (&row.x_prev, &row.u_prev) {
+                    (Some(back), _) => {
+                        (0..u.len()).map(|c| (4.0 * start[c] - back[c] + 2.0 * dt * u[c]) / 3.0).collect()
+                    }
+                    (None, Some(now)) => (0..u.len()).map(|c| start[c] + 0.5 * dt * (now[c] + u[c])).collect(),
+                    (None, None) => row.x.clone(),
+                };
+            }
+        }
+        for row in self.sheets.iter_mut().flat_map(|s| s.rows.iter_mut().chain(s.far.iter_mut())) {
+            row.x_prev = row.start.take();
         }
 
         // 2. Bound circulation: the fixed part of the induced velocity from the tree, the bound
@@ -471,16 +631,31 @@ impl Simulation {
 
         // 3. Wake velocities at the new state.
         tree.set_strengths(&self.strengths(&elements, false));
-        let flat: Vec<Vector3<f64>> = self.sheets.iter().flat_map(|s| s.nodes.iter().flatten().copied()).collect();
+        let velocities = self.sweep(&tree)?;
+        let mut it = velocities.into_iter();
+        for row in self.sheets.iter_mut().flat_map(|s| s.rows.iter_mut().chain(s.far.iter_mut())) {
+            row.u = it.by_ref().take(row.x.len()).collect();
+        }
+        Ok(())
+    }
+
+    /// Velocity at every wake node (sheet rows, then far rows, sheet by sheet) from the whole wake
+    /// as it stands.
+    fn wake_velocities(&self) -> Result<Vec<Vector3<f64>>, VortexError> {
+        let (geometry, elements) = self.segments();
+        let mut tree = Tree::build(geometry, self.options.opening_angle);
+        tree.set_strengths(&self.strengths(&elements, false));
+        self.sweep(&tree)
+    }
+
+    fn sweep(&self, tree: &Tree) -> Result<Vec<Vector3<f64>>, VortexError> {
+        let flat: Vec<Vector3<f64>> =
+            self.sheets.iter().flat_map(|s| s.rows.iter().chain(&s.far).flat_map(|r| r.x.iter().copied())).collect();
         let velocities: Vec<Vector3<f64>> = flat.par_iter().map(|p| self.free_stream_m_s + tree.velocity(p)).collect();
         if velocities.iter().any(|v| !v.iter().all(|c| c.is_finite())) {
             return Err(VortexError::Diverged { step: self.steps });
         }
-        let mut it = velocities.into_iter();
-        for sheet in &mut self.sheets {
-            sheet.velocity = sheet.nodes.iter().map(|row| it.by_ref().take(row.len()).collect()).collect();
-        }
-        Ok(())
+        Ok(velocities)
     }
 
     /// Collocation points of every section, `[(rotor · blades + blade) · sections + section]`.
@@ -505,7 +680,7 @@ impl Simulation {
         let mut rings: Vec<[SegmentGeometry; 4]> = Vec::with_capacity(points.len());
         for (s, sheet) in self.sheets.iter().enumerate() {
             let k = s / blades;
-            let (front, back) = (&sheet.nodes[0], &sheet.nodes[1]);
+            let (front, back) = (&sheet.rows[0].x, &sheet.rows[1].x);
             let bound = self.core_m(k, 0.0, &delta);
             let trail = self.core_m(k, 0.5 * self.dt_s, &delta);
             let shed = self.core_m(k, self.dt_s, &delta);
@@ -669,8 +844,11 @@ impl Simulation {
         if self.records.len() > per_rev {
             self.records.pop_front();
         }
-        let full =
-            self.sheets.iter().enumerate().all(|(s, sh)| sh.nodes.len() > self.lines[s / self.blades()].max_rows);
+        let full = self
+            .sheets
+            .iter()
+            .enumerate()
+            .all(|(s, sh)| sh.rows.len() - 1 + sh.far.len() >= self.lines[s / self.blades()].max_rows);
         if full && self.wake_full_since.is_none() {
             self.wake_full_since = Some(self.steps);
         }
@@ -868,6 +1046,16 @@ impl Simulation {
         Ok((RotorResult { loads, induced_inflow_m_s: grid(&sums[2])? }, warnings))
     }
 
+    /// The tip-vortex path of every blade, `[rotor · blades + blade]`, from the blade tip to the
+    /// oldest wake row: the sheet's outermost trailer, then the rolled-up tip vortex [m].
+    pub fn tip_vortices(&self) -> Vec<Vec<Vector3<f64>>> {
+        let ns = self.options.sections;
+        self.sheets
+            .iter()
+            .map(|s| s.rows.iter().map(|row| row.x[ns]).chain(s.far.iter().map(|row| row.x[1])).collect())
+            .collect()
+    }
+
     /// Every bound and wake segment with its circulation, for output.
     pub fn segment_list(&self) -> Vec<WakeSegment> {
         let (geometry, elements) = self.segments();
@@ -882,7 +1070,8 @@ impl Simulation {
                     Element::Span { sheet, row, .. } => {
                         (sheet, if row == 0 { SegmentKind::Bound } else { SegmentKind::Shed })
                     }
-                    Element::Trail { sheet, .. } => (sheet, SegmentKind::Trailed),
+                    Element::Trail { sheet, .. } | Element::FarTrail { sheet, .. } => (sheet, SegmentKind::Trailed),
+                    Element::FarOpen { sheet } | Element::FarSpan { sheet, .. } => (sheet, SegmentKind::Shed),
                 };
                 WakeSegment {
                     start_m: g.start_m,
@@ -892,22 +1081,6 @@ impl Simulation {
                     rotor: sheet / blades,
                     kind,
                 }
-            })
-            .collect()
-    }
-
-    /// Every blade's wake as it stands, for output.
-    pub fn wake(&self) -> Vec<WakeFilament> {
-        let blades = self.blades();
-        self.sheets
-            .iter()
-            .enumerate()
-            .map(|(s, sheet)| WakeFilament {
-                rotor: s / blades,
-                blade: s % blades,
-                nodes_m: sheet.nodes.iter().cloned().collect(),
-                ring_circulation_m2_s: sheet.rings.iter().cloned().collect(),
-                rotation_sign: self.setups[s / blades].rotor.rotation.sign(),
             })
             .collect()
     }
@@ -968,6 +1141,7 @@ fn line_geometry(setup: &RotorSetup, options: &VortexOptions, nu_m2_s: f64, max_
         pitch_rad: colloc_r.iter().map(|r| rotor.pitch_rad(r / radius)).collect(),
         core0_m: options.core_over_chord75 * rotor.blade.chord_over_radius(0.75) * radius,
         max_rows: (max_age_steps.ceil() as usize).max(2),
+        near_rows: ((options.near_wake_deg / options.step_deg).ceil() as usize).max(1),
         node_r,
         colloc_r,
         span_m,

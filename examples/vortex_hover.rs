@@ -1,0 +1,68 @@
+//! Isolated hovering rotor (nasa_single): thrust against the blade-element model and the
+//! slipstream contraction, the tip-vortex radius where the tip vortex passes given depths below
+//! the disc.
+//!
+//! `cargo run --release --example vortex_hover -- [STEP_DEG] [NEAR_WAKE_DEG] [WAKE_REVOLUTIONS] [REVOLUTIONS]`
+
+use nalgebra::Vector3;
+use rotorphase::aero::vortex::{Simulation, VortexOptions};
+use rotorphase::aero::{Bemt, OperatingPoint, RotorModel};
+use rotorphase::case::shipped;
+use rotorphase::geometry::Hub;
+use std::time::Instant;
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let arg = |i: usize, default: f64| args.get(i).map_or(default, |s| s.parse().expect("number"));
+    let defaults = VortexOptions::default();
+    let options = VortexOptions {
+        step_deg: arg(1, defaults.step_deg),
+        near_wake_deg: arg(2, defaults.near_wake_deg),
+        hover_wake_revolutions: arg(3, defaults.hover_wake_revolutions),
+        max_revolutions: arg(4, defaults.max_revolutions as f64) as usize,
+        ..defaults
+    };
+    let case = shipped::case("nasa_single").expect("shipped case").expect("valid case");
+    let op = OperatingPoint::hover(case.air);
+    let hub = Hub { number: 1, azimuth_rad: 0.0, position_m: Vector3::zeros(), rotation: case.rotor.rotation };
+    let start = Instant::now();
+    let mut sim =
+        Simulation::for_hubs(&case.rotor, &[hub], &[case.rotor.collective_rad], &[0.0], &op, options).expect("set-up");
+    let outcome = sim.run(&|rev, change| eprintln!("revolution {rev}: change {:.2} %", 100.0 * change)).expect("run");
+    let bemt = Bemt { options: case.model }.solve(&case.rotor, &op).expect("bemt").hub.thrust_n;
+    println!(
+        "step {}°, near wake {}°: {:?}, {} segments, {:.1} s; thrust {:.3} N (BEMT {:.3} N, {:+.1} %)",
+        options.step_deg,
+        options.near_wake_deg,
+        outcome.termination,
+        outcome.wake_segments,
+        start.elapsed().as_secs_f64(),
+        outcome.rotors[0].loads.hub.thrust_n,
+        bemt,
+        100.0 * (outcome.rotors[0].loads.hub.thrust_n / bemt - 1.0)
+    );
+    let radius = case.rotor.radius_m;
+    // Time mean over one more revolution: where each blade's tip vortex first crosses each depth.
+    let depths = [0.1, 0.25, 0.5, 0.75, 1.0, 1.25, 1.5];
+    let mut crossings = vec![Vec::new(); depths.len()];
+    for _ in 0..options.steps_per_revolution() {
+        sim.step().expect("step");
+        for path in sim.tip_vortices() {
+            for (d, depth) in depths.iter().enumerate() {
+                let z = -depth * radius;
+                if let Some(w) = path.windows(2).find(|w| w[0].z >= z && w[1].z < z) {
+                    let p = w[0] + (w[1] - w[0]) * ((w[0].z - z) / (w[0].z - w[1].z));
+                    crossings[d].push(p.xy().norm() / radius);
+                }
+            }
+        }
+    }
+    println!("depth below disc [R]  tip-vortex radius [R]: mean, standard deviation, min, max over one revolution");
+    for (depth, r) in depths.iter().zip(&crossings) {
+        let n = r.len() as f64;
+        let mean = r.iter().sum::<f64>() / n;
+        let sd = (r.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / n).sqrt();
+        let (lo, hi) = r.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(*v), b.max(*v)));
+        println!("{depth:>20.2}  {mean:.3} {sd:.3} {lo:.3} {hi:.3} ({} crossings)", r.len());
+    }
+}
