@@ -86,10 +86,25 @@ fn main() {
         isolated.rotors[0].loads.hub.thrust_n
     );
 
+    // Blade thrust harmonics (one blade, peak amplitude) of each rotor, fast and full.
+    let harmonics = |t: &[f64], n: usize| -> f64 {
+        let m = t.len() as f64;
+        let (re, im) = t.iter().enumerate().fold((0.0, 0.0), |(re, im), (j, v)| {
+            let a = std::f64::consts::TAU * (n * j) as f64 / m;
+            (re + v * a.cos(), im + v * a.sin())
+        });
+        2.0 * re.hypot(im) / m
+    };
+    println!("blade thrust harmonics 1, 2, 4, 6, 8, 12/rev [N], fast | full");
+    for k in 0..fast.rotors() {
+        let (a, b) = (fast.loads[k].blade_thrust_n(), outcome.rotors[k].loads.blade_thrust_n());
+        let row = |t: &[f64]| [1, 2, 4, 6, 8, 12].map(|n| format!("{:6.2}", harmonics(t, n))).join(" ");
+        println!("rotor {}: {} | {}", k + 1, row(&a), row(&b));
+    }
     let full = simulate::full_configuration(&fast, &outcome).expect("configuration");
     let ground = ObserverGrid::thesis_ground();
-    let options = FieldOptions::for_harmonics(20, fast.blades());
-    let c = simulate::compare(&fast, &full, &ground, Some(&sector), &phases, options).expect("fields");
+    let options_fields = FieldOptions::for_harmonics(20, fast.blades());
+    let c = simulate::compare(&fast, &full, &ground, Some(&sector), &phases, options_fields).expect("fields");
     let diff: Vec<f64> = c.full_db.iter().zip(&c.fast_db).map(|(a, b)| a - b).collect();
     let (lo, hi) = diff.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), d| (l.min(*d), h.max(*d)));
     println!(
@@ -98,6 +113,20 @@ fn main() {
         c.fast_sector_mean_db,
         c.full_sector_mean_db,
         c.full_sector_mean_db - c.fast_sector_mean_db,
+        start.elapsed().as_secs_f64()
+    );
+
+    // The interaction alone: the same superposition on isolated rotors of the full model.
+    let isolated = simulate::isolated_configuration(&case, &fast, &trim, options).expect("isolated rotors");
+    let i = simulate::compare(&isolated, &full, &ground, Some(&sector), &phases, options_fields).expect("fields");
+    let diff: Vec<f64> = i.full_db.iter().zip(&i.fast_db).map(|(a, b)| a - b).collect();
+    let (lo, hi) = diff.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), d| (l.min(*d), h.max(*d)));
+    println!(
+        "isolated vortex rotors superposed {:.2} dB, full {:.2} dB: interaction {:+.2} dB; map difference {lo:+.1} … {hi:+.1} dB; rotor thrust alone {} N ({:.0} s total)",
+        i.fast_sector_mean_db,
+        i.full_sector_mean_db,
+        i.full_sector_mean_db - i.fast_sector_mean_db,
+        isolated.loads.iter().map(|l| format!("{:.1}", l.hub.thrust_n)).collect::<Vec<_>>().join(", "),
         start.elapsed().as_secs_f64()
     );
 }

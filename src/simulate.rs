@@ -7,7 +7,7 @@
 
 use crate::acoustics::{ObserverGrid, Sector};
 use crate::aero::OperatingPoint;
-use crate::aero::vortex::{Outcome, Simulation, VortexError, VortexOptions};
+use crate::aero::vortex::{Outcome, Simulation, VortexError, VortexModel, VortexOptions};
 use crate::case::vehicle::{Case, CaseKind};
 use crate::phasing::{Configuration, FieldCache, FieldOptions, PhaseEvaluator, PhasingError, Scratch, Weighting};
 use crate::trim::TrimResult;
@@ -52,6 +52,23 @@ pub fn full_configuration(fast: &Configuration, outcome: &Outcome) -> Result<Con
         )));
     }
     Ok(Configuration { loads: outcome.loads(), ..fast.clone() })
+}
+
+/// The fast configuration with each rotor's loads from the full simulation of that rotor alone (its
+/// own free wake, at the trim state's collective and interference inflow, `VortexModel`): phase
+/// superposition of isolated rotors on the full simulation's own aerodynamics, as the thesis
+/// superposed isolated-rotor UPM solutions. Its difference from `full_configuration` is the
+/// interaction of rotors and wakes alone; its difference from `fast` is the rotor model.
+pub fn isolated_configuration(
+    case: &Case,
+    fast: &Configuration,
+    trim: &TrimResult,
+    options: VortexOptions,
+) -> Result<Configuration, SimulateError> {
+    let loads = case
+        .rotor_loads(&VortexModel { options }, trim)
+        .map_err(|e| SimulateError::Input(format!("isolated rotors: {e}")))?;
+    Ok(Configuration { loads, ..fast.clone() })
 }
 
 /// Levels of the fast and the full model at the same phases on one grid.
