@@ -1,6 +1,6 @@
 //! Full-simulation cost: the wake sweep (velocity at every wake node from every segment) by the
 //! Barnes–Hut tree against the direct sum as the wake grows (the N log N trend), and one time step
-//! of a hovering rotor with a four-revolution wake at the default settings.
+//! of a hovering rotor with its full-length wake at the default settings.
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use nalgebra::Vector3;
@@ -37,7 +37,7 @@ fn helical_wake(n: usize) -> Vec<SegmentGeometry> {
 fn wake_sweep(c: &mut Criterion) {
     let mut group = c.benchmark_group("wake sweep");
     group.sample_size(10);
-    for n in [4_080, 16_320, 65_280] {
+    for n in [16_320, 65_280, 261_120] {
         let segments = helical_wake(n);
         let targets: Vec<Vector3<f64>> = segments.iter().map(|s| s.start_m).collect();
         let strengths = vec![0.1; segments.len()];
@@ -66,7 +66,7 @@ fn hover_step(c: &mut Criterion) {
     let options = VortexOptions::default();
     let mut sim =
         Simulation::for_hubs(&case.rotor, &[hub], &[case.rotor.collective_rad], &[0.0], &op, options).unwrap();
-    for _ in 0..4 * options.steps_per_revolution() {
+    for _ in 0..options.hover_wake_revolutions as usize * options.steps_per_revolution() {
         sim.step().unwrap();
     }
     let mut group = c.benchmark_group("full simulation");
