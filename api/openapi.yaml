@@ -756,19 +756,51 @@ components:
         blades:
           type: integer
           minimum: 0
+    ConfirmModel:
+      type: string
+      description: The model of the confirm step.
+      enum:
+      - full
+      - direct
+    ConfirmProgress:
+      type: object
+      description: Where the full confirm is.
+      required:
+      - revolution
+      - revolutions
+      properties:
+        revolution:
+          type: integer
+          description: Revolutions simulated [-].
+          minimum: 0
+        revolutions:
+          type: integer
+          description: The revolution budget [-].
+          minimum: 0
+        change:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: |-
+            Relative change of the revolution-mean thrust over the last revolution (NaN, serialised
+            null, until the wake has reached its full length) [-].
     Confirmation:
       type: object
-      description: The best phases re-evaluated by the most faithful model available, beside the fast value.
+      description: The best phases re-evaluated by another model, beside the fast value.
       required:
       - model
+      - model_description
       - sector_observers
       - fast_sector_mean_oaspl_db
       - confirmed_sector_mean_oaspl_db
       - difference_db
       properties:
         model:
+          $ref: '#/components/schemas/ConfirmModel'
+        model_description:
           type: string
-          description: The model of the confirmed value.
+          description: What the model is, in words.
         sector_observers:
           type: integer
           minimum: 0
@@ -784,6 +816,11 @@ components:
           type: number
           format: double
           description: Confirmed minus fast [dB].
+        full:
+          oneOf:
+          - $ref: '#/components/schemas/FullConfirmation'
+            description: The full model's simulation and difference map; absent for `direct`.
+          - type: 'null'
     EvaluationRequest:
       type: object
       description: Phase vectors to evaluate on one grid of a solution, and what to report.
@@ -863,6 +900,71 @@ components:
           type: array
           items:
             $ref: '#/components/schemas/Metrics'
+    FullConfirmation:
+      type: object
+      description: The full simulation behind a confirmation.
+      required:
+      - sections
+      - step_deg
+      - max_revolutions
+      - termination
+      - revolutions
+      - warnings
+      - difference_map_db
+      - sector_difference_min_db
+      - sector_difference_max_db
+      - sector_difference_mean_db
+      properties:
+        sections:
+          type: integer
+          description: Lifting-line elements per blade [-].
+          minimum: 0
+        step_deg:
+          type: number
+          format: double
+          description: Rotor turn per time step [deg].
+        max_revolutions:
+          type: integer
+          description: The revolution budget [-].
+          minimum: 0
+        termination:
+          type: string
+          description: |-
+            `periodic` (converged), `budget` (the revolutions were spent first) or `stopped` (a cancel
+            stopped it between revolutions: the loads are the last revolution simulated).
+        revolutions:
+          type: integer
+          description: Revolutions simulated [-].
+          minimum: 0
+        last_change:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: Last relative change of the revolution-mean thrust (null until the wake was full) [-].
+        warnings:
+          type: array
+          items:
+            type: string
+          description: Non-fatal findings of the simulation.
+        difference_map_db:
+          type: array
+          items:
+            type: number
+            format: double
+          description: |-
+            Per observer of the grid (the optimisation's grid, in its order): full minus fast OASPL at
+            the best phases [dB].
+        sector_difference_min_db:
+          type: number
+          format: double
+          description: Least, greatest and mean of the difference map over the sector's observers [dB].
+        sector_difference_max_db:
+          type: number
+          format: double
+        sector_difference_mean_db:
+          type: number
+          format: double
     GridMetrics:
       type: object
       required:
@@ -979,6 +1081,7 @@ components:
       required:
       - evaluations
       - budget
+      - phase
       properties:
         evaluations:
           type: integer
@@ -986,6 +1089,13 @@ components:
         budget:
           type: integer
           format: int64
+        phase:
+          type: string
+          description: '`search`, or `confirm` while the full confirm runs (then `confirm` tells where it is).'
+        confirm:
+          oneOf:
+          - $ref: '#/components/schemas/ConfirmProgress'
+          - type: 'null'
     JobRequest:
       type: object
       description: |-
@@ -1082,7 +1192,42 @@ components:
           type:
           - boolean
           - 'null'
-          description: Re-evaluate the best phases with the direct time-domain FW-H of the assembled configuration.
+          description: |-
+            Re-evaluate the best phases after the search (default false; `true` alone: the full model
+            with its default options). Implied by any `confirm_*` field.
+        confirm_model:
+          type:
+          - string
+          - 'null'
+          description: |-
+            `full` (default: the free-wake vortex simulation, all rotors interacting; minutes) or
+            `direct` (the time-domain FW-H of the same isolated-rotor loads; seconds).
+        confirm_revolutions:
+          type:
+          - integer
+          - 'null'
+          format: int32
+          description: |-
+            Revolution budget of the full confirm, 1 to 1000 (default 30); it stops earlier once the
+            thrust is periodic.
+          maximum: 1000
+          minimum: 1
+        confirm_step_deg:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: |-
+            Rotor turn per time step of the full confirm [deg], at most 45 with 360/step a whole
+            multiple of the blade count (default 10).
+        confirm_sections:
+          type:
+          - integer
+          - 'null'
+          format: int32
+          description: Lifting-line elements per blade of the full confirm, 4 to 100 (default 16).
+          maximum: 100
+          minimum: 4
       additionalProperties: false
     JobState:
       type: string
@@ -1128,6 +1273,11 @@ components:
           minimum: 0
         confirm:
           type: boolean
+        confirm_model:
+          oneOf:
+          - $ref: '#/components/schemas/ConfirmModel'
+            description: '`full` or `direct` when `confirm`.'
+          - type: 'null'
         progress:
           $ref: '#/components/schemas/JobProgress'
         best:

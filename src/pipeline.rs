@@ -5,12 +5,14 @@
 
 use crate::acoustics::{HemisphereResolution, ObserverGrid, Sector};
 use crate::aero::Bemt;
-use crate::case::vehicle::Case;
+use crate::aero::vortex::{self, VortexError, VortexOptions};
+use crate::case::vehicle::{Case, CaseKind};
 use crate::optim::{Driver, Event, Method, Objective, ObjectiveError, OptimError, StopRules, Termination, robust};
 use crate::phasing::{
     self, AllPhasesObjective, Configuration, FieldCache, FieldOptions, PhaseEvaluator, PhasingError, RotorField,
     Scratch, SectorObjective, Weighting, metrics,
 };
+use crate::simulate::{self, SimulateError};
 use crate::trim::{TrimError, TrimResult};
 use serde::{Deserialize, Serialize};
 use std::cell::RefCell;
@@ -41,6 +43,9 @@ pub enum PipelineError {
     /// The run stopped (`termination`) before any evaluation succeeded.
     #[error("no evaluation succeeded before the run stopped ({0:?})")]
     NoResult(Termination),
+    /// The full simulation of the confirm step failed.
+    #[error("confirm: {0}")]
+    Simulate(#[from] SimulateError),
 }
 
 impl PipelineError {
@@ -50,6 +55,7 @@ impl PipelineError {
             PipelineError::Invalid(_) | PipelineError::Phasing(_) => true,
             PipelineError::Trim(e) => !matches!(e, TrimError::Aero(_)),
             PipelineError::Optim(e) => !matches!(e, OptimError::Surrogate(_)),
+            PipelineError::Simulate(e) => matches!(e, SimulateError::Vortex(VortexError::Options { .. })),
             PipelineError::Hook(_) | PipelineError::NoResult(_) => false,
         }
     }
@@ -361,8 +367,8 @@ pub struct OptimiseSettings {
     pub phase_error_deg: Option<f64>,
     /// Monte Carlo samples of the robustness block.
     pub samples: usize,
-    /// Re-evaluate the best phases with the most faithful model available.
-    pub confirm: bool,
+    /// Re-evaluate the best phases with another model after the search (`None`: no confirm step).
+    pub confirm: Option<ConfirmSettings>,
 }
 
 impl OptimiseSettings {
@@ -384,6 +390,89 @@ impl OptimiseSettings {
             return Err(PipelineError::Invalid("samples: at least 1 for the robustness block".into()));
         }
         Ok(())
+    }
+
+    /// Every check of the settings that needs only the configuration (the service runs it before
+    /// it accepts a job, so a bad option is refused at once, not after the search).
+    pub fn validate(&self, config: &Configuration) -> Result<(), PipelineError> {
+        self.check()?;
+        match &self.confirm {
+            Some(c) => c.validate(config.blades()),
+            None => Ok(()),
+        }
+    }
+}
+
+/// The model of the confirm step.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, utoipa::ToSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum ConfirmModel {
+    /// The full simulation (`aero::vortex`: all rotors and wakes interacting) at the best phases,
+    /// its loads through the same fields and grid as the fast model.
+    Full,
+    /// The direct time-domain FW-H of the same isolated-rotor loads: checks the superposition of
+    /// cached fields only, in seconds.
+    Direct,
+}
+
+impl ConfirmModel {
+    pub fn name(self) -> &'static str {
+        match self {
+            ConfirmModel::Full => "full",
+            ConfirmModel::Direct => "direct",
+        }
+    }
+
+    /// `full` or `direct`.
+    pub fn parse(text: &str) -> Option<ConfirmModel> {
+        match text {
+            "full" => Some(ConfirmModel::Full),
+            "direct" => Some(ConfirmModel::Direct),
+            _ => None,
+        }
+    }
+}
+
+/// The confirm model and the user-facing options of the full simulation (the other vortex options
+/// keep their defaults). Defaults: the full model with `VortexOptions::default()`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct ConfirmSettings {
+    pub model: ConfirmModel,
+    /// Revolution budget of the simulation; it stops earlier once the thrust is periodic [-].
+    pub revolutions: usize,
+    /// Rotor turn per time step; 360/step a whole multiple of the blade count [deg].
+    pub step_deg: f64,
+    /// Lifting-line elements per blade [-].
+    pub sections: usize,
+}
+
+impl Default for ConfirmSettings {
+    fn default() -> Self {
+        let v = VortexOptions::default();
+        ConfirmSettings {
+            model: ConfirmModel::Full,
+            revolutions: v.max_revolutions,
+            step_deg: v.step_deg,
+            sections: v.sections,
+        }
+    }
+}
+
+impl ConfirmSettings {
+    /// The options of the full simulation.
+    pub fn vortex_options(&self) -> VortexOptions {
+        VortexOptions {
+            sections: self.sections,
+            step_deg: self.step_deg,
+            max_revolutions: self.revolutions,
+            ..VortexOptions::default()
+        }
+    }
+
+    /// The vortex options' own limits, checked for the direct model too: an option given with the
+    /// wrong model is still a mistake worth refusing.
+    pub fn validate(&self, blades: usize) -> Result<(), PipelineError> {
+        self.vortex_options().validate(blades).map_err(|e| PipelineError::Invalid(format!("confirm: {e}")))
     }
 }
 
@@ -411,6 +500,32 @@ pub struct Hooks<'a> {
     pub on_trials: &'a mut dyn FnMut(&[Trial]) -> Result<(), String>,
     /// After every iteration.
     pub on_progress: &'a mut dyn FnMut(&Event),
+    /// After every revolution of the full confirm; `cancel` stops it between revolutions.
+    pub on_confirm: &'a mut dyn FnMut(&ConfirmProgress),
+}
+
+/// Where the full confirm is.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, utoipa::ToSchema)]
+pub struct ConfirmProgress {
+    /// Revolutions simulated [-].
+    pub revolution: usize,
+    /// The revolution budget [-].
+    pub revolutions: usize,
+    /// Relative change of the revolution-mean thrust over the last revolution (NaN, serialised
+    /// null, until the wake has reached its full length) [-].
+    #[schema(value_type = Option<f64>)]
+    pub change: f64,
+}
+
+/// What the full confirm simulates: the case and its trim state, besides the fast configuration
+/// built from them (`solve`).
+#[derive(Debug, Clone, Copy)]
+pub struct Subject<'a> {
+    /// The name in the report.
+    pub name: &'a str,
+    pub case: &'a Case,
+    pub trim: &'a TrimResult,
+    pub config: &'a Configuration,
 }
 
 /// The optimisation result (field names are a contract of `rotorphase optimise --json` and of the
@@ -444,6 +559,13 @@ pub struct OptimiseReport {
     pub confirmation: Option<Confirmation>,
 }
 
+impl OptimiseReport {
+    /// Whether a stop cut the full confirm short (the search itself finished).
+    pub fn confirmation_stopped(&self) -> bool {
+        self.confirmation.as_ref().is_some_and(Confirmation::stopped)
+    }
+}
+
 #[derive(Debug, Clone, Serialize, utoipa::ToSchema)]
 pub struct HistoryEntry {
     pub evaluation: usize,
@@ -466,11 +588,12 @@ pub struct Robustness {
     pub baseline_p90_db: f64,
 }
 
-/// The best phases re-evaluated by the most faithful model available, beside the fast value.
+/// The best phases re-evaluated by another model, beside the fast value.
 #[derive(Debug, Clone, Serialize, utoipa::ToSchema)]
 pub struct Confirmation {
-    /// The model of the confirmed value.
-    pub model: String,
+    pub model: ConfirmModel,
+    /// What the model is, in words.
+    pub model_description: String,
     pub sector_observers: usize,
     /// Phase superposition of the cached fields (f32 harmonics), the optimiser's objective [dB].
     pub fast_sector_mean_oaspl_db: f64,
@@ -478,12 +601,48 @@ pub struct Confirmation {
     pub confirmed_sector_mean_oaspl_db: f64,
     /// Confirmed minus fast [dB].
     pub difference_db: f64,
+    /// The full model's simulation and difference map; absent for `direct`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub full: Option<FullConfirmation>,
 }
 
-/// Today's most faithful model: the direct time-domain FW-H of the assembled configuration, all
-/// rotors phased together, at the sector's observers (the full interacting simulation replaces it
-/// in its own issue).
-pub fn confirm(
+/// The full simulation behind a confirmation.
+#[derive(Debug, Clone, Serialize, utoipa::ToSchema)]
+pub struct FullConfirmation {
+    /// Lifting-line elements per blade [-].
+    pub sections: usize,
+    /// Rotor turn per time step [deg].
+    pub step_deg: f64,
+    /// The revolution budget [-].
+    pub max_revolutions: usize,
+    /// `periodic` (converged), `budget` (the revolutions were spent first) or `stopped` (a cancel
+    /// stopped it between revolutions: the loads are the last revolution simulated).
+    pub termination: String,
+    /// Revolutions simulated [-].
+    pub revolutions: usize,
+    /// Last relative change of the revolution-mean thrust (null until the wake was full) [-].
+    pub last_change: Option<f64>,
+    /// Non-fatal findings of the simulation.
+    pub warnings: Vec<String>,
+    /// Per observer of the grid (the optimisation's grid, in its order): full minus fast OASPL at
+    /// the best phases [dB].
+    pub difference_map_db: Vec<f64>,
+    /// Least, greatest and mean of the difference map over the sector's observers [dB].
+    pub sector_difference_min_db: f64,
+    pub sector_difference_max_db: f64,
+    pub sector_difference_mean_db: f64,
+}
+
+impl Confirmation {
+    /// Whether a cancel stopped the full simulation before periodicity or its budget.
+    pub fn stopped(&self) -> bool {
+        self.full.as_ref().is_some_and(|f| f.termination == "stopped")
+    }
+}
+
+/// The direct time-domain FW-H of the assembled configuration, all rotors phased together, at the
+/// sector's observers: the same isolated-rotor loads, so it checks only the field superposition.
+pub fn confirm_direct(
     config: &Configuration,
     solved: &SolvedGrid,
     indices: &[usize],
@@ -496,11 +655,75 @@ pub fn confirm(
     let mean_square = config.direct_mean_square(&sector_grid, phases_rad, solved.options)?;
     let confirmed = mean_square.iter().map(|&m| phasing::level_db(m)).sum::<f64>() / mean_square.len() as f64;
     Ok(Confirmation {
-        model: "direct time-domain FW-H (F1A) of the assembled, phased configuration; isolated-rotor loads".into(),
+        model: ConfirmModel::Direct,
+        model_description: "direct time-domain FW-H (F1A) of the assembled, phased configuration; isolated-rotor loads"
+            .into(),
         sector_observers: indices.len(),
         fast_sector_mean_oaspl_db: fast_db,
         confirmed_sector_mean_oaspl_db: confirmed,
         difference_db: confirmed - fast_db,
+        full: None,
+    })
+}
+
+/// The full simulation of `subject` at `phases_rad` (all rotors, rotor 1 = 0; rigs keep their own
+/// phases and pitch, as `simulate::simulation` does), its loads on the same grid with the same
+/// field options as `solved`, compared with the fast model there. `hooks.cancel` stops the
+/// simulation between revolutions; `hooks.on_confirm` hears every revolution.
+pub fn confirm_full(
+    subject: &Subject,
+    solved: &SolvedGrid,
+    sector: &Sector,
+    phases_rad: &[f64],
+    settings: &ConfirmSettings,
+    hooks: &mut Hooks,
+) -> Result<Confirmation, PipelineError> {
+    let options = settings.vortex_options();
+    settings.validate(subject.config.blades())?;
+    let phases = match &subject.case.kind {
+        CaseKind::Rig { phases_rad, .. } => phases_rad.clone(),
+        CaseKind::Vehicle { .. } => phases_rad.to_vec(),
+    };
+    let mut sim = simulate::simulation(subject.case, subject.trim, &phases, options)?;
+    let cancel = hooks.cancel;
+    let on_confirm = &mut *hooks.on_confirm;
+    let outcome = sim
+        .run_until(&mut |revolution, change| {
+            on_confirm(&ConfirmProgress { revolution, revolutions: options.max_revolutions, change });
+            !cancel.is_some_and(|c| c.load(Ordering::Relaxed))
+        })
+        .map_err(SimulateError::from)?;
+    let full = simulate::full_configuration(subject.config, &outcome)?;
+    let cmp = simulate::compare(subject.config, &full, &solved.grid, Some(sector), &phases, solved.options)?;
+    let difference: Vec<f64> = cmp.full_db.iter().zip(&cmp.fast_db).map(|(a, b)| a - b).collect();
+    let in_sector: Vec<f64> = sector.select(&solved.grid).iter().map(|&i| difference[i]).collect();
+    let (reason, revolutions, change) = match outcome.termination {
+        vortex::Termination::Periodic { revolutions, change } => ("periodic", revolutions, change),
+        vortex::Termination::Budget { revolutions, change } => ("budget", revolutions, change),
+        vortex::Termination::Stopped { revolutions, change } => ("stopped", revolutions, change),
+    };
+    Ok(Confirmation {
+        model: ConfirmModel::Full,
+        model_description: "full simulation (free-wake vortex lattice, all rotors and wakes interacting) at the best \
+                            phases; its loads through the fast model's fields"
+            .into(),
+        sector_observers: in_sector.len(),
+        fast_sector_mean_oaspl_db: cmp.fast_sector_mean_db,
+        confirmed_sector_mean_oaspl_db: cmp.full_sector_mean_db,
+        difference_db: cmp.full_sector_mean_db - cmp.fast_sector_mean_db,
+        full: Some(FullConfirmation {
+            sections: options.sections,
+            step_deg: options.step_deg,
+            max_revolutions: options.max_revolutions,
+            termination: reason.into(),
+            revolutions,
+            last_change: change.is_finite().then_some(change),
+            warnings: outcome.warnings.iter().map(ToString::to_string).collect(),
+            sector_difference_min_db: in_sector.iter().copied().fold(f64::INFINITY, f64::min),
+            sector_difference_max_db: in_sector.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+            sector_difference_mean_db: in_sector.iter().sum::<f64>() / in_sector.len() as f64,
+            difference_map_db: difference,
+        }),
     })
 }
 
@@ -627,15 +850,19 @@ impl Objective for Recording<'_, '_> {
 
 /// Minimises the mean OASPL over `sector` on `solved`; trials are reported through `hooks` before
 /// the optimiser hears them, and a replay of recorded trials resumes an interrupted run exactly.
+///
+/// The confirm step (`settings.confirm`) follows a search that was not cancelled. A cancel during
+/// the full confirm stops the simulation between revolutions: the report keeps the search's result
+/// and a confirmation whose `full.termination` is `stopped`.
 pub fn optimise(
-    case_name: &str,
-    config: &Configuration,
+    subject: &Subject,
     solved: &SolvedGrid,
     sector_name: &str,
     settings: &OptimiseSettings,
     hooks: &mut Hooks,
 ) -> Result<OptimiseReport, PipelineError> {
-    settings.check()?;
+    let (case_name, config) = (subject.name, subject.config);
+    settings.validate(config)?;
     if config.rotors() < 2 {
         return Err(PipelineError::Invalid(format!("{case_name}: one rotor, no relative phase to optimise")));
     }
@@ -664,8 +891,9 @@ pub fn optimise(
     let mut driver = Driver::new(space, StopRules::budget(budget));
     driver.cancel = Some(&stop);
     let outcome = driver.run(&recording, optimizer.as_mut(), &mut *hooks.on_progress)?;
-    let state = recording.state.into_inner();
-    if let Some(e) = state.failure {
+    // the state's borrow of `hooks.on_trials` ends here: the confirm below takes `hooks` again
+    let RecordingState { failure, warnings: resume_warnings, .. } = recording.state.into_inner();
+    if let Some(e) = failure {
         return Err(PipelineError::Hook(e));
     }
     let blades = config.blades();
@@ -699,10 +927,16 @@ pub fn optimise(
             })
         }
     };
-    let confirmation =
-        if settings.confirm { Some(confirm(config, solved, &indices, &best_full, value)?) } else { None };
+    let confirmation = match settings.confirm {
+        _ if outcome.termination == Termination::Cancelled => None,
+        None => None,
+        Some(c) if c.model == ConfirmModel::Direct => {
+            Some(confirm_direct(config, solved, &indices, &best_full, value)?)
+        }
+        Some(c) => Some(confirm_full(subject, solved, &sector, &best_full, &c, hooks)?),
+    };
     let mut warnings = outcome.warnings.clone();
-    warnings.extend(state.warnings);
+    warnings.extend(resume_warnings);
     Ok(OptimiseReport {
         case: case_name.to_string(),
         grid: solved.spec.name().to_string(),

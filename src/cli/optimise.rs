@@ -5,7 +5,7 @@ use super::{Failure, common};
 use anyhow::Context;
 use rotorphase::optim::{Event, Method};
 use rotorphase::phasing::{FieldCache, FieldOptions};
-use rotorphase::pipeline::{self, Hooks, OptimiseSettings};
+use rotorphase::pipeline::{self, ConfirmModel, ConfirmProgress, ConfirmSettings, Hooks, OptimiseSettings, Subject};
 use std::io::Write;
 
 #[derive(Debug, clap::Args)]
@@ -41,9 +41,22 @@ pub struct OptimiseArgs {
     /// BPF harmonics kept
     #[arg(long, default_value_t = 20)]
     pub bpf_harmonics: usize,
-    /// Re-evaluate the best phases with the direct time-domain FW-H of the assembled configuration
+    /// Re-evaluate the best phases with the confirm model (default the full simulation: minutes)
     #[arg(long)]
     pub confirm: bool,
+    /// full (free-wake vortex simulation, all rotors interacting) or direct (time-domain FW-H of
+    /// the same isolated-rotor loads, seconds)
+    #[arg(long, requires = "confirm", default_value = "full")]
+    pub confirm_model: String,
+    /// Revolution budget of the full confirm; it stops earlier once the thrust is periodic
+    #[arg(long, requires = "confirm", default_value_t = ConfirmSettings::default().revolutions)]
+    pub confirm_revolutions: usize,
+    /// Rotor turn per time step of the full confirm [deg]; 360/step a multiple of the blade count
+    #[arg(long, requires = "confirm", default_value_t = ConfirmSettings::default().step_deg)]
+    pub confirm_step_deg: f64,
+    /// Lifting-line elements per blade of the full confirm
+    #[arg(long, requires = "confirm", default_value_t = ConfirmSettings::default().sections)]
+    pub confirm_sections: usize,
     /// JSON on stdout
     #[arg(long)]
     pub json: bool,
@@ -57,9 +70,22 @@ pub fn run(args: OptimiseArgs) -> Result<(), Failure> {
     if let Some(s) = args.phase_error_deg.filter(|s| !(s.is_finite() && *s >= 0.0)) {
         return Err(Failure::bad_input(format!("--phase-error-deg {s}: expected a finite value ≥ 0")));
     }
+    let confirm = if args.confirm {
+        let model = ConfirmModel::parse(&args.confirm_model).ok_or_else(|| {
+            Failure::bad_input(format!("--confirm-model {}: expected full or direct", args.confirm_model))
+        })?;
+        Some(ConfirmSettings {
+            model,
+            revolutions: args.confirm_revolutions,
+            step_deg: args.confirm_step_deg,
+            sections: args.confirm_sections,
+        })
+    } else {
+        None
+    };
     let case = common::load_case(&args.case)?;
     let spec = common::grid(&args.grid)?;
-    let (config, _) = common::configuration(&case)?;
+    let (config, trim) = common::configuration(&case)?;
     let options = FieldOptions::for_harmonics(args.bpf_harmonics, config.blades());
     let solved = common::solved_grid(&config, spec, options, &FieldCache::default(), args.json)?;
     let settings = OptimiseSettings {
@@ -69,8 +95,10 @@ pub fn run(args: OptimiseArgs) -> Result<(), Failure> {
         batch: args.batch,
         phase_error_deg: args.phase_error_deg,
         samples: args.samples,
-        confirm: args.confirm,
+        confirm,
     };
+    // refused before the fields are built and the search runs
+    settings.validate(&config).map_err(common::pipeline_failure)?;
     let bar = common::progress(args.json, &format!("{} on {}", method.name(), args.sector));
     let (mut on_trials, mut on_progress) = (
         |_: &[pipeline::Trial]| Ok(()),
@@ -82,10 +110,32 @@ pub fn run(args: OptimiseArgs) -> Result<(), Failure> {
             }
         },
     );
-    let mut hooks = Hooks { replay: &[], cancel: None, on_trials: &mut on_trials, on_progress: &mut on_progress };
-    let report = pipeline::optimise(&case.name, &config, &solved, &args.sector, &settings, &mut hooks)
-        .map_err(common::pipeline_failure)?;
+    let confirm_bar = std::cell::OnceCell::new();
+    let mut on_confirm = |p: &ConfirmProgress| {
+        let bar = confirm_bar.get_or_init(|| {
+            bar.finish_and_clear();
+            common::progress(args.json, "full confirm, revolutions")
+        });
+        bar.set_length(p.revolutions as u64);
+        bar.set_position(p.revolution as u64);
+        if p.change.is_finite() {
+            bar.set_message(format!("full confirm: thrust change {:.2} %", 100.0 * p.change));
+        }
+    };
+    let mut hooks = Hooks {
+        replay: &[],
+        cancel: None,
+        on_trials: &mut on_trials,
+        on_progress: &mut on_progress,
+        on_confirm: &mut on_confirm,
+    };
+    let subject = Subject { name: &case.name, case: &case, trim: &trim, config: &config };
+    let report =
+        pipeline::optimise(&subject, &solved, &args.sector, &settings, &mut hooks).map_err(common::pipeline_failure)?;
     bar.finish_and_clear();
+    if let Some(b) = confirm_bar.get() {
+        b.finish_and_clear();
+    }
     let mut out = std::io::stdout().lock();
     if args.json {
         serde_json::to_writer(&mut out, &report).context("writing JSON")?;
@@ -121,8 +171,22 @@ pub fn run(args: OptimiseArgs) -> Result<(), Failure> {
     if let Some(c) = &r.confirmation {
         lines.push(format!(
             "confirmed              {:.2} dB (fast {:.2} dB, difference {:+.3} dB): {}",
-            c.confirmed_sector_mean_oaspl_db, c.fast_sector_mean_oaspl_db, c.difference_db, c.model
+            c.confirmed_sector_mean_oaspl_db, c.fast_sector_mean_oaspl_db, c.difference_db, c.model_description
         ));
+        if let Some(f) = &c.full {
+            lines.push(format!(
+                "full simulation        {} after {} revolutions ({} sections, {}° steps); sector difference \
+                 {:+.2} to {:+.2} dB, mean {:+.2} dB",
+                f.termination,
+                f.revolutions,
+                f.sections,
+                f.step_deg,
+                f.sector_difference_min_db,
+                f.sector_difference_max_db,
+                f.sector_difference_mean_db
+            ));
+            lines.extend(f.warnings.iter().map(|w| format!("confirm warning: {w}")));
+        }
     }
     for l in lines {
         writeln!(out, "{l}").context("writing")?;

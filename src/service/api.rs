@@ -2,13 +2,15 @@
 //! (`api/openapi.yaml` is this, committed; a test fails when it drifts).
 
 use super::error::{AppError, ErrorClass, Json, Path, Problem, Query};
-use super::jobs::JobSpec;
+use super::jobs::{JobSpec, Jobs};
 use super::solutions::{SolutionError, SolutionSpec};
 use super::store::{Inserted, JobRow, JobState, NewJob, SolutionRow, SolutionStatus, TrialRow};
 use super::{AppState, timeout_layer};
 use crate::case::{shipped, vehicle::Case, vehicle::CaseKind};
 use crate::optim::Method;
-use crate::pipeline::{self, EvaluationDetail, GridSpec, Metrics, OptimiseReport};
+use crate::pipeline::{
+    self, ConfirmModel, ConfirmProgress, ConfirmSettings, EvaluationDetail, GridSpec, Metrics, OptimiseReport,
+};
 use axum::extract::State;
 use axum::http::{HeaderMap, HeaderValue, StatusCode, header};
 use axum::response::sse::{Event, KeepAlive, Sse};
@@ -326,14 +328,32 @@ pub struct JobRequest {
     /// Monte Carlo samples of the robustness block, 1 to 100 000 (default 2000).
     #[schema(minimum = 1, maximum = 100000)]
     pub samples: Option<u32>,
-    /// Re-evaluate the best phases with the direct time-domain FW-H of the assembled configuration.
+    /// Re-evaluate the best phases after the search (default false; `true` alone: the full model
+    /// with its default options). Implied by any `confirm_*` field.
     pub confirm: Option<bool>,
+    /// `full` (default: the free-wake vortex simulation, all rotors interacting; minutes) or
+    /// `direct` (the time-domain FW-H of the same isolated-rotor loads; seconds).
+    pub confirm_model: Option<String>,
+    /// Revolution budget of the full confirm, 1 to 1000 (default 30); it stops earlier once the
+    /// thrust is periodic.
+    #[schema(minimum = 1, maximum = 1000)]
+    pub confirm_revolutions: Option<u32>,
+    /// Rotor turn per time step of the full confirm [deg], at most 45 with 360/step a whole
+    /// multiple of the blade count (default 10).
+    pub confirm_step_deg: Option<f64>,
+    /// Lifting-line elements per blade of the full confirm, 4 to 100 (default 16).
+    #[schema(minimum = 4, maximum = 100)]
+    pub confirm_sections: Option<u32>,
 }
 
 #[derive(Debug, Serialize, ToSchema)]
 pub struct JobProgress {
     pub evaluations: i64,
     pub budget: i64,
+    /// `search`, or `confirm` while the full confirm runs (then `confirm` tells where it is).
+    pub phase: &'static str,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub confirm: Option<ConfirmProgress>,
 }
 
 #[derive(Debug, Serialize, ToSchema)]
@@ -352,6 +372,9 @@ pub struct JobView {
     pub method: String,
     pub seed: u64,
     pub confirm: bool,
+    /// `full` or `direct` when `confirm`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub confirm_model: Option<ConfirmModel>,
     pub progress: JobProgress,
     /// Best so far.
     pub best: Option<JobBest>,
@@ -364,7 +387,8 @@ pub struct JobView {
 }
 
 impl JobView {
-    fn of(row: &JobRow) -> Result<JobView, AppError> {
+    /// The stored job, with the live progress of its confirm from `jobs`.
+    fn of(row: &JobRow, jobs: &Jobs) -> Result<JobView, AppError> {
         let spec: JobSpec = serde_json::from_str(&row.request).map_err(AppError::internal)?;
         let best = match (row.best_value_db, &row.best_phases_deg) {
             (Some(v), Some(p)) => Some(JobBest {
@@ -373,6 +397,7 @@ impl JobView {
             }),
             _ => None,
         };
+        let confirm_model = spec.confirm_settings().map(|c| c.model);
         Ok(JobView {
             id: row.id.clone(),
             state: row.state,
@@ -382,7 +407,12 @@ impl JobView {
             method: spec.method,
             seed: spec.seed,
             confirm: spec.confirm,
-            progress: JobProgress { evaluations: row.evaluations, budget: row.budget },
+            confirm_model,
+            progress: {
+                let confirm = jobs.confirm_progress(&row.id);
+                let phase = if confirm.is_some() { "confirm" } else { "search" };
+                JobProgress { evaluations: row.evaluations, budget: row.budget, phase, confirm }
+            },
             best,
             error: row.error.clone(),
             attempts: row.attempts,
@@ -741,9 +771,15 @@ async fn job_spec(state: &AppState, request: &JobRequest) -> Result<(JobSpec, us
         batch: request.batch.unwrap_or(1) as usize,
         phase_error_deg: request.phase_error_deg,
         samples: request.samples.unwrap_or(2000) as usize,
-        confirm: request.confirm.unwrap_or(false),
+        confirm: false,
+        confirm_settings: None,
     };
+    let spec = JobSpec { confirm_settings: confirm_settings(request)?, ..spec };
+    let spec = JobSpec { confirm: spec.confirm_settings.is_some(), ..spec };
     let settings = spec.settings().map_err(pipeline_error)?;
+    if let Some(c) = &settings.confirm {
+        c.validate(summarise(&case).blades).map_err(pipeline_error)?;
+    }
     let budget = settings.budget_for(rotors - 1);
     let limit = if matches!(settings.method, Method::Gp | Method::Rbf) { MAX_SURROGATE_BUDGET } else { MAX_BUDGET };
     if budget == 0 || budget > limit {
@@ -762,6 +798,34 @@ async fn job_spec(state: &AppState, request: &JobRequest) -> Result<(JobSpec, us
         state.solutions.ensure(&solution_spec).await.map_err(solution_error)?;
     }
     Ok((spec, budget))
+}
+
+/// The confirm step of a request: `confirm: true` alone is the full model with its defaults; any
+/// `confirm_*` field implies `confirm`, and contradicts `confirm: false`.
+fn confirm_settings(request: &JobRequest) -> Result<Option<ConfirmSettings>, AppError> {
+    let options_given = request.confirm_model.is_some()
+        || request.confirm_revolutions.is_some()
+        || request.confirm_step_deg.is_some()
+        || request.confirm_sections.is_some();
+    match request.confirm {
+        Some(false) if options_given => return Err(bad("confirm_* fields given with `confirm: false`".into())),
+        Some(false) => return Ok(None),
+        None if !options_given => return Ok(None),
+        _ => {}
+    }
+    let defaults = ConfirmSettings::default();
+    let model = match &request.confirm_model {
+        None => defaults.model,
+        Some(m) => {
+            ConfirmModel::parse(m).ok_or_else(|| bad(format!("confirm_model `{m}`: expected full or direct")))?
+        }
+    };
+    Ok(Some(ConfirmSettings {
+        model,
+        revolutions: request.confirm_revolutions.map_or(defaults.revolutions, |r| r as usize),
+        step_deg: request.confirm_step_deg.unwrap_or(defaults.step_deg),
+        sections: request.confirm_sections.map_or(defaults.sections, |s| s as usize),
+    }))
 }
 
 fn random_id() -> String {
@@ -806,7 +870,8 @@ async fn create_job(
         if row.request_hash != request_hash {
             return Err(bad("Idempotency-Key was used before with another request body".into()));
         }
-        Ok((StatusCode::ACCEPTED, location(format!("/v1/jobs/{}", row.id)), Json(JobView::of(&row)?)).into_response())
+        Ok((StatusCode::ACCEPTED, location(format!("/v1/jobs/{}", row.id)), Json(JobView::of(&row, &state.jobs)?))
+            .into_response())
     };
     if let Some(k) = &key
         && let Some(row) = state.store.job_by_key(k).await?
@@ -834,7 +899,7 @@ async fn create_job(
         Inserted::New(row) => {
             metrics::counter!("rotorphase_jobs_submitted_total").increment(1);
             state.jobs.wake();
-            Ok((StatusCode::ACCEPTED, location(format!("/v1/jobs/{}", row.id)), Json(JobView::of(&row)?))
+            Ok((StatusCode::ACCEPTED, location(format!("/v1/jobs/{}", row.id)), Json(JobView::of(&row, &state.jobs)?))
                 .into_response())
         }
         Inserted::Existing(row) => existing(row),
@@ -856,7 +921,7 @@ async fn list_jobs(
     let more = rows.len() as i64 > size;
     let rows = &rows[..rows.len().min(size as usize)];
     Ok(Json(JobList {
-        jobs: rows.iter().map(JobView::of).collect::<Result<_, _>>()?,
+        jobs: rows.iter().map(|r| JobView::of(r, &state.jobs)).collect::<Result<_, _>>()?,
         next_page_token: rows.last().filter(|_| more).map(|r| token_after(r.seq)),
     }))
 }
@@ -886,7 +951,7 @@ async fn get_job(
     if matches {
         return Ok((StatusCode::NOT_MODIFIED, [(header::ETAG, tag_value)]).into_response());
     }
-    Ok(([(header::ETAG, tag_value)], Json(JobView::of(&row)?)).into_response())
+    Ok(([(header::ETAG, tag_value)], Json(JobView::of(&row, &state.jobs)?)).into_response())
 }
 
 /// Deletes a finished job with its trials and result.
@@ -989,7 +1054,7 @@ async fn cancel_job(State(state): State<AppState>, Path(id): Path<String>) -> Re
             state.jobs.cancel(&id);
             let now = job_row(&state, &id).await?;
             let status = if now.state == JobState::Cancelled { StatusCode::OK } else { StatusCode::ACCEPTED };
-            return Ok((status, Json(JobView::of(&now)?)).into_response());
+            return Ok((status, Json(JobView::of(&now, &state.jobs)?)).into_response());
         }
         // the state changed between the read and the update (claimed or finished): look again
     }
@@ -1025,7 +1090,7 @@ async fn job_events(State(state): State<AppState>, Path(id): Path<String>) -> Re
             ticks.next().await?;
             let row = state.store.job(&id).await.ok().flatten()?;
             let last = row.state.is_final();
-            let event = match JobView::of(&row) {
+            let event = match JobView::of(&row, &state.jobs) {
                 Ok(view) => Event::default().event("job").json_data(&view).ok()?,
                 Err(_) => return None,
             };

@@ -9,7 +9,9 @@ use super::solutions::{SolutionError, Solutions};
 use super::store::{Finish, JobRow, JobState, Progress, Store, TrialRow};
 use crate::optim::{Method, Termination};
 use crate::phasing;
-use crate::pipeline::{self, Hooks, OptimiseSettings, PipelineError, Trial};
+use crate::pipeline::{
+    self, ConfirmModel, ConfirmProgress, ConfirmSettings, Hooks, OptimiseSettings, PipelineError, Subject, Trial,
+};
 use serde::{Deserialize, Serialize};
 use std::collections::HashMap;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -30,9 +32,20 @@ pub struct JobSpec {
     pub phase_error_deg: Option<f64>,
     pub samples: usize,
     pub confirm: bool,
+    /// The confirm model and its options. A request stored with `confirm` and without them was
+    /// submitted before the full model existed and keeps the direct model it asked for.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub confirm_settings: Option<ConfirmSettings>,
 }
 
 impl JobSpec {
+    /// The confirm step asked for, if any.
+    pub fn confirm_settings(&self) -> Option<ConfirmSettings> {
+        self.confirm.then(|| {
+            self.confirm_settings.unwrap_or(ConfirmSettings { model: ConfirmModel::Direct, ..Default::default() })
+        })
+    }
+
     pub fn settings(&self) -> Result<OptimiseSettings, PipelineError> {
         let method = Method::parse(&self.method).ok_or_else(|| {
             let names: Vec<&str> = Method::ALL.iter().map(|m| m.name()).collect();
@@ -45,7 +58,7 @@ impl JobSpec {
             batch: self.batch,
             phase_error_deg: self.phase_error_deg,
             samples: self.samples,
-            confirm: self.confirm,
+            confirm: self.confirm_settings(),
         })
     }
 }
@@ -61,6 +74,8 @@ struct Running {
     stop: AtomicBool,
     /// The stop is a user's cancel (else a shutdown: the job is queued again).
     cancelled: AtomicBool,
+    /// The full confirm's progress, while it runs (not stored: a resumed job confirms afresh).
+    confirm: Mutex<Option<ConfirmProgress>>,
 }
 
 pub struct Jobs {
@@ -112,6 +127,12 @@ impl Jobs {
             r.stop.store(true, Ordering::Relaxed);
         }
         self.changed(id);
+    }
+
+    /// Where the full confirm of a running job is.
+    pub fn confirm_progress(&self, id: &str) -> Option<ConfirmProgress> {
+        let running = self.running.lock().expect("running lock");
+        *running.get(id)?.confirm.lock().expect("confirm lock")
     }
 
     pub fn notify(&self, id: &str) {
@@ -221,6 +242,15 @@ impl Jobs {
         };
         let replay = self.replay(&job.id).await?;
         let settings = spec.settings().map_err(|e| e.to_string())?;
+        // the solution in memory holds the fast configuration; the full confirm simulates the case
+        let case = match self.store.solution(&spec.solution_id).await.map_err(|e| e.to_string())? {
+            Some(row) => {
+                let solution_spec: super::solutions::SolutionSpec =
+                    serde_json::from_str(&row.request).map_err(|e| format!("stored solution request: {e}"))?;
+                solution_spec.validate().map_err(|e| e.to_string())?.1
+            }
+            None => return Err(format!("solution {} does not exist", spec.solution_id)),
+        };
         let handle = tokio::runtime::Handle::current();
         let (store, id, flags_run) = (self.store.clone(), job.id.clone(), flags.clone());
         let this = self.clone();
@@ -254,26 +284,33 @@ impl Jobs {
                 Ok(())
             };
             let mut on_progress = |_: &crate::optim::Event| {};
+            let mut on_confirm = |p: &ConfirmProgress| {
+                *flags_run.confirm.lock().expect("confirm lock") = Some(*p);
+                this.changed(&id);
+            };
             let mut hooks = Hooks {
                 replay: &replay,
                 cancel: Some(&flags_run.stop),
                 on_trials: &mut on_trials,
                 on_progress: &mut on_progress,
+                on_confirm: &mut on_confirm,
             };
-            pipeline::optimise(&solution.case_name, &solution.config, grid, &spec.sector, &settings, &mut hooks)
+            let subject =
+                Subject { name: &solution.case_name, case: &case, trim: &solution.trim, config: &solution.config };
+            pipeline::optimise(&subject, grid, &spec.sector, &settings, &mut hooks)
         })
         .await
         .map_err(|e| format!("the job's thread failed: {e}"))?;
         let cancelled = flags.cancelled.load(Ordering::Relaxed);
         let stopped = flags.stop.load(Ordering::Relaxed);
+        // a stop during the confirm keeps the search's result: a cancel finishes the job cancelled
+        // with it, a shutdown queues it again (resumed, it replays the search and confirms afresh)
+        let interrupted =
+            |r: &pipeline::OptimiseReport| r.termination == Termination::Cancelled || r.confirmation_stopped();
         match outcome {
-            Ok(report) if report.termination == Termination::Cancelled && !cancelled => Ok(None),
+            Ok(report) if interrupted(&report) && !cancelled => Ok(None),
             Ok(report) => {
-                let state = if report.termination == Termination::Cancelled {
-                    JobState::Cancelled
-                } else {
-                    JobState::Succeeded
-                };
+                let state = if interrupted(&report) { JobState::Cancelled } else { JobState::Succeeded };
                 let result = serde_json::to_string(&report).map_err(|e| e.to_string())?;
                 Ok(Some(Finish { state, result: Some(result), error: None }))
             }

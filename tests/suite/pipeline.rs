@@ -3,25 +3,44 @@
 //! optimiser does not reproduce is evaluated afresh with a warning.
 
 use rotorphase::case::shipped;
+use rotorphase::case::vehicle::Case;
 use rotorphase::optim::{Method, Termination};
 use rotorphase::phasing::{Configuration, FieldCache, FieldOptions};
-use rotorphase::pipeline::{self, GridSpec, Hooks, OptimiseReport, OptimiseSettings, SolvedGrid, Trial};
+use rotorphase::pipeline::{
+    self, ConfirmModel, ConfirmProgress, ConfirmSettings, GridSpec, Hooks, OptimiseReport, OptimiseSettings,
+    SolvedGrid, Subject, Trial,
+};
+use rotorphase::simulate;
+use rotorphase::trim::TrimResult;
 use std::sync::atomic::{AtomicBool, Ordering};
 
-fn quad() -> (Configuration, SolvedGrid) {
+struct Quad {
+    case: Case,
+    trim: TrimResult,
+    config: Configuration,
+    solved: SolvedGrid,
+}
+
+impl Quad {
+    fn subject(&self) -> Subject<'_> {
+        Subject { name: "quad_forward", case: &self.case, trim: &self.trim, config: &self.config }
+    }
+}
+
+/// The quad on the ground plane at `spacing_m`.
+fn quad(spacing_m: f64) -> Quad {
     let case = shipped::case("quad_forward").unwrap().unwrap();
-    let (config, _) = pipeline::solve(&case).unwrap();
+    let (config, trim) = pipeline::solve(&case).unwrap();
     let options = FieldOptions::for_harmonics(20, config.blades());
-    let grid = GridSpec::Ground { spacing_m: 20.0 };
+    let grid = GridSpec::Ground { spacing_m };
     let solved = SolvedGrid::build(&config, grid, options, &FieldCache::default(), &|_, _| {}).unwrap();
-    (config, solved)
+    Quad { case, trim, config, solved }
 }
 
 /// Runs with `replay`, cancelling once `stop_after` trials are recorded; the report and the new
 /// trials it reported.
 fn run(
-    config: &Configuration,
-    solved: &SolvedGrid,
+    quad: &Quad,
     settings: &OptimiseSettings,
     replay: &[Trial],
     stop_after: Option<usize>,
@@ -36,14 +55,20 @@ fn run(
         Ok(())
     };
     let mut on_progress = |_: &rotorphase::optim::Event| {};
-    let mut hooks = Hooks { replay, cancel: Some(&cancel), on_trials: &mut on_trials, on_progress: &mut on_progress };
-    let report = pipeline::optimise("quad_forward", config, solved, "front", settings, &mut hooks).unwrap();
+    let mut hooks = Hooks {
+        replay,
+        cancel: Some(&cancel),
+        on_trials: &mut on_trials,
+        on_progress: &mut on_progress,
+        on_confirm: &mut |_| {},
+    };
+    let report = pipeline::optimise(&quad.subject(), &quad.solved, "front", settings, &mut hooks).unwrap();
     (report, recorded)
 }
 
 #[test]
 fn replayed_trials_resume_a_run_exactly() {
-    let (config, solved) = quad();
+    let quad = quad(20.0);
     for method in [Method::Gp, Method::De] {
         let settings = OptimiseSettings {
             method,
@@ -52,16 +77,16 @@ fn replayed_trials_resume_a_run_exactly() {
             batch: 2,
             phase_error_deg: None,
             samples: 1,
-            confirm: false,
+            confirm: None,
         };
         let budget = settings.budget.unwrap();
-        let (whole, all) = run(&config, &solved, &settings, &[], None);
+        let (whole, all) = run(&quad, &settings, &[], None);
         assert_eq!((whole.evaluations, all.len()), (budget, budget));
 
-        let (part, first) = run(&config, &solved, &settings, &[], Some(budget / 2));
+        let (part, first) = run(&quad, &settings, &[], Some(budget / 2));
         assert_eq!(part.termination, Termination::Cancelled);
         assert!(first.len() >= budget / 2 && first.len() < budget, "{method:?}: {}", first.len());
-        let (resumed, fresh) = run(&config, &solved, &settings, &first, None);
+        let (resumed, fresh) = run(&quad, &settings, &first, None);
         assert_eq!(fresh.len(), budget - first.len(), "{method:?}: replayed trials are not evaluated again");
         assert_eq!(fresh.first().map(|t| t.evaluation), Some(first.len() + 1));
         assert_eq!(resumed.sector_mean_oaspl_db.to_bits(), whole.sector_mean_oaspl_db.to_bits(), "{method:?}");
@@ -73,9 +98,142 @@ fn replayed_trials_resume_a_run_exactly() {
         // a record the optimiser does not propose again: evaluated afresh from there, with a warning
         let mut tampered = first.clone();
         tampered[3].point[0] += 0.1;
-        let (diverged, again) = run(&config, &solved, &settings, &tampered, None);
+        let (diverged, again) = run(&quad, &settings, &tampered, None);
         assert_eq!(diverged.evaluations, budget);
         assert_eq!(again.first().map(|t| t.evaluation), Some(4));
         assert!(diverged.warnings.iter().any(|w| w.contains("recorded trial 4")), "{:?}", diverged.warnings);
+    }
+}
+
+/// Coarse options of the full confirm for tests: 6 sections, 30° steps (12 per revolution, a
+/// multiple of the 2 blades), 3 revolutions.
+fn quick_confirm(model: ConfirmModel) -> ConfirmSettings {
+    ConfirmSettings { model, revolutions: 3, step_deg: 30.0, sections: 6 }
+}
+
+fn confirmed(quad: &Quad, confirm: ConfirmSettings) -> OptimiseReport {
+    let settings = OptimiseSettings {
+        method: Method::Random,
+        budget: Some(20),
+        seed: 5,
+        batch: 1,
+        phase_error_deg: None,
+        samples: 1,
+        confirm: Some(confirm),
+    };
+    run(quad, &settings, &[], None).0
+}
+
+/// The full confirm is the full simulation of the case at the best phases, nothing else: it equals
+/// an independent `simulate::simulation` + `run` + `full_configuration` + `compare` at the same
+/// phases, options, grid and field options (1e-9 dB, the same computation in another order), and
+/// its difference map is full − fast per observer.
+#[test]
+fn full_confirm_equals_an_independent_simulation() {
+    let quad = quad(50.0);
+    let settings = quick_confirm(ConfirmModel::Full);
+    let report = confirmed(&quad, settings);
+    let c = report.confirmation.as_ref().expect("a confirmation");
+    let full = c.full.as_ref().expect("the full model's block");
+    assert_eq!(c.model, ConfirmModel::Full);
+    assert_eq!((full.sections, full.step_deg, full.max_revolutions), (6, 30.0, 3));
+    assert!(full.termination == "periodic" || full.termination == "budget", "{}", full.termination);
+
+    let phases: Vec<f64> = report.best_phases_deg.iter().map(|p| p.to_radians()).collect();
+    let mut sim = simulate::simulation(&quad.case, &quad.trim, &phases, settings.vortex_options()).unwrap();
+    let outcome = sim.run(&|_, _| {}).unwrap();
+    let full_config = simulate::full_configuration(&quad.config, &outcome).unwrap();
+    let sector = pipeline::parse_sector("front").unwrap();
+    let cmp =
+        simulate::compare(&quad.config, &full_config, &quad.solved.grid, Some(&sector), &phases, quad.solved.options)
+            .unwrap();
+    let close = |a: f64, b: f64, what: &str| assert!((a - b).abs() <= 1e-9, "{what}: {a} vs {b}");
+    close(c.confirmed_sector_mean_oaspl_db, cmp.full_sector_mean_db, "confirmed sector mean");
+    close(c.fast_sector_mean_oaspl_db, cmp.fast_sector_mean_db, "fast sector mean");
+    close(c.fast_sector_mean_oaspl_db, report.sector_mean_oaspl_db, "fast value = the optimiser's");
+    close(c.difference_db, cmp.full_sector_mean_db - cmp.fast_sector_mean_db, "difference");
+    assert_eq!(full.difference_map_db.len(), quad.solved.grid.len());
+    for (i, d) in full.difference_map_db.iter().enumerate() {
+        close(*d, cmp.full_db[i] - cmp.fast_db[i], &format!("difference map at observer {i}"));
+    }
+    let in_sector: Vec<f64> = sector.select(&quad.solved.grid).iter().map(|&i| full.difference_map_db[i]).collect();
+    assert_eq!(c.sector_observers, in_sector.len());
+    close(full.sector_difference_mean_db, in_sector.iter().sum::<f64>() / in_sector.len() as f64, "sector mean Δ");
+    assert!(full.sector_difference_min_db <= full.sector_difference_mean_db);
+    assert!(full.sector_difference_max_db >= full.sector_difference_mean_db);
+    // the interaction is not nothing: a model that ignored the simulated loads would pass the rest
+    assert!(full.difference_map_db.iter().any(|d| d.abs() > 1e-3), "{:?}", full.difference_map_db);
+}
+
+/// A cancel raised during the full confirm stops it after the revolution in progress: the search's
+/// result is kept, the confirmation says `stopped` after 1 revolution.
+#[test]
+fn cancel_stops_the_full_confirm_between_revolutions() {
+    let quad = quad(50.0);
+    let settings = OptimiseSettings {
+        method: Method::Random,
+        budget: Some(20),
+        seed: 5,
+        batch: 1,
+        phase_error_deg: None,
+        samples: 1,
+        confirm: Some(ConfirmSettings { revolutions: 50, ..quick_confirm(ConfirmModel::Full) }),
+    };
+    let cancel = AtomicBool::new(false);
+    let mut revolutions = Vec::new();
+    let mut on_confirm = |p: &ConfirmProgress| {
+        revolutions.push((p.revolution, p.revolutions));
+        cancel.store(true, Ordering::Relaxed);
+    };
+    let mut hooks = Hooks {
+        replay: &[],
+        cancel: Some(&cancel),
+        on_trials: &mut |_| Ok(()),
+        on_progress: &mut |_| {},
+        on_confirm: &mut on_confirm,
+    };
+    let report = pipeline::optimise(&quad.subject(), &quad.solved, "front", &settings, &mut hooks).unwrap();
+    assert_eq!(revolutions, vec![(1, 50)]);
+    assert_eq!((report.evaluations, report.termination), (20, Termination::Budget));
+    let c = report.confirmation.as_ref().unwrap();
+    assert!(report.confirmation_stopped());
+    assert_eq!(c.full.as_ref().map(|f| (f.termination.as_str(), f.revolutions)), Some(("stopped", 1)));
+    let uncancelled = confirmed(&quad, quick_confirm(ConfirmModel::Direct));
+    assert_eq!(report.best_phases_deg, uncancelled.best_phases_deg, "the search's result is intact");
+}
+
+/// Confirm options outside the simulation's limits are refused as bad input before the search.
+#[test]
+fn bad_confirm_options_are_bad_input() {
+    let quad = quad(50.0);
+    for bad in [
+        ConfirmSettings { step_deg: 25.0, ..quick_confirm(ConfirmModel::Full) },
+        ConfirmSettings { step_deg: 120.0, ..quick_confirm(ConfirmModel::Full) },
+        ConfirmSettings { sections: 2, ..quick_confirm(ConfirmModel::Full) },
+        ConfirmSettings { revolutions: 0, ..quick_confirm(ConfirmModel::Direct) },
+    ] {
+        let settings = OptimiseSettings {
+            method: Method::Random,
+            budget: Some(5),
+            seed: 0,
+            batch: 1,
+            phase_error_deg: None,
+            samples: 1,
+            confirm: Some(bad),
+        };
+        let mut trials = 0;
+        let mut hooks = Hooks {
+            replay: &[],
+            cancel: None,
+            on_trials: &mut |t| {
+                trials += t.len();
+                Ok(())
+            },
+            on_progress: &mut |_| {},
+            on_confirm: &mut |_| {},
+        };
+        let e = pipeline::optimise(&quad.subject(), &quad.solved, "front", &settings, &mut hooks).unwrap_err();
+        assert!(e.is_bad_input(), "{bad:?}: {e}");
+        assert_eq!(trials, 0, "{bad:?}: refused before the search");
     }
 }

@@ -186,7 +186,8 @@ async fn user_flow_matches_the_cli() {
     );
 
     let job = server
-        .submit(json!({"solution_id": solution, "sector": "front", "method": "gp", "budget": 30, "seed": 3, "confirm": true}))
+        .submit(json!({"solution_id": solution, "sector": "front", "method": "gp", "budget": 30, "seed": 3,
+            "confirm": true, "confirm_model": "direct"}))
         .await;
     let (mut polls, mut not_modified, mut tag) = (0, 0, String::new());
     loop {
@@ -236,6 +237,7 @@ async fn user_flow_matches_the_cli() {
     assert!((ours - theirs).abs() <= 0.5, "service {ours} dB, CLI {theirs} dB");
     assert_eq!(result["evaluations"], 30);
     let c = &result["confirmation"];
+    assert_eq!(c["model"], "direct", "{c}");
     assert!(c["difference_db"].as_f64().unwrap().abs() <= 0.05, "{c}");
     assert_eq!(c["fast_sector_mean_oaspl_db"], result["sector_mean_oaspl_db"]);
     let trials = server.trials(&job).await;
@@ -452,6 +454,13 @@ async fn jobs_contract_and_error_paths() {
         ("/v1/jobs", json!({"case": "nasa_single"})),
         ("/v1/jobs", json!({"solution_id": "nope"})),
         ("/v1/jobs", json!({"solution_id": solution, "case": "quad_forward"})),
+        ("/v1/jobs", json!({"solution_id": solution, "confirm": true, "confirm_model": "vortex"})),
+        ("/v1/jobs", json!({"solution_id": solution, "confirm_step_deg": 25.0})),
+        ("/v1/jobs", json!({"solution_id": solution, "confirm_step_deg": -10.0})),
+        ("/v1/jobs", json!({"solution_id": solution, "confirm_sections": 2})),
+        ("/v1/jobs", json!({"solution_id": solution, "confirm_revolutions": 0})),
+        ("/v1/jobs", json!({"solution_id": solution, "confirm": false, "confirm_model": "direct"})),
+        ("/v1/jobs", json!({"solution_id": solution, "confirm_sections": "many"})),
     ];
     for (path, body) in invalid {
         let (status, headers, problem) = Server::send(server.post(path).json(&body)).await;
@@ -460,6 +469,66 @@ async fn jobs_contract_and_error_paths() {
     }
     let (_, page) = server.get("/v1/jobs").await;
     assert_eq!(page["jobs"].as_array().unwrap().len(), 3, "rejected submissions left no job");
+    server.kill();
+}
+
+/// The full confirm of a job (coarse options: 6 sections, 30° steps, 3 revolutions) is the CLI's
+/// `optimise --confirm` for the same seed and options, identical to the last bit (the same
+/// pipeline on the same solution); bad confirm options of the CLI exit 2 (bad input). A cancel
+/// during a full confirm (seen through the job's `progress.phase`) finishes the job cancelled
+/// with the search's result intact and the confirmation `stopped`.
+#[tokio::test]
+async fn full_confirm_matches_the_cli_and_cancels_between_revolutions() {
+    let dir = workdir("confirm");
+    let server = Server::start(&dir, &[], None);
+    let solution = server.quad_solution().await;
+    let job = server
+        .submit(json!({"solution_id": solution, "method": "random", "budget": 20, "seed": 5,
+            "confirm": true, "confirm_revolutions": 3, "confirm_step_deg": 30.0, "confirm_sections": 6}))
+        .await;
+    let (_, view) = server.get(&format!("/v1/jobs/{job}")).await;
+    assert_eq!(view["confirm_model"], "full", "{view}");
+    server.until(&format!("/v1/jobs/{job}"), |v| v["state"] == "succeeded").await;
+    let (_, result) = server.get(&format!("/v1/jobs/{job}/result")).await;
+    let coarse = ["--confirm-revolutions", "3", "--confirm-step-deg", "30", "--confirm-sections", "6"];
+    let mut args = vec!["optimise", "quad_forward", "--grid", GRID, "--method", "random", "--budget", "20"];
+    args.extend(["--seed", "5", "--confirm", "--json"]);
+    args.extend(coarse);
+    let cli = cli_json(&args);
+    assert_eq!(result["best_phases_deg"], cli["best_phases_deg"]);
+    assert_eq!(result["confirmation"], cli["confirmation"]);
+    let c = &result["confirmation"];
+    assert_eq!(
+        (&c["model"], &c["full"]["sections"], &c["full"]["step_deg"]),
+        (&json!("full"), &json!(6), &json!(30.0))
+    );
+    assert_eq!(c["full"]["difference_map_db"].as_array().unwrap().len(), 384, "one per observer of ground:20");
+
+    for bad in [["--confirm-step-deg", "25"], ["--confirm-model", "vortex"], ["--confirm-sections", "1"]] {
+        let mut args = vec!["optimise", "quad_forward", "--grid", GRID, "--budget", "5", "--confirm", "--json"];
+        args.extend(bad);
+        let out = Command::new(BIN).args(&args).output().unwrap();
+        assert_eq!(out.status.code(), Some(2), "{bad:?}: {}", String::from_utf8_lossy(&out.stderr));
+    }
+
+    // a budget of revolutions the test never waits for: the cancel is what ends it
+    let long = server
+        .submit(json!({"solution_id": solution, "method": "random", "budget": 20, "seed": 5,
+            "confirm_revolutions": 1000, "confirm_step_deg": 10.0, "confirm_sections": 12}))
+        .await;
+    let seen = server.until(&format!("/v1/jobs/{long}"), |v| v["progress"]["phase"] == "confirm").await;
+    assert_eq!(seen["progress"]["confirm"]["revolutions"], 1000, "{seen}");
+    assert!(seen["progress"]["confirm"]["revolution"].as_u64() >= Some(1), "{seen}");
+    let (status, _, view) = Server::send(server.post(&format!("/v1/jobs/{long}/cancel"))).await;
+    assert_eq!(status, StatusCode::ACCEPTED, "{view}");
+    let done = server.until(&format!("/v1/jobs/{long}"), |v| v["state"] == "cancelled").await;
+    assert_eq!(done["progress"]["phase"], "search", "{done}");
+    let (status, cancelled) = server.get(&format!("/v1/jobs/{long}/result")).await;
+    assert_eq!(status, StatusCode::OK);
+    assert_eq!((&cancelled["evaluations"], &cancelled["termination"]), (&json!(20), &json!("budget")));
+    assert_eq!(cancelled["best_phases_deg"], result["best_phases_deg"], "the search's result is intact");
+    assert_eq!(cancelled["sector_mean_oaspl_db"], result["sector_mean_oaspl_db"]);
+    assert_eq!(cancelled["confirmation"]["full"]["termination"], "stopped", "{}", cancelled["confirmation"]);
     server.kill();
 }
 
