@@ -6,7 +6,7 @@
 use crate::acoustics::{HemisphereResolution, ObserverGrid, Sector};
 use crate::aero::Bemt;
 use crate::aero::vortex::{self, VortexError, VortexOptions};
-use crate::case::vehicle::{Case, CaseKind};
+use crate::case::vehicle::Case;
 use crate::optim::{Driver, Event, Method, Objective, ObjectiveError, OptimError, StopRules, Termination, robust};
 use crate::phasing::{
     self, AllPhasesObjective, Configuration, FieldCache, FieldOptions, PhaseEvaluator, PhasingError, RotorField,
@@ -666,8 +666,8 @@ pub fn confirm_direct(
     })
 }
 
-/// The full simulation of `subject` at `phases_rad` (all rotors, rotor 1 = 0; rigs keep their own
-/// phases and pitch, as `simulate::simulation` does), its loads on the same grid with the same
+/// The full simulation of `subject` at `phases_rad` (all rotors, rotor 1 = 0; a rig in hover at
+/// its fixed pitch, as `simulate::simulation` sets it up), its loads on the same grid with the same
 /// field options as `solved`, compared with the fast model there. `hooks.cancel` stops the
 /// simulation between revolutions; `hooks.on_confirm` hears every revolution.
 pub fn confirm_full(
@@ -680,11 +680,8 @@ pub fn confirm_full(
 ) -> Result<Confirmation, PipelineError> {
     let options = settings.vortex_options();
     settings.validate(subject.config.blades())?;
-    let phases = match &subject.case.kind {
-        CaseKind::Rig { phases_rad, .. } => phases_rad.clone(),
-        CaseKind::Vehicle { .. } => phases_rad.to_vec(),
-    };
-    let mut sim = simulate::simulation(subject.case, subject.trim, &phases, options)?;
+    let phases = phases_rad;
+    let mut sim = simulate::simulation(subject.case, subject.trim, phases, options)?;
     let cancel = hooks.cancel;
     let on_confirm = &mut *hooks.on_confirm;
     let outcome = sim
@@ -694,7 +691,7 @@ pub fn confirm_full(
         })
         .map_err(SimulateError::from)?;
     let full = simulate::full_configuration(subject.config, &outcome)?;
-    let cmp = simulate::compare(subject.config, &full, &solved.grid, Some(sector), &phases, solved.options)?;
+    let cmp = simulate::compare(subject.config, &full, &solved.grid, Some(sector), phases, solved.options)?;
     let difference: Vec<f64> = cmp.full_db.iter().zip(&cmp.fast_db).map(|(a, b)| a - b).collect();
     let in_sector: Vec<f64> = sector.select(&solved.grid).iter().map(|&i| difference[i]).collect();
     let (reason, revolutions, change) = match outcome.termination {

@@ -500,8 +500,12 @@ async fn job_row(state: &AppState, id: &str) -> Result<JobRow, AppError> {
     state.store.job(id).await?.ok_or_else(|| AppError::not_found(format!("job {id}")))
 }
 
-fn etag(row: &JobRow) -> String {
-    format!("\"{}-{}\"", row.id, row.version)
+/// Changes with the stored row and with each revolution of a running full confirm (not stored).
+fn etag(row: &JobRow, jobs: &Jobs) -> String {
+    match jobs.confirm_progress(&row.id) {
+        Some(p) => format!("\"{}-{}-r{}\"", row.id, row.version, p.revolution),
+        None => format!("\"{}-{}\"", row.id, row.version),
+    }
 }
 
 // ---- operations --------------------------------------------------------------------------------
@@ -942,7 +946,7 @@ async fn get_job(
     headers: HeaderMap,
 ) -> Result<Response, AppError> {
     let row = job_row(&state, &id).await?;
-    let tag = etag(&row);
+    let tag = etag(&row, &state.jobs);
     let tag_value = HeaderValue::from_str(&tag).expect("ids are ASCII");
     let matches = headers
         .get(header::IF_NONE_MATCH)
