@@ -3,9 +3,12 @@
 
 use super::{Failure, common};
 use anyhow::Context;
+use rotorphase::acoustics::Sector;
 use rotorphase::optim::{Event, Method};
 use rotorphase::phasing::{FieldCache, FieldOptions};
 use rotorphase::pipeline::{self, ConfirmModel, ConfirmProgress, ConfirmSettings, Hooks, OptimiseSettings, Subject};
+use rotorphase::pipeline::{FullConfirmation, GridSpec, SolvedGrid};
+use rotorphase::report::svg::{self, Heatmap, Overlay, SectorOutline};
 use std::io::Write;
 
 #[derive(Debug, clap::Args)]
@@ -57,6 +60,10 @@ pub struct OptimiseArgs {
     /// Lifting-line elements per blade of the full confirm
     #[arg(long, requires = "confirm", default_value_t = ConfirmSettings::default().sections)]
     pub confirm_sections: usize,
+    /// Write the full confirm's difference map (full − fast OASPL) as an SVG contour map here
+    /// (ground grids)
+    #[arg(long, requires = "confirm")]
+    pub confirm_map: Option<std::path::PathBuf>,
     /// JSON on stdout
     #[arg(long)]
     pub json: bool,
@@ -85,6 +92,12 @@ pub fn run(args: OptimiseArgs) -> Result<(), Failure> {
     };
     let case = common::load_case(&args.case)?;
     let spec = common::grid(&args.grid)?;
+    if args.confirm_map.is_some() && !matches!(confirm.map(|c| c.model), Some(ConfirmModel::Full)) {
+        return Err(Failure::bad_input("--confirm-map: only the full confirm model has a difference map"));
+    }
+    if args.confirm_map.is_some() && !matches!(spec, GridSpec::Ground { .. }) {
+        return Err(Failure::bad_input("--confirm-map: a map of the ground grid only"));
+    }
     let (config, trim) = common::configuration(&case)?;
     let options = FieldOptions::for_harmonics(args.bpf_harmonics, config.blades());
     let solved = common::solved_grid(&config, spec, options, &FieldCache::default(), args.json)?;
@@ -135,6 +148,11 @@ pub fn run(args: OptimiseArgs) -> Result<(), Failure> {
     bar.finish_and_clear();
     if let Some(b) = confirm_bar.get() {
         b.finish_and_clear();
+    }
+    if let (Some(path), Some(full)) = (&args.confirm_map, report.confirmation.as_ref().and_then(|c| c.full.as_ref())) {
+        let sector = common::sector(&args.sector)?;
+        std::fs::write(path, difference_map(&case.name, &solved, &sector, &args.sector, full))
+            .map_err(|e| Failure::bad_input(format!("--confirm-map {}: {e}", path.display())))?;
     }
     let mut out = std::io::stdout().lock();
     if args.json {
@@ -192,4 +210,32 @@ pub fn run(args: OptimiseArgs) -> Result<(), Failure> {
         writeln!(out, "{l}").context("writing")?;
     }
     Ok(())
+}
+
+/// The difference map on the ground grid, the sector outlined (as `rotorphase simulate` draws its
+/// footprint difference).
+fn difference_map(case: &str, solved: &SolvedGrid, sector: &Sector, name: &str, full: &FullConfirmation) -> String {
+    let axis = |f: &dyn Fn(&nalgebra::Vector3<f64>) -> f64| {
+        let mut v: Vec<f64> = solved.grid.points_m.iter().map(f).collect();
+        v.sort_by(f64::total_cmp);
+        v.dedup();
+        v
+    };
+    let map = Heatmap {
+        x_m: axis(&|p| p.x),
+        y_m: axis(&|p| p.y),
+        values: full.difference_map_db.clone(),
+        label: "ΔOASPL [dB]".into(),
+        diverging: true,
+    };
+    let overlay = Overlay {
+        sectors: vec![SectorOutline {
+            centre_deg: sector.centre_deg,
+            half_width_deg: sector.half_width_deg,
+            radius_m: sector.radius_m,
+            label: name.into(),
+        }],
+        ..Overlay::default()
+    };
+    svg::contour_map(&format!("{case}: full simulation − fast model at the best phases"), &map, &overlay)
 }

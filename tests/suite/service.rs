@@ -494,7 +494,11 @@ async fn full_confirm_matches_the_cli_and_cancels_between_revolutions() {
     let mut args = vec!["optimise", "quad_forward", "--grid", GRID, "--method", "random", "--budget", "20"];
     args.extend(["--seed", "5", "--confirm", "--json"]);
     args.extend(coarse);
+    let map = dir.join("difference.svg");
+    args.extend(["--confirm-map", map.to_str().unwrap()]);
     let cli = cli_json(&args);
+    let svg = std::fs::read_to_string(&map).unwrap();
+    assert!(svg.contains("<svg") && svg.contains("ΔOASPL [dB]"), "an SVG of {} bytes", svg.len());
     assert_eq!(result["best_phases_deg"], cli["best_phases_deg"]);
     assert_eq!(result["confirmation"], cli["confirmation"]);
     let c = &result["confirmation"];
