@@ -680,8 +680,7 @@ pub fn confirm_full(
 ) -> Result<Confirmation, PipelineError> {
     let options = settings.vortex_options();
     settings.validate(subject.config.blades())?;
-    let phases = phases_rad;
-    let mut sim = simulate::simulation(subject.case, subject.trim, phases, options)?;
+    let mut sim = simulate::simulation(subject.case, subject.trim, phases_rad, options)?;
     let cancel = hooks.cancel;
     let on_confirm = &mut *hooks.on_confirm;
     let outcome = sim
@@ -691,7 +690,7 @@ pub fn confirm_full(
         })
         .map_err(SimulateError::from)?;
     let full = simulate::full_configuration(subject.config, &outcome)?;
-    let cmp = simulate::compare(subject.config, &full, &solved.grid, Some(sector), phases, solved.options)?;
+    let cmp = simulate::compare(subject.config, &full, &solved.grid, Some(sector), phases_rad, solved.options)?;
     let difference: Vec<f64> = cmp.full_db.iter().zip(&cmp.fast_db).map(|(a, b)| a - b).collect();
     let in_sector: Vec<f64> = sector.select(&solved.grid).iter().map(|&i| difference[i]).collect();
     let (reason, revolutions, change) = match outcome.termination {
@@ -850,7 +849,8 @@ impl Objective for Recording<'_, '_> {
 ///
 /// The confirm step (`settings.confirm`) follows a search that was not cancelled. A cancel during
 /// the full confirm stops the simulation between revolutions: the report keeps the search's result
-/// and a confirmation whose `full.termination` is `stopped`.
+/// and a confirmation whose `full.termination` is `stopped`. A full simulation that fails (e.g.
+/// diverges) leaves the report without a confirmation, with a warning.
 pub fn optimise(
     subject: &Subject,
     solved: &SolvedGrid,
@@ -924,16 +924,25 @@ pub fn optimise(
             })
         }
     };
+    let mut warnings = outcome.warnings.clone();
+    warnings.extend(resume_warnings);
     let confirmation = match settings.confirm {
         _ if outcome.termination == Termination::Cancelled => None,
         None => None,
         Some(c) if c.model == ConfirmModel::Direct => {
             Some(confirm_direct(config, solved, &indices, &best_full, value)?)
         }
-        Some(c) => Some(confirm_full(subject, solved, &sector, &best_full, &c, hooks)?),
+        // minutes of search must not be lost to a simulation that diverged: the report stands
+        // without a confirmation and says why
+        Some(c) => match confirm_full(subject, solved, &sector, &best_full, &c, hooks) {
+            Ok(c) => Some(c),
+            Err(e) if e.is_bad_input() => return Err(e),
+            Err(e) => {
+                warnings.push(format!("{e}; the search's result stands without a confirmation"));
+                None
+            }
+        },
     };
-    let mut warnings = outcome.warnings.clone();
-    warnings.extend(resume_warnings);
     Ok(OptimiseReport {
         case: case_name.to_string(),
         grid: solved.spec.name().to_string(),
