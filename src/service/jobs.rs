@@ -300,7 +300,10 @@ impl Jobs {
             pipeline::optimise(&subject, grid, &spec.sector, &settings, &mut hooks)
         })
         .await
-        .map_err(|e| format!("the job's thread failed: {e}"))?;
+        .map_err(|e| format!("the job's thread failed: {e}"));
+        // the confirm is over before the final state is stored: no view shows both
+        *flags.confirm.lock().expect("confirm lock") = None;
+        let outcome = outcome?;
         let cancelled = flags.cancelled.load(Ordering::Relaxed);
         let stopped = flags.stop.load(Ordering::Relaxed);
         // a stop during the confirm keeps the search's result: a cancel finishes the job cancelled
