@@ -1,7 +1,7 @@
 //! Full simulation vs fast model in forward flight: per-rotor thrust and induced inflow, the inflow
 //! of the rear rotors against an isolated rotor, and the ground sector mean of both models.
 //!
-//! `cargo run --release --example vortex_forward -- hexa_forward 0,-18,-57,54,-43,58 [STEP_DEG] [SECTOR]`
+//! `cargo run --release --example vortex_forward -- hexa_forward 0,-18,-57,54,-43,58 [STEP_DEG] [SECTOR] [SPEED_M_S]`
 
 use rotorphase::acoustics::{ObserverGrid, Sector};
 use rotorphase::aero::vortex::{RotorResult, Simulation, VortexOptions};
@@ -24,7 +24,10 @@ fn mean_inflow(r: &RotorResult) -> f64 {
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let name = args.get(1).map_or("hexa_forward", String::as_str);
-    let case = shipped::case(name).expect("shipped case").expect("valid case");
+    let mut case = shipped::case(name).expect("shipped case").expect("valid case");
+    if let (Some(speed), CaseKind::Vehicle { flight, .. }) = (args.get(5), &mut case.kind) {
+        flight.speed_m_s = speed.parse().expect("speed [m/s]");
+    }
     let (fast, trim) = Configuration::from_case(&case, &Bemt { options: case.model }).expect("trim");
     let phases: Vec<f64> = match args.get(2) {
         Some(p) => p.split(',').map(|v| v.trim().parse::<f64>().expect("phase").to_radians()).collect(),
@@ -119,6 +122,12 @@ fn main() {
     // The interaction alone: the same superposition on isolated rotors of the full model.
     let isolated = simulate::isolated_configuration(&case, &fast, &trim, options).expect("isolated rotors");
     let i = simulate::compare(&isolated, &full, &ground, Some(&sector), &phases, options_fields).expect("fields");
+    println!("blade thrust harmonics 1, 2, 4, 6, 8, 12/rev [N], isolated free-wake rotor | full");
+    for k in 0..fast.rotors() {
+        let (a, b) = (isolated.loads[k].blade_thrust_n(), outcome.rotors[k].loads.blade_thrust_n());
+        let row = |t: &[f64]| [1, 2, 4, 6, 8, 12].map(|n| format!("{:6.2}", harmonics(t, n))).join(" ");
+        println!("rotor {}: {} | {}", k + 1, row(&a), row(&b));
+    }
     let diff: Vec<f64> = i.full_db.iter().zip(&i.fast_db).map(|(a, b)| a - b).collect();
     let (lo, hi) = diff.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), d| (l.min(*d), h.max(*d)));
     println!(

@@ -2,7 +2,7 @@
 //! slipstream contraction, the tip-vortex radius where the tip vortex passes given depths below
 //! the disc.
 //!
-//! `cargo run --release --example vortex_hover -- [STEP_DEG] [NEAR_WAKE_DEG] [WAKE_REVOLUTIONS] [REVOLUTIONS]`
+//! `cargo run --release --example vortex_hover -- [STEP_DEG] [NEAR_WAKE_DEG] [WAKE_REVOLUTIONS] [REVOLUTIONS] [THETA] [MEAN_REVOLUTIONS]`
 
 use nalgebra::Vector3;
 use rotorphase::aero::vortex::{Simulation, VortexOptions};
@@ -20,6 +20,7 @@ fn main() {
         near_wake_deg: arg(2, defaults.near_wake_deg),
         hover_wake_revolutions: arg(3, defaults.hover_wake_revolutions),
         max_revolutions: arg(4, defaults.max_revolutions as f64) as usize,
+        opening_angle: arg(5, defaults.opening_angle),
         ..defaults
     };
     let case = shipped::case("nasa_single").expect("shipped case").expect("valid case");
@@ -42,10 +43,11 @@ fn main() {
         100.0 * (outcome.rotors[0].loads.hub.thrust_n / bemt - 1.0)
     );
     let radius = case.rotor.radius_m;
-    // Time mean over one more revolution: where each blade's tip vortex first crosses each depth.
+    // Time mean over more revolutions: where each blade's tip vortex first crosses each depth.
+    let mean_revolutions = arg(6, 1.0) as usize;
     let depths = [0.1, 0.25, 0.5, 0.75, 1.0, 1.25, 1.5];
     let mut crossings = vec![Vec::new(); depths.len()];
-    for _ in 0..options.steps_per_revolution() {
+    for _ in 0..mean_revolutions * options.steps_per_revolution() {
         sim.step().expect("step");
         for path in sim.tip_vortices() {
             for (d, depth) in depths.iter().enumerate() {
@@ -57,7 +59,9 @@ fn main() {
             }
         }
     }
-    println!("depth below disc [R]  tip-vortex radius [R]: mean, standard deviation, min, max over one revolution");
+    println!(
+        "depth below disc [R]  tip-vortex radius [R]: mean, standard deviation, min, max over {mean_revolutions} revolutions"
+    );
     for (depth, r) in depths.iter().zip(&crossings) {
         let n = r.len() as f64;
         let mean = r.iter().sum::<f64>() / n;

@@ -59,15 +59,16 @@ fn hover_run_stops_on_periodicity() {
 
 /// Slipstream contraction (issue 7 acceptance): the tip-vortex radius one radius below the disc
 /// lies in 0.75–0.85 R. The hover wake is aperiodic beyond about two revolutions of age (as
-/// measured wakes are), so the radius is the time mean over one more revolution of where each
-/// blade's tip vortex first crosses z = −R. Measured 0.786 R at this 20° step, 0.777 R at 10° and
-/// 5° (`examples/vortex_hover`); at 0.25 R below it is steady at 0.795 R.
+/// measured wakes are), so the radius is the time mean over four more revolutions of where each
+/// blade's tip vortex first crosses z = −R (one crossing scatters by ±0.05–0.09 R). Measured
+/// 0.785 R here (20° step, θ = 0.5), 0.769 R at θ = 0.3 and 0.772 R at the defaults (10°, θ = 0.3)
+/// (`examples/vortex_hover`); at 0.25 R below the disc it is steady at 0.79–0.80 R.
 #[test]
 fn hover_slipstream_contracts() {
     let mut sim = hover().0.clone();
     let radius = case("nasa_single").rotor.radius_m;
     let mut radii = Vec::new();
-    for _ in 0..coarse().steps_per_revolution() {
+    for _ in 0..4 * coarse().steps_per_revolution() {
         sim.step().unwrap();
         for path in sim.tip_vortices() {
             let w = path.windows(2).find(|w| w[0].z >= -radius && w[1].z < -radius).expect("the wake passes 1 R");
