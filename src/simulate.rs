@@ -2,8 +2,10 @@
 //! at a phase vector, and its loads placed for the acoustic solver exactly as the fast model's are.
 //!
 //! This is the confirm step of the pipeline: the same `Placement`, grid and FW-H path as the fast
-//! isolated-rotor configuration, only the loads differ (all rotors and wakes interacting), so the
-//! difference of two maps is the interaction alone.
+//! isolated-rotor configuration, only the loads differ (all rotors and wakes interacting). Against
+//! the fast model the difference of two maps holds the rotor model (free wake against blade
+//! elements) and the interaction; against `isolated_configuration` (the same free-wake model, one
+//! rotor at a time, superposed) it is the interaction alone.
 
 use crate::acoustics::{ObserverGrid, Sector};
 use crate::aero::OperatingPoint;
