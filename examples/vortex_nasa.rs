@@ -2,10 +2,11 @@
 //! the 2/rev oscillation of the pair's thrust, and ΔPWL of the BPF tone through the 1.9 m
 //! hemisphere (as `rotorphase validate nasa`, with the simulated loads).
 //!
-//! `cargo run --release --example vortex_nasa -- [STEP_DEG]` (default 20°).
+//! `cargo run --release --example vortex_nasa -- [STEP_DEG] [NEAR_WAKE_DEG] [ab2|pc2b]` (default 20°,
+//! then the `VortexOptions` defaults).
 
 use rotorphase::aero::Bemt;
-use rotorphase::aero::vortex::{Termination, VortexOptions};
+use rotorphase::aero::vortex::{Convection, Termination, VortexOptions};
 use rotorphase::case::vehicle::{Case, CaseKind};
 use rotorphase::phasing::{Configuration, FieldCache, FieldOptions};
 use rotorphase::simulate;
@@ -20,8 +21,19 @@ struct Extra {
 }
 
 fn main() {
-    let step_deg = std::env::args().nth(1).map_or(20.0, |s| s.parse().expect("step"));
-    let options = VortexOptions { step_deg, ..VortexOptions::default() };
+    let args: Vec<String> = std::env::args().collect();
+    let step_deg = args.get(1).map_or(20.0, |s| s.parse().expect("step"));
+    let defaults = VortexOptions::default();
+    let options = VortexOptions {
+        step_deg,
+        near_wake_deg: args.get(2).map_or(defaults.near_wake_deg, |s| s.parse().expect("near wake [deg]")),
+        convection: match args.get(3).map(String::as_str) {
+            Some("ab2") => Convection::AdamsBashforth2,
+            Some("pc2b") | None => Convection::PredictorCorrector,
+            Some(other) => panic!("convection {other}: ab2 or pc2b"),
+        },
+        ..defaults
+    };
     let extras = RefCell::new(Vec::new());
     let full = |case: &Case| -> Result<Configuration, ValidateError> {
         let (fast, trim) = Configuration::from_case(case, &Bemt { options: case.model })?;
