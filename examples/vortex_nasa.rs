@@ -2,7 +2,7 @@
 //! the 2/rev oscillation of the pair's thrust, and ΔPWL of the BPF tone through the 1.9 m
 //! hemisphere (as `rotorphase validate nasa`, with the simulated loads).
 //!
-//! `cargo run --release --example vortex_nasa -- [STEP_DEG] [NEAR_WAKE_DEG] [ab2|pc2b]` (default 20°,
+//! `cargo run --release --example vortex_nasa -- [STEP_DEG] [NEAR_WAKE_DEG] [ab2|pc2b] [WAKE_REVOLUTIONS]` (default 20°,
 //! then the `VortexOptions` defaults).
 
 use rotorphase::aero::Bemt;
@@ -32,6 +32,7 @@ fn main() {
             Some("pc2b") | None => Convection::PredictorCorrector,
             Some(other) => panic!("convection {other}: ab2 or pc2b"),
         },
+        hover_wake_revolutions: args.get(4).map_or(defaults.hover_wake_revolutions, |s| s.parse().expect("revolutions")),
         ..defaults
     };
     let extras = RefCell::new(Vec::new());

@@ -33,7 +33,7 @@ fn hover() -> &'static (Simulation, Outcome) {
 }
 
 /// Isolated hovering rotor: thrust within 10 % of the blade-element model at the same pitch
-/// (issue 7 acceptance; BEMT with Prandtl tip loss, the calibrated 4.90 N). Measured 4.93 N (+0.7 %).
+/// (issue 7 acceptance; BEMT with Prandtl tip loss, the calibrated 4.90 N). Measured 4.88 N (−0.4 %).
 #[test]
 fn hover_thrust_within_ten_percent_of_bemt() {
     let c = case("nasa_single");
@@ -136,7 +136,8 @@ fn outer_inflow(r: &RotorResult, psi_deg: f64, half_width_deg: f64) -> f64 {
 /// Forward flight (manned rotor alone, 28.33 m/s, the quad's trimmed attitude −9.8° and its rear
 /// collective 2.47°; README trim table): the induced inflow over the outer half of the disc is
 /// larger at the rear (ψ = 180° ± 40°) than at the front (0° ± 40°), the classical longitudinal
-/// gradient (Leishman §3.5.2 and ch. 10: k_x > 0 in every skewed-wake model).
+/// gradient (Leishman §3.5.2 and ch. 10: k_x > 0 in every skewed-wake model). Measured 1.21 m/s
+/// front, 5.45 m/s rear.
 #[test]
 fn forward_flight_longitudinal_inflow_gradient() {
     let c = case("quad_forward");
