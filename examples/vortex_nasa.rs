@@ -32,7 +32,9 @@ fn main() {
             Some("pc2b") | None => Convection::PredictorCorrector,
             Some(other) => panic!("convection {other}: ab2 or pc2b"),
         },
-        hover_wake_revolutions: args.get(4).map_or(defaults.hover_wake_revolutions, |s| s.parse().expect("revolutions")),
+        hover_wake_revolutions: args
+            .get(4)
+            .map_or(defaults.hover_wake_revolutions, |s| s.parse().expect("revolutions")),
         ..defaults
     };
     let extras = RefCell::new(Vec::new());

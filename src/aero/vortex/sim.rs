@@ -368,11 +368,6 @@ impl Simulation {
         self.sheets.iter().map(|s| (s.rows.len() - 1) * (2 * ns + 1) + far(s.far.len())).sum()
     }
 
-    /// Wake nodes (sheet and rolled-up) now.
-    pub fn wake_nodes(&self) -> usize {
-        self.sheets.iter().map(|s| s.rows.iter().chain(&s.far).map(|r| r.x.len()).sum::<usize>()).sum()
-    }
-
     /// New phases and collectives [rad] on the current wake (restart): the wake is kept, the
     /// periodicity monitor starts again.
     pub fn set_controls(&mut self, phases_rad: &[f64], collective_rad: &[f64]) -> Result<(), VortexError> {
@@ -1174,5 +1169,43 @@ impl RotorModel for VortexModel {
             loads.warnings.push(AeroWarning::NotPeriodic { revolutions, change });
         }
         Ok(loads)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Betz roll-up of a root-heavy twisted-blade distribution: the tip vortex takes the outermost
+    /// peak (not the larger root value), its centroid lies outboard of that peak, both weight sets
+    /// sum to one.
+    #[test]
+    fn rollup_takes_the_outermost_peak() {
+        let ring = [0.64, 0.59, 0.50, 0.42, 0.38, 0.37, 0.37, 0.43, 0.50, 0.51, 0.48, 0.45, 0.44, 0.41, 0.30, 0.24];
+        let (gamma, root, tip) = rollup_weights(&ring);
+        assert_eq!(gamma, 0.51);
+        assert!((root.iter().sum::<f64>() - 1.0).abs() < 1e-12 && (tip.iter().sum::<f64>() - 1.0).abs() < 1e-12);
+        assert!(tip[..=9].iter().all(|&w| w == 0.0) && root[10..].iter().all(|&w| w == 0.0));
+        let zero = rollup_weights(&[0.0; 4]);
+        assert_eq!((zero.1[0], zero.2[4]), (1.0, 1.0));
+    }
+
+    /// Once rows have rolled up, the segment count reported equals the segments built, and the far
+    /// wake keeps the age limit: sheet rows plus far rows never exceed it.
+    #[test]
+    fn rolled_up_wake_keeps_its_bookkeeping() {
+        let case = crate::case::shipped::case("nasa_single").unwrap().unwrap();
+        let setup = RotorSetup { rotor: case.rotor, hub_m: Vector3::zeros(), phase_rad: 0.0 };
+        let options = VortexOptions { step_deg: 30.0, sections: 6, hover_wake_revolutions: 1.0, ..Default::default() };
+        let mut sim = Simulation::new(vec![setup], case.air, Vector3::zeros(), options).unwrap();
+        for _ in 0..24 {
+            sim.step().unwrap();
+            assert_eq!(sim.wake_segments(), sim.segments().0.len());
+            for (s, sheet) in sim.sheets.iter().enumerate() {
+                assert!(sheet.rows.len() - 1 + sheet.far.len() <= sim.lines[s / 2].max_rows);
+                assert_eq!(sheet.far.len(), sheet.far_rings.len());
+            }
+        }
+        assert!(sim.sheets.iter().all(|s| !s.far.is_empty()));
     }
 }
