@@ -68,12 +68,12 @@ fn main() {
     let cases = validate::nasa_with(FieldOptions::for_harmonics(20, 2), &FieldCache::default(), &full, &|_, _| {})
         .expect("NASA cases");
     println!(
-        "| case | thrust full [N] | fast [N] | experiment [N] | thesis [N] | 2/rev amplitude of the total [N] | ΔPWL full [dB] | experiment [dB] | thesis [dB] | revolutions |"
+        "| case | thrust full [N] | fast [N] | experiment [N] | thesis [N] | 2/rev amplitude of the total [N] | ΔPWL full [dB] | experiment [dB] | full − experiment [dB] | thesis [dB] | revolutions |"
     );
-    println!("|---|---|---|---|---|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|");
     for (c, e) in cases.iter().zip(extras.borrow().iter()) {
         println!(
-            "| {} | {:.2} | {:.2} | {} | {} | {:.3} | {:+.2} | {:+.1} | {:+.1} | {} |",
+            "| {} | {:.2} | {:.2} | {} | {} | {:.3} | {:+.2} | {:+.1} | {:+.3} | {:+.1} | {} |",
             c.id,
             c.thrust_n,
             e.fast_thrust_n,
@@ -82,6 +82,7 @@ fn main() {
             e.two_per_rev_n,
             c.delta_pwl_db,
             c.experiment_delta_pwl_db,
+            c.delta_pwl_db - c.experiment_delta_pwl_db,
             c.thesis_delta_pwl_db,
             e.revolutions
         );
