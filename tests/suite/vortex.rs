@@ -62,8 +62,7 @@ fn hover_run_stops_on_periodicity() {
 /// measured wakes are), so the radius is the time mean over four more revolutions of where each
 /// blade's tip vortex first crosses z = −R (one crossing scatters by ±0.05–0.09 R). Measured
 /// 0.785 R here (20° step, θ = 0.5), 0.769 R at θ = 0.3, 0.772 R at the defaults (10°, θ = 0.3) and
-/// 0.755 R at 5°
-/// (`examples/vortex_hover`); at 0.25 R below the disc it is steady at 0.79–0.80 R.
+/// 0.755 R at 5° (`examples/vortex_hover`); at 0.25 R below the disc it is steady at 0.79–0.80 R.
 #[test]
 fn hover_slipstream_contracts() {
     let mut sim = hover().0.clone();
