@@ -965,6 +965,22 @@ components:
         sector_difference_mean_db:
           type: number
           format: double
+        isolated_sector_mean_oaspl_db:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: |-
+            Sector mean OASPL of every rotor simulated alone (its own free wake, the trim state's
+            collective and interference inflow) and superposed at the best phases, null when a cancel
+            stopped the confirm [dB]. Full minus this is the interaction of rotors and wakes alone, the
+            comparison the thesis made; full minus fast adds the rotor model.
+        interaction_db:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: 'Full minus isolated sector mean: the interaction alone [dB].'
     GridMetrics:
       type: object
       required:

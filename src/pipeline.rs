@@ -631,6 +631,13 @@ pub struct FullConfirmation {
     pub sector_difference_min_db: f64,
     pub sector_difference_max_db: f64,
     pub sector_difference_mean_db: f64,
+    /// Sector mean OASPL of every rotor simulated alone (its own free wake, the trim state's
+    /// collective and interference inflow) and superposed at the best phases, null when a cancel
+    /// stopped the confirm [dB]. Full minus this is the interaction of rotors and wakes alone, the
+    /// comparison the thesis made; full minus fast adds the rotor model.
+    pub isolated_sector_mean_oaspl_db: Option<f64>,
+    /// Full minus isolated sector mean: the interaction alone [dB].
+    pub interaction_db: Option<f64>,
 }
 
 impl Confirmation {
@@ -693,6 +700,13 @@ pub fn confirm_full(
     let cmp = simulate::compare(subject.config, &full, &solved.grid, Some(sector), phases_rad, solved.options)?;
     let difference: Vec<f64> = cmp.full_db.iter().zip(&cmp.fast_db).map(|(a, b)| a - b).collect();
     let in_sector: Vec<f64> = sector.select(&solved.grid).iter().map(|&i| difference[i]).collect();
+    let stopped = matches!(outcome.termination, vortex::Termination::Stopped { .. });
+    let isolated = if stopped {
+        None
+    } else {
+        let isolated = simulate::isolated_configuration(subject.case, subject.config, subject.trim, options)?;
+        Some(simulate::levels(&isolated, &solved.grid, Some(sector), phases_rad, solved.options)?.1)
+    };
     let (reason, revolutions, change) = match outcome.termination {
         vortex::Termination::Periodic { revolutions, change } => ("periodic", revolutions, change),
         vortex::Termination::Budget { revolutions, change } => ("budget", revolutions, change),
@@ -719,6 +733,8 @@ pub fn confirm_full(
             sector_difference_max_db: in_sector.iter().copied().fold(f64::NEG_INFINITY, f64::max),
             sector_difference_mean_db: in_sector.iter().sum::<f64>() / in_sector.len() as f64,
             difference_map_db: difference,
+            isolated_sector_mean_oaspl_db: isolated,
+            interaction_db: isolated.map(|i| cmp.full_sector_mean_db - i),
         }),
     })
 }

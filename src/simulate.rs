@@ -85,6 +85,31 @@ pub struct Comparison {
     pub full_sector_mean_db: f64,
 }
 
+/// OASPL at every observer of `grid` and the mean over `sector` (NaN without one) of `config` at
+/// `phases_rad` [dB].
+pub fn levels(
+    config: &Configuration,
+    grid: &ObserverGrid,
+    sector: Option<&Sector>,
+    phases_rad: &[f64],
+    options: FieldOptions,
+) -> Result<(Vec<f64>, f64), SimulateError> {
+    let fields = config.fields(grid, options, &FieldCache::default(), &|_, _| {})?;
+    let evaluator = PhaseEvaluator::new(&fields)?;
+    let levels = evaluator.levels_db(phases_rad, Weighting::Flat)?;
+    let mean = match sector {
+        Some(s) => {
+            let indices = s.select(grid);
+            if indices.is_empty() {
+                return Err(SimulateError::Input("the sector holds no observer of the grid".into()));
+            }
+            evaluator.restrict(&indices).mean_level_db(phases_rad, &mut Scratch::default())?
+        }
+        None => f64::NAN,
+    };
+    Ok((levels, mean))
+}
+
 /// Phase-shifted levels of `fast` and `full` on `grid` at `phases_rad`; sector means over `sector`.
 pub fn compare(
     fast: &Configuration,
@@ -94,24 +119,7 @@ pub fn compare(
     phases_rad: &[f64],
     options: FieldOptions,
 ) -> Result<Comparison, SimulateError> {
-    let cache = FieldCache::default();
-    let evaluate = |config: &Configuration| -> Result<(Vec<f64>, f64), SimulateError> {
-        let fields = config.fields(grid, options, &cache, &|_, _| {})?;
-        let evaluator = PhaseEvaluator::new(&fields)?;
-        let levels = evaluator.levels_db(phases_rad, Weighting::Flat)?;
-        let mean = match sector {
-            Some(s) => {
-                let indices = s.select(grid);
-                if indices.is_empty() {
-                    return Err(SimulateError::Input("the sector holds no observer of the grid".into()));
-                }
-                evaluator.restrict(&indices).mean_level_db(phases_rad, &mut Scratch::default())?
-            }
-            None => f64::NAN,
-        };
-        Ok((levels, mean))
-    };
-    let (fast_db, fast_sector_mean_db) = evaluate(fast)?;
-    let (full_db, full_sector_mean_db) = evaluate(full)?;
+    let (fast_db, fast_sector_mean_db) = levels(fast, grid, sector, phases_rad, options)?;
+    let (full_db, full_sector_mean_db) = levels(full, grid, sector, phases_rad, options)?;
     Ok(Comparison { fast_db, full_db, fast_sector_mean_db, full_sector_mean_db })
 }

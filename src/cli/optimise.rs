@@ -203,6 +203,11 @@ pub fn run(args: OptimiseArgs) -> Result<(), Failure> {
                 f.sector_difference_max_db,
                 f.sector_difference_mean_db
             ));
+            if let (Some(alone), Some(interaction)) = (f.isolated_sector_mean_oaspl_db, f.interaction_db) {
+                lines.push(format!(
+                    "isolated free wakes    {alone:.2} dB (each rotor simulated alone, superposed): interaction {interaction:+.2} dB"
+                ));
+            }
             lines.extend(f.warnings.iter().map(|w| format!("confirm warning: {w}")));
         }
     }

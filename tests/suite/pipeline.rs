@@ -126,8 +126,9 @@ fn confirmed(quad: &Quad, confirm: ConfirmSettings) -> OptimiseReport {
 
 /// The full confirm is the full simulation of the case at the best phases, nothing else: it equals
 /// an independent `simulate::simulation` + `run` + `full_configuration` + `compare` at the same
-/// phases, options, grid and field options (1e-9 dB, the same computation in another order), and
-/// its difference map is full − fast per observer.
+/// phases, options, grid and field options (1e-9 dB, the same computation in another order), its
+/// difference map is full − fast per observer, and its isolated-rotor mean equals
+/// `simulate::isolated_configuration` + `levels` (1e-9 dB).
 #[test]
 fn full_confirm_equals_an_independent_simulation() {
     let quad = quad(50.0);
@@ -163,6 +164,14 @@ fn full_confirm_equals_an_independent_simulation() {
     assert!(full.sector_difference_max_db >= full.sector_difference_mean_db);
     // the interaction is not nothing: a model that ignored the simulated loads would pass the rest
     assert!(full.difference_map_db.iter().any(|d| d.abs() > 1e-3), "{:?}", full.difference_map_db);
+    // the isolated free-wake rotors: each rotor alone through `VortexModel`, superposed
+    let isolated =
+        simulate::isolated_configuration(&quad.case, &quad.config, &quad.trim, settings.vortex_options()).unwrap();
+    let (_, alone) =
+        simulate::levels(&isolated, &quad.solved.grid, Some(&sector), &phases, quad.solved.options).unwrap();
+    close(full.isolated_sector_mean_oaspl_db.expect("isolated rotors"), alone, "isolated sector mean");
+    close(full.interaction_db.expect("interaction"), cmp.full_sector_mean_db - alone, "interaction");
+    assert!((alone - cmp.fast_sector_mean_db).abs() > 1e-3, "isolated free-wake rotors equal the fast model");
 }
 
 /// A cancel raised during the full confirm stops it after the revolution in progress: the search's
@@ -198,6 +207,7 @@ fn cancel_stops_the_full_confirm_between_revolutions() {
     let c = report.confirmation.as_ref().unwrap();
     assert!(report.confirmation_stopped());
     assert_eq!(c.full.as_ref().map(|f| (f.termination.as_str(), f.revolutions)), Some(("stopped", 1)));
+    assert_eq!(c.full.as_ref().map(|f| f.isolated_sector_mean_oaspl_db), Some(None), "no isolated rotors after a stop");
     let uncancelled = confirmed(&quad, quick_confirm(ConfirmModel::Direct));
     assert_eq!(report.best_phases_deg, uncancelled.best_phases_deg, "the search's result is intact");
 }
