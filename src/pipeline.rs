@@ -675,18 +675,19 @@ pub fn confirm_direct(
 
 /// The full simulation of `subject` at `phases_rad` (all rotors, rotor 1 = 0; a rig in hover at
 /// its fixed pitch, as `simulate::simulation` sets it up), its loads on the same grid with the same
-/// field options as `solved`, compared with the fast model there. `hooks.cancel` stops the
-/// simulation between revolutions; `hooks.on_confirm` hears every revolution.
-pub fn confirm_full(
+/// field options as `solved`, compared with the fast model there (the fields of `solved`; `fast_db`
+/// the optimiser's value over the sector `indices`). `hooks.cancel` stops the simulation between
+/// revolutions; `hooks.on_confirm` hears every revolution. `settings` are validated by `optimise`.
+fn confirm_full(
     subject: &Subject,
     solved: &SolvedGrid,
-    sector: &Sector,
+    indices: &[usize],
     phases_rad: &[f64],
+    fast_db: f64,
     settings: &ConfirmSettings,
     hooks: &mut Hooks,
 ) -> Result<Confirmation, PipelineError> {
     let options = settings.vortex_options();
-    settings.validate(subject.config.blades())?;
     let mut sim = simulate::simulation(subject.case, subject.trim, phases_rad, options)?;
     let cancel = hooks.cancel;
     let on_confirm = &mut *hooks.on_confirm;
@@ -697,15 +698,16 @@ pub fn confirm_full(
         })
         .map_err(SimulateError::from)?;
     let full = simulate::full_configuration(subject.config, &outcome)?;
-    let cmp = simulate::compare(subject.config, &full, &solved.grid, Some(sector), phases_rad, solved.options)?;
-    let difference: Vec<f64> = cmp.full_db.iter().zip(&cmp.fast_db).map(|(a, b)| a - b).collect();
-    let in_sector: Vec<f64> = sector.select(&solved.grid).iter().map(|&i| difference[i]).collect();
+    let fast_map = solved.evaluator.levels_db(phases_rad, Weighting::Flat)?;
+    let (full_map, full_db) = simulate::levels(&full, &solved.grid, indices, phases_rad, solved.options)?;
+    let difference: Vec<f64> = full_map.iter().zip(&fast_map).map(|(a, b)| a - b).collect();
+    let in_sector: Vec<f64> = indices.iter().map(|&i| difference[i]).collect();
     let stopped = matches!(outcome.termination, vortex::Termination::Stopped { .. });
     let isolated = if stopped {
         None
     } else {
         let isolated = simulate::isolated_configuration(subject.case, subject.config, subject.trim, options)?;
-        Some(simulate::levels(&isolated, &solved.grid, Some(sector), phases_rad, solved.options)?.1)
+        Some(simulate::levels(&isolated, &solved.grid, indices, phases_rad, solved.options)?.1)
     };
     let (reason, revolutions, change) = match outcome.termination {
         vortex::Termination::Periodic { revolutions, change } => ("periodic", revolutions, change),
@@ -718,9 +720,9 @@ pub fn confirm_full(
                             phases; its loads through the fast model's fields"
             .into(),
         sector_observers: in_sector.len(),
-        fast_sector_mean_oaspl_db: cmp.fast_sector_mean_db,
-        confirmed_sector_mean_oaspl_db: cmp.full_sector_mean_db,
-        difference_db: cmp.full_sector_mean_db - cmp.fast_sector_mean_db,
+        fast_sector_mean_oaspl_db: fast_db,
+        confirmed_sector_mean_oaspl_db: full_db,
+        difference_db: full_db - fast_db,
         full: Some(FullConfirmation {
             sections: options.sections,
             step_deg: options.step_deg,
@@ -734,7 +736,7 @@ pub fn confirm_full(
             sector_difference_mean_db: in_sector.iter().sum::<f64>() / in_sector.len() as f64,
             difference_map_db: difference,
             isolated_sector_mean_oaspl_db: isolated,
-            interaction_db: isolated.map(|i| cmp.full_sector_mean_db - i),
+            interaction_db: isolated.map(|i| full_db - i),
         }),
     })
 }
@@ -950,7 +952,7 @@ pub fn optimise(
         }
         // minutes of search must not be lost to a simulation that diverged: the report stands
         // without a confirmation and says why
-        Some(c) => match confirm_full(subject, solved, &sector, &best_full, &c, hooks) {
+        Some(c) => match confirm_full(subject, solved, &indices, &best_full, value, &c, hooks) {
             Ok(c) => Some(c),
             Err(e) if e.is_bad_input() => return Err(e),
             Err(e) => {

@@ -85,27 +85,22 @@ pub struct Comparison {
     pub full_sector_mean_db: f64,
 }
 
-/// OASPL at every observer of `grid` and the mean over `sector` (NaN without one) of `config` at
-/// `phases_rad` [dB].
+/// OASPL at every observer of `grid` and the mean over the observers `indices` (NaN for none) of
+/// `config` at `phases_rad` [dB].
 pub fn levels(
     config: &Configuration,
     grid: &ObserverGrid,
-    sector: Option<&Sector>,
+    indices: &[usize],
     phases_rad: &[f64],
     options: FieldOptions,
 ) -> Result<(Vec<f64>, f64), SimulateError> {
     let fields = config.fields(grid, options, &FieldCache::default(), &|_, _| {})?;
     let evaluator = PhaseEvaluator::new(&fields)?;
     let levels = evaluator.levels_db(phases_rad, Weighting::Flat)?;
-    let mean = match sector {
-        Some(s) => {
-            let indices = s.select(grid);
-            if indices.is_empty() {
-                return Err(SimulateError::Input("the sector holds no observer of the grid".into()));
-            }
-            evaluator.restrict(&indices).mean_level_db(phases_rad, &mut Scratch::default())?
-        }
-        None => f64::NAN,
+    let mean = if indices.is_empty() {
+        f64::NAN
+    } else {
+        evaluator.restrict(indices).mean_level_db(phases_rad, &mut Scratch::default())?
     };
     Ok((levels, mean))
 }
@@ -119,7 +114,17 @@ pub fn compare(
     phases_rad: &[f64],
     options: FieldOptions,
 ) -> Result<Comparison, SimulateError> {
-    let (fast_db, fast_sector_mean_db) = levels(fast, grid, sector, phases_rad, options)?;
-    let (full_db, full_sector_mean_db) = levels(full, grid, sector, phases_rad, options)?;
+    let indices = match sector {
+        None => Vec::new(),
+        Some(s) => {
+            let indices = s.select(grid);
+            if indices.is_empty() {
+                return Err(SimulateError::Input("the sector holds no observer of the grid".into()));
+            }
+            indices
+        }
+    };
+    let (fast_db, fast_sector_mean_db) = levels(fast, grid, &indices, phases_rad, options)?;
+    let (full_db, full_sector_mean_db) = levels(full, grid, &indices, phases_rad, options)?;
     Ok(Comparison { fast_db, full_db, fast_sector_mean_db, full_sector_mean_db })
 }

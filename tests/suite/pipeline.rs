@@ -167,8 +167,8 @@ fn full_confirm_equals_an_independent_simulation() {
     // the isolated free-wake rotors: each rotor alone through `VortexModel`, superposed
     let isolated =
         simulate::isolated_configuration(&quad.case, &quad.config, &quad.trim, settings.vortex_options()).unwrap();
-    let (_, alone) =
-        simulate::levels(&isolated, &quad.solved.grid, Some(&sector), &phases, quad.solved.options).unwrap();
+    let indices = sector.select(&quad.solved.grid);
+    let (_, alone) = simulate::levels(&isolated, &quad.solved.grid, &indices, &phases, quad.solved.options).unwrap();
     close(full.isolated_sector_mean_oaspl_db.expect("isolated rotors"), alone, "isolated sector mean");
     close(full.interaction_db.expect("interaction"), cmp.full_sector_mean_db - alone, "interaction");
     assert!((alone - cmp.fast_sector_mean_db).abs() > 1e-3, "isolated free-wake rotors equal the fast model");
