@@ -220,19 +220,8 @@ pub fn run(args: OptimiseArgs) -> Result<(), Failure> {
 /// The difference map on the ground grid, the sector outlined (as `rotorphase simulate` draws its
 /// footprint difference).
 fn difference_map(case: &str, solved: &SolvedGrid, sector: &Sector, name: &str, full: &FullConfirmation) -> String {
-    let axis = |f: &dyn Fn(&nalgebra::Vector3<f64>) -> f64| {
-        let mut v: Vec<f64> = solved.grid.points_m.iter().map(f).collect();
-        v.sort_by(f64::total_cmp);
-        v.dedup();
-        v
-    };
-    let map = Heatmap {
-        x_m: axis(&|p| p.x),
-        y_m: axis(&|p| p.y),
-        values: full.difference_map_db.clone(),
-        label: "ΔOASPL [dB]".into(),
-        diverging: true,
-    };
+    let points = solved.grid.points_m.iter().map(|p| (p.x, p.y));
+    let map = Heatmap::on_grid(points, full.difference_map_db.clone(), "ΔOASPL [dB]", true);
     let overlay = Overlay {
         sectors: vec![SectorOutline {
             centre_deg: sector.centre_deg,

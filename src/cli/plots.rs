@@ -63,8 +63,6 @@ pub fn run_pictures(
     let bad = |e: phasing::PhasingError| Failure::bad_input(e);
     let mut out = Vec::new();
     let ground = f.ground;
-    let xs: Vec<f64> = dedup(ground.points_m.iter().map(|p| p.x));
-    let ys: Vec<f64> = dedup(ground.points_m.iter().map(|p| p.y));
     let (levels, baseline) = (&maps.ground_db, &maps.ground_baseline_db);
     let difference: Vec<f64> = levels.iter().zip(baseline).map(|(a, b)| a - b).collect();
     let sectors: Vec<SectorOutline> = ["front", "port", "starboard"]
@@ -103,12 +101,8 @@ pub fn run_pictures(
     };
     let phase_text: Vec<String> = summary.phases_deg.iter().map(|p| format!("{p:.0}")).collect();
     let phase_text = phase_text.join(", ");
-    let map = |values: Vec<f64>, label: &str, diverging: bool| Heatmap {
-        x_m: xs.clone(),
-        y_m: ys.clone(),
-        values,
-        label: label.into(),
-        diverging,
+    let map = |values: Vec<f64>, label: &str, diverging: bool| {
+        Heatmap::on_grid(ground.points_m.iter().map(|p| (p.x, p.y)), values, label, diverging)
     };
     out.push((
         "ground_footprint.svg".into(),
@@ -230,15 +224,4 @@ pub fn run_pictures(
         ));
     }
     Ok(out)
-}
-
-/// Distinct values in first-seen order, for the axes of a rectangular grid.
-fn dedup(values: impl Iterator<Item = f64>) -> Vec<f64> {
-    let mut out: Vec<f64> = Vec::new();
-    for v in values {
-        if !out.contains(&v) {
-            out.push(v);
-        }
-    }
-    out
 }

@@ -142,20 +142,8 @@ pub fn run(args: SimulateArgs) -> Result<(), Failure> {
         csv.push_str(&format!("{},{},{},{a:.4},{b:.4},{:.4}\n", p.x, p.y, p.z, a - b));
     }
     write(if is_rig { "arcs_levels.csv" } else { "ground_footprint.csv" }, csv)?;
-    let dedup = |it: &mut dyn Iterator<Item = f64>| {
-        let mut v: Vec<f64> = it.collect();
-        v.sort_by(f64::total_cmp);
-        v.dedup();
-        v
-    };
-    let xs = dedup(&mut ground.points_m.iter().map(|p| p.x));
-    let ys = dedup(&mut ground.points_m.iter().map(|p| p.y));
-    let map = |values: Vec<f64>, label: &str, diverging: bool| Heatmap {
-        x_m: xs.clone(),
-        y_m: ys.clone(),
-        values,
-        label: label.into(),
-        diverging,
+    let map = |values: Vec<f64>, label: &str, diverging: bool| {
+        Heatmap::on_grid(ground.points_m.iter().map(|p| (p.x, p.y)), values, label, diverging)
     };
     let difference: Vec<f64> = cmp.full_db.iter().zip(&cmp.fast_db).map(|(a, b)| a - b).collect();
     if !is_rig {

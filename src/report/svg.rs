@@ -68,6 +68,28 @@ pub struct Heatmap {
     pub diverging: bool,
 }
 
+impl Heatmap {
+    /// The map of `values` given at the points `(x, y)` [m] of a rectangular grid listed x-major,
+    /// in the same order: the axes are the distinct coordinates in first-seen order.
+    pub fn on_grid(
+        points_m: impl Iterator<Item = (f64, f64)>,
+        values: Vec<f64>,
+        label: &str,
+        diverging: bool,
+    ) -> Heatmap {
+        let (mut x_m, mut y_m) = (Vec::new(), Vec::new());
+        for (x, y) in points_m {
+            if !x_m.contains(&x) {
+                x_m.push(x);
+            }
+            if !y_m.contains(&y) {
+                y_m.push(y);
+            }
+        }
+        Heatmap { x_m, y_m, values, label: label.into(), diverging }
+    }
+}
+
 /// What is drawn on top of a contour map.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Overlay {
