@@ -81,6 +81,11 @@ impl Row {
     }
 }
 
+/// Every node row of every wake, sheet rows then far rows, sheet by sheet (the order of `sweep`).
+fn rows_mut(sheets: &mut [Sheet]) -> impl Iterator<Item = &mut Row> {
+    sheets.iter_mut().flat_map(|s| s.rows.iter_mut().chain(s.far.iter_mut()))
+}
+
 /// One blade's wake. The near wake is a sheet: node rows (row 0 on the lifting line, older rows
 /// behind) and ring circulations per panel row (row 0 is the current bound circulation, ring `j`
 /// between node rows `j` and `j + 1`). Behind it the far wake is rolled up: per row a root and a
@@ -432,19 +437,19 @@ impl Simulation {
         for (s, sheet) in self.sheets.iter().enumerate() {
             let k = s / blades;
             let rows = sheet.rows.len();
-            for row in 0..rows - 1 {
-                let core_span = self.core_m(k, row as f64 * self.dt_s, &delta);
-                let core_trail = self.core_m(k, (row as f64 + 0.5) * self.dt_s, &delta);
-                let (here, next) = (&sheet.rows[row].x, &sheet.rows[row + 1].x);
+            // the spanwise segments of node row `row`
+            let spans = |row: usize, geometry: &mut Vec<SegmentGeometry>, elements: &mut Vec<Element>| {
+                let (here, core_m) = (&sheet.rows[row].x, self.core_m(k, row as f64 * self.dt_s, &delta));
                 for col in 0..ns {
-                    geometry.push(SegmentGeometry {
-                        start_m: here[col],
-                        end_m: here[col + 1],
-                        core_m: core_span,
-                        profile: CoreProfile::KaufmannScully,
-                    });
+                    let profile = CoreProfile::KaufmannScully;
+                    geometry.push(SegmentGeometry { start_m: here[col], end_m: here[col + 1], core_m, profile });
                     elements.push(Element::Span { sheet: s, row, col });
                 }
+            };
+            for row in 0..rows - 1 {
+                spans(row, &mut geometry, &mut elements);
+                let core_trail = self.core_m(k, (row as f64 + 0.5) * self.dt_s, &delta);
+                let (here, next) = (&sheet.rows[row].x, &sheet.rows[row + 1].x);
                 for col in 0..=ns {
                     let profile = if col == ns { CoreProfile::Vatistas2 } else { CoreProfile::KaufmannScully };
                     geometry.push(SegmentGeometry {
@@ -461,17 +466,9 @@ impl Simulation {
             }
             // The sheet closes on its last row; the far wake opens on that row rolled up.
             let last = rows - 1;
+            spans(last, &mut geometry, &mut elements);
             let core_last = self.core_m(k, last as f64 * self.dt_s, &delta);
             let edge = &sheet.rows[last].x;
-            for col in 0..ns {
-                geometry.push(SegmentGeometry {
-                    start_m: edge[col],
-                    end_m: edge[col + 1],
-                    core_m: core_last,
-                    profile: CoreProfile::KaufmannScully,
-                });
-                elements.push(Element::Span { sheet: s, row: last, col });
-            }
             let (_, root_w, tip_w) = rollup_weights(&sheet.rings[last - 1]);
             let junction = rolled(edge, &root_w, &tip_w);
             let far: Vec<&[Vector3<f64>]> = sheet.far.iter().map(|r| r.x.as_slice()).collect();
@@ -554,7 +551,7 @@ impl Simulation {
         // 1. Move every node (Adams–Bashforth 2, Euler for a node's first move: the final scheme,
         // or the predictor of PC2B), shed a row holding the current circulation and roll up the
         // sheet's rows beyond the near wake.
-        for row in self.sheets.iter_mut().flat_map(|s| s.rows.iter_mut().chain(s.far.iter_mut())) {
+        for row in rows_mut(&mut self.sheets) {
             let u = std::mem::take(&mut row.u);
             let moved = match &row.u_prev {
                 Some(p) => row.x.iter().zip(u.iter().zip(p)).map(|(x, (u, p))| x + dt * (1.5 * u - 0.5 * p)).collect(),
@@ -573,37 +570,34 @@ impl Simulation {
             sheet.rows.push_front(Row::on_line(line));
             sheet.rings.push_front(gamma);
             while sheet.rows.len() > near_rows.min(max_rows) + 1 {
-                let (row, ring) = (sheet.rows.pop_back(), sheet.rings.pop_back());
-                if let (Some(row), Some(ring), true) = (row, ring, near_rows < max_rows) {
+                let (Some(row), Some(ring)) = (sheet.rows.pop_back(), sheet.rings.pop_back()) else { break };
+                if near_rows < max_rows {
                     let (gamma, root_w, tip_w) = rollup_weights(&ring);
                     sheet.far.push_front(row.rolled(&root_w, &tip_w));
                     sheet.far_rings.push_front(gamma);
                 }
             }
-            sheet.rings.truncate(sheet.rows.len() - 1);
             let far_rows = max_rows.saturating_sub(sheet.rows.len() - 1);
             sheet.far.truncate(far_rows);
             sheet.far_rings.truncate(far_rows);
         }
         // PC2B corrector (Bhagwat & Leishman 2001): second-order backward difference with the
         // velocity at the predicted wake, r₊ = (4r − r₋ + 2Δt·u(r̃₊))/3; trapezoidal for a node's first
-        // move. Its numerical damping of the wake's neutral modes keeps the hover wake from breaking up.
+        // move. It damps the wake's neutral modes, which explicit Adams–Bashforth 2 amplifies.
         if self.options.convection == Convection::PredictorCorrector {
             let predicted = self.wake_velocities()?;
             let mut it = predicted.into_iter();
-            for row in self.sheets.iter_mut().flat_map(|s| s.rows.iter_mut().chain(s.far.iter_mut())) {
+            for row in rows_mut(&mut self.sheets) {
                 let u: Vec<Vector3<f64>> = it.by_ref().take(row.x.len()).collect();
-                let Some(start) = row.start.as_ref() else { continue };
-                row.x = match (&row.x_prev, &row.u_prev) {
-                    (Some(back), _) => {
-                        (0..u.len()).map(|c| (4.0 * start[c] - back[c] + 2.0 * dt * u[c]) / 3.0).collect()
-                    }
-                    (None, Some(now)) => (0..u.len()).map(|c| start[c] + 0.5 * dt * (now[c] + u[c])).collect(),
-                    (None, None) => row.x.clone(),
+                // the new row on the blade has no start: it moves with the blade
+                let (Some(start), Some(now)) = (row.start.as_ref(), row.u_prev.as_ref()) else { continue };
+                row.x = match &row.x_prev {
+                    Some(back) => (0..u.len()).map(|c| (4.0 * start[c] - back[c] + 2.0 * dt * u[c]) / 3.0).collect(),
+                    None => (0..u.len()).map(|c| start[c] + 0.5 * dt * (now[c] + u[c])).collect(),
                 };
             }
         }
-        for row in self.sheets.iter_mut().flat_map(|s| s.rows.iter_mut().chain(s.far.iter_mut())) {
+        for row in rows_mut(&mut self.sheets) {
             row.x_prev = row.start.take();
         }
 
@@ -628,7 +622,7 @@ impl Simulation {
         tree.set_strengths(&self.strengths(&elements, false));
         let velocities = self.sweep(&tree)?;
         let mut it = velocities.into_iter();
-        for row in self.sheets.iter_mut().flat_map(|s| s.rows.iter_mut().chain(s.far.iter_mut())) {
+        for row in rows_mut(&mut self.sheets) {
             row.u = it.by_ref().take(row.x.len()).collect();
         }
         Ok(())
