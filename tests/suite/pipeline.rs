@@ -111,8 +111,9 @@ fn quick_confirm(model: ConfirmModel) -> ConfirmSettings {
     ConfirmSettings { model, revolutions: 3, step_deg: 30.0, sections: 6 }
 }
 
-fn confirmed(quad: &Quad, confirm: ConfirmSettings) -> OptimiseReport {
-    let settings = OptimiseSettings {
+/// A 20-evaluation random search, then `confirm`.
+fn search_then(confirm: ConfirmSettings) -> OptimiseSettings {
+    OptimiseSettings {
         method: Method::Random,
         budget: Some(20),
         seed: 5,
@@ -120,8 +121,11 @@ fn confirmed(quad: &Quad, confirm: ConfirmSettings) -> OptimiseReport {
         phase_error_deg: None,
         samples: 1,
         confirm: Some(confirm),
-    };
-    run(quad, &settings, &[], None).0
+    }
+}
+
+fn confirmed(quad: &Quad, confirm: ConfirmSettings) -> OptimiseReport {
+    run(quad, &search_then(confirm), &[], None).0
 }
 
 /// The full confirm is the full simulation of the case at the best phases, nothing else: it equals
@@ -179,15 +183,7 @@ fn full_confirm_equals_an_independent_simulation() {
 #[test]
 fn cancel_stops_the_full_confirm_between_revolutions() {
     let quad = quad(50.0);
-    let settings = OptimiseSettings {
-        method: Method::Random,
-        budget: Some(20),
-        seed: 5,
-        batch: 1,
-        phase_error_deg: None,
-        samples: 1,
-        confirm: Some(ConfirmSettings { revolutions: 50, ..quick_confirm(ConfirmModel::Full) }),
-    };
+    let settings = search_then(ConfirmSettings { revolutions: 50, ..quick_confirm(ConfirmModel::Full) });
     let cancel = AtomicBool::new(false);
     let mut revolutions = Vec::new();
     let mut on_confirm = |p: &ConfirmProgress| {
@@ -222,15 +218,7 @@ fn bad_confirm_options_are_bad_input() {
         ConfirmSettings { sections: 2, ..quick_confirm(ConfirmModel::Full) },
         ConfirmSettings { revolutions: 0, ..quick_confirm(ConfirmModel::Direct) },
     ] {
-        let settings = OptimiseSettings {
-            method: Method::Random,
-            budget: Some(5),
-            seed: 0,
-            batch: 1,
-            phase_error_deg: None,
-            samples: 1,
-            confirm: Some(bad),
-        };
+        let settings = OptimiseSettings { budget: Some(5), seed: 0, ..search_then(bad) };
         let mut trials = 0;
         let mut hooks = Hooks {
             replay: &[],
