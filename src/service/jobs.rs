@@ -242,15 +242,6 @@ impl Jobs {
         };
         let replay = self.replay(&job.id).await?;
         let settings = spec.settings().map_err(|e| e.to_string())?;
-        // the solution in memory holds the fast configuration; the full confirm simulates the case
-        let case = match self.store.solution(&spec.solution_id).await.map_err(|e| e.to_string())? {
-            Some(row) => {
-                let solution_spec: super::solutions::SolutionSpec =
-                    serde_json::from_str(&row.request).map_err(|e| format!("stored solution request: {e}"))?;
-                solution_spec.validate().map_err(|e| e.to_string())?.1
-            }
-            None => return Err(format!("solution {} does not exist", spec.solution_id)),
-        };
         let handle = tokio::runtime::Handle::current();
         let (store, id, flags_run) = (self.store.clone(), job.id.clone(), flags.clone());
         let this = self.clone();
@@ -295,8 +286,12 @@ impl Jobs {
                 on_progress: &mut on_progress,
                 on_confirm: &mut on_confirm,
             };
-            let subject =
-                Subject { name: &solution.case_name, case: &case, trim: &solution.trim, config: &solution.config };
+            let subject = Subject {
+                name: &solution.case_name,
+                case: &solution.case,
+                trim: &solution.trim,
+                config: &solution.config,
+            };
             pipeline::optimise(&subject, grid, &spec.sector, &settings, &mut hooks)
         })
         .await

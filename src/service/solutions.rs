@@ -77,6 +77,8 @@ impl SolutionSpec {
 pub struct Solution {
     pub id: String,
     pub case_name: String,
+    /// The validated case (the full confirm simulates it).
+    pub case: Case,
     pub config: Configuration,
     pub trim: TrimResult,
     pub options: FieldOptions,
@@ -183,6 +185,7 @@ fn build(id: &str, spec: &SolutionSpec) -> Result<Solution, PipelineError> {
     Ok(Solution {
         id: id.to_string(),
         case_name: spec.case_name.clone(),
+        case,
         config,
         trim,
         options,
@@ -280,7 +283,8 @@ fn encode(solution: &Solution) -> Vec<u8> {
     out
 }
 
-fn decode(bytes: &[u8]) -> Result<Solution, String> {
+/// The solution in `bytes`, of the validated `case` its request names.
+fn decode(bytes: &[u8], case: Case) -> Result<Solution, String> {
     let rest = bytes.strip_prefix(MAGIC.as_slice()).ok_or("not a solution file")?;
     let (len, rest) = rest.split_at_checked(8).ok_or("truncated")?;
     let len = u64::from_le_bytes(len.try_into().expect("8 bytes")) as usize;
@@ -326,7 +330,16 @@ fn decode(bytes: &[u8]) -> Result<Solution, String> {
     if !data.is_empty() {
         return Err("trailing bytes".into());
     }
-    Ok(Solution { id: h.id, case_name: h.case_name, config, trim: h.trim, options, grids, sectors: Mutex::default() })
+    Ok(Solution {
+        id: h.id,
+        case_name: h.case_name,
+        case,
+        config,
+        trim: h.trim,
+        options,
+        grids,
+        sectors: Mutex::default(),
+    })
 }
 
 // ---- registry ----------------------------------------------------------------------------------
@@ -514,7 +527,8 @@ impl Solutions {
                     let mut bytes = Vec::new();
                     f.read_to_end(&mut bytes).map(|_| bytes)
                 });
-                let decoded = cached.map_err(|e| e.to_string()).and_then(|b| decode(&b));
+                let (_, case) = spec.validate().map_err(|e| format!("stored request: {e}"))?;
+                let decoded = cached.map_err(|e| e.to_string()).and_then(|b| decode(&b, case));
                 let mut solution = match decoded {
                     Ok(s) => s,
                     Err(why) => {
