@@ -616,7 +616,7 @@ pub struct FullConfirmation {
     /// The revolution budget [-].
     pub max_revolutions: usize,
     /// `periodic` (converged), `budget` (the revolutions were spent first) or `stopped` (a cancel
-    /// stopped it between revolutions: the loads are the last revolution simulated).
+    /// stopped it between revolutions: the loads are those of the last revolutions simulated).
     pub termination: String,
     /// Revolutions simulated [-].
     pub revolutions: usize,

@@ -17,8 +17,8 @@
 //!
 //! The simulation is impulsively started and marched until the per-revolution mean thrust of every
 //! rotor is periodic (`VortexOptions::periodicity_tolerance`) or a revolution budget is spent; the
-//! last revolution becomes the `BladeLoads` the acoustic solver takes, so the FW-H path is the same
-//! as for the fast model. A `Simulation` keeps its wake and can continue with new phases or
+//! phase-locked mean of the last revolutions (`load_revolutions`) becomes the `BladeLoads` the
+//! acoustic solver takes, so the FW-H path is the same as for the fast model. A `Simulation` keeps its wake and can continue with new phases or
 //! collectives (restart from a converged wake).
 //!
 //! Frame: the body frame moving with the vehicle (x nose, y left, z up), all rotor axes along +z;
@@ -54,6 +54,10 @@ pub struct VortexOptions {
     pub convection: Convection,
     /// Revolution budget of one `run` (default 30) [-].
     pub max_revolutions: usize,
+    /// Revolutions whose phase-locked mean becomes the loads handed to FW-H (default 2, the two
+    /// revolutions the periodicity test compares): the tone is the periodic part of the loads, and
+    /// a hover wake is aperiodic beyond a few revolutions of age [-].
+    pub load_revolutions: usize,
     /// Converged when every rotor's revolution-mean thrust changes by less than this fraction
     /// between the last two revolutions, once the wake has reached its full length (default 0.01).
     pub periodicity_tolerance: f64,
@@ -92,6 +96,7 @@ impl Default for VortexOptions {
             step_deg: 10.0,
             convection: Convection::PredictorCorrector,
             max_revolutions: 30,
+            load_revolutions: 2,
             periodicity_tolerance: 0.01,
             near_wake_deg: 30.0,
             hover_wake_revolutions: 8.0,
@@ -124,6 +129,9 @@ impl VortexOptions {
         }
         if self.max_revolutions == 0 || self.max_revolutions > 1000 {
             return bad("max revolutions", self.max_revolutions as f64, "1 to 1000");
+        }
+        if !(1..=100).contains(&self.load_revolutions) {
+            return bad("load revolutions", self.load_revolutions as f64, "1 to 100");
         }
         let checks = [
             ("periodicity tolerance", self.periodicity_tolerance, 1e-6, 1.0, "[1e-6, 1]"),
@@ -220,7 +228,7 @@ pub enum VortexError {
     Aero(#[from] AeroError),
 }
 
-/// One rotor's result over the last simulated revolution.
+/// One rotor's result: the phase-locked mean of the last `load_revolutions` simulated revolutions.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RotorResult {
     /// Loads on the uniform azimuth grid, averaged over the blades (what FW-H takes).

@@ -225,7 +225,7 @@ pub struct Simulation {
     steps: usize,
     /// Current bound circulation, `[rotor · blades + blade][section]`.
     gamma: Vec<Vec<f64>>,
-    /// The last revolution's records (at most one revolution), per step per rotor.
+    /// The last `load_revolutions` revolutions' records, per step per rotor.
     records: VecDeque<Vec<RotorRecord>>,
     time_s: Vec<f64>,
     thrust_history_n: Vec<Vec<f64>>,
@@ -395,6 +395,7 @@ impl Simulation {
             self.lines[k].pitch_rad = self.lines[k].colloc_r.iter().map(|r| rotor.pitch_rad(r / radius)).collect();
         }
         self.monitor.clear();
+        self.records.clear();
         self.wake_full_since = None;
         Ok(())
     }
@@ -830,7 +831,7 @@ impl Simulation {
         self.time_s.push(t);
         self.thrust_history_n.push(record.iter().map(|r| r.force.z).collect());
         self.records.push_back(record);
-        if self.records.len() > per_rev {
+        if self.records.len() > per_rev * self.options.load_revolutions {
             self.records.pop_front();
         }
         let full = self
@@ -934,7 +935,9 @@ impl Simulation {
         })
     }
 
-    /// Rotor `k`'s last revolution on the uniform azimuth grid, blades averaged.
+    /// Rotor `k`'s last `load_revolutions` revolutions on the uniform azimuth grid, blades and
+    /// revolutions averaged (fewer revolutions when fewer have been simulated since the start or
+    /// the last change of controls).
     fn rotor_result(&self, k: usize) -> Result<(RotorResult, Vec<AeroWarning>), VortexError> {
         let n = self.options.steps_per_revolution();
         let ns = self.options.sections;
