@@ -18,6 +18,10 @@ struct Extra {
     fast_thrust_n: f64,
     two_per_rev_n: f64,
     revolutions: String,
+    /// Tip-vortex nodes of both rotors within 3 cm of the mid-plane and above the rotor plane at
+    /// the end (the fountain's returning vortices), and the highest of them [m].
+    returned: usize,
+    highest_m: f64,
 }
 
 fn main() {
@@ -58,22 +62,26 @@ fn main() {
             Termination::Budget { revolutions, .. } => format!("{revolutions} (budget)"),
             Termination::Stopped { revolutions, .. } => format!("{revolutions} (stopped)"),
         };
+        let near_plane_above: Vec<f64> =
+            sim.tip_vortices().iter().flatten().filter(|p| p.y.abs() < 0.03 && p.z > 0.0).map(|p| p.z).collect();
         extras.borrow_mut().push(Extra {
             fast_thrust_n: fast.loads.iter().map(|l| l.hub.thrust_n).sum(),
             two_per_rev_n: 2.0 * re.hypot(im) / n as f64,
             revolutions,
+            returned: near_plane_above.len(),
+            highest_m: near_plane_above.iter().fold(0.0f64, |m, z| m.max(*z)),
         });
         Ok(simulate::full_configuration(&fast, &outcome).expect("configuration"))
     };
     let cases = validate::nasa_with(FieldOptions::for_harmonics(20, 2), &FieldCache::default(), &full, &|_, _| {})
         .expect("NASA cases");
     println!(
-        "| case | thrust full [N] | fast [N] | experiment [N] | thesis [N] | 2/rev amplitude of the total [N] | ΔPWL full [dB] | experiment [dB] | full − experiment [dB] | thesis [dB] | revolutions |"
+        "| case | thrust full [N] | fast [N] | experiment [N] | thesis [N] | 2/rev amplitude of the total [N] | ΔPWL full [dB] | experiment [dB] | full − experiment [dB] | thesis [dB] | revolutions | tip-vortex nodes above the disc within 3 cm of the mid-plane (highest [m]) |"
     );
-    println!("|---|---|---|---|---|---|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|---|");
     for (c, e) in cases.iter().zip(extras.borrow().iter()) {
         println!(
-            "| {} | {:.2} | {:.2} | {} | {} | {:.3} | {:+.2} | {:+.1} | {:+.3} | {:+.1} | {} |",
+            "| {} | {:.2} | {:.2} | {} | {} | {:.3} | {:+.2} | {:+.1} | {:+.3} | {:+.1} | {} | {} ({:.3}) |",
             c.id,
             c.thrust_n,
             e.fast_thrust_n,
@@ -84,7 +92,9 @@ fn main() {
             c.experiment_delta_pwl_db,
             c.delta_pwl_db - c.experiment_delta_pwl_db,
             c.thesis_delta_pwl_db,
-            e.revolutions
+            e.revolutions,
+            e.returned,
+            e.highest_m
         );
     }
 }

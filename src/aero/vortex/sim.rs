@@ -423,16 +423,22 @@ impl Simulation {
         (r0 * r0 + 4.0 * LAMB_ALPHA * delta[k] * self.nu_m2_s * age_s).sqrt()
     }
 
-    /// Every segment of the current wake (geometry and identity), sheet by sheet.
-    fn segments(&self) -> (Vec<SegmentGeometry>, Vec<Element>) {
-        let ns = self.options.sections;
+    /// Turbulent-viscosity factor δ = 1 + a₁·Γ_max/ν of every rotor's cores (Bhagwat–Leishman).
+    fn core_growth(&self) -> Vec<f64> {
         let blades = self.blades();
-        let delta: Vec<f64> = (0..self.rotors())
+        (0..self.rotors())
             .map(|k| {
                 let g = (0..blades).flat_map(|b| self.gamma[k * blades + b].iter()).fold(0.0f64, |m, v| m.max(v.abs()));
                 1.0 + self.options.core_growth_a1 * g / self.nu_m2_s
             })
-            .collect();
+            .collect()
+    }
+
+    /// Every segment of the current wake (geometry and identity), sheet by sheet.
+    fn segments(&self) -> (Vec<SegmentGeometry>, Vec<Element>) {
+        let ns = self.options.sections;
+        let blades = self.blades();
+        let delta = self.core_growth();
         let mut geometry = Vec::with_capacity(self.wake_segments());
         let mut elements = Vec::with_capacity(self.wake_segments());
         for (s, sheet) in self.sheets.iter().enumerate() {
@@ -1004,7 +1010,7 @@ impl Simulation {
         };
         let line = &self.lines[k];
         let rotor = &setup.rotor;
-        let total = n * ns * blades;
+        let total = self.records.len() * ns * blades;
         let mut warnings = Vec::new();
         if stalled > 0 {
             warnings.push(AeroWarning::Stall {
@@ -1204,5 +1210,36 @@ mod tests {
             }
         }
         assert!(sim.sheets.iter().all(|s| !s.far.is_empty()));
+    }
+
+    /// The loads are the mean of the last `load_revolutions` revolutions: the hub thrust equals the
+    /// mean of those revolutions' mean thrusts (to rounding), and a change of controls starts the
+    /// average afresh.
+    #[test]
+    fn loads_average_the_last_revolutions() {
+        let case = crate::case::shipped::case("nasa_single").unwrap().unwrap();
+        let setup = RotorSetup { rotor: case.rotor, hub_m: Vector3::zeros(), phase_rad: 0.0 };
+        let options = VortexOptions {
+            step_deg: 30.0,
+            sections: 6,
+            hover_wake_revolutions: 1.0,
+            load_revolutions: 3,
+            ..Default::default()
+        };
+        let mut sim = Simulation::new(vec![setup], case.air, Vector3::zeros(), options).unwrap();
+        for _ in 0..5 * options.steps_per_revolution() {
+            sim.step().unwrap();
+        }
+        let outcome = sim.outcome(Termination::Stopped { revolutions: 5, change: f64::NAN }).unwrap();
+        let revs = &outcome.revolution_thrust_n;
+        let mean = revs[2..].iter().map(|r| r[0]).sum::<f64>() / 3.0;
+        assert!((revs[1][0] - revs[4][0]).abs() > 1e-3 * mean, "revolutions must differ for the test to bite");
+        assert!((outcome.rotors[0].loads.hub.thrust_n - mean).abs() < 1e-9 * mean);
+        let collective = sim.setups[0].rotor.collective_rad + 0.01;
+        sim.set_controls(&[0.0], &[collective]).unwrap();
+        assert!(matches!(
+            sim.outcome(Termination::Stopped { revolutions: 5, change: f64::NAN }),
+            Err(VortexError::NoRevolution)
+        ));
     }
 }
