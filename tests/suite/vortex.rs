@@ -33,7 +33,7 @@ fn hover() -> &'static (Simulation, Outcome) {
 }
 
 /// Isolated hovering rotor: thrust within 10 % of the blade-element model at the same pitch
-/// (issue 7 acceptance; BEMT with Prandtl tip loss, the calibrated 4.90 N). Measured 4.88 N (−0.4 %).
+/// (issue 7 acceptance; BEMT with Prandtl tip loss, the calibrated 4.90 N). Measured 4.89 N (−0.2 %).
 #[test]
 fn hover_thrust_within_ten_percent_of_bemt() {
     let c = case("nasa_single");

@@ -193,7 +193,7 @@ pub enum VortexWarning {
     NotPeriodic { revolutions: usize, change: f64 },
     /// Steps whose circulation iteration hit its limit (the last iterate was used).
     CirculationNotConverged { steps: usize, worst_change: f64 },
-    /// A rotor's loads of the last revolution touched a limit of the section model.
+    /// A rotor's averaged loads touched a limit of the section model.
     Rotor { rotor: usize, warning: AeroWarning },
 }
 

@@ -973,7 +973,7 @@ impl Simulation {
             }
         }
         if counts.contains(&0) {
-            return Err(VortexError::Setup("azimuth grid not covered by the last revolution".into()));
+            return Err(VortexError::Setup("azimuth grid not covered by the averaged revolutions".into()));
         }
         for table in &mut sums {
             for (row, &c) in table.iter_mut().zip(&counts) {
