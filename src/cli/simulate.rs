@@ -3,6 +3,7 @@
 
 use super::{Failure, common};
 use anyhow::Context;
+use indicatif::ProgressBar;
 use rotorphase::acoustics::ObserverGrid;
 use rotorphase::aero::vortex::{SegmentKind, Termination, VortexOptions, VortexWarning};
 use rotorphase::phasing::{FieldOptions, wrapped_deg};
@@ -34,6 +35,11 @@ pub struct SimulateArgs {
     /// Output directory (created)
     #[arg(long)]
     pub out: PathBuf,
+    /// Also simulate each rotor alone (its own free wake, same collective and interference
+    /// inflow) and superpose them: the full simulation's difference from that is the interaction of
+    /// rotors and wakes alone (ground_interaction.svg, extra CSV columns and summary fields)
+    #[arg(long)]
+    pub isolated: bool,
     /// summary.json on stdout as well
     #[arg(long)]
     pub json: bool,
@@ -136,10 +142,31 @@ pub fn run(args: SimulateArgs) -> Result<(), Failure> {
     let field_options = FieldOptions::for_harmonics(args.bpf_harmonics, fast.blades());
     let sector_used = if is_rig { None } else { Some(&sector) };
     let cmp = simulate::compare(&fast, &full, &ground, sector_used, &phases, field_options).map_err(failure)?;
-    let mut csv = String::from("x_m,y_m,z_m,full_oaspl_db,fast_oaspl_db,difference_db\n");
+    // Each rotor alone in its own wake, superposed (the same grid and phases).
+    let isolated = if args.isolated {
+        let bar = if args.json { ProgressBar::hidden() } else { ProgressBar::new_spinner() };
+        bar.set_message(format!("each of the {} rotors alone", fast.rotors()));
+        bar.enable_steady_tick(std::time::Duration::from_millis(200));
+        let config = simulate::isolated_configuration(&case, &fast, &trim, options).map_err(failure)?;
+        bar.finish_and_clear();
+        let indices = sector_used.map(|s| s.select(&ground)).unwrap_or_default();
+        let (levels, mean) = simulate::levels(&config, &ground, &indices, &phases, field_options).map_err(failure)?;
+        Some((config, levels, mean))
+    } else {
+        None
+    };
+    let mut csv = String::from("x_m,y_m,z_m,full_oaspl_db,fast_oaspl_db,difference_db");
+    if isolated.is_some() {
+        csv.push_str(",isolated_oaspl_db,interaction_db");
+    }
+    csv.push('\n');
     for (i, p) in ground.points_m.iter().enumerate() {
         let (a, b) = (cmp.full_db[i], cmp.fast_db[i]);
-        csv.push_str(&format!("{},{},{},{a:.4},{b:.4},{:.4}\n", p.x, p.y, p.z, a - b));
+        csv.push_str(&format!("{},{},{},{a:.4},{b:.4},{:.4}", p.x, p.y, p.z, a - b));
+        if let Some((_, levels, _)) = &isolated {
+            csv.push_str(&format!(",{:.4},{:.4}", levels[i], a - levels[i]));
+        }
+        csv.push('\n');
     }
     write(if is_rig { "arcs_levels.csv" } else { "ground_footprint.csv" }, csv)?;
     let map = |values: Vec<f64>, label: &str, diverging: bool| {
@@ -163,6 +190,17 @@ pub fn run(args: SimulateArgs) -> Result<(), Failure> {
                 &Overlay::default(),
             ),
         )?;
+        if let Some((_, levels, _)) = &isolated {
+            let interaction = cmp.full_db.iter().zip(levels).map(|(a, b)| a - b).collect();
+            write(
+                "ground_interaction.svg",
+                svg::contour_map(
+                    &format!("{}: full simulation − isolated free-wake rotors (interaction)", case.name),
+                    &map(interaction, "ΔOASPL [dB]", true),
+                    &Overlay::default(),
+                ),
+            )?;
+        }
     }
 
     let (reason, revolutions, change) = match outcome.termination {
@@ -176,17 +214,22 @@ pub fn run(args: SimulateArgs) -> Result<(), Failure> {
         .zip(&fast.loads)
         .enumerate()
         .map(|(k, (r, f))| {
-            serde_json::json!({
+            let mut rotor = serde_json::json!({
                 "rotor": k + 1,
                 "thrust_full_n": r.loads.hub.thrust_n,
                 "thrust_fast_n": f.hub.thrust_n,
                 "power_full_w": r.loads.hub.power_w,
                 "power_fast_w": f.hub.power_w,
-            })
+            });
+            if let Some((config, _, _)) = &isolated {
+                rotor["thrust_isolated_n"] = serde_json::json!(config.loads[k].hub.thrust_n);
+                rotor["power_isolated_w"] = serde_json::json!(config.loads[k].hub.power_w);
+            }
+            rotor
         })
         .collect();
     let warnings: Vec<String> = outcome.warnings.iter().map(VortexWarning::to_string).collect();
-    let summary = serde_json::json!({
+    let mut summary = serde_json::json!({
         "case": case.name,
         "phases_deg": wrapped_deg(&phases, fast.blades()),
         "step_deg": options.step_deg,
@@ -200,6 +243,10 @@ pub fn run(args: SimulateArgs) -> Result<(), Failure> {
         "sector_mean_oaspl_fast_db": finite(cmp.fast_sector_mean_db),
         "warnings": warnings,
     });
+    if let Some((_, _, mean)) = &isolated {
+        summary["sector_mean_oaspl_isolated_db"] = finite(*mean);
+        summary["interaction_db"] = finite(cmp.full_sector_mean_db - mean);
+    }
     write("summary.json", to_json(&summary)?)?;
 
     let mut out = std::io::stdout().lock();
@@ -230,6 +277,15 @@ pub fn run(args: SimulateArgs) -> Result<(), Failure> {
             cmp.full_sector_mean_db - cmp.fast_sector_mean_db
         )
         .context("writing")?;
+        if let Some((_, _, mean)) = &isolated {
+            writeln!(
+                out,
+                "ground sector {}: isolated free-wake rotors {mean:.2} dB, interaction (full − isolated) {:+.2} dB",
+                args.sector,
+                cmp.full_sector_mean_db - mean
+            )
+            .context("writing")?;
+        }
     }
     for w in &warnings {
         writeln!(out, "warning: {w}").context("writing")?;

@@ -154,15 +154,16 @@ fn forward_flight_longitudinal_inflow_gradient() {
 
 /// `rotorphase simulate` through the binary: a 3-revolution budget on one rig rotor stops at the
 /// budget and says so (termination and warning as data), and every output is written and
-/// well-formed (VTK header and counts, CSV header, JSON fields); a step that does not divide the
-/// revolution is rejected with exit code 2.
+/// well-formed (VTK header and counts, CSV header, JSON fields); with `--isolated` the rotor
+/// alone reproduces the rig; a step that does not divide the revolution is rejected with exit
+/// code 2.
 #[test]
 fn simulate_command_writes_every_output() {
     use std::process::Command;
     let bin = env!("CARGO_BIN_EXE_rotorphase");
     let dir = std::env::temp_dir().join(format!("rotorphase-simulate-{}", std::process::id()));
     let out = Command::new(bin)
-        .args(["simulate", "nasa_single", "--step-deg", "30", "--revolutions", "3", "--json", "--out"])
+        .args(["simulate", "nasa_single", "--step-deg", "30", "--revolutions", "3", "--isolated", "--json", "--out"])
         .arg(&dir)
         .output()
         .unwrap();
@@ -185,7 +186,22 @@ fn simulate_command_writes_every_output() {
         serde_json::from_str(&std::fs::read_to_string(dir.join("loads.json")).unwrap()).unwrap();
     assert_eq!(loads[0]["azimuth_deg"].as_array().unwrap().len(), 12);
     assert!(std::fs::read_to_string(dir.join("thrust_history.svg")).unwrap().contains("<svg xmlns"));
-    assert!(dir.join("arcs_levels.csv").exists());
+    // One rotor alone is the whole rig: the isolated run repeats the full one (another origin).
+    // Their revolution-mean thrust agrees to the circulation tolerance (1e-6; bound 1e-5). Per
+    // azimuth they part by up to 0.2 %: rounding seeds the hover wake's instability between the two
+    // blades' vortices, which breaks their 180° symmetry one way or the other within three
+    // revolutions (0.06 dB at the worst microphone), so the levels are only checked for the
+    // interaction column being full − isolated.
+    let arcs = std::fs::read_to_string(dir.join("arcs_levels.csv")).unwrap();
+    assert!(
+        arcs.starts_with("x_m,y_m,z_m,full_oaspl_db,fast_oaspl_db,difference_db,isolated_oaspl_db,interaction_db\n")
+    );
+    let thrust = |key: &str| summary["rotors"][0][key].as_f64().unwrap();
+    assert!((thrust("thrust_isolated_n") / thrust("thrust_full_n") - 1.0).abs() < 1e-5);
+    for line in arcs.lines().skip(1) {
+        let v: Vec<f64> = line.split(',').map(|x| x.parse().unwrap()).collect();
+        assert!((v[3] - v[6] - v[7]).abs() < 2e-4, "{line}");
+    }
     std::fs::remove_dir_all(&dir).unwrap();
 
     let bad =
