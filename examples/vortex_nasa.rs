@@ -2,8 +2,10 @@
 //! the 2/rev oscillation of the pair's thrust, and ΔPWL of the BPF tone through the 1.9 m
 //! hemisphere (as `rotorphase validate nasa`, with the simulated loads).
 //!
-//! `cargo run --release --example vortex_nasa -- [STEP_DEG] [NEAR_WAKE_DEG] [ab2|pc2b] [WAKE_REVOLUTIONS]` (default 20°,
-//! then the `VortexOptions` defaults).
+//! `cargo run --release --example vortex_nasa -- [STEP_DEG] [NEAR_WAKE_DEG] [ab2|pc2b] [WAKE_REVOLUTIONS] [SHIFT_M] [LOAD_REVOLUTIONS]`
+//! (default 20°, then the `VortexOptions` defaults). `SHIFT_M` moves the simulated rig along x
+//! (the acoustic placement stays): a physically identical run whose rounding differs, which sizes
+//! what the hover wake's instability does to the tone.
 
 use rotorphase::aero::Bemt;
 use rotorphase::aero::vortex::{Convection, Termination, VortexOptions};
@@ -39,13 +41,19 @@ fn main() {
         hover_wake_revolutions: args
             .get(4)
             .map_or(defaults.hover_wake_revolutions, |s| s.parse().expect("revolutions")),
+        load_revolutions: args.get(6).map_or(defaults.load_revolutions, |s| s.parse().expect("load revolutions")),
         ..defaults
     };
+    let shift_m: f64 = args.get(5).map_or(0.0, |s| s.parse().expect("shift [m]"));
     let extras = RefCell::new(Vec::new());
     let full = |case: &Case| -> Result<Configuration, ValidateError> {
         let (fast, trim) = Configuration::from_case(case, &Bemt { options: case.model })?;
         let CaseKind::Rig { phases_rad, .. } = &case.kind else { panic!("rig case") };
-        let mut sim = simulate::simulation(case, &trim, phases_rad, options).expect("set-up");
+        let mut moved = case.clone();
+        if let CaseKind::Rig { hubs, .. } = &mut moved.kind {
+            hubs.iter_mut().for_each(|h| h.position_m.x += shift_m);
+        }
+        let mut sim = simulate::simulation(&moved, &trim, phases_rad, options).expect("set-up");
         let outcome = sim.run(&|_, _| {}).expect("simulation");
         // 2/rev harmonic of the pair's total thrust over the last revolution (peak amplitude).
         let n = options.steps_per_revolution();

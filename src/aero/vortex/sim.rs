@@ -893,7 +893,8 @@ impl Simulation {
             done += 1;
             let change = self.periodicity_change();
             let go_on = progress(self.steps / per_rev, change);
-            if change < self.options.periodicity_tolerance {
+            // periodic, and every averaged revolution had the full wake
+            if change < self.options.periodicity_tolerance && self.monitor.len() >= self.options.load_revolutions {
                 break Termination::Periodic { revolutions: self.steps / per_rev, change };
             }
             if done >= self.options.max_revolutions {
