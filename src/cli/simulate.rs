@@ -7,7 +7,7 @@ use indicatif::ProgressBar;
 use rotorphase::acoustics::ObserverGrid;
 use rotorphase::aero::vortex::{SegmentKind, Termination, VortexOptions, VortexWarning};
 use rotorphase::phasing::{FieldOptions, wrapped_deg};
-use rotorphase::report::svg::{self, Axis, Heatmap, Overlay, Series};
+use rotorphase::report::svg::{self, Axis, Heatmap, Overlay, SectorOutline, Series};
 use rotorphase::report::vtk;
 use rotorphase::simulate::{self, SimulateError};
 use std::io::Write;
@@ -173,13 +173,22 @@ pub fn run(args: SimulateArgs) -> Result<(), Failure> {
         Heatmap::on_grid(ground.points_m.iter().map(|p| (p.x, p.y)), values, label, diverging)
     };
     let difference: Vec<f64> = cmp.full_db.iter().zip(&cmp.fast_db).map(|(a, b)| a - b).collect();
+    let outline = Overlay {
+        sectors: vec![SectorOutline {
+            centre_deg: sector.centre_deg,
+            half_width_deg: sector.half_width_deg,
+            radius_m: sector.radius_m,
+            label: args.sector.clone(),
+        }],
+        ..Overlay::default()
+    };
     if !is_rig {
         write(
             "ground_footprint.svg",
             svg::contour_map(
                 &format!("{}: ground OASPL 150 m below, full simulation", case.name),
                 &map(cmp.full_db.clone(), "OASPL [dB]", false),
-                &Overlay::default(),
+                &outline,
             ),
         )?;
         write(
@@ -187,7 +196,7 @@ pub fn run(args: SimulateArgs) -> Result<(), Failure> {
             svg::contour_map(
                 &format!("{}: full simulation − fast model", case.name),
                 &map(difference, "ΔOASPL [dB]", true),
-                &Overlay::default(),
+                &outline,
             ),
         )?;
         if let Some((_, levels, _)) = &isolated {
@@ -197,7 +206,7 @@ pub fn run(args: SimulateArgs) -> Result<(), Failure> {
                 svg::contour_map(
                     &format!("{}: full simulation − isolated free-wake rotors (interaction)", case.name),
                     &map(interaction, "ΔOASPL [dB]", true),
-                    &Overlay::default(),
+                    &outline,
                 ),
             )?;
         }
