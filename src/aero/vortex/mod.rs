@@ -56,7 +56,8 @@ pub struct VortexOptions {
     pub max_revolutions: usize,
     /// Revolutions whose phase-locked mean becomes the loads handed to FW-H (default 2, the two
     /// revolutions the periodicity test compares): the tone is the periodic part of the loads, and
-    /// a hover wake is aperiodic beyond a few revolutions of age [-].
+    /// a hover wake is aperiodic beyond a few revolutions of age. A periodic stop waits until this
+    /// many revolutions have had the full wake [-].
     pub load_revolutions: usize,
     /// Converged when every rotor's revolution-mean thrust changes by less than this fraction
     /// between the last two revolutions, once the wake has reached its full length (default 0.01).
