@@ -931,7 +931,7 @@ components:
           type: string
           description: |-
             `periodic` (converged), `budget` (the revolutions were spent first) or `stopped` (a cancel
-            stopped it between revolutions: the loads are the last revolution simulated).
+            stopped it between revolutions: the loads are those of the last revolutions simulated).
         revolutions:
           type: integer
           description: Revolutions simulated [-].
