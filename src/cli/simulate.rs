@@ -237,7 +237,12 @@ pub fn run(args: SimulateArgs) -> Result<(), Failure> {
             rotor
         })
         .collect();
-    let warnings: Vec<String> = outcome.warnings.iter().map(VortexWarning::to_string).collect();
+    let mut warnings: Vec<String> = outcome.warnings.iter().map(VortexWarning::to_string).collect();
+    if let Some((config, _, _)) = &isolated {
+        for (k, loads) in config.loads.iter().enumerate() {
+            warnings.extend(loads.warnings.iter().map(|w| format!("rotor {} alone: {w}", k + 1)));
+        }
+    }
     let mut summary = serde_json::json!({
         "case": case.name,
         "phases_deg": wrapped_deg(&phases, fast.blades()),

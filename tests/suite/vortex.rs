@@ -196,6 +196,8 @@ fn simulate_command_writes_every_output() {
     assert!(
         arcs.starts_with("x_m,y_m,z_m,full_oaspl_db,fast_oaspl_db,difference_db,isolated_oaspl_db,interaction_db\n")
     );
+    let warnings = summary["warnings"].as_array().unwrap();
+    assert!(warnings.iter().any(|w| w.as_str().unwrap().starts_with("rotor 1 alone: loads not periodic after 3")));
     let thrust = |key: &str| summary["rotors"][0][key].as_f64().unwrap();
     assert!((thrust("thrust_isolated_n") / thrust("thrust_full_n") - 1.0).abs() < 1e-5);
     for line in arcs.lines().skip(1) {
