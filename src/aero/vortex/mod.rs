@@ -18,8 +18,8 @@
 //! The simulation is impulsively started and marched until the per-revolution mean thrust of every
 //! rotor is periodic (`VortexOptions::periodicity_tolerance`) or a revolution budget is spent; the
 //! phase-locked mean of the last revolutions (`load_revolutions`) becomes the `BladeLoads` the
-//! acoustic solver takes, so the FW-H path is the same as for the fast model. A `Simulation` keeps its wake and can continue with new phases or
-//! collectives (restart from a converged wake).
+//! acoustic solver takes, so the FW-H path is the same as for the fast model. A `Simulation` keeps
+//! its wake and can continue with new phases or collectives (restart from a converged wake).
 //!
 //! Frame: the body frame moving with the vehicle (x nose, y left, z up), all rotor axes along +z;
 //! the air streams past at −V (hub velocity of `OperatingPoint`).
