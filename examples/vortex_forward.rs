@@ -1,7 +1,7 @@
 //! Full simulation vs fast model in forward flight: per-rotor thrust and induced inflow, the inflow
 //! of the rear rotors against an isolated rotor, and the ground sector mean of both models.
 //!
-//! `cargo run --release --example vortex_forward -- hexa_forward 0,-18,-57,54,-43,58 [STEP_DEG] [SECTOR] [SPEED_M_S]`
+//! `cargo run --release --example vortex_forward -- hexa_forward 0,-18,-57,54,-43,58 [STEP_DEG] [SECTOR] [SPEED_M_S] [CORE_OVER_C75]`
 
 use rotorphase::acoustics::{ObserverGrid, Sector};
 use rotorphase::aero::vortex::{RotorResult, Simulation, VortexOptions};
@@ -33,8 +33,12 @@ fn main() {
         Some(p) => p.split(',').map(|v| v.trim().parse::<f64>().expect("phase").to_radians()).collect(),
         None => vec![0.0; fast.rotors()],
     };
-    let options =
-        VortexOptions { step_deg: args.get(3).map_or(10.0, |s| s.parse().expect("step")), ..VortexOptions::default() };
+    let defaults = VortexOptions::default();
+    let options = VortexOptions {
+        step_deg: args.get(3).map_or(defaults.step_deg, |s| s.parse().expect("step")),
+        core_over_chord75: args.get(6).map_or(defaults.core_over_chord75, |s| s.parse().expect("core / c75")),
+        ..defaults
+    };
     let sector = Sector::named(args.get(4).map_or("front", String::as_str)).expect("sector");
     let start = Instant::now();
     let mut sim = simulate::simulation(&case, &trim, &phases, options).expect("set-up");
