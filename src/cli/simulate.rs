@@ -169,46 +169,28 @@ pub fn run(args: SimulateArgs) -> Result<(), Failure> {
         csv.push('\n');
     }
     write(if is_rig { "arcs_levels.csv" } else { "ground_footprint.csv" }, csv)?;
-    let map = |values: Vec<f64>, label: &str, diverging: bool| {
-        Heatmap::on_grid(ground.points_m.iter().map(|p| (p.x, p.y)), values, label, diverging)
-    };
-    let difference: Vec<f64> = cmp.full_db.iter().zip(&cmp.fast_db).map(|(a, b)| a - b).collect();
-    let outline = Overlay {
-        sectors: vec![SectorOutline {
-            centre_deg: sector.centre_deg,
-            half_width_deg: sector.half_width_deg,
-            radius_m: sector.radius_m,
-            label: args.sector.clone(),
-        }],
-        ..Overlay::default()
-    };
     if !is_rig {
-        write(
-            "ground_footprint.svg",
-            svg::contour_map(
-                &format!("{}: ground OASPL 150 m below, full simulation", case.name),
-                &map(cmp.full_db.clone(), "OASPL [dB]", false),
-                &outline,
-            ),
-        )?;
-        write(
-            "ground_difference.svg",
-            svg::contour_map(
-                &format!("{}: full simulation − fast model", case.name),
-                &map(difference, "ΔOASPL [dB]", true),
-                &outline,
-            ),
-        )?;
+        let outline = Overlay {
+            sectors: vec![SectorOutline {
+                centre_deg: sector.centre_deg,
+                half_width_deg: sector.half_width_deg,
+                radius_m: sector.radius_m,
+                label: args.sector.clone(),
+            }],
+            ..Overlay::default()
+        };
+        let ground_map = |file: &str, title: &str, values: Vec<f64>, label: &str, diverging: bool| {
+            let map = Heatmap::on_grid(ground.points_m.iter().map(|p| (p.x, p.y)), values, label, diverging);
+            write(file, svg::contour_map(&format!("{}: {title}", case.name), &map, &outline))
+        };
+        let minus = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| x - y).collect::<Vec<f64>>();
+        let full_title = "ground OASPL 150 m below, full simulation";
+        ground_map("ground_footprint.svg", full_title, cmp.full_db.clone(), "OASPL [dB]", false)?;
+        let difference = minus(&cmp.full_db, &cmp.fast_db);
+        ground_map("ground_difference.svg", "full simulation − fast model", difference, "ΔOASPL [dB]", true)?;
         if let Some((_, levels, _)) = &isolated {
-            let interaction = cmp.full_db.iter().zip(levels).map(|(a, b)| a - b).collect();
-            write(
-                "ground_interaction.svg",
-                svg::contour_map(
-                    &format!("{}: full simulation − isolated free-wake rotors (interaction)", case.name),
-                    &map(interaction, "ΔOASPL [dB]", true),
-                    &outline,
-                ),
-            )?;
+            let title = "full simulation − isolated free-wake rotors (interaction)";
+            ground_map("ground_interaction.svg", title, minus(&cmp.full_db, levels), "ΔOASPL [dB]", true)?;
         }
     }
 
