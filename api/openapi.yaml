@@ -900,6 +900,12 @@ components:
           type: array
           items:
             $ref: '#/components/schemas/Metrics'
+    FastRotorModel:
+      type: string
+      description: The single-rotor solutions the fast model superposes.
+      enum:
+      - bemt
+      - vortex
     FullConfirmation:
       type: object
       description: The full simulation behind a confirmation.
@@ -974,7 +980,8 @@ components:
             Sector mean OASPL of every rotor simulated alone (its own free wake, the trim state's
             collective and interference inflow) and superposed at the best phases, null when a cancel
             stopped the confirm [dB]. Full minus this is the interaction of rotors and wakes alone, the
-            comparison the thesis made; full minus fast adds the rotor model.
+            comparison the thesis made; full minus fast adds the rotor model. With the `vortex` rotor
+            model the fast model is this superposition, and this is its value.
         interaction_db:
           type:
           - number
@@ -1148,6 +1155,13 @@ components:
           description: 'With `case`/`case_toml`: BPF harmonics kept, 1 to 40 (default 20).'
           maximum: 40
           minimum: 1
+        rotor_model:
+          oneOf:
+          - $ref: '#/components/schemas/FastRotorModel'
+            description: |-
+              With `case`/`case_toml`: the single-rotor model of the solution, `bemt` (default) or
+              `vortex` (as for `POST /v1/solutions`).
+          - type: 'null'
         grid:
           type:
           - string
@@ -1360,6 +1374,7 @@ components:
       - sector
       - sector_observers
       - method
+      - rotor_model
       - seed
       - budget
       - best_phases_deg
@@ -1382,6 +1397,9 @@ components:
           minimum: 0
         method:
           type: string
+        rotor_model:
+          $ref: '#/components/schemas/FastRotorModel'
+          description: The single-rotor solutions the fast model (the optimiser's objective) superposes.
         seed:
           type: integer
           format: int64
@@ -1527,6 +1545,14 @@ components:
           description: BPF harmonics kept, 1 to 40 (default 20).
           maximum: 40
           minimum: 1
+        rotor_model:
+          oneOf:
+          - $ref: '#/components/schemas/FastRotorModel'
+            description: |-
+              Single-rotor solutions the fast model superposes: `bemt` (default; blade elements, seconds
+              for a build) or `vortex` (every rotor simulated alone with its free wake at the default
+              vortex options, the thesis' isolated-rotor UPM solutions; a minute or more per build).
+          - type: 'null'
       additionalProperties: false
     SolutionStatus:
       type: string

@@ -181,6 +181,55 @@ pub fn solve(case: &Case) -> Result<(Configuration, TrimResult), PipelineError> 
     Ok(Configuration::from_case(case, &Bemt { options: case.model })?)
 }
 
+/// The single-rotor solutions the fast model superposes.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize, utoipa::ToSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum FastRotorModel {
+    /// Blade elements with Pitt–Peters inflow and the interference inflow model (`aero::bemt`):
+    /// milliseconds per rotor.
+    #[default]
+    Bemt,
+    /// Every rotor simulated alone with its own free wake (`aero::vortex` with the confirm's
+    /// options) at the trim state's collective and interference inflow: the thesis' fast model
+    /// (isolated-rotor UPM solutions superposed). Seconds to a minute per rotor; the full confirm
+    /// then differs from it by the interaction of rotors and wakes alone.
+    Vortex,
+}
+
+impl FastRotorModel {
+    pub fn name(self) -> &'static str {
+        match self {
+            FastRotorModel::Bemt => "bemt",
+            FastRotorModel::Vortex => "vortex",
+        }
+    }
+
+    /// `bemt` or `vortex`.
+    pub fn parse(text: &str) -> Option<FastRotorModel> {
+        match text {
+            "bemt" => Some(FastRotorModel::Bemt),
+            "vortex" => Some(FastRotorModel::Vortex),
+            _ => None,
+        }
+    }
+
+    /// The fast configuration on this model: `bemt` is `config` itself (from `solve`), `vortex`
+    /// replaces its loads by those of every rotor simulated alone with `options` (the trim state
+    /// stays the blade-element trim's).
+    pub fn configuration(
+        self,
+        case: &Case,
+        config: &Configuration,
+        trim: &TrimResult,
+        options: VortexOptions,
+    ) -> Result<Configuration, PipelineError> {
+        match self {
+            FastRotorModel::Bemt => Ok(config.clone()),
+            FastRotorModel::Vortex => Ok(simulate::isolated_configuration(case, config, trim, options)?),
+        }
+    }
+}
+
 /// A configuration's rotor fields on one grid and their evaluator.
 #[derive(Debug, Clone)]
 pub struct SolvedGrid {
@@ -526,6 +575,16 @@ pub struct Subject<'a> {
     pub case: &'a Case,
     pub trim: &'a TrimResult,
     pub config: &'a Configuration,
+    /// `Some(options)` when `config`'s loads are the isolated free-wake rotors simulated with
+    /// these options (`FastRotorModel::Vortex`); a full confirm with the same options then does
+    /// not simulate them again. `None`: blade elements.
+    pub fast_vortex: Option<VortexOptions>,
+}
+
+impl Subject<'_> {
+    pub fn rotor_model(&self) -> FastRotorModel {
+        if self.fast_vortex.is_some() { FastRotorModel::Vortex } else { FastRotorModel::Bemt }
+    }
 }
 
 /// The optimisation result (field names are a contract of `rotorphase optimise --json` and of the
@@ -538,6 +597,8 @@ pub struct OptimiseReport {
     pub sector_observers: usize,
     #[schema(value_type = String)]
     pub method: Method,
+    /// The single-rotor solutions the fast model (the optimiser's objective) superposes.
+    pub rotor_model: FastRotorModel,
     pub seed: u64,
     pub budget: usize,
     /// One per rotor, rotor 1 = 0, wrapped to [−180°/B, 180°/B).
@@ -634,7 +695,8 @@ pub struct FullConfirmation {
     /// Sector mean OASPL of every rotor simulated alone (its own free wake, the trim state's
     /// collective and interference inflow) and superposed at the best phases, null when a cancel
     /// stopped the confirm [dB]. Full minus this is the interaction of rotors and wakes alone, the
-    /// comparison the thesis made; full minus fast adds the rotor model.
+    /// comparison the thesis made; full minus fast adds the rotor model. With the `vortex` rotor
+    /// model the fast model is this superposition, and this is its value.
     pub isolated_sector_mean_oaspl_db: Option<f64>,
     /// Full minus isolated sector mean: the interaction alone [dB].
     pub interaction_db: Option<f64>,
@@ -705,6 +767,8 @@ fn confirm_full(
     let stopped = matches!(outcome.termination, vortex::Termination::Stopped { .. });
     let isolated = if stopped {
         None
+    } else if subject.fast_vortex == Some(options) {
+        Some(fast_db)
     } else {
         let isolated = simulate::isolated_configuration(subject.case, subject.config, subject.trim, options)?;
         Some(simulate::levels(&isolated, &solved.grid, indices, phases_rad, solved.options)?.1)
@@ -967,6 +1031,7 @@ pub fn optimise(
         sector: sector_name.to_string(),
         sector_observers: indices.len(),
         method: settings.method,
+        rotor_model: subject.rotor_model(),
         seed: settings.seed,
         budget,
         best_phases_deg: wrap(&best_full),

@@ -1,12 +1,15 @@
-//! `rotorphase optimise CASE --sector S [--method M] [--budget N] [--seed K] [--phase-error-deg σ]`:
-//! the phase vector minimising the sector mean OASPL, by the optimisers of `rotorphase::optim`.
+//! `rotorphase optimise CASE --sector S [--method M] [--budget N] [--seed K] [--phase-error-deg σ]
+//! [--rotor-model bemt|vortex] [--confirm …]`: the phase vector minimising the sector mean OASPL, by
+//! the optimisers of `rotorphase::optim`.
 
 use super::{Failure, common};
 use anyhow::Context;
 use rotorphase::acoustics::Sector;
 use rotorphase::optim::{Event, Method};
 use rotorphase::phasing::{FieldCache, FieldOptions};
-use rotorphase::pipeline::{self, ConfirmModel, ConfirmProgress, ConfirmSettings, Hooks, OptimiseSettings, Subject};
+use rotorphase::pipeline::{
+    self, ConfirmModel, ConfirmProgress, ConfirmSettings, FastRotorModel, Hooks, OptimiseSettings, Subject,
+};
 use rotorphase::pipeline::{FullConfirmation, GridSpec, SolvedGrid};
 use rotorphase::report::svg::{self, Heatmap, Overlay, SectorOutline};
 use std::io::Write;
@@ -44,6 +47,11 @@ pub struct OptimiseArgs {
     /// BPF harmonics kept
     #[arg(long, default_value_t = 20)]
     pub bpf_harmonics: usize,
+    /// Single-rotor solutions the fast model superposes: bemt (blade elements, milliseconds) or
+    /// vortex (every rotor simulated alone with its free wake at the confirm's step and sections, as
+    /// the thesis superposed isolated UPM rotors; a minute or so). The trim stays the blade-element one
+    #[arg(long, default_value = "bemt")]
+    pub rotor_model: String,
     /// Re-evaluate the best phases with the confirm model (default the full simulation: minutes)
     #[arg(long)]
     pub confirm: bool,
@@ -70,6 +78,8 @@ pub struct OptimiseArgs {
 }
 
 pub fn run(args: OptimiseArgs) -> Result<(), Failure> {
+    let rotor_model = FastRotorModel::parse(&args.rotor_model)
+        .ok_or_else(|| Failure::bad_input(format!("--rotor-model {}: expected bemt or vortex", args.rotor_model)))?;
     let method = Method::parse(&args.method).ok_or_else(|| {
         let names: Vec<&str> = Method::ALL.iter().map(|m| m.name()).collect();
         Failure::bad_input(format!("--method {}: expected one of {}", args.method, names.join(", ")))
@@ -98,7 +108,16 @@ pub fn run(args: OptimiseArgs) -> Result<(), Failure> {
     if args.confirm_map.is_some() && !matches!(spec, GridSpec::Ground { .. }) {
         return Err(Failure::bad_input("--confirm-map: a map of the ground grid only"));
     }
-    let (config, trim) = common::configuration(&case)?;
+    let (bemt, trim) = common::configuration(&case)?;
+    let vortex_options = confirm.unwrap_or_default().vortex_options();
+    vortex_options.validate(bemt.blades()).map_err(|e| Failure::bad_input(format!("--confirm-*: {e}")))?;
+    let config = {
+        let bar = common::progress(args.json, "isolated free-wake rotors");
+        let config =
+            rotor_model.configuration(&case, &bemt, &trim, vortex_options).map_err(common::pipeline_failure)?;
+        bar.finish_and_clear();
+        config
+    };
     let options = FieldOptions::for_harmonics(args.bpf_harmonics, config.blades());
     let solved = common::solved_grid(&config, spec, options, &FieldCache::default(), args.json)?;
     let settings = OptimiseSettings {
@@ -142,7 +161,13 @@ pub fn run(args: OptimiseArgs) -> Result<(), Failure> {
         on_progress: &mut on_progress,
         on_confirm: &mut on_confirm,
     };
-    let subject = Subject { name: &case.name, case: &case, trim: &trim, config: &config };
+    let subject = Subject {
+        name: &case.name,
+        case: &case,
+        trim: &trim,
+        config: &config,
+        fast_vortex: (rotor_model == FastRotorModel::Vortex).then_some(vortex_options),
+    };
     let report =
         pipeline::optimise(&subject, &solved, &args.sector, &settings, &mut hooks).map_err(common::pipeline_failure)?;
     bar.finish_and_clear();
@@ -163,8 +188,13 @@ pub fn run(args: OptimiseArgs) -> Result<(), Failure> {
     let r = &report;
     let mut lines = vec![
         format!(
-            "case {}, sector {} ({} observers), method {}, seed {}",
-            r.case, r.sector, r.sector_observers, args.method, r.seed
+            "case {}, sector {} ({} observers), method {}, seed {}, rotor model {}",
+            r.case,
+            r.sector,
+            r.sector_observers,
+            args.method,
+            r.seed,
+            r.rotor_model.name()
         ),
         format!("{:<8} {:>12}", "rotor", "phase [deg]"),
     ];

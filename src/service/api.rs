@@ -9,7 +9,8 @@ use super::{AppState, timeout_layer};
 use crate::case::{shipped, vehicle::Case, vehicle::CaseKind};
 use crate::optim::Method;
 use crate::pipeline::{
-    self, ConfirmModel, ConfirmProgress, ConfirmSettings, EvaluationDetail, GridSpec, Metrics, OptimiseReport,
+    self, ConfirmModel, ConfirmProgress, ConfirmSettings, EvaluationDetail, FastRotorModel, GridSpec, Metrics,
+    OptimiseReport,
 };
 use axum::extract::State;
 use axum::http::{HeaderMap, HeaderValue, StatusCode, header};
@@ -152,20 +153,31 @@ pub struct SolutionRequest {
     /// BPF harmonics kept, 1 to 40 (default 20).
     #[schema(minimum = 1, maximum = 40)]
     pub bpf_harmonics: Option<u32>,
+    /// Single-rotor solutions the fast model superposes: `bemt` (default; blade elements, seconds
+    /// for a build) or `vortex` (every rotor simulated alone with its free wake at the default
+    /// vortex options, the thesis' isolated-rotor UPM solutions; a minute or more per build).
+    pub rotor_model: Option<FastRotorModel>,
 }
 
 impl SolutionRequest {
     fn spec(&self) -> Result<SolutionSpec, AppError> {
         let grids = self.grids.clone().unwrap_or_else(|| vec![GridSpec::GROUND]);
         let harmonics = self.bpf_harmonics.unwrap_or(20) as usize;
+        let rotor_model = self.rotor_model.unwrap_or_default();
         match (&self.case, &self.case_toml) {
-            (Some(name), None) => SolutionSpec::shipped(name, grids, harmonics).ok_or_else(|| {
+            (Some(name), None) => SolutionSpec::shipped(name, grids, harmonics, rotor_model).ok_or_else(|| {
                 let names: Vec<&str> = shipped::CASES.iter().map(|(n, _)| *n).collect();
                 AppError::validation(format!("case `{name}` is not a shipped case ({})", names.join(", ")))
             }),
             (None, Some(toml)) => {
                 let case = Case::parse(toml, "case_toml").map_err(|e| AppError::validation(e.to_string()))?;
-                Ok(SolutionSpec { case_name: case.name, case_toml: toml.clone(), grids, bpf_harmonics: harmonics })
+                Ok(SolutionSpec {
+                    case_name: case.name,
+                    case_toml: toml.clone(),
+                    grids,
+                    bpf_harmonics: harmonics,
+                    rotor_model,
+                })
             }
             _ => Err(AppError::validation("give exactly one of `case` and `case_toml`")),
         }
@@ -306,6 +318,9 @@ pub struct JobRequest {
     /// With `case`/`case_toml`: BPF harmonics kept, 1 to 40 (default 20).
     #[schema(minimum = 1, maximum = 40)]
     pub bpf_harmonics: Option<u32>,
+    /// With `case`/`case_toml`: the single-rotor model of the solution, `bemt` (default) or
+    /// `vortex` (as for `POST /v1/solutions`).
+    pub rotor_model: Option<FastRotorModel>,
     /// The grid of the objective, `ground` or `hemisphere` (default: the solution's first grid).
     pub grid: Option<String>,
     /// `front`, `port`, `starboard` or `custom:CENTRE_DEG:HALF_WIDTH_DEG:RADIUS_M` (default front).
@@ -740,8 +755,10 @@ async fn job_spec(state: &AppState, request: &JobRequest) -> Result<(JobSpec, us
     }
     let solution_spec = match &request.solution_id {
         Some(id) => {
-            if request.grids.is_some() || request.bpf_harmonics.is_some() {
-                return Err(bad("`grids` and `bpf_harmonics` go with `case`/`case_toml`, not `solution_id`".into()));
+            if request.grids.is_some() || request.bpf_harmonics.is_some() || request.rotor_model.is_some() {
+                return Err(bad(
+                    "`grids`, `bpf_harmonics` and `rotor_model` go with `case`/`case_toml`, not `solution_id`".into(),
+                ));
             }
             let row = state.store.solution(id).await?.ok_or_else(|| bad(format!("solution {id} does not exist")))?;
             serde_json::from_str::<SolutionSpec>(&row.request).map_err(AppError::internal)?
@@ -751,6 +768,7 @@ async fn job_spec(state: &AppState, request: &JobRequest) -> Result<(JobSpec, us
             case_toml: request.case_toml.clone(),
             grids: request.grids.clone(),
             bpf_harmonics: request.bpf_harmonics,
+            rotor_model: request.rotor_model,
         }
         .spec()?,
     };

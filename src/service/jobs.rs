@@ -7,10 +7,12 @@
 
 use super::solutions::{SolutionError, Solutions};
 use super::store::{Finish, JobRow, JobState, Progress, Store, TrialRow};
+use crate::aero::vortex::VortexOptions;
 use crate::optim::{Method, Termination};
 use crate::phasing;
 use crate::pipeline::{
-    self, ConfirmModel, ConfirmProgress, ConfirmSettings, Hooks, OptimiseSettings, PipelineError, Subject, Trial,
+    self, ConfirmModel, ConfirmProgress, ConfirmSettings, FastRotorModel, Hooks, OptimiseSettings, PipelineError,
+    Subject, Trial,
 };
 use serde::{Deserialize, Serialize};
 use std::collections::HashMap;
@@ -291,6 +293,7 @@ impl Jobs {
                 case: &solution.case,
                 trim: &solution.trim,
                 config: &solution.config,
+                fast_vortex: (solution.rotor_model == FastRotorModel::Vortex).then(VortexOptions::default),
             };
             pipeline::optimise(&subject, grid, &spec.sector, &settings, &mut hooks)
         })

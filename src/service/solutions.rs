@@ -6,10 +6,11 @@ use super::Cpu;
 use super::store::{SolutionRow, SolutionStatus, Store, StoreError};
 use crate::acoustics::{Medium, ObserverGrid, Sector};
 use crate::aero::BladeLoads;
+use crate::aero::vortex::VortexOptions;
 use crate::case::{shipped, vehicle::Case};
 use crate::geometry::Hub;
 use crate::phasing::{Configuration, FieldCache, FieldOptions, PhaseEvaluator, Placement, RotorField};
-use crate::pipeline::{self, GridSpec, MODEL_VERSION, PipelineError, SolvedGrid};
+use crate::pipeline::{self, FastRotorModel, GridSpec, MODEL_VERSION, PipelineError, SolvedGrid};
 use crate::trim::TrimResult;
 use rustfft::num_complex::Complex64;
 use serde::{Deserialize, Serialize};
@@ -20,14 +21,17 @@ use std::num::NonZeroUsize;
 use std::path::PathBuf;
 use std::sync::{Arc, Mutex};
 
-/// What a solution is built from: the case (its TOML text), the grids and the kept harmonics.
-/// Stored with the solution, so a lost cache file can be rebuilt.
+/// What a solution is built from: the case (its TOML text), the grids, the kept harmonics and the
+/// single-rotor model. Stored with the solution, so a lost cache file can be rebuilt.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SolutionSpec {
     pub case_name: String,
     pub case_toml: String,
     pub grids: Vec<GridSpec>,
     pub bpf_harmonics: usize,
+    /// Absent in specs stored before the choice existed: blade elements.
+    #[serde(default)]
+    pub rotor_model: FastRotorModel,
 }
 
 impl SolutionSpec {
@@ -50,24 +54,34 @@ impl SolutionSpec {
         let mut grids = self.grids.clone();
         grids.sort_by_key(|g| g.name());
         // the validated case's debug form is canonical: no comments, key order or unit spellings
-        let canonical = serde_json::json!({
+        let mut canonical = serde_json::json!({
             "model": MODEL_VERSION,
             "case": format!("{case:?}"),
             "grids": grids,
             "bpf_harmonics": self.bpf_harmonics,
         });
+        // blade-element solutions keep the ids they had before the rotor model was a choice
+        if self.rotor_model != FastRotorModel::Bemt {
+            canonical["rotor_model"] = serde_json::json!(self.rotor_model);
+        }
         let digest = Sha256::digest(canonical.to_string().as_bytes());
         let id = digest.iter().take(16).map(|b| format!("{b:02x}")).collect();
         Ok((id, case))
     }
 
     /// A shipped case by name.
-    pub fn shipped(name: &str, grids: Vec<GridSpec>, bpf_harmonics: usize) -> Option<SolutionSpec> {
+    pub fn shipped(
+        name: &str,
+        grids: Vec<GridSpec>,
+        bpf_harmonics: usize,
+        rotor_model: FastRotorModel,
+    ) -> Option<SolutionSpec> {
         shipped::CASES.iter().find(|(n, _)| *n == name).map(|(n, text)| SolutionSpec {
             case_name: n.to_string(),
             case_toml: text.to_string(),
             grids,
             bpf_harmonics,
+            rotor_model,
         })
     }
 }
@@ -81,6 +95,8 @@ pub struct Solution {
     pub case: Case,
     pub config: Configuration,
     pub trim: TrimResult,
+    /// The single-rotor solutions of `config`'s loads (`vortex`: `VortexOptions::default()`).
+    pub rotor_model: FastRotorModel,
     pub options: FieldOptions,
     /// Field data is dropped once the evaluators hold it.
     pub grids: Vec<SolvedGrid>,
@@ -147,14 +163,15 @@ impl Solution {
                 "converged": self.trim.converged,
                 "warnings": self.trim.warnings.iter().map(|w| w.to_string()).collect::<Vec<_>>(),
             },
-            "rotors": self.config.loads.iter().zip(&s.rotor_loads).enumerate().map(|(k, (l, h))| serde_json::json!({
+            // the loads the fields were built from (with `vortex`, the isolated free-wake rotors)
+            "rotors": self.config.loads.iter().enumerate().map(|(k, l)| serde_json::json!({
                 "rotor": k + 1,
                 "rotation": l.rotation,
                 "blades": l.blade_count,
                 "rpm": l.omega_rad_s * 60.0 / std::f64::consts::TAU,
-                "thrust_n": h.thrust_n,
-                "torque_nm": h.torque_nm,
-                "power_w": h.power_w,
+                "thrust_n": l.hub.thrust_n,
+                "torque_nm": l.hub.torque_nm,
+                "power_w": l.hub.power_w,
                 "interference_inflow_m_s": s.interference_inflow_m_s.get(k),
                 "warnings": l.warnings.iter().map(|w| w.to_string()).collect::<Vec<_>>(),
             })).collect::<Vec<_>>(),
@@ -166,6 +183,7 @@ impl Solution {
             })).collect::<Vec<_>>(),
             "bpf_harmonics": self.options.bpf_harmonics,
             "samples_per_revolution": self.options.samples_per_revolution,
+            "rotor_model": self.rotor_model,
             "model": MODEL_VERSION,
         })
     }
@@ -174,7 +192,8 @@ impl Solution {
 /// Builds a solution from its spec (CPU-heavy: run it on the pool).
 fn build(id: &str, spec: &SolutionSpec) -> Result<Solution, PipelineError> {
     let (_, case) = spec.validate()?;
-    let (config, trim) = pipeline::solve(&case)?;
+    let (bemt, trim) = pipeline::solve(&case)?;
+    let config = spec.rotor_model.configuration(&case, &bemt, &trim, VortexOptions::default())?;
     let options = FieldOptions::for_harmonics(spec.bpf_harmonics, config.blades());
     let cache = FieldCache::default();
     let grids = spec
@@ -188,6 +207,7 @@ fn build(id: &str, spec: &SolutionSpec) -> Result<Solution, PipelineError> {
         case,
         config,
         trim,
+        rotor_model: spec.rotor_model,
         options,
         grids,
         sectors: Mutex::default(),
@@ -210,6 +230,8 @@ struct Header {
     density_kg_m3: f64,
     speed_of_sound_m_s: f64,
     trim: TrimResult,
+    #[serde(default)]
+    rotor_model: FastRotorModel,
     bpf_harmonics: usize,
     samples_per_revolution: usize,
     grids: Vec<GridHeader>,
@@ -245,6 +267,7 @@ fn encode(solution: &Solution) -> Vec<u8> {
         density_kg_m3: c.medium.density_kg_m3,
         speed_of_sound_m_s: c.medium.speed_of_sound_m_s,
         trim: solution.trim.clone(),
+        rotor_model: solution.rotor_model,
         bpf_harmonics: solution.options.bpf_harmonics,
         samples_per_revolution: solution.options.samples_per_revolution,
         grids: solution
@@ -336,6 +359,7 @@ fn decode(bytes: &[u8], case: Case) -> Result<Solution, String> {
         case,
         config,
         trim: h.trim,
+        rotor_model: h.rotor_model,
         options,
         grids,
         sectors: Mutex::default(),

@@ -2,13 +2,14 @@
 //! trials equals the uninterrupted run (bit for bit: same seed, same proposals), and a record the
 //! optimiser does not reproduce is evaluated afresh with a warning.
 
+use rotorphase::aero::vortex::VortexOptions;
 use rotorphase::case::shipped;
 use rotorphase::case::vehicle::Case;
 use rotorphase::optim::{Method, Termination};
 use rotorphase::phasing::{Configuration, FieldCache, FieldOptions};
 use rotorphase::pipeline::{
-    self, ConfirmModel, ConfirmProgress, ConfirmSettings, GridSpec, Hooks, OptimiseReport, OptimiseSettings,
-    SolvedGrid, Subject, Trial,
+    self, ConfirmModel, ConfirmProgress, ConfirmSettings, FastRotorModel, GridSpec, Hooks, OptimiseReport,
+    OptimiseSettings, SolvedGrid, Subject, Trial,
 };
 use rotorphase::simulate;
 use rotorphase::trim::TrimResult;
@@ -19,22 +20,38 @@ struct Quad {
     trim: TrimResult,
     config: Configuration,
     solved: SolvedGrid,
+    /// The options of the isolated free-wake rotors behind `config` (`None`: blade elements).
+    fast_vortex: Option<VortexOptions>,
 }
 
 impl Quad {
     fn subject(&self) -> Subject<'_> {
-        Subject { name: "quad_forward", case: &self.case, trim: &self.trim, config: &self.config }
+        Subject {
+            name: "quad_forward",
+            case: &self.case,
+            trim: &self.trim,
+            config: &self.config,
+            fast_vortex: self.fast_vortex,
+        }
     }
 }
 
 /// The quad on the ground plane at `spacing_m`.
 fn quad(spacing_m: f64) -> Quad {
+    quad_on(FastRotorModel::Bemt, VortexOptions::default(), spacing_m)
+}
+
+/// The quad's fast model on `model` (`vortex`: isolated rotors simulated with `options`), on the
+/// ground plane at `spacing_m`.
+fn quad_on(model: FastRotorModel, options: VortexOptions, spacing_m: f64) -> Quad {
     let case = shipped::case("quad_forward").unwrap().unwrap();
-    let (config, trim) = pipeline::solve(&case).unwrap();
-    let options = FieldOptions::for_harmonics(20, config.blades());
+    let (bemt, trim) = pipeline::solve(&case).unwrap();
+    let config = model.configuration(&case, &bemt, &trim, options).unwrap();
+    let field_options = FieldOptions::for_harmonics(20, config.blades());
     let grid = GridSpec::Ground { spacing_m };
-    let solved = SolvedGrid::build(&config, grid, options, &FieldCache::default(), &|_, _| {}).unwrap();
-    Quad { case, trim, config, solved }
+    let solved = SolvedGrid::build(&config, grid, field_options, &FieldCache::default(), &|_, _| {}).unwrap();
+    let fast_vortex = (model == FastRotorModel::Vortex).then_some(options);
+    Quad { case, trim, config, solved, fast_vortex }
 }
 
 /// Runs with `replay`, cancelling once `stop_after` trials are recorded; the report and the new
@@ -176,6 +193,45 @@ fn full_confirm_equals_an_independent_simulation() {
     close(full.isolated_sector_mean_oaspl_db.expect("isolated rotors"), alone, "isolated sector mean");
     close(full.interaction_db.expect("interaction"), cmp.full_sector_mean_db - alone, "interaction");
     assert!((alone - cmp.fast_sector_mean_db).abs() > 1e-3, "isolated free-wake rotors equal the fast model");
+}
+
+/// The thesis' procedure: the fast model on isolated free-wake rotors. Its loads are those of
+/// `simulate::isolated_configuration` (bit for bit) and not the blade elements'; the report says
+/// `vortex`; a full confirm with the same options takes the fast model as the isolated rotors
+/// (equal to 1e-9 dB, no second simulation) so the difference is the interaction alone, and
+/// confirms the same full simulation as with blade elements (1e-9 dB: the full loads do not depend
+/// on the fast model's); with other options the isolated rotors are simulated again.
+#[test]
+fn vortex_rotor_model_superposes_isolated_free_wakes() {
+    let settings = quick_confirm(ConfirmModel::Full);
+    let options = settings.vortex_options();
+    let bemt = quad(50.0);
+    let quad = quad_on(FastRotorModel::Vortex, options, 50.0);
+    let isolated = simulate::isolated_configuration(&quad.case, &bemt.config, &quad.trim, options).unwrap();
+    // Debug forms: a budget warning's change may be NaN, which `==` never equals
+    assert_eq!(format!("{:?}", quad.config.loads), format!("{:?}", isolated.loads));
+    assert_ne!(quad.config.loads, bemt.config.loads);
+
+    let report = confirmed(&quad, settings);
+    assert_eq!(report.rotor_model, FastRotorModel::Vortex);
+    let c = report.confirmation.as_ref().expect("a confirmation");
+    let full = c.full.as_ref().expect("the full model's block");
+    let close = |a: f64, b: f64, what: &str| assert!((a - b).abs() <= 1e-9, "{what}: {a} vs {b}");
+    close(full.isolated_sector_mean_oaspl_db.expect("isolated rotors"), c.fast_sector_mean_oaspl_db, "isolated");
+    close(full.interaction_db.expect("interaction"), c.difference_db, "interaction = confirmed − fast");
+    let phases: Vec<f64> = report.best_phases_deg.iter().map(|p| p.to_radians()).collect();
+    let mut sim = simulate::simulation(&quad.case, &quad.trim, &phases, options).unwrap();
+    let full_config = simulate::full_configuration(&bemt.config, &sim.run(&|_, _| {}).unwrap()).unwrap();
+    let indices = pipeline::parse_sector("front").unwrap().select(&quad.solved.grid);
+    let (_, full_db) =
+        simulate::levels(&full_config, &quad.solved.grid, &indices, &phases, quad.solved.options).unwrap();
+    close(c.confirmed_sector_mean_oaspl_db, full_db, "confirmed = the full simulation");
+
+    let other = ConfirmSettings { step_deg: 20.0, ..settings };
+    let report = confirmed(&quad, other);
+    let c = report.confirmation.as_ref().expect("a confirmation");
+    let alone = c.full.as_ref().and_then(|f| f.isolated_sector_mean_oaspl_db).expect("isolated rotors");
+    assert!((alone - c.fast_sector_mean_oaspl_db).abs() > 1e-3, "other options, same isolated rotors: {alone}");
 }
 
 /// A cancel raised during the full confirm stops it after the revolution in progress: the search's

@@ -461,6 +461,8 @@ async fn jobs_contract_and_error_paths() {
         ("/v1/jobs", json!({"solution_id": solution, "confirm_revolutions": 0})),
         ("/v1/jobs", json!({"solution_id": solution, "confirm": false, "confirm_model": "direct"})),
         ("/v1/jobs", json!({"solution_id": solution, "confirm_sections": "many"})),
+        ("/v1/jobs", json!({"solution_id": solution, "rotor_model": "vortex"})),
+        ("/v1/solutions", json!({"case": "quad_forward", "rotor_model": "panel"})),
     ];
     for (path, body) in invalid {
         let (status, headers, problem) = Server::send(server.post(path).json(&body)).await;
@@ -469,6 +471,25 @@ async fn jobs_contract_and_error_paths() {
     }
     let (_, page) = server.get("/v1/jobs").await;
     assert_eq!(page["jobs"].as_array().unwrap().len(), 3, "rejected submissions left no job");
+
+    // the rotor model: `bemt` is the default (the same solution), `vortex` another solution whose
+    // rotors are the isolated free-wake ones (a hovering rig rotor: within 10 % of blade elements,
+    // the acceptance of `aero::vortex`, but not equal)
+    let quad = |model: &str| json!({"case": "quad_forward", "grids": [{"kind": "ground", "spacing_m": 20.0}], "rotor_model": model});
+    let (_, _, view) = Server::send(server.post("/v1/solutions").json(&quad("bemt"))).await;
+    assert_eq!(view["id"].as_str(), Some(solution.as_str()));
+    let rig = |model: &str| json!({"case": "nasa_single", "grids": [{"kind": "hemisphere", "step_deg": 45.0}], "rotor_model": model});
+    let mut thrust = Vec::new();
+    for model in ["bemt", "vortex"] {
+        let (status, _, view) = Server::send(server.post("/v1/solutions").json(&rig(model))).await;
+        assert!(status == StatusCode::ACCEPTED || status == StatusCode::OK, "{status} {view}");
+        let id = view["id"].as_str().unwrap().to_string();
+        let view = server.until(&format!("/v1/solutions/{id}"), |v| v["status"] == "ready").await;
+        assert_eq!(view["summary"]["rotor_model"], model, "{view}");
+        thrust.push(view["summary"]["rotors"][0]["thrust_n"].as_f64().unwrap());
+    }
+    let ratio = thrust[1] / thrust[0];
+    assert!((ratio - 1.0).abs() < 0.1 && (ratio - 1.0).abs() > 1e-4, "vortex/bemt thrust {thrust:?}");
     server.kill();
 }
 
