@@ -286,11 +286,20 @@ async fn durability_across_kill_and_restart() {
         })
         .await;
     // an open event stream must not hold the graceful stop: the server ends it and exits 0
-    let events = server.http.get(server.url(&format!("/v1/jobs/{job}/events"))).send().await.unwrap();
+    let mut events = server.http.get(server.url(&format!("/v1/jobs/{job}/events"))).send().await.unwrap();
     assert_eq!(events.status(), StatusCode::OK);
+    // the first event is written when the body is first polled: read it before the stop, which
+    // would otherwise race it (and re-queue the job first)
+    let mut text = String::new();
+    while !text.contains("\n\n") {
+        let chunk = events.chunk().await.unwrap().expect("the first event before the stream ends");
+        text.push_str(&String::from_utf8_lossy(&chunk));
+    }
     let status = server.terminate();
     assert!(status.success(), "graceful stop: {status}");
-    let text = events.text().await.unwrap();
+    while let Some(chunk) = events.chunk().await.unwrap() {
+        text.push_str(&String::from_utf8_lossy(&chunk));
+    }
     assert!(text.contains("event: job") && text.contains("\"state\":\"running\""), "{text}");
 
     let server = Server::start(&dir, &[], None);
