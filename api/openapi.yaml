@@ -920,6 +920,8 @@ components:
       - sector_difference_min_db
       - sector_difference_max_db
       - sector_difference_mean_db
+      - baseline_sector_mean_oaspl_db
+      - reduction_db
       properties:
         sections:
           type: integer
@@ -988,6 +990,17 @@ components:
           - 'null'
           format: double
           description: 'Full minus isolated sector mean: the interaction alone [dB].'
+        baseline_sector_mean_oaspl_db:
+          type: number
+          format: double
+          description: |-
+            The full model's unsynchronised sector mean: per observer the incoherent sum of the
+            simulated rotors' mean squares (the thesis' estimate of the unsynchronised vehicle from the
+            same simulation) [dB].
+        reduction_db:
+          type: number
+          format: double
+          description: 'Its baseline minus its value at the best phases: the reduction the full model confirms [dB].'
     GridMetrics:
       type: object
       required:

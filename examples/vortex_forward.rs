@@ -1,7 +1,7 @@
 //! Full simulation vs fast model in forward flight: per-rotor thrust and induced inflow, the inflow
 //! of the rear rotors against an isolated rotor, and the ground sector mean of both models.
 //!
-//! `cargo run --release --example vortex_forward -- hexa_forward 0,-18,-57,54,-43,58 [STEP_DEG] [SECTOR] [SPEED_M_S] [CORE_OVER_C75]`
+//! `cargo run --release --example vortex_forward -- hexa_forward 0,-18,-57,54,-43,58 [STEP_DEG] [SECTOR] [SPEED_M_S] [CORE_OVER_C75] [NEAR_WAKE_DEG]`
 
 use rotorphase::acoustics::{ObserverGrid, Sector};
 use rotorphase::aero::vortex::{RotorResult, Simulation, VortexOptions};
@@ -37,6 +37,7 @@ fn main() {
     let options = VortexOptions {
         step_deg: args.get(3).map_or(defaults.step_deg, |s| s.parse().expect("step")),
         core_over_chord75: args.get(6).map_or(defaults.core_over_chord75, |s| s.parse().expect("core / c75")),
+        near_wake_deg: args.get(7).map_or(defaults.near_wake_deg, |s| s.parse().expect("near wake [deg]")),
         ..defaults
     };
     let sector = Sector::named(args.get(4).map_or("front", String::as_str)).expect("sector");

@@ -700,6 +700,12 @@ pub struct FullConfirmation {
     pub isolated_sector_mean_oaspl_db: Option<f64>,
     /// Full minus isolated sector mean: the interaction alone [dB].
     pub interaction_db: Option<f64>,
+    /// The full model's unsynchronised sector mean: per observer the incoherent sum of the
+    /// simulated rotors' mean squares (the thesis' estimate of the unsynchronised vehicle from the
+    /// same simulation) [dB].
+    pub baseline_sector_mean_oaspl_db: f64,
+    /// Its baseline minus its value at the best phases: the reduction the full model confirms [dB].
+    pub reduction_db: f64,
 }
 
 impl Confirmation {
@@ -761,7 +767,8 @@ fn confirm_full(
         .map_err(SimulateError::from)?;
     let full = simulate::full_configuration(subject.config, &outcome)?;
     let fast_map = solved.evaluator.levels_db(phases_rad, Weighting::Flat)?;
-    let (full_map, full_db) = simulate::levels(&full, &solved.grid, indices, phases_rad, solved.options)?;
+    let full_levels = simulate::levels(&full, &solved.grid, indices, phases_rad, solved.options)?;
+    let (full_map, full_db) = (&full_levels.map_db, full_levels.sector_mean_db);
     let difference: Vec<f64> = full_map.iter().zip(&fast_map).map(|(a, b)| a - b).collect();
     let in_sector: Vec<f64> = indices.iter().map(|&i| difference[i]).collect();
     let stopped = matches!(outcome.termination, vortex::Termination::Stopped { .. });
@@ -771,7 +778,7 @@ fn confirm_full(
         Some(fast_db)
     } else {
         let isolated = simulate::isolated_configuration(subject.case, subject.config, subject.trim, options)?;
-        Some(simulate::levels(&isolated, &solved.grid, indices, phases_rad, solved.options)?.1)
+        Some(simulate::levels(&isolated, &solved.grid, indices, phases_rad, solved.options)?.sector_mean_db)
     };
     let (reason, revolutions, change) = match outcome.termination {
         vortex::Termination::Periodic { revolutions, change } => ("periodic", revolutions, change),
@@ -801,6 +808,8 @@ fn confirm_full(
             difference_map_db: difference,
             isolated_sector_mean_oaspl_db: isolated,
             interaction_db: isolated.map(|i| full_db - i),
+            baseline_sector_mean_oaspl_db: full_levels.sector_baseline_db,
+            reduction_db: full_levels.sector_baseline_db - full_db,
         }),
     })
 }

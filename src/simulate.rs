@@ -85,24 +85,38 @@ pub struct Comparison {
     pub full_sector_mean_db: f64,
 }
 
-/// OASPL at every observer of `grid` and the mean over the observers `indices` (NaN for none) of
-/// `config` at `phases_rad` [dB].
+/// One configuration's levels on a grid at one phase vector.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Levels {
+    /// OASPL at every observer of the grid [dB].
+    pub map_db: Vec<f64>,
+    /// Mean OASPL over the sector's observers (NaN for none) [dB].
+    pub sector_mean_db: f64,
+    /// The same mean unsynchronised: per observer the incoherent sum of the rotors' mean squares
+    /// (NaN for none) [dB].
+    pub sector_baseline_db: f64,
+}
+
+/// The levels of `config` at `phases_rad` on `grid`, sector means over the observers `indices`.
 pub fn levels(
     config: &Configuration,
     grid: &ObserverGrid,
     indices: &[usize],
     phases_rad: &[f64],
     options: FieldOptions,
-) -> Result<(Vec<f64>, f64), SimulateError> {
+) -> Result<Levels, SimulateError> {
     let fields = config.fields(grid, options, &FieldCache::default(), &|_, _| {})?;
     let evaluator = PhaseEvaluator::new(&fields)?;
-    let levels = evaluator.levels_db(phases_rad, Weighting::Flat)?;
-    let mean = if indices.is_empty() {
-        f64::NAN
-    } else {
-        evaluator.restrict(indices).mean_level_db(phases_rad, &mut Scratch::default())?
-    };
-    Ok((levels, mean))
+    let map_db = evaluator.levels_db(phases_rad, Weighting::Flat)?;
+    if indices.is_empty() {
+        return Ok(Levels { map_db, sector_mean_db: f64::NAN, sector_baseline_db: f64::NAN });
+    }
+    let sector = evaluator.restrict(indices);
+    Ok(Levels {
+        map_db,
+        sector_mean_db: sector.mean_level_db(phases_rad, &mut Scratch::default())?,
+        sector_baseline_db: sector.baseline_mean_level_db(),
+    })
 }
 
 /// Phase-shifted levels of `fast` and `full` on `grid` at `phases_rad`; sector means over `sector`.
@@ -124,7 +138,12 @@ pub fn compare(
             indices
         }
     };
-    let (fast_db, fast_sector_mean_db) = levels(fast, grid, &indices, phases_rad, options)?;
-    let (full_db, full_sector_mean_db) = levels(full, grid, &indices, phases_rad, options)?;
-    Ok(Comparison { fast_db, full_db, fast_sector_mean_db, full_sector_mean_db })
+    let (fast, full) =
+        (levels(fast, grid, &indices, phases_rad, options)?, levels(full, grid, &indices, phases_rad, options)?);
+    Ok(Comparison {
+        fast_db: fast.map_db,
+        full_db: full.map_db,
+        fast_sector_mean_db: fast.sector_mean_db,
+        full_sector_mean_db: full.sector_mean_db,
+    })
 }

@@ -233,6 +233,10 @@ pub fn run(args: OptimiseArgs) -> Result<(), Failure> {
                 f.sector_difference_max_db,
                 f.sector_difference_mean_db
             ));
+            lines.push(format!(
+                "full, unsynchronised   {:.2} dB (reduction {:.2} dB)",
+                f.baseline_sector_mean_oaspl_db, f.reduction_db
+            ));
             if let (Some(alone), Some(interaction)) = (f.isolated_sector_mean_oaspl_db, f.interaction_db) {
                 lines.push(format!(
                     "isolated free wakes    {alone:.2} dB (each rotor simulated alone, superposed): interaction {interaction:+.2} dB"

@@ -150,8 +150,8 @@ pub fn run(args: SimulateArgs) -> Result<(), Failure> {
         let config = simulate::isolated_configuration(&case, &fast, &trim, options).map_err(failure)?;
         bar.finish_and_clear();
         let indices = sector_used.map(|s| s.select(&ground)).unwrap_or_default();
-        let (levels, mean) = simulate::levels(&config, &ground, &indices, &phases, field_options).map_err(failure)?;
-        Some((config, levels, mean))
+        let levels = simulate::levels(&config, &ground, &indices, &phases, field_options).map_err(failure)?;
+        Some((config, levels.map_db, levels.sector_mean_db))
     } else {
         None
     };

@@ -189,7 +189,8 @@ fn full_confirm_equals_an_independent_simulation() {
     let isolated =
         simulate::isolated_configuration(&quad.case, &quad.config, &quad.trim, settings.vortex_options()).unwrap();
     let indices = sector.select(&quad.solved.grid);
-    let (_, alone) = simulate::levels(&isolated, &quad.solved.grid, &indices, &phases, quad.solved.options).unwrap();
+    let alone =
+        simulate::levels(&isolated, &quad.solved.grid, &indices, &phases, quad.solved.options).unwrap().sector_mean_db;
     close(full.isolated_sector_mean_oaspl_db.expect("isolated rotors"), alone, "isolated sector mean");
     close(full.interaction_db.expect("interaction"), cmp.full_sector_mean_db - alone, "interaction");
     assert!((alone - cmp.fast_sector_mean_db).abs() > 1e-3, "isolated free-wake rotors equal the fast model");
@@ -200,7 +201,8 @@ fn full_confirm_equals_an_independent_simulation() {
 /// `vortex`; a full confirm with the same options takes the fast model as the isolated rotors
 /// (equal to 1e-9 dB, no second simulation) so the difference is the interaction alone, and
 /// confirms the same full simulation as with blade elements (1e-9 dB: the full loads do not depend
-/// on the fast model's); with other options the isolated rotors are simulated again.
+/// on the fast model's), with that simulation's unsynchronised mean and reduction (1e-9 dB); with
+/// other options the isolated rotors are simulated again.
 #[test]
 fn vortex_rotor_model_superposes_isolated_free_wakes() {
     let settings = quick_confirm(ConfirmModel::Full);
@@ -223,9 +225,10 @@ fn vortex_rotor_model_superposes_isolated_free_wakes() {
     let mut sim = simulate::simulation(&quad.case, &quad.trim, &phases, options).unwrap();
     let full_config = simulate::full_configuration(&bemt.config, &sim.run(&|_, _| {}).unwrap()).unwrap();
     let indices = pipeline::parse_sector("front").unwrap().select(&quad.solved.grid);
-    let (_, full_db) =
-        simulate::levels(&full_config, &quad.solved.grid, &indices, &phases, quad.solved.options).unwrap();
-    close(c.confirmed_sector_mean_oaspl_db, full_db, "confirmed = the full simulation");
+    let levels = simulate::levels(&full_config, &quad.solved.grid, &indices, &phases, quad.solved.options).unwrap();
+    close(c.confirmed_sector_mean_oaspl_db, levels.sector_mean_db, "confirmed = the full simulation");
+    close(full.baseline_sector_mean_oaspl_db, levels.sector_baseline_db, "the full model's unsynchronised mean");
+    close(full.reduction_db, levels.sector_baseline_db - levels.sector_mean_db, "the full model's reduction");
 
     let other = ConfirmSettings { step_deg: 20.0, ..settings };
     let report = confirmed(&quad, other);
