@@ -26,6 +26,16 @@ pub struct SimulateArgs {
     /// Rotor turn per time step [deg]; 360/step must be a multiple of the blade count
     #[arg(long, default_value_t = VortexOptions::default().step_deg)]
     pub step_deg: f64,
+    /// Lifting-line elements per blade
+    #[arg(long, default_value_t = VortexOptions::default().sections)]
+    pub sections: usize,
+    /// Rotor turn for which a blade's trailed and shed sheet is kept before it rolls up into tip
+    /// and root vortices [deg]
+    #[arg(long, default_value_t = VortexOptions::default().near_wake_deg)]
+    pub near_wake_deg: f64,
+    /// Initial vortex core radius over the chord at 0.75 R
+    #[arg(long, default_value_t = VortexOptions::default().core_over_chord75)]
+    pub core_over_c75: f64,
     /// Ground sector whose mean OASPL is reported (front, port, starboard, custom:…)
     #[arg(long, default_value = "front")]
     pub sector: String,
@@ -68,8 +78,16 @@ pub fn run(args: SimulateArgs) -> Result<(), Failure> {
         (None, rotorphase::case::vehicle::CaseKind::Rig { phases_rad, .. }) => phases_rad.clone(),
         (None, _) => vec![0.0; fast.rotors()],
     };
-    let options =
-        VortexOptions { step_deg: args.step_deg, max_revolutions: args.revolutions, ..VortexOptions::default() };
+    let options = VortexOptions {
+        step_deg: args.step_deg,
+        max_revolutions: args.revolutions,
+        sections: args.sections,
+        near_wake_deg: args.near_wake_deg,
+        core_over_chord75: args.core_over_c75,
+        ..VortexOptions::default()
+    };
+    // refused before anything is written
+    options.validate(fast.blades()).map_err(|e| failure(SimulateError::Vortex(e)))?;
     std::fs::create_dir_all(&args.out).map_err(|e| Failure::bad_input(format!("{}: {e}", args.out.display())))?;
     let mut sim = simulate::simulation(&case, &trim, &phases, options).map_err(failure)?;
     let bar = common::progress(args.json, "full simulation, revolutions");
@@ -229,6 +247,9 @@ pub fn run(args: SimulateArgs) -> Result<(), Failure> {
         "case": case.name,
         "phases_deg": wrapped_deg(&phases, fast.blades()),
         "step_deg": options.step_deg,
+        "sections": options.sections,
+        "near_wake_deg": options.near_wake_deg,
+        "core_over_c75": options.core_over_chord75,
         "termination": reason,
         "revolutions": revolutions,
         "last_change": finite(change),

@@ -155,15 +155,16 @@ fn forward_flight_longitudinal_inflow_gradient() {
 /// `rotorphase simulate` through the binary: a 3-revolution budget on one rig rotor stops at the
 /// budget and says so (termination and warning as data), and every output is written and
 /// well-formed (VTK header and counts, CSV header, JSON fields); with `--isolated` the rotor
-/// alone reproduces the rig; a step that does not divide the revolution is rejected with exit
-/// code 2.
+/// alone reproduces the rig; the model options given are used and recorded; a step that does not
+/// divide the revolution and a zero core are rejected with exit code 2.
 #[test]
 fn simulate_command_writes_every_output() {
     use std::process::Command;
     let bin = env!("CARGO_BIN_EXE_rotorphase");
     let dir = std::env::temp_dir().join(format!("rotorphase-simulate-{}", std::process::id()));
     let out = Command::new(bin)
-        .args(["simulate", "nasa_single", "--step-deg", "30", "--revolutions", "3", "--isolated", "--json", "--out"])
+        .args(["simulate", "nasa_single", "--step-deg", "30", "--revolutions", "3", "--isolated", "--json"])
+        .args(["--sections", "8", "--near-wake-deg", "60", "--out"])
         .arg(&dir)
         .output()
         .unwrap();
@@ -185,6 +186,9 @@ fn simulate_command_writes_every_output() {
     let loads: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("loads.json")).unwrap()).unwrap();
     assert_eq!(loads[0]["azimuth_deg"].as_array().unwrap().len(), 12);
+    assert_eq!(loads[0]["section_radius_m"].as_array().unwrap().len(), 8);
+    assert_eq!((summary["sections"].as_u64(), summary["near_wake_deg"].as_f64()), (Some(8), Some(60.0)));
+    assert_eq!(summary["core_over_c75"].as_f64(), Some(0.8));
     assert!(std::fs::read_to_string(dir.join("thrust_history.svg")).unwrap().contains("<svg xmlns"));
     // One rotor alone is the whole rig: the isolated run repeats the full one (another origin).
     // Their revolution-mean thrust agrees to the circulation tolerance (1e-6; bound 1e-5). Per
@@ -206,7 +210,10 @@ fn simulate_command_writes_every_output() {
     }
     std::fs::remove_dir_all(&dir).unwrap();
 
-    let bad =
-        Command::new(bin).args(["simulate", "nasa_single", "--step-deg", "7", "--out"]).arg(&dir).output().unwrap();
-    assert_eq!(bad.status.code(), Some(2), "{}", String::from_utf8_lossy(&bad.stderr));
+    for bad in [["--step-deg", "7"], ["--core-over-c75", "0"]] {
+        let bad =
+            Command::new(bin).args(["simulate", "nasa_single"]).args(bad).arg("--out").arg(&dir).output().unwrap();
+        assert_eq!(bad.status.code(), Some(2), "{}", String::from_utf8_lossy(&bad.stderr));
+        assert!(!dir.exists(), "a refused run writes nothing");
+    }
 }
