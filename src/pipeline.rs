@@ -213,6 +213,12 @@ impl FastRotorModel {
         }
     }
 
+    /// The options of the isolated free-wake rotors when the fast model simulates them with
+    /// `options` (`Subject::fast_vortex`); `None` for blade elements.
+    pub fn vortex_options(self, options: VortexOptions) -> Option<VortexOptions> {
+        (self == FastRotorModel::Vortex).then_some(options)
+    }
+
     /// The fast configuration on this model: `bemt` is `config` itself (from `solve`), `vortex`
     /// replaces its loads by those of every rotor simulated alone with `options` (the trim state
     /// stays the blade-element trim's).

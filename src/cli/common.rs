@@ -44,6 +44,17 @@ pub fn progress(quiet: bool, message: &str) -> ProgressBar {
     bar
 }
 
+/// A spinner on stderr for work of unknown length, hidden when `quiet`.
+pub fn spinner(quiet: bool, message: &str) -> ProgressBar {
+    if quiet {
+        return ProgressBar::hidden();
+    }
+    let spinner = ProgressBar::new_spinner();
+    spinner.set_message(message.to_string());
+    spinner.enable_steady_tick(std::time::Duration::from_millis(200));
+    spinner
+}
+
 /// The evaluator of a configuration on a grid, building (or reusing) the rotor fields.
 pub fn evaluator(
     config: &Configuration,

@@ -109,17 +109,6 @@ pub fn run(args: OptimiseArgs) -> Result<(), Failure> {
         return Err(Failure::bad_input("--confirm-map: a map of the ground grid only"));
     }
     let (bemt, trim) = common::configuration(&case)?;
-    let vortex_options = confirm.unwrap_or_default().vortex_options();
-    vortex_options.validate(bemt.blades()).map_err(|e| Failure::bad_input(format!("--confirm-*: {e}")))?;
-    let config = {
-        let bar = common::progress(args.json, "isolated free-wake rotors");
-        let config =
-            rotor_model.configuration(&case, &bemt, &trim, vortex_options).map_err(common::pipeline_failure)?;
-        bar.finish_and_clear();
-        config
-    };
-    let options = FieldOptions::for_harmonics(args.bpf_harmonics, config.blades());
-    let solved = common::solved_grid(&config, spec, options, &FieldCache::default(), args.json)?;
     let settings = OptimiseSettings {
         method,
         budget: args.budget,
@@ -129,8 +118,21 @@ pub fn run(args: OptimiseArgs) -> Result<(), Failure> {
         samples: args.samples,
         confirm,
     };
-    // refused before the fields are built and the search runs
-    settings.validate(&config).map_err(common::pipeline_failure)?;
+    // refused before the isolated rotors are simulated, the fields built and the search run
+    settings.validate(&bemt).map_err(common::pipeline_failure)?;
+    let fast_vortex = rotor_model.vortex_options(confirm.unwrap_or_default().vortex_options());
+    let config = match fast_vortex {
+        None => bemt,
+        Some(options) => {
+            let spinner = common::spinner(args.json, &format!("each of the {} rotors alone", bemt.rotors()));
+            let config =
+                FastRotorModel::Vortex.configuration(&case, &bemt, &trim, options).map_err(common::pipeline_failure)?;
+            spinner.finish_and_clear();
+            config
+        }
+    };
+    let options = FieldOptions::for_harmonics(args.bpf_harmonics, config.blades());
+    let solved = common::solved_grid(&config, spec, options, &FieldCache::default(), args.json)?;
     let bar = common::progress(args.json, &format!("{} on {}", method.name(), args.sector));
     let (mut on_trials, mut on_progress) = (
         |_: &[pipeline::Trial]| Ok(()),
@@ -161,13 +163,7 @@ pub fn run(args: OptimiseArgs) -> Result<(), Failure> {
         on_progress: &mut on_progress,
         on_confirm: &mut on_confirm,
     };
-    let subject = Subject {
-        name: &case.name,
-        case: &case,
-        trim: &trim,
-        config: &config,
-        fast_vortex: (rotor_model == FastRotorModel::Vortex).then_some(vortex_options),
-    };
+    let subject = Subject { name: &case.name, case: &case, trim: &trim, config: &config, fast_vortex };
     let report =
         pipeline::optimise(&subject, &solved, &args.sector, &settings, &mut hooks).map_err(common::pipeline_failure)?;
     bar.finish_and_clear();
@@ -256,14 +252,6 @@ pub fn run(args: OptimiseArgs) -> Result<(), Failure> {
 fn difference_map(case: &str, solved: &SolvedGrid, sector: &Sector, name: &str, full: &FullConfirmation) -> String {
     let points = solved.grid.points_m.iter().map(|p| (p.x, p.y));
     let map = Heatmap::on_grid(points, full.difference_map_db.clone(), "ΔOASPL [dB]", true);
-    let overlay = Overlay {
-        sectors: vec![SectorOutline {
-            centre_deg: sector.centre_deg,
-            half_width_deg: sector.half_width_deg,
-            radius_m: sector.radius_m,
-            label: name.into(),
-        }],
-        ..Overlay::default()
-    };
+    let overlay = Overlay { sectors: vec![SectorOutline::of(sector, name)], ..Overlay::default() };
     svg::contour_map(&format!("{case}: full simulation − fast model at the best phases"), &map, &overlay)
 }

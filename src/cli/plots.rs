@@ -67,15 +67,7 @@ pub fn run_pictures(
     let difference: Vec<f64> = levels.iter().zip(baseline).map(|(a, b)| a - b).collect();
     let sectors: Vec<SectorOutline> = ["front", "port", "starboard"]
         .iter()
-        .map(|n| {
-            let s = Sector::named(n).expect("named");
-            SectorOutline {
-                centre_deg: s.centre_deg,
-                half_width_deg: s.half_width_deg,
-                radius_m: s.radius_m,
-                label: n.to_string(),
-            }
-        })
+        .map(|n| SectorOutline::of(&Sector::named(n).expect("named"), n))
         .collect();
     let rotor_markers: Vec<Marker> = f
         .config

@@ -3,7 +3,6 @@
 
 use super::{Failure, common};
 use anyhow::Context;
-use indicatif::ProgressBar;
 use rotorphase::acoustics::ObserverGrid;
 use rotorphase::aero::vortex::{SegmentKind, Termination, VortexOptions, VortexWarning};
 use rotorphase::phasing::{FieldOptions, wrapped_deg};
@@ -86,10 +85,9 @@ pub fn run(args: SimulateArgs) -> Result<(), Failure> {
         core_over_chord75: args.core_over_c75,
         ..VortexOptions::default()
     };
-    // refused before anything is written
-    options.validate(fast.blades()).map_err(|e| failure(SimulateError::Vortex(e)))?;
-    std::fs::create_dir_all(&args.out).map_err(|e| Failure::bad_input(format!("{}: {e}", args.out.display())))?;
+    // the set-up validates the options: a refused run writes nothing
     let mut sim = simulate::simulation(&case, &trim, &phases, options).map_err(failure)?;
+    std::fs::create_dir_all(&args.out).map_err(|e| Failure::bad_input(format!("{}: {e}", args.out.display())))?;
     let bar = common::progress(args.json, "full simulation, revolutions");
     bar.set_length(args.revolutions as u64);
     let outcome = sim.run(&|rev, _| bar.set_position(rev as u64)).map_err(|e| failure(SimulateError::Vortex(e)))?;
@@ -162,14 +160,11 @@ pub fn run(args: SimulateArgs) -> Result<(), Failure> {
     let cmp = simulate::compare(&fast, &full, &ground, sector_used, &phases, field_options).map_err(failure)?;
     // Each rotor alone in its own wake, superposed (the same grid and phases).
     let isolated = if args.isolated {
-        let bar = if args.json { ProgressBar::hidden() } else { ProgressBar::new_spinner() };
-        bar.set_message(format!("each of the {} rotors alone", fast.rotors()));
-        bar.enable_steady_tick(std::time::Duration::from_millis(200));
+        let spinner = common::spinner(args.json, &format!("each of the {} rotors alone", fast.rotors()));
         let config = simulate::isolated_configuration(&case, &fast, &trim, options).map_err(failure)?;
-        bar.finish_and_clear();
+        spinner.finish_and_clear();
         let indices = sector_used.map(|s| s.select(&ground)).unwrap_or_default();
-        let levels = simulate::levels(&config, &ground, &indices, &phases, field_options).map_err(failure)?;
-        Some((config, levels.map_db, levels.sector_mean_db))
+        Some((simulate::levels(&config, &ground, &indices, &phases, field_options).map_err(failure)?, config))
     } else {
         None
     };
@@ -181,22 +176,14 @@ pub fn run(args: SimulateArgs) -> Result<(), Failure> {
     for (i, p) in ground.points_m.iter().enumerate() {
         let (a, b) = (cmp.full_db[i], cmp.fast_db[i]);
         csv.push_str(&format!("{},{},{},{a:.4},{b:.4},{:.4}", p.x, p.y, p.z, a - b));
-        if let Some((_, levels, _)) = &isolated {
-            csv.push_str(&format!(",{:.4},{:.4}", levels[i], a - levels[i]));
+        if let Some((alone, _)) = &isolated {
+            csv.push_str(&format!(",{:.4},{:.4}", alone.map_db[i], a - alone.map_db[i]));
         }
         csv.push('\n');
     }
     write(if is_rig { "arcs_levels.csv" } else { "ground_footprint.csv" }, csv)?;
     if !is_rig {
-        let outline = Overlay {
-            sectors: vec![SectorOutline {
-                centre_deg: sector.centre_deg,
-                half_width_deg: sector.half_width_deg,
-                radius_m: sector.radius_m,
-                label: args.sector.clone(),
-            }],
-            ..Overlay::default()
-        };
+        let outline = Overlay { sectors: vec![SectorOutline::of(&sector, &args.sector)], ..Overlay::default() };
         let ground_map = |file: &str, title: &str, values: Vec<f64>, label: &str, diverging: bool| {
             let map = Heatmap::on_grid(ground.points_m.iter().map(|p| (p.x, p.y)), values, label, diverging);
             write(file, svg::contour_map(&format!("{}: {title}", case.name), &map, &outline))
@@ -206,9 +193,9 @@ pub fn run(args: SimulateArgs) -> Result<(), Failure> {
         ground_map("ground_footprint.svg", full_title, cmp.full_db.clone(), "OASPL [dB]", false)?;
         let difference = minus(&cmp.full_db, &cmp.fast_db);
         ground_map("ground_difference.svg", "full simulation − fast model", difference, "ΔOASPL [dB]", true)?;
-        if let Some((_, levels, _)) = &isolated {
+        if let Some((alone, _)) = &isolated {
             let title = "full simulation − isolated free-wake rotors (interaction)";
-            ground_map("ground_interaction.svg", title, minus(&cmp.full_db, levels), "ΔOASPL [dB]", true)?;
+            ground_map("ground_interaction.svg", title, minus(&cmp.full_db, &alone.map_db), "ΔOASPL [dB]", true)?;
         }
     }
 
@@ -230,7 +217,7 @@ pub fn run(args: SimulateArgs) -> Result<(), Failure> {
                 "power_full_w": r.loads.hub.power_w,
                 "power_fast_w": f.hub.power_w,
             });
-            if let Some((config, _, _)) = &isolated {
+            if let Some((_, config)) = &isolated {
                 rotor["thrust_isolated_n"] = serde_json::json!(config.loads[k].hub.thrust_n);
                 rotor["power_isolated_w"] = serde_json::json!(config.loads[k].hub.power_w);
             }
@@ -238,7 +225,7 @@ pub fn run(args: SimulateArgs) -> Result<(), Failure> {
         })
         .collect();
     let mut warnings: Vec<String> = outcome.warnings.iter().map(VortexWarning::to_string).collect();
-    if let Some((config, _, _)) = &isolated {
+    if let Some((_, config)) = &isolated {
         for (k, loads) in config.loads.iter().enumerate() {
             warnings.extend(loads.warnings.iter().map(|w| format!("rotor {} alone: {w}", k + 1)));
         }
@@ -260,9 +247,9 @@ pub fn run(args: SimulateArgs) -> Result<(), Failure> {
         "sector_mean_oaspl_fast_db": finite(cmp.fast_sector_mean_db),
         "warnings": warnings,
     });
-    if let Some((_, _, mean)) = &isolated {
-        summary["sector_mean_oaspl_isolated_db"] = finite(*mean);
-        summary["interaction_db"] = finite(cmp.full_sector_mean_db - mean);
+    if let Some((alone, _)) = &isolated {
+        summary["sector_mean_oaspl_isolated_db"] = finite(alone.sector_mean_db);
+        summary["interaction_db"] = finite(cmp.full_sector_mean_db - alone.sector_mean_db);
     }
     write("summary.json", to_json(&summary)?)?;
 
@@ -294,12 +281,13 @@ pub fn run(args: SimulateArgs) -> Result<(), Failure> {
             cmp.full_sector_mean_db - cmp.fast_sector_mean_db
         )
         .context("writing")?;
-        if let Some((_, _, mean)) = &isolated {
+        if let Some((alone, _)) = &isolated {
             writeln!(
                 out,
-                "ground sector {}: isolated free-wake rotors {mean:.2} dB, interaction (full − isolated) {:+.2} dB",
+                "ground sector {}: isolated free-wake rotors {:.2} dB, interaction (full − isolated) {:+.2} dB",
                 args.sector,
-                cmp.full_sector_mean_db - mean
+                alone.sector_mean_db,
+                cmp.full_sector_mean_db - alone.sector_mean_db
             )
             .context("writing")?;
         }

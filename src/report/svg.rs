@@ -107,6 +107,18 @@ pub struct SectorOutline {
     pub label: String,
 }
 
+impl SectorOutline {
+    /// The outline of `sector`, labelled `label`.
+    pub fn of(sector: &crate::acoustics::Sector, label: &str) -> SectorOutline {
+        SectorOutline {
+            centre_deg: sector.centre_deg,
+            half_width_deg: sector.half_width_deg,
+            radius_m: sector.radius_m,
+            label: label.to_string(),
+        }
+    }
+}
+
 /// A labelled point on the ground, e.g. a rotor hub or the loudest observer.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Marker {

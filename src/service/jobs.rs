@@ -11,8 +11,7 @@ use crate::aero::vortex::VortexOptions;
 use crate::optim::{Method, Termination};
 use crate::phasing;
 use crate::pipeline::{
-    self, ConfirmModel, ConfirmProgress, ConfirmSettings, FastRotorModel, Hooks, OptimiseSettings, PipelineError,
-    Subject, Trial,
+    self, ConfirmModel, ConfirmProgress, ConfirmSettings, Hooks, OptimiseSettings, PipelineError, Subject, Trial,
 };
 use serde::{Deserialize, Serialize};
 use std::collections::HashMap;
@@ -293,7 +292,7 @@ impl Jobs {
                 case: &solution.case,
                 trim: &solution.trim,
                 config: &solution.config,
-                fast_vortex: (solution.rotor_model == FastRotorModel::Vortex).then(VortexOptions::default),
+                fast_vortex: solution.rotor_model.vortex_options(VortexOptions::default()),
             };
             pipeline::optimise(&subject, grid, &spec.sector, &settings, &mut hooks)
         })

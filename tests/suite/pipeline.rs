@@ -50,8 +50,7 @@ fn quad_on(model: FastRotorModel, options: VortexOptions, spacing_m: f64) -> Qua
     let field_options = FieldOptions::for_harmonics(20, config.blades());
     let grid = GridSpec::Ground { spacing_m };
     let solved = SolvedGrid::build(&config, grid, field_options, &FieldCache::default(), &|_, _| {}).unwrap();
-    let fast_vortex = (model == FastRotorModel::Vortex).then_some(options);
-    Quad { case, trim, config, solved, fast_vortex }
+    Quad { case, trim, config, solved, fast_vortex: model.vortex_options(options) }
 }
 
 /// Runs with `replay`, cancelling once `stop_after` trials are recorded; the report and the new
