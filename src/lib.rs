@@ -13,6 +13,7 @@ pub mod optim;
 pub mod phasing;
 pub mod pipeline;
 pub mod report;
+#[cfg(feature = "service")]
 pub mod service;
 pub mod simulate;
 pub mod trim;

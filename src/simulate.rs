@@ -8,20 +8,60 @@
 //! rotor at a time, superposed) it is the interaction alone.
 
 use crate::acoustics::{ObserverGrid, Sector};
-use crate::aero::OperatingPoint;
 use crate::aero::vortex::{Outcome, Simulation, VortexError, VortexModel, VortexOptions};
+use crate::aero::{AeroError, OperatingPoint};
 use crate::case::vehicle::{Case, CaseKind};
 use crate::phasing::{Configuration, FieldCache, FieldOptions, PhaseEvaluator, PhasingError, Scratch, Weighting};
-use crate::trim::TrimResult;
+use crate::trim::{TrimError, TrimResult};
 
+/// Why a full simulation or its comparison failed.
 #[derive(Debug, thiserror::Error)]
 pub enum SimulateError {
+    /// The simulation refused its options, or failed (diverged, no complete revolution).
     #[error(transparent)]
     Vortex(#[from] VortexError),
+    /// Placing the simulated loads or evaluating their fields failed.
     #[error(transparent)]
     Phasing(#[from] PhasingError),
-    #[error("{0}")]
-    Input(String),
+    /// A phase vector whose length is not the rotor count.
+    #[error("{phases} phases for {rotors} rotors")]
+    PhaseCount {
+        /// Phases given.
+        phases: usize,
+        /// Rotors of the case.
+        rotors: usize,
+    },
+    /// The sector holds no observer of the grid.
+    #[error("the sector holds no observer of the grid")]
+    EmptySector,
+    /// An outcome whose rotors are not the configuration's.
+    #[error("{simulated} simulated rotors for {placed} placed ones")]
+    RotorCount {
+        /// Rotors in the outcome.
+        simulated: usize,
+        /// Rotors in the configuration.
+        placed: usize,
+    },
+    /// Simulating the rotors one at a time failed.
+    #[error("isolated rotors: {0}")]
+    Isolated(#[source] TrimError),
+}
+
+impl SimulateError {
+    /// Whether the request is to blame (options out of range, a wrong phase count, an empty
+    /// sector) rather than the computation (a simulation that diverged is never bad input).
+    pub fn is_bad_input(&self) -> bool {
+        match self {
+            SimulateError::Vortex(VortexError::Options { .. })
+            | SimulateError::Isolated(TrimError::Aero(AeroError::Options { .. }))
+            | SimulateError::PhaseCount { .. }
+            | SimulateError::EmptySector => true,
+            SimulateError::Vortex(_)
+            | SimulateError::Phasing(_)
+            | SimulateError::RotorCount { .. }
+            | SimulateError::Isolated(_) => false,
+        }
+    }
 }
 
 /// The simulation of `case` at its trim state `trim` (collectives, attitude; rigs: fixed pitch)
@@ -39,7 +79,7 @@ pub fn simulation(
         CaseKind::Rig { hubs, .. } => (hubs.clone(), OperatingPoint::hover(case.air)),
     };
     if phases_rad.len() != hubs.len() {
-        return Err(SimulateError::Input(format!("{} phases for {} rotors", phases_rad.len(), hubs.len())));
+        return Err(SimulateError::PhaseCount { phases: phases_rad.len(), rotors: hubs.len() });
     }
     Ok(Simulation::for_hubs(&case.rotor, &hubs, &trim.state.collective_rad, phases_rad, &op, options)?)
 }
@@ -47,11 +87,7 @@ pub fn simulation(
 /// The fast configuration with its loads replaced by the simulated ones (same placement, air).
 pub fn full_configuration(fast: &Configuration, outcome: &Outcome) -> Result<Configuration, SimulateError> {
     if outcome.rotors.len() != fast.rotors() {
-        return Err(SimulateError::Input(format!(
-            "{} simulated rotors for {} placed ones",
-            outcome.rotors.len(),
-            fast.rotors()
-        )));
+        return Err(SimulateError::RotorCount { simulated: outcome.rotors.len(), placed: fast.rotors() });
     }
     Ok(Configuration { loads: outcome.loads(), ..fast.clone() })
 }
@@ -67,9 +103,7 @@ pub fn isolated_configuration(
     trim: &TrimResult,
     options: VortexOptions,
 ) -> Result<Configuration, SimulateError> {
-    let loads = case
-        .rotor_loads(&VortexModel { options }, trim)
-        .map_err(|e| SimulateError::Input(format!("isolated rotors: {e}")))?;
+    let loads = case.rotor_loads(&VortexModel { options }, trim).map_err(SimulateError::Isolated)?;
     Ok(Configuration { loads, ..fast.clone() })
 }
 
@@ -133,7 +167,7 @@ pub fn compare(
         Some(s) => {
             let indices = s.select(grid);
             if indices.is_empty() {
-                return Err(SimulateError::Input("the sector holds no observer of the grid".into()));
+                return Err(SimulateError::EmptySector);
             }
             indices
         }

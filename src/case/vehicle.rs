@@ -141,8 +141,9 @@ pub struct ModelSection {
 
 // ---- validated case -------------------------------------------------------------------------
 
-/// A validated case: SI units, defaults resolved, geometry checked.
-#[derive(Debug, Clone, PartialEq)]
+/// A validated case: SI units, defaults resolved, geometry checked. Its serialisation is canonical
+/// (no comments, key order or unit spellings of the file): solution ids hash it.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct Case {
     pub name: String,
     pub description: String,
@@ -153,7 +154,8 @@ pub struct Case {
     pub kind: CaseKind,
 }
 
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
 pub enum CaseKind {
     /// A multirotor in level flight, to be trimmed, its rotors interacting through their wakes.
     Vehicle { vehicle: Vehicle, flight: FlightCondition, interference: WakeInterference, trim: TrimOptions },

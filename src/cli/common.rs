@@ -2,11 +2,12 @@
 //! configuration and its rotor fields with progress on stderr, parsing phase vectors.
 
 use super::Failure;
+use clap::builder::TypedValueParser;
 use indicatif::{ProgressBar, ProgressStyle};
 use rotorphase::acoustics::{ObserverGrid, Sector};
 use rotorphase::case::{shipped, vehicle::Case};
 use rotorphase::phasing::{Configuration, FieldCache, FieldOptions, PhaseEvaluator};
-use rotorphase::pipeline::{self, GridSpec, PipelineError, SolvedGrid};
+use rotorphase::pipeline::{self, GridSpec, InputError, PipelineError, SolvedGrid};
 use rotorphase::trim::TrimResult;
 use std::path::Path;
 
@@ -77,17 +78,45 @@ pub fn evaluator(
 /// `ground[:SPACING_M]` (thesis plane, 450 × 300 m at 150 m, 5 m) or `hemisphere[:STEP_DEG]`
 /// (14.5 m, 5° × 5°).
 pub fn grid(text: &str) -> Result<GridSpec, Failure> {
-    GridSpec::parse(text).map_err(|e| Failure::bad_input(format!("--grid: {e}")))
+    GridSpec::parse(text).map_err(input_failure)
 }
 
 /// `front`, `port`, `starboard`, or `custom:CENTRE_DEG:HALF_WIDTH_DEG:RADIUS_M`.
 pub fn sector(spec: &str) -> Result<Sector, Failure> {
-    pipeline::parse_sector(spec).map_err(|e| Failure::bad_input(format!("--sector: {e}")))
+    pipeline::parse_sector(spec).map_err(input_failure)
+}
+
+/// A request the library refused, naming the flag: the request's `a.b_c` is `--a-b-c` (`grids` is
+/// `--grid`, `phases_deg` `--phases`, `case` the case argument).
+pub fn input_failure(e: InputError) -> Failure {
+    let flag = match e.field.as_str() {
+        "case" | "case_toml" => "case".to_string(),
+        "grids" => "--grid".to_string(),
+        "phases_deg" => "--phases".to_string(),
+        f => format!("--{}", f.replace(['_', '.'], "-")),
+    };
+    Failure::bad_input(format!("{flag}: {}", e.reason))
+}
+
+/// A clap parser of an enum's names as strum spells them (the same table serde reads), listing
+/// them in `--help` and in the error for a name that is not one of them.
+pub fn enum_parser<T>() -> impl TypedValueParser<Value = T>
+where
+    T: strum::VariantNames + std::str::FromStr + Clone + Send + Sync + 'static,
+{
+    clap::builder::PossibleValuesParser::new(T::VARIANTS).map(|name| match name.parse::<T>() {
+        Ok(value) => value,
+        Err(_) => unreachable!("`{name}` is one of the names strum lists"),
+    })
 }
 
 /// Exit code 2 for rejected input, 1 for a failed computation.
 pub fn pipeline_failure(e: PipelineError) -> Failure {
-    if e.is_bad_input() { Failure::bad_input(e) } else { Failure::other(anyhow::Error::new(e)) }
+    match e {
+        PipelineError::Input(e) => input_failure(e),
+        e if e.is_bad_input() => Failure::bad_input(e),
+        e => Failure::other(anyhow::Error::new(e)),
+    }
 }
 
 /// The rotor fields of a configuration on the grid of `spec` and their evaluator.

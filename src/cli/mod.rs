@@ -9,6 +9,7 @@ mod fwh;
 mod optimise;
 mod plots;
 mod run;
+#[cfg(feature = "service")]
 mod serve;
 mod simulate;
 mod trim;
@@ -43,8 +44,10 @@ pub enum Command {
     /// Reproduce a validation experiment: `nasa`, the dual-rotor phase-synchronisation rig
     Validate(validate::ValidateArgs),
     /// The HTTP service: cached solutions, evaluations, optimisation jobs
+    #[cfg(feature = "service")]
     Serve(serve::ServeArgs),
     /// The service's OpenAPI description (YAML, as in api/openapi.yaml) on stdout
+    #[cfg(feature = "service")]
     Openapi,
 }
 
@@ -80,7 +83,9 @@ pub fn run(cli: Cli) -> Result<(), Failure> {
         Command::Run(args) => run::run(args),
         Command::Optimise(args) => optimise::run(args),
         Command::Simulate(args) => simulate::run(args),
+        #[cfg(feature = "service")]
         Command::Serve(args) => serve::run(args),
+        #[cfg(feature = "service")]
         Command::Openapi => serve::openapi(),
     }
 }

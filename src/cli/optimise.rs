@@ -5,69 +5,75 @@
 use super::{Failure, common};
 use anyhow::Context;
 use rotorphase::acoustics::Sector;
+use rotorphase::aero::vortex::VortexOptions;
 use rotorphase::optim::{Event, Method};
 use rotorphase::phasing::{FieldCache, FieldOptions};
-use rotorphase::pipeline::{
-    self, ConfirmModel, ConfirmProgress, ConfirmSettings, FastRotorModel, Hooks, OptimiseSettings, Subject,
-};
+use rotorphase::pipeline::request::{ConfirmOptions, ConfirmRequest, Layout, Limits, OptimiseRequest, SolutionOptions};
+use rotorphase::pipeline::{self, ConfirmModel, ConfirmProgress, FastRotorModel, Hooks, Subject};
 use rotorphase::pipeline::{FullConfirmation, GridSpec, SolvedGrid};
 use rotorphase::report::svg::{self, Heatmap, Overlay, SectorOutline};
 use std::io::Write;
 
+/// The flags map one-to-one onto the fields of `OptimiseRequest` and `SolutionOptions`, the
+/// service's job request; the defaults are the request's (`rotorphase::pipeline::request`).
 #[derive(Debug, clap::Args)]
 pub struct OptimiseArgs {
     /// Case file (TOML) or shipped case name, e.g. quad_forward
     pub case: String,
-    /// front, port, starboard or custom:CENTRE_DEG:HALF_WIDTH_DEG:RADIUS_M
-    #[arg(long, default_value = "front")]
-    pub sector: String,
-    /// ground[:SPACING_M] (default 5 m) or hemisphere[:STEP_DEG] (default 5°)
-    #[arg(long, default_value = "ground")]
-    pub grid: String,
-    /// gp (a process per observer), gp_scalar (one on the sector mean), rbf, random, de, exhaustive
-    /// (2° grid) or multistart (compass search)
-    #[arg(long, default_value = "gp")]
-    pub method: String,
+    /// front (default), port, starboard or custom:CENTRE_DEG:HALF_WIDTH_DEG:RADIUS_M
+    #[arg(long)]
+    pub sector: Option<String>,
+    /// ground[:SPACING_M] (default, 5 m) or hemisphere[:STEP_DEG] (default 5°)
+    #[arg(long)]
+    pub grid: Option<String>,
+    /// gp (default; a process per observer), gp_scalar (one on the sector mean), rbf, random, de,
+    /// exhaustive (2° grid) or multistart (compass search)
+    #[arg(long, value_parser = common::enum_parser::<Method>())]
+    pub method: Option<Method>,
     /// Most objective evaluations [default: gp, gp_scalar, rbf 15·(N−1), random/de 1000·(N−1), exhaustive the
     /// whole grid, multistart 100 000]
     #[arg(long)]
-    pub budget: Option<usize>,
-    /// Seed of every random choice; the same seed gives the same history
-    #[arg(long, default_value_t = 0)]
-    pub seed: u64,
-    /// Points proposed per surrogate iteration (kriging believer for gp)
-    #[arg(long, default_value_t = 1)]
-    pub batch: usize,
-    /// Standard deviation of each rotor's phase-controller error [deg]: adds the robustness block
+    pub budget: Option<u64>,
+    /// Seed of every random choice (default 0); the same seed gives the same history
     #[arg(long)]
+    pub seed: Option<u64>,
+    /// Points proposed per surrogate iteration, 1 to 64 (default 1; kriging believer for gp)
+    #[arg(long)]
+    pub batch: Option<u32>,
+    /// Standard deviation of each rotor's phase-controller error, 0 to 180 [deg]: adds the
+    /// robustness block
+    #[arg(long, allow_hyphen_values = true)]
     pub phase_error_deg: Option<f64>,
-    /// Monte Carlo samples of the robustness block
-    #[arg(long, default_value_t = 2000)]
-    pub samples: usize,
-    /// BPF harmonics kept
-    #[arg(long, default_value_t = 20)]
-    pub bpf_harmonics: usize,
-    /// Single-rotor solutions the fast model superposes: bemt (blade elements, milliseconds) or
-    /// vortex (every rotor simulated alone with its free wake at the confirm's step and sections, as
-    /// the thesis superposed isolated UPM rotors; a minute or so). The trim stays the blade-element one
-    #[arg(long, default_value = "bemt")]
-    pub rotor_model: String,
+    /// Monte Carlo samples of the robustness block, 1 to 100 000 (default 2000)
+    #[arg(long)]
+    pub samples: Option<u32>,
+    /// BPF harmonics kept, 1 to 40 (default 20)
+    #[arg(long)]
+    pub bpf_harmonics: Option<u32>,
+    /// Single-rotor solutions the fast model superposes: bemt (default; blade elements,
+    /// milliseconds) or vortex (every rotor simulated alone with its free wake at the default
+    /// vortex options, as the thesis superposed isolated UPM rotors; a minute or so). The trim
+    /// stays the blade-element one
+    #[arg(long, value_parser = common::enum_parser::<FastRotorModel>())]
+    pub rotor_model: Option<FastRotorModel>,
     /// Re-evaluate the best phases with the confirm model (default the full simulation: minutes)
     #[arg(long)]
     pub confirm: bool,
-    /// full (free-wake vortex simulation, all rotors interacting) or direct (time-domain FW-H of
-    /// the same isolated-rotor loads, seconds)
-    #[arg(long, requires = "confirm", default_value = "full")]
-    pub confirm_model: String,
-    /// Revolution budget of the full confirm; it stops earlier once the thrust is periodic
-    #[arg(long, requires = "confirm", default_value_t = ConfirmSettings::default().revolutions)]
-    pub confirm_revolutions: usize,
-    /// Rotor turn per time step of the full confirm [deg]; 360/step a multiple of the blade count
-    #[arg(long, requires = "confirm", default_value_t = ConfirmSettings::default().step_deg)]
-    pub confirm_step_deg: f64,
-    /// Lifting-line elements per blade of the full confirm
-    #[arg(long, requires = "confirm", default_value_t = ConfirmSettings::default().sections)]
-    pub confirm_sections: usize,
+    /// full (default; free-wake vortex simulation, all rotors interacting) or direct (time-domain
+    /// FW-H of the same isolated-rotor loads, seconds)
+    #[arg(long, requires = "confirm", value_parser = common::enum_parser::<ConfirmModel>())]
+    pub confirm_model: Option<ConfirmModel>,
+    /// Revolution budget of the full confirm, 1 to 1000 (default 30); it stops earlier once the
+    /// thrust is periodic
+    #[arg(long, requires = "confirm")]
+    pub confirm_revolutions: Option<u32>,
+    /// Rotor turn per time step of the full confirm [deg] (default 10); 360/step a multiple of the
+    /// blade count
+    #[arg(long, requires = "confirm")]
+    pub confirm_step_deg: Option<f64>,
+    /// Lifting-line elements per blade of the full confirm, 4 to 100 (default 16)
+    #[arg(long, requires = "confirm")]
+    pub confirm_sections: Option<u32>,
     /// Write the full confirm's difference map (full − fast OASPL) as an SVG contour map here
     /// (ground grids)
     #[arg(long, requires = "confirm")]
@@ -77,70 +83,65 @@ pub struct OptimiseArgs {
     pub json: bool,
 }
 
-pub fn run(args: OptimiseArgs) -> Result<(), Failure> {
-    let rotor_model = FastRotorModel::parse(&args.rotor_model)
-        .ok_or_else(|| Failure::bad_input(format!("--rotor-model {}: expected bemt or vortex", args.rotor_model)))?;
-    let method = Method::parse(&args.method).ok_or_else(|| {
-        let names: Vec<&str> = Method::ALL.iter().map(|m| m.name()).collect();
-        Failure::bad_input(format!("--method {}: expected one of {}", args.method, names.join(", ")))
-    })?;
-    if let Some(s) = args.phase_error_deg.filter(|s| !(s.is_finite() && *s >= 0.0)) {
-        return Err(Failure::bad_input(format!("--phase-error-deg {s}: expected a finite value ≥ 0")));
+impl OptimiseArgs {
+    /// The solution and optimisation requests the flags spell.
+    fn requests(&self) -> Result<(SolutionOptions, OptimiseRequest), Failure> {
+        let solution = SolutionOptions {
+            grids: self.grid.as_deref().map(common::grid).transpose()?.map(|g| vec![g]),
+            bpf_harmonics: self.bpf_harmonics,
+            rotor_model: self.rotor_model,
+        };
+        let confirm = self.confirm.then_some(ConfirmRequest::Options(ConfirmOptions {
+            model: self.confirm_model,
+            revolutions: self.confirm_revolutions,
+            step_deg: self.confirm_step_deg,
+            sections: self.confirm_sections,
+        }));
+        let request = OptimiseRequest {
+            sector: self.sector.clone(),
+            method: self.method,
+            budget: self.budget,
+            seed: self.seed,
+            batch: self.batch,
+            phase_error_deg: self.phase_error_deg,
+            samples: self.samples,
+            confirm,
+            ..OptimiseRequest::default()
+        };
+        Ok((solution, request))
     }
-    let confirm = if args.confirm {
-        let model = ConfirmModel::parse(&args.confirm_model).ok_or_else(|| {
-            Failure::bad_input(format!("--confirm-model {}: expected full or direct", args.confirm_model))
-        })?;
-        Some(ConfirmSettings {
-            model,
-            revolutions: args.confirm_revolutions,
-            step_deg: args.confirm_step_deg,
-            sections: args.confirm_sections,
-        })
-    } else {
-        None
-    };
+}
+
+pub fn run(args: OptimiseArgs) -> Result<(), Failure> {
     let case = common::load_case(&args.case)?;
-    let spec = common::grid(&args.grid)?;
+    let (solution, request) = args.requests()?;
+    let solution = solution.validate().map_err(common::input_failure)?;
+    // refused before the rotors are solved, the fields built and the search run
+    let valid =
+        request.validate(Layout::of_case(&case), &solution, &Limits::UNBOUNDED).map_err(common::input_failure)?;
+    let confirm = valid.settings.confirm;
     if args.confirm_map.is_some() && !matches!(confirm.map(|c| c.model), Some(ConfirmModel::Full)) {
         return Err(Failure::bad_input("--confirm-map: only the full confirm model has a difference map"));
     }
-    if args.confirm_map.is_some() && !matches!(spec, GridSpec::Ground { .. }) {
+    if args.confirm_map.is_some() && !matches!(valid.grid, GridSpec::Ground { .. }) {
         return Err(Failure::bad_input("--confirm-map: a map of the ground grid only"));
     }
-    let (bemt, trim) = common::configuration(&case)?;
-    let settings = OptimiseSettings {
-        method,
-        budget: args.budget,
-        seed: args.seed,
-        batch: args.batch,
-        phase_error_deg: args.phase_error_deg,
-        samples: args.samples,
-        confirm,
-    };
-    // refused before the isolated rotors are simulated, the fields built and the search run
-    settings.validate(&bemt).map_err(common::pipeline_failure)?;
-    let fast_vortex = rotor_model.vortex_options(confirm.unwrap_or_default().vortex_options());
-    let config = match fast_vortex {
-        None => bemt,
-        Some(options) => {
-            let spinner = common::spinner(args.json, &format!("each of the {} rotors alone", bemt.rotors()));
-            let config =
-                FastRotorModel::Vortex.configuration(&case, &bemt, &trim, options).map_err(common::pipeline_failure)?;
-            spinner.finish_and_clear();
-            config
-        }
-    };
-    let options = FieldOptions::for_harmonics(args.bpf_harmonics, config.blades());
-    let solved = common::solved_grid(&config, spec, options, &FieldCache::default(), args.json)?;
-    let bar = common::progress(args.json, &format!("{} on {}", method.name(), args.sector));
+    let quiet = args.json || solution.rotor_model == FastRotorModel::Bemt;
+    let spinner = common::spinner(quiet, "trim, then each rotor alone with its free wake");
+    let (config, trim) = pipeline::fast_configuration(&case, solution.rotor_model).map_err(common::pipeline_failure)?;
+    spinner.finish_and_clear();
+    let fast_vortex = solution.rotor_model.vortex_options(VortexOptions::default());
+    let options = FieldOptions::for_harmonics(solution.bpf_harmonics, config.blades());
+    let solved = common::solved_grid(&config, valid.grid, options, &FieldCache::default(), args.json)?;
+    let (method, sector_name) = (valid.settings.method, valid.sector_name.as_str());
+    let bar = common::progress(args.json, &format!("{method} on {sector_name}"));
     let (mut on_trials, mut on_progress) = (
         |_: &[pipeline::Trial]| Ok(()),
         |event: &Event| {
             bar.set_length(event.budget as u64);
             bar.set_position(event.evaluations as u64);
             if let Some(b) = event.best {
-                bar.set_message(format!("{} on {}: best {b:.2} dB", method.name(), args.sector));
+                bar.set_message(format!("{method} on {sector_name}: best {b:.2} dB"));
             }
         },
     );
@@ -164,15 +165,13 @@ pub fn run(args: OptimiseArgs) -> Result<(), Failure> {
         on_confirm: &mut on_confirm,
     };
     let subject = Subject { name: &case.name, case: &case, trim: &trim, config: &config, fast_vortex };
-    let report =
-        pipeline::optimise(&subject, &solved, &args.sector, &settings, &mut hooks).map_err(common::pipeline_failure)?;
+    let report = pipeline::optimise(&subject, &solved, &valid, &mut hooks).map_err(common::pipeline_failure)?;
     bar.finish_and_clear();
     if let Some(b) = confirm_bar.get() {
         b.finish_and_clear();
     }
     if let (Some(path), Some(full)) = (&args.confirm_map, report.confirmation.as_ref().and_then(|c| c.full.as_ref())) {
-        let sector = common::sector(&args.sector)?;
-        std::fs::write(path, difference_map(&case.name, &solved, &sector, &args.sector, full))
+        std::fs::write(path, difference_map(&case.name, &solved, &valid.sector, sector_name, full))
             .map_err(|e| Failure::bad_input(format!("--confirm-map {}: {e}", path.display())))?;
     }
     let mut out = std::io::stdout().lock();
@@ -185,12 +184,7 @@ pub fn run(args: OptimiseArgs) -> Result<(), Failure> {
     let mut lines = vec![
         format!(
             "case {}, sector {} ({} observers), method {}, seed {}, rotor model {}",
-            r.case,
-            r.sector,
-            r.sector_observers,
-            args.method,
-            r.seed,
-            r.rotor_model.name()
+            r.case, r.sector, r.sector_observers, r.method, r.seed, r.rotor_model
         ),
         format!("{:<8} {:>12}", "rotor", "phase [deg]"),
     ];

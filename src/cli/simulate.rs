@@ -60,12 +60,7 @@ fn finite(v: f64) -> serde_json::Value {
 }
 
 fn failure(e: SimulateError) -> Failure {
-    match e {
-        SimulateError::Input(_) | SimulateError::Vortex(rotorphase::aero::vortex::VortexError::Options { .. }) => {
-            Failure::bad_input(e)
-        }
-        other => Failure::other(anyhow::Error::new(other)),
-    }
+    if e.is_bad_input() { Failure::bad_input(e) } else { Failure::other(anyhow::Error::new(e)) }
 }
 
 pub fn run(args: SimulateArgs) -> Result<(), Failure> {

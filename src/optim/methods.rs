@@ -37,9 +37,24 @@ pub trait Optimizer {
     }
 }
 
-/// The methods the CLI offers.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+/// The optimisation methods, spelled as the command line and the service take them (`gp`,
+/// `gp_scalar`, …): strum gives the names to parse and list, serde the same ones in JSON.
+#[derive(
+    Debug,
+    Clone,
+    Copy,
+    PartialEq,
+    Eq,
+    serde::Serialize,
+    serde::Deserialize,
+    strum::Display,
+    strum::EnumString,
+    strum::IntoStaticStr,
+    strum::VariantNames,
+    strum::VariantArray,
+)]
 #[serde(rename_all = "snake_case")]
+#[strum(serialize_all = "snake_case")]
 pub enum Method {
     /// [`SurrogateSearch`] with a Gaussian process: on the components when the objective has them.
     Gp,
@@ -58,23 +73,23 @@ pub enum Method {
 }
 
 impl Method {
-    pub const ALL: [Method; 7] =
-        [Method::Gp, Method::GpScalar, Method::Rbf, Method::Random, Method::De, Method::Exhaustive, Method::Multistart];
+    /// Every method, in the order the documentation lists them.
+    pub const ALL: &[Method] = <Method as strum::VariantArray>::VARIANTS;
 
+    /// The method's name (`gp_scalar`, …).
     pub fn name(self) -> &'static str {
-        match self {
-            Method::Gp => "gp",
-            Method::GpScalar => "gp_scalar",
-            Method::Rbf => "rbf",
-            Method::Random => "random",
-            Method::De => "de",
-            Method::Exhaustive => "exhaustive",
-            Method::Multistart => "multistart",
-        }
+        self.into()
     }
 
+    /// The method of a name, as [`Method::name`] spells it.
     pub fn parse(name: &str) -> Option<Method> {
-        Method::ALL.into_iter().find(|m| m.name() == name)
+        name.parse().ok()
+    }
+
+    /// Whether the method fits a surrogate to its history (each infill refits it, so its cost
+    /// grows with the history): the budget caps tell these apart.
+    pub fn is_surrogate(self) -> bool {
+        matches!(self, Method::Gp | Method::GpScalar | Method::Rbf)
     }
 
     /// The optimiser with its defaults; `batch` points per surrogate or random iteration (≥ 1).

@@ -27,8 +27,9 @@ pub struct Problem {
     pub detail: String,
 }
 
-/// The error classes; each has one `type` URI and one status.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+/// The error classes; each has one `type` URI (its kebab-case name) and one status.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, strum::IntoStaticStr, strum::VariantArray)]
+#[strum(serialize_all = "kebab-case")]
 pub enum ErrorClass {
     BadRequest,
     Unauthorized,
@@ -43,6 +44,9 @@ pub enum ErrorClass {
     Validation,
     QueueFull,
     Internal,
+    /// A computation failed (a simulation diverged, a surrogate could not be fitted): 500 with
+    /// the reason, unlike [`ErrorClass::Internal`]'s generic body.
+    ComputationFailed,
     Unavailable,
 }
 
@@ -61,28 +65,13 @@ impl ErrorClass {
             ErrorClass::UnsupportedMediaType => StatusCode::UNSUPPORTED_MEDIA_TYPE,
             ErrorClass::Validation => StatusCode::UNPROCESSABLE_ENTITY,
             ErrorClass::QueueFull => StatusCode::TOO_MANY_REQUESTS,
-            ErrorClass::Internal => StatusCode::INTERNAL_SERVER_ERROR,
+            ErrorClass::Internal | ErrorClass::ComputationFailed => StatusCode::INTERNAL_SERVER_ERROR,
             ErrorClass::Unavailable => StatusCode::SERVICE_UNAVAILABLE,
         }
     }
 
     fn slug(self) -> &'static str {
-        match self {
-            ErrorClass::BadRequest => "bad-request",
-            ErrorClass::Unauthorized => "unauthorized",
-            ErrorClass::NotFound => "not-found",
-            ErrorClass::MethodNotAllowed => "method-not-allowed",
-            ErrorClass::NotAcceptable => "not-acceptable",
-            ErrorClass::Timeout => "timeout",
-            ErrorClass::Conflict => "conflict",
-            ErrorClass::PreconditionFailed => "precondition-failed",
-            ErrorClass::PayloadTooLarge => "payload-too-large",
-            ErrorClass::UnsupportedMediaType => "unsupported-media-type",
-            ErrorClass::Validation => "validation",
-            ErrorClass::QueueFull => "queue-full",
-            ErrorClass::Internal => "internal",
-            ErrorClass::Unavailable => "unavailable",
-        }
+        self.into()
     }
 
     pub fn type_uri(self) -> String {

@@ -10,9 +10,10 @@ use super::store::{Finish, JobRow, JobState, Progress, Store, TrialRow};
 use crate::aero::vortex::VortexOptions;
 use crate::optim::{Method, Termination};
 use crate::phasing;
-use crate::pipeline::{
-    self, ConfirmModel, ConfirmProgress, ConfirmSettings, Hooks, OptimiseSettings, PipelineError, Subject, Trial,
+use crate::pipeline::request::{
+    ConfirmOptions, ConfirmRequest, Layout, Limits, OptimiseRequest, SolutionOptions, ValidOptimise,
 };
+use crate::pipeline::{self, ConfirmModel, ConfirmProgress, ConfirmSettings, Hooks, PipelineError, Subject, Trial};
 use serde::{Deserialize, Serialize};
 use std::collections::HashMap;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -20,13 +21,14 @@ use std::sync::{Arc, Mutex};
 use std::time::Duration;
 use tokio::sync::{Notify, Semaphore, broadcast, watch};
 
-/// The validated, stored form of a job request.
+/// The validated, stored form of a job request: every default resolved, so a change of a default
+/// never changes a stored job. Read back, it is validated again into the [`ValidOptimise`] it was.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct JobSpec {
     pub solution_id: String,
     pub grid: String,
     pub sector: String,
-    pub method: String,
+    pub method: Method,
     pub budget: Option<usize>,
     pub seed: u64,
     pub batch: usize,
@@ -40,6 +42,24 @@ pub struct JobSpec {
 }
 
 impl JobSpec {
+    /// The stored form of a validated request on the solution `solution_id`.
+    pub fn new(solution_id: String, valid: &ValidOptimise) -> JobSpec {
+        let s = &valid.settings;
+        JobSpec {
+            solution_id,
+            grid: valid.grid.name().to_string(),
+            sector: valid.sector_name.clone(),
+            method: s.method,
+            budget: s.budget,
+            seed: s.seed,
+            batch: s.batch,
+            phase_error_deg: s.phase_error_deg,
+            samples: s.samples,
+            confirm: s.confirm.is_some(),
+            confirm_settings: s.confirm,
+        }
+    }
+
     /// The confirm step asked for, if any.
     pub fn confirm_settings(&self) -> Option<ConfirmSettings> {
         self.confirm.then(|| {
@@ -47,20 +67,28 @@ impl JobSpec {
         })
     }
 
-    pub fn settings(&self) -> Result<OptimiseSettings, PipelineError> {
-        let method = Method::parse(&self.method).ok_or_else(|| {
-            let names: Vec<&str> = Method::ALL.iter().map(|m| m.name()).collect();
-            PipelineError::Invalid(format!("method `{}`: expected one of {}", self.method, names.join(", ")))
-        })?;
-        Ok(OptimiseSettings {
-            method,
-            budget: self.budget,
-            seed: self.seed,
-            batch: self.batch,
+    /// The request this spec stores, every field given.
+    pub fn request(&self) -> OptimiseRequest {
+        let confirm = self.confirm_settings().map(|c| {
+            ConfirmRequest::Options(ConfirmOptions {
+                model: Some(c.model),
+                revolutions: Some(u32::try_from(c.revolutions).unwrap_or(u32::MAX)),
+                step_deg: Some(c.step_deg),
+                sections: Some(u32::try_from(c.sections).unwrap_or(u32::MAX)),
+            })
+        });
+        OptimiseRequest {
+            grid: Some(self.grid.clone()),
+            sector: Some(self.sector.clone()),
+            method: Some(self.method),
+            budget: self.budget.map(|b| b as u64),
+            seed: Some(self.seed),
+            batch: Some(u32::try_from(self.batch).unwrap_or(u32::MAX)),
             phase_error_deg: self.phase_error_deg,
-            samples: self.samples,
-            confirm: self.confirm_settings(),
-        })
+            samples: Some(u32::try_from(self.samples).unwrap_or(u32::MAX)),
+            confirm: Some(confirm.unwrap_or(ConfirmRequest::Enabled(false))),
+            ..OptimiseRequest::default()
+        }
     }
 }
 
@@ -242,7 +270,16 @@ impl Jobs {
             Err(e) => return Err(e.to_string()),
         };
         let replay = self.replay(&job.id).await?;
-        let settings = spec.settings().map_err(|e| e.to_string())?;
+        let solution_options = SolutionOptions {
+            grids: Some(solution.grids.iter().map(|g| g.spec).collect()),
+            ..SolutionOptions::default()
+        }
+        .validate()
+        .map_err(|e| e.to_string())?;
+        let valid = spec
+            .request()
+            .validate(Layout::of(&solution.config), &solution_options, &Limits::UNBOUNDED)
+            .map_err(|e| format!("stored request: {e}"))?;
         let handle = tokio::runtime::Handle::current();
         let (store, id, flags_run) = (self.store.clone(), job.id.clone(), flags.clone());
         let this = self.clone();
@@ -256,9 +293,7 @@ impl Jobs {
             }
         }
         let outcome = tokio::task::spawn_blocking(move || {
-            let grid = solution
-                .grid(&spec.grid)
-                .ok_or_else(|| PipelineError::Invalid(format!("the solution has no {} grid", spec.grid)))?;
+            let grid = solution.grid(valid.grid.name()).expect("validated against the solution's grids");
             let mut on_trials = |trials: &[Trial]| -> Result<(), String> {
                 let rows: Vec<TrialRow> = trials.iter().map(|t| trial_row(t, blades)).collect();
                 for t in trials {
@@ -294,7 +329,7 @@ impl Jobs {
                 config: &solution.config,
                 fast_vortex: solution.rotor_model.vortex_options(VortexOptions::default()),
             };
-            pipeline::optimise(&subject, grid, &spec.sector, &settings, &mut hooks)
+            pipeline::optimise(&subject, grid, &valid, &mut hooks)
         })
         .await
         .map_err(|e| format!("the job's thread failed: {e}"));

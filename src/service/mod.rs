@@ -62,6 +62,17 @@ pub struct Limits {
     pub request_timeout: Duration,
 }
 
+impl Limits {
+    /// The caps a request is validated against: the service's defaults with this server's phase
+    /// vector limit.
+    pub fn request_limits(&self) -> crate::pipeline::request::Limits {
+        crate::pipeline::request::Limits {
+            max_phase_vectors: self.max_phase_vectors,
+            ..crate::pipeline::request::Limits::SERVICE
+        }
+    }
+}
+
 impl Default for Limits {
     fn default() -> Self {
         Limits {
@@ -253,9 +264,11 @@ fn needs_token(method: &Method, path: &str, protect_reads: bool) -> bool {
     mutating || protect_reads
 }
 
-/// Constant-time comparison: the time taken does not tell how much of a guess was right.
+/// Constant-time comparison (`subtle`): the time taken does not tell how much of a guess was right
+/// (only whether its length was).
 fn same_token(given: &[u8], expected: &[u8]) -> bool {
-    given.len() == expected.len() && given.iter().zip(expected).fold(0u8, |acc, (a, b)| acc | (a ^ b)) == 0
+    use subtle::ConstantTimeEq;
+    given.ct_eq(expected).into()
 }
 
 async fn auth(State(state): State<AppState>, request: Request, next: Next) -> Response {

@@ -6,15 +6,14 @@ use super::Cpu;
 use super::store::{SolutionRow, SolutionStatus, Store, StoreError};
 use crate::acoustics::{Medium, ObserverGrid, Sector};
 use crate::aero::BladeLoads;
-use crate::aero::vortex::VortexOptions;
-use crate::case::{shipped, vehicle::Case};
+use crate::case::vehicle::Case;
 use crate::geometry::Hub;
 use crate::phasing::{Configuration, FieldCache, FieldOptions, PhaseEvaluator, Placement, RotorField};
-use crate::pipeline::{self, FastRotorModel, GridSpec, MODEL_VERSION, PipelineError, SolvedGrid};
+use crate::pipeline::request::{SolutionOptions, ValidSolution};
+use crate::pipeline::{self, FastRotorModel, GridSpec, InputError, MODEL_VERSION, PipelineError, SolvedGrid};
 use crate::trim::TrimResult;
 use rustfft::num_complex::Complex64;
 use serde::{Deserialize, Serialize};
-use sha2::{Digest, Sha256};
 use std::collections::HashMap;
 use std::io::{Read, Write};
 use std::num::NonZeroUsize;
@@ -35,54 +34,28 @@ pub struct SolutionSpec {
 }
 
 impl SolutionSpec {
-    /// Validates the case and the grids; the id is the content hash of the validated inputs.
-    pub fn validate(&self) -> Result<(String, Case), PipelineError> {
-        let case = Case::parse(&self.case_toml, &format!("case {}", self.case_name))
-            .map_err(|e| PipelineError::Invalid(e.to_string()))?;
-        if self.grids.is_empty() {
-            return Err(PipelineError::Invalid("grids: at least one grid".into()));
-        }
-        for (i, g) in self.grids.iter().enumerate() {
-            g.build()?;
-            if self.grids[..i].iter().any(|o| o.name() == g.name()) {
-                return Err(PipelineError::Invalid(format!("grids: two {} grids", g.name())));
-            }
-        }
-        if !(1..=40).contains(&self.bpf_harmonics) {
-            return Err(PipelineError::Invalid(format!("bpf_harmonics {}: expected 1 to 40", self.bpf_harmonics)));
-        }
-        let mut grids = self.grids.clone();
-        grids.sort_by_key(|g| g.name());
-        // the validated case's debug form is canonical: no comments, key order or unit spellings
-        let mut canonical = serde_json::json!({
-            "model": MODEL_VERSION,
-            "case": format!("{case:?}"),
-            "grids": grids,
-            "bpf_harmonics": self.bpf_harmonics,
-        });
-        // blade-element solutions keep the ids they had before the rotor model was a choice
-        if self.rotor_model != FastRotorModel::Bemt {
-            canonical["rotor_model"] = serde_json::json!(self.rotor_model);
-        }
-        let digest = Sha256::digest(canonical.to_string().as_bytes());
-        let id = digest.iter().take(16).map(|b| format!("{b:02x}")).collect();
-        Ok((id, case))
+    /// The spec of a validated request for the case `case_name` with the TOML text `case_toml`.
+    pub fn new(case_name: String, case_toml: String, options: ValidSolution) -> SolutionSpec {
+        let ValidSolution { grids, bpf_harmonics, rotor_model } = options;
+        SolutionSpec { case_name, case_toml, grids, bpf_harmonics, rotor_model }
     }
 
-    /// A shipped case by name.
-    pub fn shipped(
-        name: &str,
-        grids: Vec<GridSpec>,
-        bpf_harmonics: usize,
-        rotor_model: FastRotorModel,
-    ) -> Option<SolutionSpec> {
-        shipped::CASES.iter().find(|(n, _)| *n == name).map(|(n, text)| SolutionSpec {
-            case_name: n.to_string(),
-            case_toml: text.to_string(),
-            grids,
-            bpf_harmonics,
-            rotor_model,
-        })
+    /// The validated options of the spec.
+    pub fn options(&self) -> Result<ValidSolution, InputError> {
+        SolutionOptions {
+            grids: Some(self.grids.clone()),
+            bpf_harmonics: Some(u32::try_from(self.bpf_harmonics).unwrap_or(u32::MAX)),
+            rotor_model: Some(self.rotor_model),
+        }
+        .validate()
+    }
+
+    /// Validates the case and the options; the id is [`ValidSolution::id`].
+    pub fn validate(&self) -> Result<(String, Case), PipelineError> {
+        let case = Case::parse(&self.case_toml, &format!("case {}", self.case_name))
+            .map_err(|e| InputError::new("case_toml", e.to_string()))?;
+        let id = self.options()?.id(&case);
+        Ok((id, case))
     }
 }
 
@@ -117,7 +90,7 @@ impl Solution {
         grid: &SolvedGrid,
         sector_name: &str,
         sector: &Sector,
-    ) -> Result<(Arc<PhaseEvaluator>, usize), PipelineError> {
+    ) -> Result<(Arc<PhaseEvaluator>, usize), InputError> {
         let key = (grid.spec.name().to_string(), sector_name.to_string());
         if let Some(e) = self.sectors.lock().expect("sector lock").get(&key) {
             return Ok((e.clone(), e.observers()));
@@ -192,8 +165,7 @@ impl Solution {
 /// Builds a solution from its spec (CPU-heavy: run it on the pool).
 fn build(id: &str, spec: &SolutionSpec) -> Result<Solution, PipelineError> {
     let (_, case) = spec.validate()?;
-    let (bemt, trim) = pipeline::solve(&case)?;
-    let config = spec.rotor_model.configuration(&case, &bemt, &trim, VortexOptions::default())?;
+    let (config, trim) = pipeline::fast_configuration(&case, spec.rotor_model)?;
     let options = FieldOptions::for_harmonics(spec.bpf_harmonics, config.blades());
     let cache = FieldCache::default();
     let grids = spec

@@ -23,8 +23,21 @@ pub enum StoreError {
 pub type StoreResult<'a, T> = BoxFuture<'a, Result<T, StoreError>>;
 
 /// States of a job; `queued`, `running` and `cancelling` are live, the rest final.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize, utoipa::ToSchema)]
+#[derive(
+    Debug,
+    Clone,
+    Copy,
+    PartialEq,
+    Eq,
+    serde::Serialize,
+    serde::Deserialize,
+    utoipa::ToSchema,
+    strum::IntoStaticStr,
+    strum::EnumString,
+    strum::VariantArray,
+)]
 #[serde(rename_all = "snake_case")]
+#[strum(serialize_all = "snake_case")]
 pub enum JobState {
     Queued,
     Running,
@@ -35,38 +48,41 @@ pub enum JobState {
 }
 
 impl JobState {
-    pub const ALL: [JobState; 6] = [
-        JobState::Queued,
-        JobState::Running,
-        JobState::Cancelling,
-        JobState::Succeeded,
-        JobState::Failed,
-        JobState::Cancelled,
-    ];
+    /// Every state.
+    pub const ALL: &[JobState] = <JobState as strum::VariantArray>::VARIANTS;
 
+    /// The state's name, as stored and served.
     pub fn as_str(self) -> &'static str {
-        match self {
-            JobState::Queued => "queued",
-            JobState::Running => "running",
-            JobState::Cancelling => "cancelling",
-            JobState::Succeeded => "succeeded",
-            JobState::Failed => "failed",
-            JobState::Cancelled => "cancelled",
-        }
+        self.into()
     }
 
+    /// The state of a name, as [`JobState::as_str`] spells it.
     pub fn parse(text: &str) -> Option<JobState> {
-        JobState::ALL.into_iter().find(|s| s.as_str() == text)
+        text.parse().ok()
     }
 
+    /// Whether the job has ended (succeeded, failed or cancelled).
     pub fn is_final(self) -> bool {
         matches!(self, JobState::Succeeded | JobState::Failed | JobState::Cancelled)
     }
 }
 
 /// Build state of a solution.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize, utoipa::ToSchema)]
+#[derive(
+    Debug,
+    Clone,
+    Copy,
+    PartialEq,
+    Eq,
+    serde::Serialize,
+    serde::Deserialize,
+    utoipa::ToSchema,
+    strum::IntoStaticStr,
+    strum::EnumString,
+    strum::VariantArray,
+)]
 #[serde(rename_all = "snake_case")]
+#[strum(serialize_all = "snake_case")]
 pub enum SolutionStatus {
     Building,
     Ready,
@@ -74,21 +90,13 @@ pub enum SolutionStatus {
 }
 
 impl SolutionStatus {
+    /// The status's name, as stored and served.
     pub fn as_str(self) -> &'static str {
-        match self {
-            SolutionStatus::Building => "building",
-            SolutionStatus::Ready => "ready",
-            SolutionStatus::Failed => "failed",
-        }
+        self.into()
     }
 
     fn parse(text: &str) -> Result<SolutionStatus, StoreError> {
-        match text {
-            "building" => Ok(SolutionStatus::Building),
-            "ready" => Ok(SolutionStatus::Ready),
-            "failed" => Ok(SolutionStatus::Failed),
-            other => Err(StoreError::Malformed(format!("solution status `{other}`"))),
-        }
+        text.parse().map_err(|_| StoreError::Malformed(format!("solution status `{text}`")))
     }
 }
 

@@ -1,0 +1,224 @@
+//! The phase optimisation over a sector: settings, what the caller hears and controls, and the
+//! run with its confirm step.
+
+use super::*;
+use crate::aero::vortex::VortexOptions;
+use crate::case::vehicle::Case;
+use crate::optim::{Driver, Event, Method, StopRules, Termination, robust};
+use crate::phasing::{self, AllPhasesObjective, Configuration, SectorObjective};
+use crate::trim::TrimResult;
+use std::cell::RefCell;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+/// How to optimise: method, budget, seed and the optional robustness and confirm steps.
+#[derive(Debug, Clone, PartialEq)]
+pub struct OptimiseSettings {
+    pub method: Method,
+    /// Most objective evaluations; `None`: gp/rbf 15·(N−1), random/de 1000·(N−1), exhaustive the
+    /// grid, multistart 100 000.
+    pub budget: Option<usize>,
+    pub seed: u64,
+    /// Points proposed per surrogate or random iteration (≥ 1).
+    pub batch: usize,
+    /// Standard deviation of each rotor's phase-controller error [deg]: adds the robustness block.
+    pub phase_error_deg: Option<f64>,
+    /// Monte Carlo samples of the robustness block.
+    pub samples: usize,
+    /// Re-evaluate the best phases with another model after the search (`None`: no confirm step).
+    pub confirm: Option<ConfirmSettings>,
+}
+
+impl OptimiseSettings {
+    /// The budget used for `d` variables.
+    pub fn budget_for(&self, d: usize) -> usize {
+        self.budget.unwrap_or(match self.method {
+            Method::Gp | Method::GpScalar | Method::Rbf => 15 * d,
+            Method::Random | Method::De => 1000 * d,
+            Method::Exhaustive => 90usize.saturating_pow(d as u32),
+            Method::Multistart => 100_000,
+        })
+    }
+}
+
+/// One recorded objective evaluation.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Trial {
+    /// 1-based position in the history.
+    pub evaluation: usize,
+    /// 1-based ask-tell round that proposed it.
+    pub iteration: usize,
+    /// The relative phases ΔΨ_2..ΔΨ_N [rad], as the optimiser proposed them.
+    pub point: Vec<f64>,
+    /// Sector mean OASPL [dB], or why the evaluation failed.
+    pub value: Result<f64, String>,
+}
+
+/// What the caller hears and controls during a run.
+pub struct Hooks<'a> {
+    /// Trials recorded by an earlier, interrupted run of the same request: the optimiser is
+    /// replayed through them (same seed, same proposals) and they are not evaluated again.
+    pub replay: &'a [Trial],
+    /// Raised by another thread to stop after the current batch.
+    pub cancel: Option<&'a AtomicBool>,
+    /// New trials, before the optimiser hears their values; an error stops the run.
+    pub on_trials: &'a mut dyn FnMut(&[Trial]) -> Result<(), String>,
+    /// After every iteration.
+    pub on_progress: &'a mut dyn FnMut(&Event),
+    /// After every revolution of the full confirm; `cancel` stops it between revolutions.
+    pub on_confirm: &'a mut dyn FnMut(&ConfirmProgress),
+}
+
+/// What the full confirm simulates: the case and its trim state, besides the fast configuration
+/// built from them (`solve`).
+#[derive(Debug, Clone, Copy)]
+pub struct Subject<'a> {
+    /// The name in the report.
+    pub name: &'a str,
+    pub case: &'a Case,
+    pub trim: &'a TrimResult,
+    pub config: &'a Configuration,
+    /// `Some(options)` when `config`'s loads are the isolated free-wake rotors simulated with
+    /// these options (`FastRotorModel::Vortex`); a full confirm with the same options then does
+    /// not simulate them again. `None`: blade elements.
+    pub fast_vortex: Option<VortexOptions>,
+}
+
+impl Subject<'_> {
+    pub fn rotor_model(&self) -> FastRotorModel {
+        if self.fast_vortex.is_some() { FastRotorModel::Vortex } else { FastRotorModel::Bemt }
+    }
+}
+
+/// Minimises the mean OASPL over `sector` on `solved`; trials are reported through `hooks` before
+/// the optimiser hears them, and a replay of recorded trials resumes an interrupted run exactly.
+///
+/// The confirm step (`settings.confirm`) follows a search that was not cancelled. A cancel during
+/// the full confirm stops the simulation between revolutions: the report keeps the search's result
+/// and a confirmation whose `full.termination` is `stopped`. A full simulation that fails (e.g.
+/// diverges) leaves the report without a confirmation, with a warning.
+pub fn optimise(
+    subject: &Subject,
+    solved: &SolvedGrid,
+    request: &ValidOptimise,
+    hooks: &mut Hooks,
+) -> Result<OptimiseReport, PipelineError> {
+    let (case_name, config) = (subject.name, subject.config);
+    let (sector_name, settings) = (request.sector_name.as_str(), &request.settings);
+    if config.rotors() < 2 {
+        return Err(InputError::new("case", format!("{case_name}: one rotor, no relative phase to optimise")).into());
+    }
+    if solved.spec.name() != request.grid.name() {
+        return Err(InputError::new(
+            "grid",
+            format!("the request is on {}, the fields on {}", request.grid.name(), solved.spec.name()),
+        )
+        .into());
+    }
+    let indices = solved.sector_indices(sector_name, &request.sector)?;
+    let in_sector = solved.evaluator.restrict(&indices);
+    let objective = SectorObjective { evaluator: &in_sector };
+    let space = objective.space()?;
+    let budget = settings.budget_for(space.dim());
+    let mut optimizer = settings.method.optimizer(&space, settings.seed, settings.batch, Some(WARP_DB))?;
+    let stop = AtomicBool::new(hooks.cancel.is_some_and(|c| c.load(Ordering::Relaxed)) && hooks.replay.is_empty());
+    let recording = Recording {
+        inner: objective,
+        replay: hooks.replay,
+        cancel: hooks.cancel,
+        stop: &stop,
+        state: RefCell::new(RecordingState {
+            done: 0,
+            iteration: 0,
+            replaying: !hooks.replay.is_empty(),
+            on_trials: &mut *hooks.on_trials,
+            failure: None,
+            warnings: Vec::new(),
+        }),
+    };
+    let mut driver = Driver::new(space, StopRules::budget(budget));
+    driver.cancel = Some(&stop);
+    let outcome = driver.run(&recording, optimizer.as_mut(), &mut *hooks.on_progress)?;
+    // the state's borrow of `hooks.on_trials` ends here: the confirm below takes `hooks` again
+    let RecordingState { failure, warnings: resume_warnings, .. } = recording.state.into_inner();
+    if let Some(e) = failure {
+        return Err(PipelineError::Hook(e));
+    }
+    let blades = config.blades();
+    let wrap = |phases: &[f64]| phasing::wrapped_deg(phases, blades);
+    let baseline = in_sector.baseline_mean_level_db();
+    let (best_full, value) = match (&outcome.best_point, outcome.best_value) {
+        (Some(p), Some(v)) => (SectorObjective::phases(p), v),
+        _ => return Err(PipelineError::NoResult(outcome.termination)),
+    };
+    let robustness = match settings.phase_error_deg {
+        None => None,
+        Some(sigma_deg) => {
+            let all = AllPhasesObjective { evaluator: &in_sector };
+            let all_space = all.space()?;
+            let at_optimum = robust::perturbed(
+                &all,
+                &all_space,
+                &best_full,
+                sigma_deg.to_radians(),
+                settings.samples,
+                settings.seed,
+            )?;
+            let unsynchronised = robust::uniform(&all, &all_space, settings.samples, settings.seed)?;
+            Some(Robustness {
+                phase_error_deg: sigma_deg,
+                samples: settings.samples,
+                optimum_mean_db: at_optimum.mean,
+                optimum_p90_db: at_optimum.p90,
+                baseline_mean_db: unsynchronised.mean,
+                baseline_p90_db: unsynchronised.p90,
+            })
+        }
+    };
+    let mut warnings = outcome.warnings.clone();
+    warnings.extend(resume_warnings);
+    let confirmation = match settings.confirm {
+        _ if outcome.termination == Termination::Cancelled => None,
+        None => None,
+        Some(c) if c.model == ConfirmModel::Direct => {
+            Some(confirm_direct(config, solved, &indices, &best_full, value)?)
+        }
+        // minutes of search must not be lost to a simulation that diverged: the report stands
+        // without a confirmation and says why
+        Some(c) => match confirm_full(subject, solved, &indices, &best_full, value, &c, hooks) {
+            Ok(c) => Some(c),
+            Err(e) if e.is_bad_input() => return Err(e),
+            Err(e) => {
+                warnings.push(format!("{e}; the search's result stands without a confirmation"));
+                None
+            }
+        },
+    };
+    Ok(OptimiseReport {
+        case: case_name.to_string(),
+        grid: solved.spec.name().to_string(),
+        sector: sector_name.to_string(),
+        sector_observers: indices.len(),
+        method: settings.method,
+        rotor_model: subject.rotor_model(),
+        seed: settings.seed,
+        budget,
+        best_phases_deg: wrap(&best_full),
+        sector_mean_oaspl_db: value,
+        baseline_sector_mean_oaspl_db: baseline,
+        reduction_db: baseline - value,
+        evaluations: outcome.history.len(),
+        termination: outcome.termination,
+        history: outcome
+            .history
+            .iter()
+            .map(|r| HistoryEntry {
+                evaluation: r.evaluation,
+                phases_deg: wrap(&SectorObjective::phases(&r.point)),
+                value_db: r.value.as_ref().ok().copied(),
+            })
+            .collect(),
+        warnings,
+        robustness,
+        confirmation,
+    })
+}

@@ -1,0 +1,133 @@
+//! The optimisation result document of `rotorphase optimise --json` and of a job's result.
+
+use super::*;
+use crate::optim::{Method, Termination};
+use serde::Serialize;
+
+/// The optimisation result (field names are a contract of `rotorphase optimise --json` and of the
+/// service's job result).
+#[derive(Debug, Clone, Serialize, utoipa::ToSchema)]
+pub struct OptimiseReport {
+    pub case: String,
+    pub grid: String,
+    pub sector: String,
+    pub sector_observers: usize,
+    #[schema(value_type = String)]
+    pub method: Method,
+    /// The single-rotor solutions the fast model (the optimiser's objective) superposes.
+    pub rotor_model: FastRotorModel,
+    pub seed: u64,
+    pub budget: usize,
+    /// One per rotor, rotor 1 = 0, wrapped to [−180°/B, 180°/B).
+    pub best_phases_deg: Vec<f64>,
+    pub sector_mean_oaspl_db: f64,
+    /// Unsynchronised: per observer the incoherent sum of the rotors' mean squares.
+    pub baseline_sector_mean_oaspl_db: f64,
+    /// Baseline minus optimum [dB].
+    pub reduction_db: f64,
+    pub evaluations: usize,
+    #[schema(value_type = String)]
+    pub termination: Termination,
+    pub history: Vec<HistoryEntry>,
+    /// Non-fatal findings of the optimiser and of a resumed run.
+    pub warnings: Vec<String>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub robustness: Option<Robustness>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub confirmation: Option<Confirmation>,
+}
+
+impl OptimiseReport {
+    /// Whether a stop cut the full confirm short (the search itself finished).
+    pub fn confirmation_stopped(&self) -> bool {
+        self.confirmation.as_ref().is_some_and(Confirmation::stopped)
+    }
+}
+
+#[derive(Debug, Clone, Serialize, utoipa::ToSchema)]
+pub struct HistoryEntry {
+    pub evaluation: usize,
+    pub phases_deg: Vec<f64>,
+    /// null when the evaluation failed.
+    pub value_db: Option<f64>,
+}
+
+/// Sector mean OASPL under controller error, seeded Monte Carlo (seed = the run's seed).
+#[derive(Debug, Clone, Serialize, utoipa::ToSchema)]
+pub struct Robustness {
+    pub phase_error_deg: f64,
+    pub samples: usize,
+    /// Every rotor's phase off by an independent N(0, σ²) error from the optimum.
+    pub optimum_mean_db: f64,
+    pub optimum_p90_db: f64,
+    /// Every rotor's phase independent and uniform: the unsynchronised controller. Its mean of dB
+    /// values lies below `baseline_sector_mean_oaspl_db`, the dB of the mean squares (Jensen).
+    pub baseline_mean_db: f64,
+    pub baseline_p90_db: f64,
+}
+
+/// The best phases re-evaluated by another model, beside the fast value.
+#[derive(Debug, Clone, Serialize, utoipa::ToSchema)]
+pub struct Confirmation {
+    pub model: ConfirmModel,
+    /// What the model is, in words.
+    pub model_description: String,
+    pub sector_observers: usize,
+    /// Phase superposition of the cached fields (f32 harmonics), the optimiser's objective [dB].
+    pub fast_sector_mean_oaspl_db: f64,
+    /// The confirming model [dB].
+    pub confirmed_sector_mean_oaspl_db: f64,
+    /// Confirmed minus fast [dB].
+    pub difference_db: f64,
+    /// The full model's simulation and difference map; absent for `direct`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub full: Option<FullConfirmation>,
+}
+
+/// The full simulation behind a confirmation.
+#[derive(Debug, Clone, Serialize, utoipa::ToSchema)]
+pub struct FullConfirmation {
+    /// Lifting-line elements per blade [-].
+    pub sections: usize,
+    /// Rotor turn per time step [deg].
+    pub step_deg: f64,
+    /// The revolution budget [-].
+    pub max_revolutions: usize,
+    /// `periodic` (converged), `budget` (the revolutions were spent first) or `stopped` (a cancel
+    /// stopped it between revolutions: the loads are those of the last revolutions simulated).
+    pub termination: String,
+    /// Revolutions simulated [-].
+    pub revolutions: usize,
+    /// Last relative change of the revolution-mean thrust (null until the wake was full) [-].
+    pub last_change: Option<f64>,
+    /// Non-fatal findings of the simulation.
+    pub warnings: Vec<String>,
+    /// Per observer of the grid (the optimisation's grid, in its order): full minus fast OASPL at
+    /// the best phases [dB].
+    pub difference_map_db: Vec<f64>,
+    /// Least, greatest and mean of the difference map over the sector's observers [dB].
+    pub sector_difference_min_db: f64,
+    pub sector_difference_max_db: f64,
+    pub sector_difference_mean_db: f64,
+    /// Sector mean OASPL of every rotor simulated alone (its own free wake, the trim state's
+    /// collective and interference inflow) and superposed at the best phases, null when a cancel
+    /// stopped the confirm [dB]. Full minus this is the interaction of rotors and wakes alone, the
+    /// comparison the thesis made; full minus fast adds the rotor model. With the `vortex` rotor
+    /// model the fast model is this superposition, and this is its value.
+    pub isolated_sector_mean_oaspl_db: Option<f64>,
+    /// Full minus isolated sector mean: the interaction alone [dB].
+    pub interaction_db: Option<f64>,
+    /// The full model's unsynchronised sector mean: per observer the incoherent sum of the
+    /// simulated rotors' mean squares (the thesis' estimate of the unsynchronised vehicle from the
+    /// same simulation) [dB].
+    pub baseline_sector_mean_oaspl_db: f64,
+    /// Its baseline minus its value at the best phases: the reduction the full model confirms [dB].
+    pub reduction_db: f64,
+}
+
+impl Confirmation {
+    /// Whether a cancel stopped the full simulation before periodicity or its budget.
+    pub fn stopped(&self) -> bool {
+        self.full.as_ref().is_some_and(|f| f.termination == "stopped")
+    }
+}
