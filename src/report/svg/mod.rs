@@ -5,6 +5,11 @@
 //! every piece of user text is XML-escaped, non-finite values are skipped (never written), and the
 //! output is a pure function of the inputs.
 
+mod document;
+#[cfg(test)]
+mod testing;
+
+use document::{FONT, MAX_PIXEL, Rect, Svg, esc, halo_text, n, text_width};
 use std::fmt::Write as _;
 
 /// One curve (or one set of stems) with its legend label. `color` is any SVG colour; `None` takes
@@ -159,12 +164,8 @@ const BLUE_WHITE_RED: [[u8; 3]; 11] = [
     [0x67, 0x00, 0x1f],
 ];
 
-const FONT: f64 = 12.0;
 /// Legend labels longer than this are cut with an ellipsis so the plot keeps its width.
 const MAX_LEGEND_CHARS: usize = 36;
-/// Pixel coordinates are kept within this bound: renderers overflow on huge values, and anything
-/// this far out is clipped anyway.
-const MAX_PIXEL: f64 = 1.0e5;
 
 /// Lines (time series, spectra envelopes) with a legend, 1-2-5 ticks and grid lines. Non-finite
 /// points (and non-positive ones on a log axis) break the line; an isolated point gets a dot.
@@ -901,34 +902,6 @@ fn dash_attr(dashed: bool) -> &'static str {
     if dashed { r#" stroke-dasharray="7 4""# } else { "" }
 }
 
-/// A `<text>` element; `extra` holds further attributes, each with a leading space.
-fn text_element(x: f64, y: f64, size: f64, anchor: &str, content: &str, extra: &str) -> String {
-    format!(
-        r#"<text x="{}" y="{}" font-size="{}" text-anchor="{anchor}"{extra}>{}</text>"#,
-        n(x),
-        n(y),
-        n(size),
-        esc(content)
-    )
-}
-
-/// Text over a white outline of itself, readable on any colour; `extra` goes on the text only,
-/// `placing` on both copies. The outline is a copy drawn first rather than `paint-order`, which
-/// SVG 1.1 renderers do not know.
-fn halo_text(x: f64, y: f64, size: f64, anchor: &str, content: &str, extra: &str, placing: &str) -> String {
-    let outline = format!(r##" fill="#ffffff" stroke="#ffffff" stroke-width="3" stroke-linejoin="round"{placing}"##);
-    text_element(x, y, size, anchor, content, &outline)
-        + &text_element(x, y, size, anchor, content, &format!("{extra}{placing}"))
-}
-
-#[derive(Debug, Clone, Copy)]
-struct Rect {
-    x0: f64,
-    y0: f64,
-    x1: f64,
-    y1: f64,
-}
-
 /// Data value to pixel along one axis; `None` for values the scale cannot show.
 struct Mapper {
     log: bool,
@@ -1193,163 +1166,10 @@ fn tick_text(v: f64, step: f64) -> String {
     s.replace('-', "\u{2212}")
 }
 
-/// Rough advance of sans-serif text, enough to keep labels apart.
-fn text_width(s: &str, size: f64) -> f64 {
-    s.chars().count() as f64 * 0.56 * size
-}
-
-/// A pixel coordinate with two decimals at most; non-finite values never reach here.
-fn n(v: f64) -> String {
-    debug_assert!(v.is_finite());
-    let v = if v.is_finite() { v } else { 0.0 };
-    let s = format!("{v:.2}");
-    let s = s.trim_end_matches('0').trim_end_matches('.');
-    if s == "-0" { "0".to_string() } else { s.to_string() }
-}
-
-/// Text for XML content and attribute values; characters XML 1.0 forbids are dropped.
-fn esc(s: &str) -> String {
-    let mut out = String::with_capacity(s.len());
-    for c in s.chars() {
-        match c {
-            '&' => out.push_str("&amp;"),
-            '<' => out.push_str("&lt;"),
-            '>' => out.push_str("&gt;"),
-            '"' => out.push_str("&quot;"),
-            '\'' => out.push_str("&apos;"),
-            '\t' | '\n' | '\r' => out.push(c),
-            c if (c as u32) < 0x20 || c == '\u{fffe}' || c == '\u{ffff}' => {}
-            c => out.push(c),
-        }
-    }
-    out
-}
-
-/// Document under construction: header, white page and title on creation.
-struct Svg {
-    out: String,
-    /// Prefix for element ids, from the title, so several charts inlined in one page keep apart.
-    id: String,
-}
-
-impl Svg {
-    fn new(w: f64, h: f64, title: &str) -> Self {
-        let hash =
-            title.bytes().fold(0xcbf2_9ce4_8422_2325_u64, |h, b| (h ^ u64::from(b)).wrapping_mul(0x100_0000_01b3));
-        let mut svg = Self { out: String::new(), id: format!("rp{:08x}", hash as u32) };
-        let _ = write!(
-            svg.out,
-            r##"<?xml version="1.0" encoding="UTF-8"?>
-<svg xmlns="http://www.w3.org/2000/svg" version="1.1" width="{w}" height="{h}" viewBox="0 0 {w} {h}" font-family="sans-serif" fill="#000000">
-<title>{t}</title>
-<rect width="{w}" height="{h}" fill="#ffffff"/>
-<text class="title" x="{cx}" y="30" font-size="17" text-anchor="middle" font-weight="bold">{t}</text>
-"##,
-            w = n(w),
-            h = n(h),
-            cx = n(w / 2.0),
-            t = esc(title)
-        );
-        svg
-    }
-
-    fn raw(&mut self, s: &str) {
-        self.out.push_str(s);
-        if !s.is_empty() {
-            self.out.push('\n');
-        }
-    }
-
-    fn text(&mut self, x: f64, y: f64, size: f64, anchor: &str, content: &str, extra: &str) {
-        self.raw(&text_element(x, y, size, anchor, content, extra));
-    }
-
-    fn label(&mut self, x: f64, y: f64, size: f64, anchor: &str, label: &TickLabel, extra: &str) {
-        match label {
-            TickLabel::Plain(s) => self.text(x, y, size, anchor, s, extra),
-            TickLabel::Pow10(k) => {
-                let _ = writeln!(
-                    self.out,
-                    r#"<text x="{}" y="{}" font-size="{}" text-anchor="{anchor}"{extra}>10<tspan dy="-0.45em" font-size="{}">{}</tspan></text>"#,
-                    n(x),
-                    n(y),
-                    n(size),
-                    n(0.75 * size),
-                    esc(&k.to_string().replace('-', "\u{2212}"))
-                );
-            }
-        }
-    }
-
-    fn rotated_text(&mut self, x: f64, y: f64, size: f64, content: &str, extra: &str) {
-        let _ = writeln!(
-            self.out,
-            r#"<text x="{x}" y="{y}" font-size="{}" text-anchor="middle" transform="rotate(-90 {x} {y})"{extra}>{}</text>"#,
-            n(size),
-            esc(content),
-            x = n(x),
-            y = n(y)
-        );
-    }
-
-    fn group_open(&mut self, class: &str, label: &str) {
-        let _ = writeln!(self.out, r#"<g class="{class}"><title>{}</title>"#, esc(label));
-    }
-
-    /// Defines a clip path for `r` widened by `margin` pixels and returns its id.
-    fn clip_rect(&mut self, r: &Rect, margin: f64) -> String {
-        let r = Rect { x0: r.x0 - margin, y0: r.y0 - margin, x1: r.x1 + margin, y1: r.y1 + margin };
-        let id = format!("{}-clip", self.id);
-        let _ = writeln!(
-            self.out,
-            r#"<defs><clipPath id="{id}"><rect x="{}" y="{}" width="{}" height="{}"/></clipPath></defs>"#,
-            n(r.x0),
-            n(r.y0),
-            n(r.x1 - r.x0),
-            n(r.y1 - r.y0)
-        );
-        id
-    }
-
-    fn finish(mut self) -> String {
-        self.out.push_str("</svg>\n");
-        self.out
-    }
-}
-
 #[cfg(test)]
 mod tests {
+    use super::testing::{check_document, paraboloid, sine, texts, with_class};
     use super::*;
-
-    /// Parses `svg` as XML and checks what every chart must satisfy.
-    fn check_document<'a>(svg: &'a str, title: &str) -> roxmltree::Document<'a> {
-        let doc = roxmltree::Document::parse(svg).unwrap_or_else(|e| panic!("not XML: {e}\n{svg}"));
-        let root = doc.root_element();
-        assert_eq!(root.tag_name().name(), "svg");
-        assert_eq!(root.tag_name().namespace(), Some("http://www.w3.org/2000/svg"));
-        assert!(root.attribute("viewBox").is_some());
-        for bad in ["NaN", "inf"] {
-            assert!(!svg.contains(bad), "{bad} in output");
-        }
-        let title_text = doc.descendants().find(|n| n.attribute("class") == Some("title")).and_then(|n| n.text());
-        assert_eq!(title_text, Some(title));
-        doc
-    }
-
-    fn with_class<'a>(doc: &'a roxmltree::Document<'a>, class: &str) -> Vec<roxmltree::Node<'a, 'a>> {
-        doc.descendants().filter(|n| n.attribute("class") == Some(class)).collect()
-    }
-
-    fn texts(doc: &roxmltree::Document, class: &str) -> Vec<String> {
-        with_class(doc, class)
-            .iter()
-            .map(|n| n.descendants().filter(|d| d.is_text()).filter_map(|d| d.text()).collect())
-            .collect()
-    }
-
-    fn sine(label: &str, phase: f64) -> Series {
-        Series::new(label, (0..50).map(|k| (k as f64 * 0.01, (k as f64 * 0.3 + phase).sin())).collect())
-    }
 
     #[test]
     fn line_chart_has_one_path_per_series_and_a_legend() {
@@ -1423,18 +1243,6 @@ mod tests {
     }
 
     #[test]
-    fn text_is_escaped() {
-        let title = "a < b & \"c\" > 'd'";
-        let series = [Series::new("<rotor & hub>", vec![(1.0, 1.0), (2.0, 2.0)])];
-        let x = Axis::linear("x <m>");
-        let svg = line_chart(title, &x, &Axis::linear("y & z"), &series);
-        let doc = check_document(&svg, title);
-        assert_eq!(texts(&doc, "legend"), ["<rotor & hub>"]);
-        assert_eq!(texts(&doc, "axis-label"), ["x <m>", "y & z"]);
-        assert_eq!(esc("\u{1}<&"), "&lt;&amp;");
-    }
-
-    #[test]
     fn stem_chart_offsets_series_and_draws_one_path_each() {
         let harmonics =
             |label: &str, a: f64| Series::new(label, (1..=6).map(|k| (k as f64 * 120.0, a / k as f64)).collect());
@@ -1475,12 +1283,6 @@ mod tests {
         assert!((xs[3] - (cx + r / 4.0)).abs() < 0.5, "{xs:?}");
         assert!(d.ends_with('Z'));
         assert!(texts(&doc, "ring-label").contains(&"60".to_string()));
-    }
-
-    fn paraboloid(n: usize, h: f64) -> Heatmap {
-        let c: Vec<f64> = (0..n).map(|k| (k as f64 - (n - 1) as f64 / 2.0) * h).collect();
-        let values = c.iter().flat_map(|x| c.iter().map(move |y| x * x + y * y)).collect();
-        Heatmap { x_m: c.clone(), y_m: c, values, label: "r² [m²]".into(), diverging: false }
     }
 
     #[test]
