@@ -1,6 +1,6 @@
 //! The SVG document under construction and its text, number and escaping helpers.
 
-use super::TickLabel;
+use super::axes::TickLabel;
 use std::fmt::Write as _;
 
 pub(super) const FONT: f64 = 12.0;
