@@ -6,12 +6,14 @@
 //! output is a pure function of the inputs.
 
 mod axes;
+mod colour;
 mod document;
 #[cfg(test)]
 mod testing;
 
 pub use axes::{Axis, Scale};
 use axes::{Mapper, axis_range, finite_pair, linear_ticks, min_max, nice_step, padded, tick_text, ticks};
+use colour::{BLUE_WHITE_RED, PALETTE, VIRIDIS, colormap};
 use document::{FONT, MAX_PIXEL, Rect, Svg, esc, halo_text, n, text_width};
 use std::fmt::Write as _;
 
@@ -104,38 +106,6 @@ pub struct Marker {
     pub y_m: f64,
     pub label: String,
 }
-
-/// Okabe–Ito colours (colour-blind safe), yellow left out because it vanishes on white.
-const PALETTE: [&str; 7] = ["#0072B2", "#D55E00", "#009E73", "#CC79A7", "#E69F00", "#56B4E9", "#000000"];
-
-const VIRIDIS: [[u8; 3]; 11] = [
-    [0x44, 0x01, 0x54],
-    [0x48, 0x24, 0x75],
-    [0x41, 0x44, 0x87],
-    [0x35, 0x5f, 0x8d],
-    [0x2a, 0x78, 0x8e],
-    [0x21, 0x91, 0x8c],
-    [0x22, 0xa8, 0x84],
-    [0x44, 0xbf, 0x70],
-    [0x7a, 0xd1, 0x51],
-    [0xbd, 0xdf, 0x26],
-    [0xfd, 0xe7, 0x25],
-];
-
-/// ColorBrewer RdBu reversed: blue for negative, near-white at 0, red for positive.
-const BLUE_WHITE_RED: [[u8; 3]; 11] = [
-    [0x05, 0x30, 0x61],
-    [0x21, 0x66, 0xac],
-    [0x43, 0x93, 0xc3],
-    [0x92, 0xc5, 0xde],
-    [0xd1, 0xe5, 0xf0],
-    [0xf7, 0xf7, 0xf7],
-    [0xfd, 0xdb, 0xc7],
-    [0xf4, 0xa5, 0x82],
-    [0xd6, 0x60, 0x4d],
-    [0xb2, 0x18, 0x2b],
-    [0x67, 0x00, 0x1f],
-];
 
 /// Legend labels longer than this are cut with an ellipsis so the plot keeps its width.
 const MAX_LEGEND_CHARS: usize = 36;
@@ -927,15 +897,6 @@ fn label_spot(pts: &[(f64, f64)], min_len: f64, fraction: f64) -> Option<(f64, f
         walked += l;
     }
     None
-}
-
-fn colormap(t: f64, diverging: bool) -> String {
-    let stops = if diverging { &BLUE_WHITE_RED } else { &VIRIDIS };
-    let u = t.clamp(0.0, 1.0) * (stops.len() - 1) as f64;
-    let k = (u.floor() as usize).min(stops.len() - 2);
-    let f = u - k as f64;
-    let mix = |c: usize| (f64::from(stops[k][c]) * (1.0 - f) + f64::from(stops[k + 1][c]) * f).round() as u8;
-    format!("#{:02x}{:02x}{:02x}", mix(0), mix(1), mix(2))
 }
 
 #[cfg(test)]
