@@ -8,31 +8,17 @@
 mod axes;
 mod colour;
 mod document;
+mod series;
 #[cfg(test)]
 mod testing;
 
 pub use axes::{Axis, Scale};
 use axes::{Mapper, axis_range, finite_pair, linear_ticks, min_max, nice_step, padded, tick_text, ticks};
-use colour::{BLUE_WHITE_RED, PALETTE, VIRIDIS, colormap};
+use colour::{BLUE_WHITE_RED, VIRIDIS, colormap};
 use document::{FONT, MAX_PIXEL, Rect, Svg, esc, halo_text, n, text_width};
+pub use series::Series;
+use series::{dash_attr, marker_shape, series_colour};
 use std::fmt::Write as _;
-
-/// One curve (or one set of stems) with its legend label. `color` is any SVG colour; `None` takes
-/// the palette colour of the series' position. An empty label leaves the series out of the legend.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Series {
-    pub label: String,
-    pub points: Vec<(f64, f64)>,
-    pub color: Option<String>,
-    pub dashed: bool,
-}
-
-impl Series {
-    /// A solid series in the palette colour.
-    pub fn new(label: impl Into<String>, points: Vec<(f64, f64)>) -> Self {
-        Self { label: label.into(), points, color: None, dashed: false }
-    }
-}
 
 /// A gridded ground field. `values[i * y_m.len() + j]` is the value at `(x_m[i], y_m[j])`; the grid
 /// coordinates are cell centres and must be monotonic. Missing values (a short `values`) and
@@ -800,49 +786,6 @@ fn horizontal_legend(svg: &mut Svg, entries: &[LegendEntry], top: f64, width: f6
         x += item_w;
     }
     y + 10.0
-}
-
-/// Circle, square, triangle, diamond in turn, so stems stay apart in black-and-white print.
-fn marker_shape(k: usize, x: f64, y: f64, colour: &str) -> String {
-    let s = 4.0;
-    match k % 4 {
-        0 => format!(r#"<circle cx="{}" cy="{}" r="{}" fill="{colour}" stroke="none"/>"#, n(x), n(y), n(s)),
-        1 => format!(
-            r#"<rect x="{}" y="{}" width="{}" height="{}" fill="{colour}" stroke="none"/>"#,
-            n(x - s),
-            n(y - s),
-            n(2.0 * s),
-            n(2.0 * s)
-        ),
-        2 => format!(
-            r#"<path d="M{} {} L{} {} L{} {} Z" fill="{colour}" stroke="none"/>"#,
-            n(x),
-            n(y - 1.2 * s),
-            n(x + 1.1 * s),
-            n(y + 0.8 * s),
-            n(x - 1.1 * s),
-            n(y + 0.8 * s)
-        ),
-        _ => format!(
-            r#"<path d="M{} {} L{} {} L{} {} L{} {} Z" fill="{colour}" stroke="none"/>"#,
-            n(x),
-            n(y - 1.3 * s),
-            n(x + 1.3 * s),
-            n(y),
-            n(x),
-            n(y + 1.3 * s),
-            n(x - 1.3 * s),
-            n(y)
-        ),
-    }
-}
-
-fn series_colour(s: &Series, k: usize) -> String {
-    s.color.clone().unwrap_or_else(|| PALETTE[k % PALETTE.len()].to_string())
-}
-
-fn dash_attr(dashed: bool) -> &'static str {
-    if dashed { r#" stroke-dasharray="7 4""# } else { "" }
 }
 
 /// Cell boundaries around grid centres: midpoints inside, half a spacing beyond the ends.
