@@ -8,6 +8,7 @@
 mod axes;
 mod colour;
 mod document;
+mod legend;
 mod series;
 #[cfg(test)]
 mod testing;
@@ -16,6 +17,7 @@ pub use axes::{Axis, Scale};
 use axes::{Mapper, axis_range, finite_pair, linear_ticks, min_max, nice_step, padded, tick_text, ticks};
 use colour::{BLUE_WHITE_RED, VIRIDIS, colormap};
 use document::{FONT, MAX_PIXEL, Rect, Svg, esc, halo_text, n, text_width};
+use legend::{horizontal_legend, legend_entries, legend_key};
 pub use series::Series;
 use series::{dash_attr, marker_shape, series_colour};
 use std::fmt::Write as _;
@@ -92,9 +94,6 @@ pub struct Marker {
     pub y_m: f64,
     pub label: String,
 }
-
-/// Legend labels longer than this are cut with an ellipsis so the plot keeps its width.
-const MAX_LEGEND_CHARS: usize = 36;
 
 /// Lines (time series, spectra envelopes) with a legend, 1-2-5 ticks and grid lines. Non-finite
 /// points (and non-positive ones on a log axis) break the line; an isolated point gets a dot.
@@ -728,66 +727,6 @@ fn cartesian(title: &str, x: &Axis, y: &Axis, series: &[Series], stems: bool) ->
     svg.finish()
 }
 
-struct LegendEntry {
-    label: String,
-    colour: String,
-    dashed: bool,
-    index: usize,
-}
-
-fn legend_entries(series: &[Series]) -> Vec<LegendEntry> {
-    series
-        .iter()
-        .enumerate()
-        .filter(|(_, s)| !s.label.is_empty())
-        .map(|(k, s)| {
-            let label = if s.label.chars().count() > MAX_LEGEND_CHARS {
-                s.label.chars().take(MAX_LEGEND_CHARS - 1).chain(std::iter::once('…')).collect()
-            } else {
-                s.label.clone()
-            };
-            LegendEntry { label, colour: series_colour(s, k), dashed: s.dashed, index: k }
-        })
-        .collect()
-}
-
-fn legend_key(e: &LegendEntry, x: f64, y: f64, stems: bool) -> String {
-    let colour = esc(&e.colour);
-    let line = format!(
-        r#"<line x1="{}" y1="{y}" x2="{}" y2="{y}" stroke="{colour}" stroke-width="2"{}/>"#,
-        n(x),
-        n(x + 26.0),
-        dash_attr(e.dashed),
-        y = n(y)
-    );
-    if stems { line + &marker_shape(e.index, x + 13.0, y, &colour) } else { line }
-}
-
-/// Legend entries in rows across the page from `top`, at most `max_rows` of them (the rest are
-/// counted in a note); returns the y below the last row.
-fn horizontal_legend(svg: &mut Svg, entries: &[LegendEntry], top: f64, width: f64, max_rows: usize) -> f64 {
-    if entries.is_empty() {
-        return top;
-    }
-    let (mut x, mut y, mut row) = (40.0, top + 10.0, 1);
-    for (k, e) in entries.iter().enumerate() {
-        let item_w = 34.0 + text_width(&e.label, FONT) + 18.0;
-        if x > 40.0 && x + item_w > width - 40.0 {
-            x = 40.0;
-            y += 20.0;
-            row += 1;
-        }
-        if row == max_rows && k + 1 < entries.len() && x + item_w + 120.0 > width - 40.0 {
-            svg.text(x, y + 4.0, FONT, "start", &format!("… and {} more", entries.len() - k), "");
-            break;
-        }
-        svg.raw(&legend_key(e, x, y, false));
-        svg.text(x + 34.0, y + 4.0, FONT, "start", &e.label, r#" class="legend""#);
-        x += item_w;
-    }
-    y + 10.0
-}
-
 /// Cell boundaries around grid centres: midpoints inside, half a spacing beyond the ends.
 fn cell_edges(c: &[f64]) -> Vec<f64> {
     match c.len() {
@@ -900,22 +839,6 @@ mod tests {
             &line_chart("bad range", &bad_range, &Axis::linear("y").with_range(3.0, 3.0), &cases[2].1),
             "bad range",
         );
-    }
-
-    #[test]
-    fn long_legends_are_cut_and_counted() {
-        let many: Vec<Series> = (0..40).map(|k| sine(&format!("observer {k}"), k as f64)).collect();
-        let x = Axis::linear("t [s]");
-        let doc_line = line_chart("many", &x, &Axis::linear("p [Pa]"), &many);
-        let doc = check_document(&doc_line, "many");
-        assert_eq!(with_class(&doc, "series").len(), 40);
-        assert!(texts(&doc, "legend").len() < 40);
-        assert!(doc_line.contains("more</text>"));
-        let polar = polar_chart("many", "SPL [dB]", (0.0, 1.0), &many);
-        assert!(polar.contains("more</text>"));
-        let long = [sine(&"x".repeat(100), 0.0)];
-        let svg = line_chart("long", &x, &x, &long);
-        assert_eq!(texts(&check_document(&svg, "long"), "legend")[0].chars().count(), MAX_LEGEND_CHARS);
     }
 
     #[test]
