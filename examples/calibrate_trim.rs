@@ -1,4 +1,4 @@
-//! Calibration of the trim constants against thesis table 5.1 (README, validation).
+//! Calibration of the trim constants against thesis table 5.1 (docs/validation.md, rotor model and trim).
 //!
 //! `cargo run --release --example calibrate_trim` evaluates the constants in the shipped case
 //! files; `-- --search` also runs a compass search from them. Fitted: the four drag constants and

@@ -152,7 +152,7 @@ fn histories_are_reproducible_whatever_the_thread_count() {
 
 /// Issue 5 acceptance on the quad's front sector (10 m grid, 10 BPF harmonics): the GP comes
 /// within 0.5 dB of the exhaustive optimum (3° grid polished by Nelder–Mead) within 15·(N−1) = 45
-/// evaluations in at least 80 % of 10 seeds (measured 8). The README's table has all sectors and
+/// evaluations in at least 80 % of 10 seeds (measured 8). docs/validation.md's table has all sectors and
 /// 20 seeds on the 5 m grid.
 #[test]
 fn gp_on_the_quad_front_sector_comes_within_half_a_decibel_of_the_exhaustive_optimum() {

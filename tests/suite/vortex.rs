@@ -134,7 +134,7 @@ fn outer_inflow(r: &RotorResult, psi_deg: f64, half_width_deg: f64) -> f64 {
 }
 
 /// Forward flight (manned rotor alone, 28.33 m/s, the quad's trimmed attitude −9.8° and its rear
-/// collective 2.47°; README trim table): the induced inflow over the outer half of the disc is
+/// collective 2.47°; the trim table of docs/validation.md): the induced inflow over the outer half of the disc is
 /// larger at the rear (ψ = 180° ± 40°) than at the front (0° ± 40°), the classical longitudinal
 /// gradient (Leishman §3.5.2 and ch. 10: k_x > 0 in every skewed-wake model). Measured 1.21 m/s
 /// front, 5.45 m/s rear.
