@@ -23,18 +23,32 @@ pub const TROPOPAUSE_M: f64 = 11_000.0;
 /// Thermodynamic state of still air at one altitude.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Air {
+    /// Static temperature, offset included [K].
     pub temperature_k: f64,
+    /// Static pressure, the standard profile whatever the offset [Pa].
     pub pressure_pa: f64,
+    /// Density ρ = p/(R·T) [kg/m³].
     pub density_kg_m3: f64,
+    /// Speed of sound c = √(γ·R·T) [m/s].
     pub speed_of_sound_m_s: f64,
 }
 
+/// Why [`isa`] refused an altitude or temperature offset.
 #[derive(Debug, thiserror::Error, PartialEq)]
 pub enum AtmosphereError {
+    /// The altitude is not finite or lies outside −500 m … [`TROPOPAUSE_M`].
     #[error("altitude {altitude_m} m is outside the troposphere model (-500 m to 11000 m)")]
-    AltitudeOutOfRange { altitude_m: f64 },
+    AltitudeOutOfRange {
+        /// Altitude asked for, above mean sea level [m].
+        altitude_m: f64,
+    },
+    /// The offset is not finite or brings the absolute temperature at that altitude to zero or
+    /// below.
     #[error("temperature offset {offset_k} K gives a non-positive absolute temperature")]
-    NonPhysicalTemperature { offset_k: f64 },
+    NonPhysicalTemperature {
+        /// Temperature offset ΔT asked for [K].
+        offset_k: f64,
+    },
 }
 
 /// ISA air at `altitude_m` above mean sea level with the temperature raised by `offset_k`.

@@ -29,6 +29,9 @@ pub struct BladeTable {
 }
 
 impl BladeTable {
+    /// A blade table; rejects fewer than two stations, r/R not strictly increasing within (0, 1],
+    /// c/R outside [1e-4, 1], twist outside [−1, 1] rad, a section [`Naca4::new`] refuses and a
+    /// pitch offset outside [−0.35, 0.35] rad.
     pub fn new(
         stations: Vec<BladeStation>,
         max_camber: f64,
@@ -57,6 +60,7 @@ impl BladeTable {
         Ok(BladeTable { stations, max_camber, camber_position, pitch_offset_rad })
     }
 
+    /// The tabulated stations, r/R strictly increasing.
     pub fn stations(&self) -> &[BladeStation] {
         &self.stations
     }

@@ -10,6 +10,8 @@
 
 use super::{GeometryError, check_range};
 
+/// Airframe drag as equivalent flat-plate areas: fuselage at its centre of pressure, booms at the
+/// rotor-plane centre, both along the free stream.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct DragModel {
     /// Equivalent flat-plate area of the fuselage, C_D·S [m²].
@@ -21,6 +23,8 @@ pub struct DragModel {
 }
 
 impl DragModel {
+    /// A drag model; rejects areas outside [0, 100] m² and a centre-of-pressure depth outside
+    /// [−10, 10] m.
     pub fn new(fuselage_area_m2: f64, fuselage_cp_below_cg_m: f64, boom_area_m2: f64) -> Result<Self, GeometryError> {
         let err = |what, value, range| move || GeometryError::Drag { what, value, range };
         check_range(fuselage_area_m2, 0.0, 100.0, err("fuselage area [m²]", fuselage_area_m2, "[0, 100] m²"))?;

@@ -18,24 +18,84 @@ pub use vehicle::{Hub, Vehicle};
 /// A geometry value that cannot describe a real rotor or vehicle.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum GeometryError {
+    /// A blade table with fewer than two stations (the count given).
     #[error("blade table needs at least 2 stations, got {0}")]
     TooFewStations(usize),
+    /// A station's r/R is not finite, not above the previous station's, or above 1.
     #[error("blade station {index}: r/R must increase strictly within (0, 1], got {r_over_radius}")]
-    StationOrder { index: usize, r_over_radius: f64 },
+    StationOrder {
+        /// Station index, 0-based.
+        index: usize,
+        /// Its radial position as a fraction of the tip radius [-].
+        r_over_radius: f64,
+    },
+    /// A station's chord or twist is outside its range.
     #[error("blade station {index}: {what} = {value} is outside {range}")]
-    StationValue { index: usize, what: &'static str, value: f64, range: &'static str },
+    StationValue {
+        /// Station index, 0-based.
+        index: usize,
+        /// Quantity and unit.
+        what: &'static str,
+        /// Value given.
+        value: f64,
+        /// Accepted range, as text.
+        range: &'static str,
+    },
+    /// A NACA camber, camber position or thickness ratio, or a blade's pitch offset, is outside its
+    /// range.
     #[error("NACA section: {what} = {value} is outside {range}")]
-    Section { what: &'static str, value: f64, range: &'static str },
+    Section {
+        /// Quantity and unit.
+        what: &'static str,
+        /// Value given.
+        value: f64,
+        /// Accepted range, as text.
+        range: &'static str,
+    },
+    /// A rotor's radius, blade count or shaft speed is outside its range, or its blade table stops
+    /// short of the tip.
     #[error("rotor: {what} = {value} is outside {range}")]
-    Rotor { what: &'static str, value: f64, range: &'static str },
+    Rotor {
+        /// Quantity and unit.
+        what: &'static str,
+        /// Value given.
+        value: f64,
+        /// Accepted range, as text.
+        range: &'static str,
+    },
+    /// The root cut-out is not finite or lies outside `[first, last)` of the blade table.
     #[error("root cut-out r/R = {root} lies outside the blade table ({first} to {last})")]
-    RootCutout { root: f64, first: f64, last: f64 },
+    RootCutout {
+        /// Root cut-out asked for, as a fraction of the tip radius [-].
+        root: f64,
+        /// r/R of the first blade station [-].
+        first: f64,
+        /// r/R of the last blade station [-].
+        last: f64,
+    },
+    /// A vehicle's hub distance, rotor-plane height or mass is outside its range.
     #[error("vehicle: {what} = {value} is outside {range}")]
-    Vehicle { what: &'static str, value: f64, range: &'static str },
+    Vehicle {
+        /// Quantity and unit.
+        what: &'static str,
+        /// Value given.
+        value: f64,
+        /// Accepted range, as text.
+        range: &'static str,
+    },
+    /// The rotor count (given) is odd, below 4 or above 32.
     #[error("vehicle needs an even rotor count of 4 or more (adjacent rotors counter-rotate), got {0}")]
     RotorCount(usize),
+    /// A drag model's flat-plate area or centre-of-pressure depth is outside its range.
     #[error("drag model: {what} = {value} is outside {range}")]
-    Drag { what: &'static str, value: f64, range: &'static str },
+    Drag {
+        /// Quantity and unit.
+        what: &'static str,
+        /// Value given.
+        value: f64,
+        /// Accepted range, as text.
+        range: &'static str,
+    },
 }
 
 /// `Ok(value)` if `value` is finite and inside `[lo, hi]`, else the error built by `err`.

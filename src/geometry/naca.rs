@@ -24,6 +24,9 @@ pub struct Naca4 {
 }
 
 impl Naca4 {
+    /// A section; rejects a maximum camber outside [0, 0.095], a camber position outside
+    /// [0.05, 0.95] (checked for a cambered section only) and a thickness ratio outside
+    /// [0.01, 0.4].
     pub fn new(max_camber: f64, camber_position: f64, thickness_ratio: f64) -> Result<Self, GeometryError> {
         let err = |what, value, range| move || GeometryError::Section { what, value, range };
         check_range(max_camber, 0.0, 0.095, err("max camber", max_camber, "[0, 0.095]"))?;

@@ -7,7 +7,9 @@ use super::{BladeTable, GeometryError, check_range};
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Rotation {
+    /// Counter-clockwise seen from above, χ = +1.
     Ccw,
+    /// Clockwise seen from above, χ = −1.
     Cw,
 }
 
@@ -20,6 +22,7 @@ impl Rotation {
         }
     }
 
+    /// The other sense (χ → −χ).
     pub fn opposite(self) -> Rotation {
         match self {
             Rotation::Ccw => Rotation::Cw,
@@ -31,6 +34,7 @@ impl Rotation {
 /// A rigid, non-flapping rotor with identical, equally spaced blades.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Rotor {
+    /// Blade geometry, shared by every blade.
     pub blade: BladeTable,
     /// Tip radius [m].
     pub radius_m: f64,
@@ -38,6 +42,7 @@ pub struct Rotor {
     pub blade_count: usize,
     /// Shaft speed, always positive; the sense is `rotation` [rad/s].
     pub omega_rad_s: f64,
+    /// Rotation sense seen from above (SPEC §1).
     pub rotation: Rotation,
     /// Inner end of the lifting blade as a fraction of the tip radius [-].
     pub root_cutout: f64,
@@ -46,6 +51,9 @@ pub struct Rotor {
 }
 
 impl Rotor {
+    /// A rotor at zero collective; rejects a radius outside [0.001, 50] m, a blade count outside 1
+    /// to 12, a shaft speed outside (0, 1e5] rad/s, a root cut-out outside the blade table and a
+    /// table that does not reach the tip.
     pub fn new(
         blade: BladeTable,
         radius_m: f64,

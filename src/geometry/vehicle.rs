@@ -23,11 +23,14 @@ pub struct Hub {
     pub azimuth_rad: f64,
     /// Hub centre relative to the centre of gravity, body frame (x nose, y left, z up) [m].
     pub position_m: Vector3<f64>,
+    /// Rotation sense of the rotor on this hub: odd rotors ccw, even rotors cw.
     pub rotation: Rotation,
 }
 
+/// A multirotor airframe: hub layout, mass, rotor-plane height and drag.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Vehicle {
+    /// Hubs in rotor order, rotor 1 first (SPEC §1 numbering, clockwise from above).
     pub hubs: Vec<Hub>,
     /// Take-off mass [kg].
     pub mass_kg: f64,
@@ -35,6 +38,7 @@ pub struct Vehicle {
     pub polygon_radius_m: f64,
     /// Height of the rotor plane above the centre of gravity [m].
     pub rotor_plane_height_m: f64,
+    /// Fuselage and boom drag.
     pub drag: DragModel,
 }
 
