@@ -30,6 +30,7 @@ pub struct BemtOptions {
     pub tip_loss: bool,
     /// First-harmonic inflow model in edgewise flight (default Pitt–Peters).
     pub skew: SkewModel,
+    /// Constants of the section polar.
     pub polar: PolarOptions,
 }
 
@@ -55,7 +56,9 @@ impl Default for BemtOptions {
 pub enum SkewModel {
     /// Uniform in azimuth (momentum mean per annulus only).
     None,
+    /// Pitt–Peters: longitudinal gradient k_x = 15π/32·tan(χ/2), no lateral one.
     PittPeters,
+    /// Drees: k_x = 4/3·(1 − cos χ − 1.8μ²)/sin χ, lateral k_y = −2μ.
     Drees,
 }
 
@@ -81,6 +84,7 @@ impl SkewModel {
 /// The BEMT rotor model with its options.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Bemt {
+    /// Resolution and sub-models of every solve.
     pub options: BemtOptions,
 }
 

@@ -28,6 +28,7 @@ pub trait RotorModel: Sync {
 /// Steady flight condition of one rotor.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct OperatingPoint {
+    /// Still air the rotor flies in.
     pub air: Air,
     /// Velocity of the hub relative to the undisturbed air, in the hub frame (x nose, y left, z up
     /// along the rotor axis) [m/s]. Positive z is climb along the axis.
@@ -40,6 +41,7 @@ pub struct OperatingPoint {
 }
 
 impl OperatingPoint {
+    /// Hover: hub at rest in still air, no interference inflow.
     pub fn hover(air: Air) -> Self {
         OperatingPoint { air, hub_velocity_m_s: Vector3::zeros(), interference_inflow_m_s: 0.0 }
     }
@@ -85,15 +87,43 @@ pub struct HubLoads {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub enum AeroWarning {
     /// Blade elements beyond the stall angle (their loads come from the post-stall model).
-    Stall { elements: usize, total: usize, min_r_over_radius: f64, max_r_over_radius: f64 },
+    Stall {
+        /// Stalled elements, counted over every section at every azimuth step (and blade, in the
+        /// free-wake model) [-].
+        elements: usize,
+        /// Elements evaluated, counted the same way [-].
+        total: usize,
+        /// Inner end of the stalled span, r/R (the free-wake model reports its whole line) [-].
+        min_r_over_radius: f64,
+        /// Outer end of the stalled span, r/R (the free-wake model reports its whole line) [-].
+        max_r_over_radius: f64,
+    },
     /// Blade elements in reversed flow (the free stream hits the trailing edge).
-    ReverseFlow { elements: usize, total: usize },
+    ReverseFlow {
+        /// Elements in reversed flow, counted like the stalled ones [-].
+        elements: usize,
+        /// Elements evaluated [-].
+        total: usize,
+    },
     /// Section Mach number above the range of the Prandtl–Glauert correction (0.8).
-    HighMach { max_mach: f64 },
+    HighMach {
+        /// Largest section Mach number met [-].
+        max_mach: f64,
+    },
     /// Axial descent slower than twice the induced velocity: momentum theory does not hold there.
-    VortexRingState { descent_m_s: f64, induced_velocity_m_s: f64 },
+    VortexRingState {
+        /// Axial descent speed through the disc, positive down [m/s].
+        descent_m_s: f64,
+        /// Hover induced velocity √(T/(2ρA)) at the computed thrust [m/s].
+        induced_velocity_m_s: f64,
+    },
     /// A time-marching model stopped at its revolution budget before its loads were periodic.
-    NotPeriodic { revolutions: usize, change: f64 },
+    NotPeriodic {
+        /// Revolutions simulated [-].
+        revolutions: usize,
+        /// Last relative change of the revolution-mean thrust (NaN if never measured) [-].
+        change: f64,
+    },
 }
 
 impl std::fmt::Display for AeroWarning {
@@ -122,16 +152,43 @@ impl std::fmt::Display for AeroWarning {
     }
 }
 
+/// Why a rotor model could not produce loads.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum AeroError {
+    /// The air is not finite and positive, a hub velocity or interference inflow is not finite or
+    /// exceeds the tip speed, the collective is beyond ±1 rad, or a thrust has no momentum inflow.
     #[error("operating point: {what} = {value} is not usable")]
-    OperatingPoint { what: &'static str, value: f64 },
+    OperatingPoint {
+        /// Quantity and unit.
+        what: &'static str,
+        /// Value given.
+        value: f64,
+    },
+    /// A model option (resolution, polar constant, far-wake factor) is outside its range.
     #[error("model option: {what} = {value} is outside {range}")]
-    Options { what: &'static str, value: f64, range: &'static str },
+    Options {
+        /// Option and unit.
+        what: &'static str,
+        /// Value given.
+        value: f64,
+        /// Accepted range, as text.
+        range: &'static str,
+    },
+    /// The momentum balance of one annulus had no root within the search range.
     #[error("inflow did not converge at section {section} (r/R = {r_over_radius:.3})")]
-    InflowNotConverged { section: usize, r_over_radius: f64 },
+    InflowNotConverged {
+        /// Section index, 0-based from the root.
+        section: usize,
+        /// Its radial position, r/R [-].
+        r_over_radius: f64,
+    },
+    /// The mean inflow and the skew harmonics did not settle within the pass limit.
     #[error("wake skew iteration did not converge in {iterations} passes")]
-    SkewNotConverged { iterations: usize },
+    SkewNotConverged {
+        /// Passes made [-].
+        iterations: usize,
+    },
+    /// The free-wake simulation behind [`vortex::VortexModel`] failed (its message).
     #[error("full simulation: {0}")]
     Simulation(String),
 }
@@ -151,7 +208,9 @@ pub enum AeroError {
 /// in-plane drag opposing the blade's motion (positive for a power-absorbing section).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct BladeLoads {
+    /// Number of blades, identical and equally spaced [-].
     pub blade_count: usize,
+    /// Rotation sense seen from above; sets how a blade passes the azimuth grid.
     pub rotation: Rotation,
     /// Shaft speed, positive [rad/s].
     pub omega_rad_s: f64,
@@ -171,7 +230,9 @@ pub struct BladeLoads {
     pub thrust_per_span_n_m: Vec<Vec<f64>>,
     /// In-plane drag per unit span opposing the rotation, `[azimuth][section]` [N/m].
     pub drag_per_span_n_m: Vec<Vec<f64>>,
+    /// Revolution-averaged hub loads of all blades together.
     pub hub: HubLoads,
+    /// Limits of the model the solve touched; the loads are valid within them.
     pub warnings: Vec<AeroWarning>,
 }
 

@@ -60,6 +60,9 @@ impl Default for PolarOptions {
 }
 
 impl PolarOptions {
+    /// `AeroError::Options` for the first constant outside its range: slope factors 0.3–1.2, low
+    /// anchor 10³–10⁸, high anchor above 1.01 × low up to 10⁹, c_l,max 0.3–3, c_l,min −3 to −0.1,
+    /// drag rise 0–0.2, c_d,max 0.5–3, Mach cap 0.3–0.95.
     pub fn validate(&self) -> Result<(), AeroError> {
         let check = |what: &'static str, v: f64, lo: f64, hi: f64, range: &'static str| {
             if v.is_finite() && v >= lo && v <= hi { Ok(()) } else { Err(AeroError::Options { what, value: v, range }) }
@@ -104,19 +107,26 @@ pub struct SectionPolar {
     pub slope_per_rad: f64,
     /// Zero-lift angle of attack [rad].
     pub zero_lift_rad: f64,
+    /// Maximum lift coefficient, interpolated to this Reynolds number [-].
     pub cl_max: f64,
+    /// Most negative lift coefficient before negative stall [-].
     pub cl_min: f64,
     /// Zero-lift profile drag [-].
     pub cd0: f64,
+    /// Drag rise k in C_d = C_d0 + k·C_l² [-].
     pub drag_rise: f64,
+    /// Drag coefficient broadside to the flow [-].
     pub cd_max: f64,
+    /// Mach number where Prandtl–Glauert is capped [-].
     pub mach_cap: f64,
 }
 
 /// Lift and drag coefficients of one element.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Coefficients {
+    /// Lift coefficient, normal to the local flow [-].
     pub cl: f64,
+    /// Drag coefficient, along the local flow [-].
     pub cd: f64,
     /// True when the angle lies beyond positive or negative stall.
     pub stalled: bool,

@@ -29,14 +29,18 @@ pub enum CoreProfile {
 /// Geometry of one straight vortex segment and its core.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SegmentGeometry {
+    /// Start point a; positive circulation runs from a to b [m].
     pub start_m: Vector3<f64>,
+    /// End point b [m].
     pub end_m: Vector3<f64>,
     /// Core radius [m].
     pub core_m: f64,
+    /// Velocity profile of the core.
     pub profile: CoreProfile,
 }
 
 impl SegmentGeometry {
+    /// Midpoint (a + b)/2 [m].
     pub fn midpoint(&self) -> Vector3<f64> {
         0.5 * (self.start_m + self.end_m)
     }
@@ -75,16 +79,21 @@ pub fn segment_velocity(p: &Vector3<f64>, segment: &SegmentGeometry, gamma: f64)
 /// its own midpoint, so these give the far field to second order in size/distance.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Multipole {
+    /// Expansion centre [m].
     pub centre_m: Vector3<f64>,
+    /// A = Σ Γ·r₀ [m³/s].
     pub strength: Vector3<f64>,
+    /// M = Σ Γ·r₀ ⊗ (m − centre) [m⁴/s].
     pub first_moment: Matrix3<f64>,
 }
 
 impl Multipole {
+    /// No segments yet, about `centre_m` [m].
     pub fn zero(centre_m: Vector3<f64>) -> Self {
         Multipole { centre_m, strength: Vector3::zeros(), first_moment: Matrix3::zeros() }
     }
 
+    /// Adds `segment` carrying `gamma` [m²/s] from its start to its end.
     pub fn add(&mut self, segment: &SegmentGeometry, gamma: f64) {
         let alpha = (segment.end_m - segment.start_m) * gamma;
         self.strength += alpha;

@@ -87,6 +87,7 @@ pub struct VortexOptions {
     pub circulation_tolerance: f64,
     /// Iterations of the circulation solve per step before a warning (default 200) [-].
     pub max_circulation_iterations: usize,
+    /// Constants of the section polar that sets each section's circulation.
     pub polar: crate::aero::PolarOptions,
 }
 
@@ -115,6 +116,9 @@ impl Default for VortexOptions {
 }
 
 impl VortexOptions {
+    /// `VortexError::Options` for the first setting outside its range (the range is in the error;
+    /// the step's includes 360°/step being a whole multiple of `blade_count`), then
+    /// `VortexError::Aero` for a polar constant outside its range.
     pub fn validate(&self, blade_count: usize) -> Result<(), VortexError> {
         let bad =
             |what: &'static str, value: f64, range: &'static str| Err(VortexError::Options { what, value, range });
@@ -179,23 +183,54 @@ pub enum Convection {
 #[serde(tag = "reason", rename_all = "snake_case")]
 pub enum Termination {
     /// Revolution-mean thrusts periodic within the tolerance.
-    Periodic { revolutions: usize, change: f64 },
+    Periodic {
+        /// Revolutions simulated since the impulsive start [-].
+        revolutions: usize,
+        /// Largest relative change of a rotor's revolution-mean thrust over the last two
+        /// revolutions [-].
+        change: f64,
+    },
     /// The revolution budget was spent first; `change` is the last relative change (NaN if the
     /// wake never reached its full length).
-    Budget { revolutions: usize, change: f64 },
+    Budget {
+        /// Revolutions simulated since the impulsive start [-].
+        revolutions: usize,
+        /// Last relative change of the revolution-mean thrust, or NaN [-].
+        change: f64,
+    },
     /// Stopped by the caller (`Simulation::run_until`) after `revolutions`.
-    Stopped { revolutions: usize, change: f64 },
+    Stopped {
+        /// Revolutions simulated since the impulsive start [-].
+        revolutions: usize,
+        /// Last relative change of the revolution-mean thrust, or NaN [-].
+        change: f64,
+    },
 }
 
 /// Non-fatal findings of a simulation.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub enum VortexWarning {
     /// Stopped at the revolution budget, or by the caller, before the thrust was periodic.
-    NotPeriodic { revolutions: usize, change: f64 },
+    NotPeriodic {
+        /// Revolutions simulated since the impulsive start [-].
+        revolutions: usize,
+        /// Last relative change of the revolution-mean thrust, or NaN [-].
+        change: f64,
+    },
     /// Steps whose circulation iteration hit its limit (the last iterate was used).
-    CirculationNotConverged { steps: usize, worst_change: f64 },
+    CirculationNotConverged {
+        /// Steps that hit the limit [-].
+        steps: usize,
+        /// Largest change left at the limit, over the largest circulation [-].
+        worst_change: f64,
+    },
     /// A rotor's averaged loads touched a limit of the section model.
-    Rotor { rotor: usize, warning: AeroWarning },
+    Rotor {
+        /// Rotor number, 1-based.
+        rotor: usize,
+        /// The finding on that rotor.
+        warning: AeroWarning,
+    },
 }
 
 impl std::fmt::Display for VortexWarning {
@@ -215,16 +250,35 @@ impl std::fmt::Display for VortexWarning {
     }
 }
 
+/// Why a simulation could not be set up or run.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum VortexError {
+    /// A [`VortexOptions`] setting is outside its range ([`VortexOptions::validate`]).
     #[error("vortex model option: {what} = {value} is outside {range}")]
-    Options { what: &'static str, value: f64, range: &'static str },
+    Options {
+        /// Setting and unit.
+        what: &'static str,
+        /// Value given.
+        value: f64,
+        /// Accepted range, as text.
+        range: &'static str,
+    },
+    /// The rotors cannot be simulated together: none given, different blade counts or shaft
+    /// speeds, non-finite hubs, phases or collectives, overlapping discs, a free stream above the
+    /// tip speed, control vectors of the wrong length, or loads that cannot be put on the grid.
     #[error("vortex setup: {0}")]
     Setup(String),
+    /// A wake velocity became non-finite during the step.
     #[error("simulation diverged at step {step} (non-finite wake velocity)")]
-    Diverged { step: usize },
+    Diverged {
+        /// Time step since the impulsive start [-].
+        step: usize,
+    },
+    /// Loads were asked for before one whole revolution had been recorded since the start or the
+    /// last change of controls.
     #[error("no complete revolution simulated yet")]
     NoRevolution,
+    /// The air is unusable or the section polar's constants are out of range.
     #[error(transparent)]
     Aero(#[from] AeroError),
 }
@@ -242,6 +296,7 @@ pub struct RotorResult {
 /// Result of a run: per-rotor loads, histories, termination and warnings.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Outcome {
+    /// Each rotor's averaged loads, in rotor order.
     pub rotors: Vec<RotorResult>,
     /// Time of every step since the impulsive start [s].
     pub time_s: Vec<f64>,
@@ -249,9 +304,11 @@ pub struct Outcome {
     pub thrust_history_n: Vec<Vec<f64>>,
     /// Revolution-mean thrust of every rotor, `[revolution][rotor]` [N].
     pub revolution_thrust_n: Vec<Vec<f64>>,
+    /// Why the run stopped.
     pub termination: Termination,
     /// Vortex segments in the wake at the end [-].
     pub wake_segments: usize,
+    /// Non-fatal findings of the run.
     pub warnings: Vec<VortexWarning>,
 }
 
@@ -261,6 +318,7 @@ impl Outcome {
         self.rotors.iter().map(|r| r.loads.clone()).collect()
     }
 
+    /// Whether the run stopped on periodic thrust ([`Termination::Periodic`]).
     pub fn converged(&self) -> bool {
         matches!(self.termination, Termination::Periodic { .. })
     }

@@ -198,13 +198,17 @@ pub enum SegmentKind {
 /// One vortex segment as it stands, for output.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct WakeSegment {
+    /// Start point, body frame [m].
     pub start_m: Vector3<f64>,
+    /// End point, body frame [m].
     pub end_m: Vector3<f64>,
     /// Circulation from start to end [m²/s].
     pub circulation_m2_s: f64,
+    /// Viscous core radius at the segment's age [m].
     pub core_m: f64,
     /// 0-based rotor index.
     pub rotor: usize,
+    /// Bound, trailed or shed.
     pub kind: SegmentKind,
 }
 
@@ -353,10 +357,12 @@ impl Simulation {
         Simulation::new(setups, op.air, free_stream(op), options)
     }
 
+    /// Number of rotors simulated.
     pub fn rotors(&self) -> usize {
         self.setups.len()
     }
 
+    /// The settings the simulation was built with.
     pub fn options(&self) -> &VortexOptions {
         &self.options
     }
@@ -1153,6 +1159,7 @@ fn line_geometry(setup: &RotorSetup, options: &VortexOptions, nu_m2_s: f64, max_
 /// run to periodicity (or its budget, then with a warning). Slow; for trims that want it.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct VortexModel {
+    /// Settings of every simulation it runs.
     pub options: VortexOptions,
 }
 

@@ -60,10 +60,12 @@ impl Tree {
         tree
     }
 
+    /// Number of segments in the tree.
     pub fn len(&self) -> usize {
         self.segments.len()
     }
 
+    /// Whether the tree holds no segment.
     pub fn is_empty(&self) -> bool {
         self.segments.is_empty()
     }
