@@ -18,11 +18,15 @@ pub struct SourceSample {
     pub tau_s: f64,
     /// Position y and its derivatives y', y'', y''' [m, m/s, m/s², m/s³].
     pub y: Vector3<f64>,
+    /// Velocity y' [m/s].
     pub y1: Vector3<f64>,
+    /// Acceleration y'' [m/s²].
     pub y2: Vector3<f64>,
+    /// Jerk y''' [m/s³].
     pub y3: Vector3<f64>,
     /// Force per unit span exerted *on the fluid* and its time derivative [N/m, N/(m·s)].
     pub f: Vector3<f64>,
+    /// Time derivative f' of the force per unit span on the fluid [N/(m·s)].
     pub f1: Vector3<f64>,
 }
 
@@ -31,7 +35,9 @@ pub struct SourceSample {
 pub struct Received {
     /// Reception time t [s].
     pub t_s: f64,
+    /// Thickness-noise pressure p_T [Pa].
     pub thickness_pa: f64,
+    /// Loading-noise pressure p_L [Pa].
     pub loading_pa: f64,
     /// Source Mach number towards the observer, M_r = y'·r̂/c.
     pub mach_r: f64,
@@ -42,11 +48,15 @@ pub struct Received {
 /// Constants of one element: `ρ₀·Λ·Δr/(4π)` and `Δr/(4π·c)`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ElementConstants {
+    /// ρ₀·Λ·Δr/(4π), Λ the cross-section area and Δr the span [kg].
     pub thickness: f64,
+    /// Δr/(4π·c) [s].
     pub loading: f64,
 }
 
 impl ElementConstants {
+    /// Constants of an element of cross-section `area_m2` [m²] and span `span_m` [m] in air of
+    /// density `density_kg_m3` [kg/m³] and sound speed `speed_of_sound_m_s` [m/s].
     pub fn new(density_kg_m3: f64, speed_of_sound_m_s: f64, area_m2: f64, span_m: f64) -> Self {
         let four_pi = 4.0 * std::f64::consts::PI;
         ElementConstants {
@@ -135,14 +145,20 @@ pub struct SampleColumns {
 /// Received signals of every sample of one element, column-wise.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct ReceivedColumns {
+    /// Reception time of each sample [s].
     pub t_s: Vec<f64>,
+    /// Thickness-noise pressure of each sample [Pa].
     pub thickness_pa: Vec<f64>,
+    /// Loading-noise pressure of each sample [Pa].
     pub loading_pa: Vec<f64>,
+    /// Source Mach number towards the observer of each sample [-].
     pub mach_r: Vec<f64>,
+    /// Source–observer distance of each sample at emission → reception [m].
     pub distance_m: Vec<f64>,
 }
 
 impl SampleColumns {
+    /// The samples transposed into columns, in the given order.
     pub fn new(samples: &[SourceSample]) -> Self {
         let mut columns = SampleColumns { tau: samples.iter().map(|s| s.tau_s).collect(), ..Default::default() };
         for (q, column) in columns.v.iter_mut().enumerate() {
@@ -151,6 +167,7 @@ impl SampleColumns {
         columns
     }
 
+    /// Number of samples.
     pub fn len(&self) -> usize {
         self.tau.len()
     }
@@ -161,6 +178,7 @@ impl SampleColumns {
         SourceSample { tau_s: self.tau[i], y: at(0), y1: at(1), y2: at(2), y3: at(3), f: at(4), f1: at(5) }
     }
 
+    /// Whether there is no sample.
     pub fn is_empty(&self) -> bool {
         self.tau.is_empty()
     }

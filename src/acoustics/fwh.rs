@@ -13,7 +13,9 @@ use rayon::prelude::*;
 /// Still air the sound travels through.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Medium {
+    /// Ambient density ρ₀ [kg/m³].
     pub density_kg_m3: f64,
+    /// Speed of sound c [m/s].
     pub speed_of_sound_m_s: f64,
 }
 
@@ -29,16 +31,21 @@ pub struct Observer {
 /// A uniform observer-time grid `t_i = start + i·duration/samples`, i = 0..samples.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ObserverTime {
+    /// First grid time [s].
     pub start_s: f64,
+    /// Window length; the last sample lies one step before its end [s].
     pub duration_s: f64,
+    /// Number of grid times [-].
     pub samples: usize,
 }
 
 impl ObserverTime {
+    /// Grid spacing duration/samples [s].
     pub fn step_s(&self) -> f64 {
         self.duration_s / self.samples as f64
     }
 
+    /// The grid times t_i [s], in increasing order.
     pub fn times(&self) -> impl Iterator<Item = f64> + '_ {
         (0..self.samples).map(move |i| self.start_s + i as f64 * self.step_s())
     }
@@ -47,8 +54,11 @@ impl ObserverTime {
 /// Everything the solver needs: medium, rotors, observers, resolution.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FwhProblem {
+    /// Air the sound travels through.
     pub medium: Medium,
+    /// The radiating rotors, indexed from 0 in errors.
     pub rotors: Vec<CompactRotor>,
+    /// Points where pressure is computed, one [`ObserverSignal`] each, in this order.
     pub observers: Vec<Observer>,
     /// Uniform source-time samples per revolution (default 256 in the JSON contract).
     pub source_samples_per_revolution: usize,
@@ -60,17 +70,24 @@ pub struct FwhProblem {
 /// Thickness, loading and total harmonics of a periodic signal.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SignalHarmonics {
+    /// Harmonics of the thickness-noise pressure.
     pub thickness: Harmonics,
+    /// Harmonics of the loading-noise pressure.
     pub loading: Harmonics,
+    /// Harmonics of their sum.
     pub total: Harmonics,
 }
 
 /// Acoustic pressure at one observer.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ObserverSignal {
+    /// Observer times of the grid [s].
     pub time_s: Vec<f64>,
+    /// Thickness-noise pressure at each time [Pa].
     pub thickness_pa: Vec<f64>,
+    /// Loading-noise pressure at each time [Pa].
     pub loading_pa: Vec<f64>,
+    /// Acoustic pressure, thickness + loading, at each time [Pa].
     pub total_pa: Vec<f64>,
     /// Shaft-order harmonics over exactly one revolution, when the signal is periodic (observer
     /// moving with every hub, all rotors at one speed).
@@ -92,6 +109,7 @@ impl ObserverSignal {
         self.mean_square_pa2().sqrt()
     }
 
+    /// Overall sound pressure level 10·log10(p_rms²/p_ref²), p_ref = 20 µPa [dB].
     pub fn oaspl_db(&self) -> f64 {
         signal::level_db(self.mean_square_pa2())
     }

@@ -9,14 +9,18 @@ use std::f64::consts::PI;
 /// mean of its four corner nodes (SPEC §5: panel-centre values interpolated from nodes).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Panels {
+    /// Indices into the grid's points of each panel's four corners, in order around it.
     pub corners: Vec<[usize; 4]>,
+    /// Area of each panel (the hemisphere's exact zone area r²·Δφ·|Δ sin el|) [m²].
     pub area_m2: Vec<f64>,
 }
 
 /// A named set of observer points, optionally with the panels of the closed surface they span.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ObserverGrid {
+    /// Label of the grid in outputs and cache keys (e.g. `ground`, `hemisphere_14.5m`).
     pub name: String,
+    /// Observer positions relative to the vehicle centre, local horizontal frame [m].
     pub points_m: Vec<Vector3<f64>>,
     /// Present for surfaces that enclose the sources' radiation (hemispheres): sound power.
     pub panels: Option<Panels>,
@@ -24,10 +28,14 @@ pub struct ObserverGrid {
     pub angles_deg: Option<Vec<(f64, f64)>>,
 }
 
+/// Why a grid could not be built.
 #[derive(Debug, thiserror::Error, PartialEq)]
 pub enum GridError {
+    /// A radius, extent or spacing is not finite and positive, or there are too few rings or
+    /// meridians (the message names them).
     #[error("grid resolution must be positive: {0}")]
     Resolution(String),
+    /// A custom grid has no point, or a point with a non-finite coordinate.
     #[error("a custom grid needs at least one finite point")]
     EmptyCustom,
 }
@@ -36,7 +44,9 @@ pub enum GridError {
 /// and `azimuths` equally spaced meridians from 0°.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct HemisphereResolution {
+    /// Rings from 0° down to −90°, both included (at least 2) [-].
     pub elevations: usize,
+    /// Meridians, the first at azimuth 0° (at least 3) [-].
     pub azimuths: usize,
 }
 
@@ -157,10 +167,12 @@ impl ObserverGrid {
         Ok(ObserverGrid { name: name.into(), points_m, panels: None, angles_deg: None })
     }
 
+    /// Number of observer points.
     pub fn len(&self) -> usize {
         self.points_m.len()
     }
 
+    /// Whether the grid has no point.
     pub fn is_empty(&self) -> bool {
         self.points_m.is_empty()
     }
@@ -212,7 +224,9 @@ pub struct Sector {
 impl Sector {
     /// SPEC §5 (thesis §3.3): radius 200 m, 40° wide.
     pub const FRONT: Sector = Sector { centre_deg: 0.0, half_width_deg: 20.0, radius_m: 200.0 };
+    /// SPEC §5: port, 70° to 110°, radius 200 m.
     pub const PORT: Sector = Sector { centre_deg: 90.0, half_width_deg: 20.0, radius_m: 200.0 };
+    /// SPEC §5: starboard, −110° to −70°, radius 200 m.
     pub const STARBOARD: Sector = Sector { centre_deg: -90.0, half_width_deg: 20.0, radius_m: 200.0 };
 
     /// The named sectors `front`, `port`, `starboard`.

@@ -13,9 +13,11 @@ pub use crate::geometry::Rotation;
 /// `ψ₁ + χ·2πk/B`, i.e. the blades follow blade 1 spaced in the sense of rotation.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RotorMotion {
+    /// Number of blades B [-].
     pub blades: usize,
     /// Shaft speed Ω [rad/s], positive.
     pub omega_rad_s: f64,
+    /// Rotation sense about `axis`: ccw is right-handed about it, cw left-handed.
     pub rotation: Rotation,
     /// Unit thrust direction.
     pub axis: Vector3<f64>,
@@ -32,9 +34,13 @@ pub struct RotorMotion {
 /// Position and its first three time derivatives of a point on a blade.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PointMotion {
+    /// Position in the medium frame [m].
     pub position: Vector3<f64>,
+    /// Velocity [m/s].
     pub velocity: Vector3<f64>,
+    /// Acceleration [m/s²].
     pub acceleration: Vector3<f64>,
+    /// Time derivative of the acceleration [m/s³].
     pub jerk: Vector3<f64>,
 }
 

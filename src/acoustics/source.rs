@@ -22,14 +22,20 @@ pub struct BladeSections {
 #[derive(Debug, Clone, PartialEq)]
 pub enum SectionLoads {
     /// Loads that do not change around the azimuth [N/m], one value per section.
-    Constant { thrust_per_span_n_m: Vec<f64>, drag_per_span_n_m: Vec<f64> },
+    Constant {
+        /// Thrust per unit span of each section, along +axis [N/m].
+        thrust_per_span_n_m: Vec<f64>,
+        /// In-plane drag per unit span of each section, opposing rotation [N/m].
+        drag_per_span_n_m: Vec<f64>,
+    },
     /// Loads tabulated against the blade azimuth ψ (measured as in [`RotorMotion`]), periodic,
     /// interpolated by a periodic cubic spline whose derivative gives the load rate.
     Tabulated {
         /// Strictly increasing, spanning less than 2π [rad].
         azimuth_rad: Vec<f64>,
-        /// `[azimuth][section]` [N/m].
+        /// Thrust per unit span along +axis, `[azimuth][section]` [N/m].
         thrust_per_span_n_m: Vec<Vec<f64>>,
+        /// In-plane drag per unit span opposing rotation, `[azimuth][section]` [N/m].
         drag_per_span_n_m: Vec<Vec<f64>>,
     },
 }
@@ -37,23 +43,31 @@ pub enum SectionLoads {
 /// A rotor as the acoustic solver sees it: motion, compact sections, loads.
 #[derive(Debug, Clone, PartialEq)]
 pub struct CompactRotor {
+    /// Hub translation, rotation and blade phase, in the medium frame.
     pub motion: RotorMotion,
+    /// Compact sections shared by every blade.
     pub sections: BladeSections,
+    /// Section loads, the same function of azimuth for every blade.
     pub loads: SectionLoads,
 }
 
 /// All samples of one element over one revolution.
 #[derive(Debug, Clone)]
 pub struct ElementTable {
+    /// Rotor index in the problem, 0-based.
     pub rotor: usize,
+    /// Blade index, 0-based.
     pub blade: usize,
+    /// Section index, 0-based.
     pub section: usize,
+    /// The element's F1A constants (medium, area, span).
     pub constants: ElementConstants,
     /// Samples at the uniform source times τ_j = j·T/N, j = 0..N, column-wise for the vectorised
     /// kernel.
     pub columns: SampleColumns,
     /// Displacement of the element over one revolution (hub velocity × period) [m].
     pub shift_per_revolution_m: Vector3<f64>,
+    /// Revolution period T [s].
     pub period_s: f64,
 }
 
