@@ -14,8 +14,11 @@ use std::sync::{Arc, Mutex};
 /// Isolated-rotor solutions placed on a vehicle (or rig), in rotor order.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Configuration {
+    /// Each rotor's solution at its trim state, in rotor order.
     pub loads: Vec<BladeLoads>,
+    /// Hubs, attitude and flight speed the solutions are placed with.
     pub placement: Placement,
+    /// Air the sound travels through.
     pub medium: Medium,
 }
 
@@ -28,10 +31,12 @@ impl Configuration {
         Ok((Configuration { loads, placement, medium: medium_of(case) }, trim))
     }
 
+    /// Number of rotors.
     pub fn rotors(&self) -> usize {
         self.loads.len()
     }
 
+    /// Blades per rotor (of the first rotor; 0 without rotors).
     pub fn blades(&self) -> usize {
         self.loads.first().map_or(0, |l| l.blade_count)
     }
@@ -136,6 +141,7 @@ impl FieldCache {
         self.fields.lock().expect("cache lock").len()
     }
 
+    /// Whether no field is held.
     pub fn is_empty(&self) -> bool {
         self.len() == 0
     }

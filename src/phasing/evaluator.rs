@@ -110,22 +110,27 @@ impl PhaseEvaluator {
         }
     }
 
+    /// Number of rotors, the length of every phase vector.
     pub fn rotors(&self) -> usize {
         self.rotors
     }
 
+    /// Number of observers (of the sector, after [`PhaseEvaluator::restrict`]).
     pub fn observers(&self) -> usize {
         self.observers
     }
 
+    /// Blades per rotor B; phases are periodic in 2π/B.
     pub fn blades(&self) -> usize {
         self.blades
     }
 
+    /// Shaft orders kept, B, 2B, …, M·B.
     pub fn orders(&self) -> &[usize] {
         &self.orders
     }
 
+    /// Shaft frequency Ω/2π [Hz].
     pub fn fundamental_hz(&self) -> f64 {
         self.fundamental_hz
     }
@@ -278,8 +283,11 @@ impl PhaseEvaluator {
 /// Pressure histories reconstructed from harmonics.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TimeSeries {
+    /// Sample times over one revolution from t = 0 [s].
     pub time_s: Vec<f64>,
+    /// Pressure of each rotor with its phase, `[rotor][sample]` [Pa].
     pub per_rotor_pa: Vec<Vec<f64>>,
+    /// Pressure of all rotors together [Pa].
     pub total_pa: Vec<f64>,
 }
 

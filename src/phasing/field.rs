@@ -14,6 +14,8 @@ use rustfft::num_complex::Complex64;
 /// Where the rotors are and how the vehicle flies, for placing isolated solutions.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Placement {
+    /// Hubs in rotor order, positions in the body frame relative to the centre of gravity (rigs:
+    /// to the rig origin).
     pub hubs: Vec<Hub>,
     /// Θ, positive nose up [rad]; rotor axes are the body z axis.
     pub pitch_attitude_rad: f64,
@@ -48,7 +50,9 @@ impl Default for FieldOptions {
 /// One rotor's harmonics at every observer of a grid, at zero phase (blade 1 on azimuth 0 at t = 0).
 #[derive(Debug, Clone, PartialEq)]
 pub struct RotorField {
+    /// Name of the grid the field was computed on; fields combine only on the same grid.
     pub grid_name: String,
+    /// Blades of the rotor B [-].
     pub blades: usize,
     /// Shaft frequency Ω/2π [Hz].
     pub fundamental_hz: f64,
@@ -56,6 +60,7 @@ pub struct RotorField {
     pub orders: Vec<usize>,
     /// `harmonics[observer · orders.len() + m]` = P_{n_m}(x) [Pa], `p(t) = Σ P_n e^{inΩt}` + c.c.
     pub harmonics: Vec<Complex64>,
+    /// Number of observers of the grid.
     pub observers: usize,
     /// Largest fraction of an observer's mean-square pressure outside the kept orders [-].
     pub truncation_loss: f64,

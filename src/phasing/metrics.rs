@@ -6,11 +6,15 @@ use serde::Serialize;
 /// Maximum, minimum and mean (of dB values) of levels over a set of observers.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct LevelSummary {
+    /// Highest level [dB].
     pub max_db: f64,
+    /// Lowest level [dB].
     pub min_db: f64,
+    /// Arithmetic mean of the levels in dB (not of the mean squares) [dB].
     pub mean_db: f64,
-    /// Observer index of the maximum and of the minimum.
+    /// Observer index of the maximum.
     pub argmax: usize,
+    /// Observer index of the minimum.
     pub argmin: usize,
 }
 

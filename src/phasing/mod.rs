@@ -15,14 +15,20 @@ pub use evaluator::{PhaseEvaluator, Scratch, TimeSeries, Weighting, level_db};
 pub use field::{FieldOptions, Placement, RotorField, kept_mean_square, medium_of, place};
 pub use objective::{AllPhasesObjective, SectorObjective};
 
+/// Why fields could not be computed, combined or evaluated.
 #[derive(Debug, thiserror::Error, PartialEq)]
 pub enum PhasingError {
+    /// No BPF harmonic is asked for, or too few source samples per revolution for the highest kept
+    /// order (at least four per period).
     #[error("field options: {0}")]
     Options(String),
+    /// No fields, or fields that differ in grid, observer count, kept orders or shaft speed.
     #[error("fields do not combine: {0}")]
     Mismatch(String),
+    /// A phase vector has the wrong length or a non-finite phase.
     #[error("phase vector: {0}")]
     Phases(String),
+    /// The FW-H solve of a field failed.
     #[error(transparent)]
     Acoustics(#[from] crate::acoustics::AcousticsError),
 }

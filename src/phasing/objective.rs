@@ -8,6 +8,7 @@ use rayon::prelude::*;
 /// Mean sector OASPL [dB] of a phase vector, evaluated in parallel over a batch.
 #[derive(Debug, Clone, Copy)]
 pub struct SectorObjective<'a> {
+    /// Fields of the observers averaged over (an evaluator restricted to the sector's).
     pub evaluator: &'a PhaseEvaluator,
 }
 
@@ -67,6 +68,7 @@ impl Objective for SectorObjective<'_> {
 /// independently; a common shift changes nothing (SPEC §1).
 #[derive(Debug, Clone, Copy)]
 pub struct AllPhasesObjective<'a> {
+    /// Fields of the observers averaged over (an evaluator restricted to the sector's).
     pub evaluator: &'a PhaseEvaluator,
 }
 
