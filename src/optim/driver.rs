@@ -18,6 +18,7 @@ pub struct StopRules {
 }
 
 impl StopRules {
+    /// Only the budget: `budget` evaluations, no target, no patience.
     pub fn budget(budget: usize) -> StopRules {
         StopRules { budget, target: None, patience: None }
     }
@@ -46,26 +47,37 @@ pub struct Record {
     pub evaluation: usize,
     /// 1-based ask-tell round that proposed it.
     pub iteration: usize,
+    /// The point evaluated, wrapped into the space.
     pub point: Vec<f64>,
+    /// Its objective value, or why it failed (a non-finite value counts as a failure).
     pub value: Result<f64, ObjectiveError>,
 }
 
 /// Reported after every iteration.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Event {
+    /// Ask-tell round just completed, 1-based.
     pub iteration: usize,
+    /// Evaluations done, failed ones included.
     pub evaluations: usize,
+    /// Evaluation budget of the run.
     pub budget: usize,
+    /// Lowest value so far; `None` while no evaluation has succeeded.
     pub best: Option<f64>,
 }
 
 /// The result of a run: best point (if any evaluation succeeded), full history, reason to stop.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Outcome {
+    /// Point of the lowest value (the first found, on ties); `None` if nothing succeeded.
     pub best_point: Option<Vec<f64>>,
+    /// Lowest value found.
     pub best_value: Option<f64>,
+    /// Every evaluation in order.
     pub history: Vec<Record>,
+    /// Ask-tell rounds done.
     pub iterations: usize,
+    /// Which rule stopped the run.
     pub termination: Termination,
     /// The optimiser's non-fatal findings, in order.
     pub warnings: Vec<String>,
@@ -81,13 +93,16 @@ impl Outcome {
 /// Runs optimisers on objectives over one space under one set of stop rules.
 #[derive(Debug, Clone)]
 pub struct Driver<'a> {
+    /// The space every point is checked against and wrapped into.
     pub space: Space,
+    /// Budget, target and patience.
     pub rules: StopRules,
     /// Raised by another thread (or a signal handler in the binary) to stop after the current batch.
     pub cancel: Option<&'a AtomicBool>,
 }
 
 impl<'a> Driver<'a> {
+    /// A driver without a cancel flag.
     pub fn new(space: Space, rules: StopRules) -> Driver<'a> {
         Driver { space, rules, cancel: None }
     }

@@ -9,8 +9,11 @@
 /// Result of a local minimisation.
 #[derive(Debug, Clone, PartialEq)]
 pub struct LocalMinimum {
+    /// Best vertex of the final simplex (on the universal cover: not wrapped).
     pub x: Vec<f64>,
+    /// The function's value there (+∞ where it was NaN).
     pub value: f64,
+    /// Calls of the function made.
     pub evaluations: usize,
 }
 

@@ -25,22 +25,49 @@ pub use methods::{
 pub use objective::{Objective, ObjectiveError};
 pub use robust::Spread;
 
+/// Why an optimisation could not be set up or went on no further.
 #[derive(Debug, thiserror::Error, PartialEq)]
 pub enum OptimError {
+    /// A space with no variable was asked for.
     #[error("the search space has no variables")]
     NoVariables,
+    /// A variable's period is not positive and finite.
     #[error("variable {index}: period {period} is not positive and finite")]
-    BadPeriod { index: usize, period: f64 },
+    BadPeriod {
+        /// Variable index, 0-based.
+        index: usize,
+        /// Period given.
+        period: f64,
+    },
+    /// The stop rules allow no evaluation.
     #[error("the evaluation budget is 0")]
     ZeroBudget,
+    /// A number the run depends on (target, coordinate, training value, component, perturbation
+    /// σ, warping scale) is NaN or infinite.
     #[error("{what} is not finite: {value}")]
-    NotFinite { what: &'static str, value: f64 },
+    NotFinite {
+        /// Which number.
+        what: &'static str,
+        /// Its value.
+        value: f64,
+    },
+    /// Settings or shapes that do not fit together (objective and space sizes, batch lengths, a
+    /// grid too large, no Monte Carlo sample, a failed Monte Carlo evaluation).
     #[error("{0}")]
     Invalid(String),
+    /// A surrogate cannot be fitted: too few points, or a singular or indefinite system.
     #[error("surrogate: {0}")]
     Surrogate(String),
+    /// A point proposed by the optimiser has the wrong number of coordinates.
     #[error("point {index} has {got} coordinates, the space {expected}")]
-    Dimension { index: usize, got: usize, expected: usize },
+    Dimension {
+        /// Position of the point in the history, 0-based.
+        index: usize,
+        /// Coordinates it has.
+        got: usize,
+        /// Variables of the space.
+        expected: usize,
+    },
 }
 
 /// A box of periodic variables: variable j lives on [−P_j/2, P_j/2) and wraps around.
@@ -80,10 +107,12 @@ impl Space {
         self.relative
     }
 
+    /// Number of variables d.
     pub fn dim(&self) -> usize {
         self.periods.len()
     }
 
+    /// Period P_j of every variable, in the variables' own unit.
     pub fn periods(&self) -> &[f64] {
         &self.periods
     }

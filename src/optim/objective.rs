@@ -33,7 +33,9 @@ pub trait Objective {
 
 /// A closure as an objective (tests, analytic functions).
 pub struct FnObjective<F> {
+    /// Number of variables.
     pub dim: usize,
+    /// The function; a non-finite value becomes an [`ObjectiveError`].
     pub f: F,
 }
 

@@ -8,8 +8,11 @@ use rand::{Rng, RngExt, SeedableRng, rngs::StdRng};
 /// Mean and 90th percentile of the sampled values (percentile: nearest rank, ⌈0.9·n⌉-th smallest).
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct Spread {
+    /// Mean of the sampled values.
     pub mean: f64,
+    /// 90th percentile of the sampled values.
     pub p90: f64,
+    /// Monte Carlo samples drawn.
     pub samples: usize,
 }
 
