@@ -14,12 +14,17 @@ use crate::case::vehicle::{Case, CaseKind};
 use crate::phasing::{Configuration, FieldCache, FieldOptions, PhaseEvaluator, PhasingError, Scratch, Weighting};
 use crate::trim::TrimResult;
 
+/// Why a full simulation or its comparison could not be made.
 #[derive(Debug, thiserror::Error)]
 pub enum SimulateError {
+    /// The free-wake simulation refused its set-up or failed while running.
     #[error(transparent)]
     Vortex(#[from] VortexError),
+    /// Computing or combining the rotor fields on the grid failed.
     #[error(transparent)]
     Phasing(#[from] PhasingError),
+    /// The inputs do not fit together: phase or rotor counts differ, a sector holds no observer of
+    /// the grid, or an isolated rotor's simulation failed (its message).
     #[error("{0}")]
     Input(String),
 }
@@ -80,8 +85,9 @@ pub struct Comparison {
     pub fast_db: Vec<f64>,
     /// OASPL at every observer, full simulation [dB].
     pub full_db: Vec<f64>,
-    /// Mean OASPL over the sector's observers, fast and full [dB] (NaN without a sector).
+    /// Mean OASPL over the sector's observers, fast model (NaN without a sector) [dB].
     pub fast_sector_mean_db: f64,
+    /// Mean OASPL over the sector's observers, full simulation (NaN without a sector) [dB].
     pub full_sector_mean_db: f64,
 }
 

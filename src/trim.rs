@@ -27,6 +27,7 @@ use serde::{Deserialize, Serialize};
 /// Steady level flight along +x of the local horizontal frame.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct FlightCondition {
+    /// Still air at the flight altitude.
     pub air: Air,
     /// True airspeed [m/s].
     pub speed_m_s: f64,
@@ -53,6 +54,7 @@ pub struct TrimOptions {
     pub tolerance_force_n: f64,
     /// … and |M_y| below this [N·m].
     pub tolerance_moment_nm: f64,
+    /// Newton updates allowed (secant updates in [`collective_for_thrust`]) [-].
     pub max_iterations: usize,
     /// Forward-difference step of every trim variable [rad].
     pub difference_step_rad: f64,
@@ -60,6 +62,7 @@ pub struct TrimOptions {
     pub max_step_rad: f64,
     /// Smallest and largest admissible collective [rad].
     pub collective_min_rad: f64,
+    /// Largest admissible collective [rad].
     pub collective_max_rad: f64,
     /// After `max_iterations`, a residual within this factor of the tolerances is returned with
     /// `converged = false` and a warning; beyond it the trim is an error.
@@ -99,12 +102,21 @@ pub struct TrimState {
     pub iterations: usize,
 }
 
+/// Non-fatal findings of a trim; the state is still returned.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub enum TrimWarning {
     /// Stopped at the iteration limit with the residual above tolerance but within the loose factor.
-    ConvergedLoosely { residual: [f64; 3] },
+    ConvergedLoosely {
+        /// [F_x N, F_z N, M_y N·m] at the state returned.
+        residual: [f64; 3],
+    },
     /// A rotor's aerodynamic solution reported a limit of the model.
-    Rotor { rotor: usize, warning: AeroWarning },
+    Rotor {
+        /// Rotor number, 1-based (SPEC §1).
+        rotor: usize,
+        /// The finding on that rotor.
+        warning: AeroWarning,
+    },
 }
 
 impl std::fmt::Display for TrimWarning {
@@ -120,36 +132,83 @@ impl std::fmt::Display for TrimWarning {
     }
 }
 
+/// A trim that ended inside the acceptance bounds: the state, whether it met the tolerances, and
+/// the warnings.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct TrimResult {
+    /// The final trim state.
     pub state: TrimState,
     /// True when the residual met the tolerances.
     pub converged: bool,
+    /// Loose convergence and every rotor's model warnings at the final state.
     pub warnings: Vec<TrimWarning>,
 }
 
+/// Why a trim failed; the variants of the iteration carry the last evaluated state.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum TrimError {
+    /// A rotor solve, or the interference inflow of a rotor's thrust, failed.
     #[error("rotor model failed: {0}")]
     Aero(#[from] AeroError),
+    /// The iteration limit was reached outside the tolerances (for a vehicle trim, outside their
+    /// loose factor).
     #[error(
         "trim did not converge in {} iterations (residual [{:.2} N, {:.2} N, {:.2} N·m])",
         last.iterations, last.residual[0], last.residual[1], last.residual[2]
     )]
-    NotConverged { last: Box<TrimState> },
+    NotConverged {
+        /// The state of the last iterate.
+        last: Box<TrimState>,
+    },
+    /// A rotor's collective at the trimmed state lies outside the admissible range, or a Newton
+    /// iterate went more than 5° beyond it.
     #[error(
         "rotor {rotor} needs collective {collective_deg:.2}°, outside the admissible {min_deg:.1}° to \
          {max_deg:.1}° (vehicle too heavy or flight condition out of reach)"
     )]
-    CollectiveOutOfRange { rotor: usize, collective_deg: f64, min_deg: f64, max_deg: f64, last: Box<TrimState> },
+    CollectiveOutOfRange {
+        /// Rotor number, 1-based (SPEC §1).
+        rotor: usize,
+        /// Collective the rotor needs [deg].
+        collective_deg: f64,
+        /// Lower end of the admissible range [deg].
+        min_deg: f64,
+        /// Upper end of the admissible range [deg].
+        max_deg: f64,
+        /// The last evaluated state.
+        last: Box<TrimState>,
+    },
+    /// The finite-difference Jacobian (or the secant slope) cannot be inverted.
     #[error("trim Jacobian is singular at iteration {}", last.iterations)]
-    SingularJacobian { last: Box<TrimState> },
+    SingularJacobian {
+        /// The state where it was evaluated.
+        last: Box<TrimState>,
+    },
+    /// The rotor loads and the wake interference between them did not reach their fixed point.
     #[error("wake interference did not settle in {passes} passes (last change {change_m_s:.3e} m/s)")]
-    InterferenceNotConverged { passes: usize, change_m_s: f64 },
+    InterferenceNotConverged {
+        /// Passes made [-].
+        passes: usize,
+        /// Largest change of a rotor's interference inflow in the last pass [m/s].
+        change_m_s: f64,
+    },
+    /// A tolerance, step or loose factor is not finite and positive, no iteration is allowed, or
+    /// the collective range is empty (then `value` is its width).
     #[error("trim option {what} = {value} is not usable")]
-    Options { what: &'static str, value: f64 },
+    Options {
+        /// Option and unit.
+        what: &'static str,
+        /// Value given.
+        value: f64,
+    },
+    /// The flight speed is negative or not finite, or a target thrust is not finite and positive.
     #[error("flight condition: {what} = {value} is not usable")]
-    Flight { what: &'static str, value: f64 },
+    Flight {
+        /// Quantity and unit.
+        what: &'static str,
+        /// Value given.
+        value: f64,
+    },
 }
 
 /// Collective of each hub for trim vector `x` (SPEC §4 mapping) [rad].

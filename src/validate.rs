@@ -10,14 +10,19 @@ use crate::phasing::{Configuration, FieldCache, FieldOptions, PhaseEvaluator, Ph
 use crate::trim::TrimError;
 use serde::Serialize;
 
+/// Why the validation could not be computed.
 #[derive(Debug, thiserror::Error)]
 pub enum ValidateError {
+    /// A shipped rig case does not parse.
     #[error(transparent)]
     Case(#[from] CaseError),
+    /// Trimming or solving a rig's rotors failed (with the fast model, in [`nasa`]).
     #[error(transparent)]
     Trim(#[from] TrimError),
+    /// A caller's rotor model failed (for [`nasa_with`]).
     #[error(transparent)]
     Aero(#[from] AeroError),
+    /// The fields or their evaluation failed (field options, FW-H).
     #[error(transparent)]
     Phasing(#[from] PhasingError),
 }
@@ -25,23 +30,31 @@ pub enum ValidateError {
 /// One rig case of thesis table 4.5 with our numbers beside the experiment's and the thesis'.
 #[derive(Debug, Clone, Serialize)]
 pub struct NasaCase {
+    /// Case letter of thesis table 4.5, `a` to `f`.
     pub id: &'static str,
+    /// Name of the shipped rig case.
     pub case: &'static str,
+    /// Single rotor, counter- or co-rotating, as the table names it.
     pub configuration: &'static str,
     /// ΔΨ of rotor 2 [deg]; null for the single rotor.
     pub phase_deg: Option<f64>,
     /// Total thrust of the rig [N].
     pub thrust_n: f64,
+    /// Measured total thrust, thesis table 4.4 [N].
     pub experiment_thrust_n: f64,
+    /// The thesis' computed total thrust, table 4.4 [N].
     pub thesis_thrust_n: f64,
     /// 10·log10(P/(2·P_single)) of the BPF tone through the full lower hemisphere at 1.9 m [dB].
     pub delta_pwl_db: f64,
     /// The same through the experiment's band, elevations 0 to −45° [dB].
     pub band_delta_pwl_db: f64,
+    /// Measured ΔPWL, thesis table 4.5 [dB].
     pub experiment_delta_pwl_db: f64,
+    /// The thesis' computed ΔPWL (UPM + APSIM), table 4.5 [dB].
     pub thesis_delta_pwl_db: f64,
     /// BPF SPL on the microphone arcs at elevation 0° and −45°: (azimuth [deg], SPL [dB]).
     pub polar_0_deg: Vec<(f64, f64)>,
+    /// BPF SPL on the −45° arc: (azimuth [deg], SPL [dB]).
     pub polar_minus_45_deg: Vec<(f64, f64)>,
 }
 
