@@ -68,7 +68,9 @@ struct ObserverTimeFile {
 /// A validated `fwh` input: the solver's problem plus what the report echoes back.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FwhInput {
+    /// The validated problem, in SI units and radians.
     pub problem: FwhProblem,
+    /// Per observer, in order: whether it translates with the hub (else it is fixed in the medium).
     pub moves_with_rotor: Vec<bool>,
 }
 

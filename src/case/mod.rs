@@ -9,11 +9,14 @@ pub mod vehicle;
 #[derive(Debug, thiserror::Error, PartialEq)]
 #[error("{field}: {message}")]
 pub struct CaseError {
+    /// Path of the offending field, `input` when the document as a whole is wrong.
     pub field: String,
+    /// What is wrong with it.
     pub message: String,
 }
 
 impl CaseError {
+    /// An error about `field` (a path such as `rotor.sections.span_m[2]`).
     pub fn new(field: impl Into<String>, message: impl Into<String>) -> Self {
         CaseError { field: field.into(), message: message.into() }
     }

@@ -12,14 +12,41 @@ use nalgebra::Vector3;
 use serde::Deserialize;
 use std::path::Path;
 
+/// Why a case file was not accepted, naming the file and, past reading, the key and its line.
 #[derive(Debug, thiserror::Error)]
 pub enum CaseError {
+    /// The file could not be read ([`Case::load`]).
     #[error("{file}: cannot read: {source}")]
-    Io { file: String, source: std::io::Error },
+    Io {
+        /// The file as named by the caller.
+        file: String,
+        /// The I/O error.
+        source: std::io::Error,
+    },
+    /// The text is not TOML, or a key is unknown, missing or of the wrong type.
     #[error("{file}:{line}: key `{key}`: {message}")]
-    Schema { file: String, key: String, line: usize, message: String },
+    Schema {
+        /// The file as named by the caller.
+        file: String,
+        /// Dotted key path (`rig.rotor[1].hub_y_m`); `(syntax)` for a TOML syntax error.
+        key: String,
+        /// 1-based line of the key, else of its nearest enclosing table.
+        line: usize,
+        /// What is wrong.
+        message: String,
+    },
+    /// The file parses but a value is unusable or the values do not fit together.
     #[error("{file}:{line}: key `{key}`: {message}")]
-    Invalid { file: String, key: String, line: usize, message: String },
+    Invalid {
+        /// The file as named by the caller.
+        file: String,
+        /// Dotted key path of the value blamed.
+        key: String,
+        /// 1-based line of the key, else of its nearest enclosing table.
+        line: usize,
+        /// What is wrong.
+        message: String,
+    },
 }
 
 /// A validation failure of a parsed file: which key and why (the file and line are added by
@@ -27,7 +54,9 @@ pub enum CaseError {
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error("key `{key}`: {message}")]
 pub struct InvalidKey {
+    /// Dotted key path of the value blamed.
     pub key: String,
+    /// What is wrong with it.
     pub message: String,
 }
 
@@ -37,105 +66,161 @@ fn invalid(key: &str, message: impl std::fmt::Display) -> InvalidKey {
 
 // ---- raw file -------------------------------------------------------------------------------
 
+/// A case file as written, one field per TOML table; either `[vehicle]` (with `[flight]`) or
+/// `[rig]`.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CaseFile {
+    /// `[case]`: name and description.
     pub case: CaseSection,
+    /// `[atmosphere]`: ISA altitude and temperature offset.
     pub atmosphere: AtmosphereSection,
+    /// `[blade]`: the blade table and its NACA family.
     pub blade: BladeSection,
+    /// `[rotor]`: size, blades, root cut-out, speed.
     pub rotor: RotorSection,
+    /// `[flight]`: level flight; vehicle cases only.
     pub flight: Option<FlightSection>,
+    /// `[vehicle]`: layout, mass, drag and wake interference.
     pub vehicle: Option<VehicleSection>,
+    /// `[rig]`: fixed-pitch rotors in hover at given hubs.
     pub rig: Option<RigSection>,
+    /// `[trim]`: overrides of the trim settings; read for vehicle cases only.
     pub trim: Option<TrimSection>,
+    /// `[model]`: overrides of the blade-element resolution.
     pub model: Option<ModelSection>,
 }
 
+/// `[case]`.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CaseSection {
+    /// Identifier of the case, echoed in reports.
     pub name: String,
+    /// One line saying what the case is.
     pub description: String,
 }
 
+/// `[atmosphere]`: ISA with a temperature offset (SPEC §2).
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct AtmosphereSection {
+    /// Altitude above mean sea level, −500 to 11000 [m].
     pub altitude_m: f64,
+    /// Temperature offset ΔT from ISA [K].
     pub temperature_offset_k: f64,
 }
 
+/// `[blade]`: stations against r/R, one NACA 4-digit camber family.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct BladeSection {
+    /// Maximum camber over chord of every section (NACA first digit / 100) [-].
     pub naca_max_camber: f64,
+    /// Chord fraction of the maximum camber (NACA second digit / 10) [-].
     pub naca_camber_position: f64,
+    /// Pitch added to the whole twist, the stand-in geometry's calibration constant [deg].
     pub pitch_offset_deg: f64,
+    /// Station radii over the tip radius, strictly increasing, the last 1 [-].
     pub r_over_radius: Vec<f64>,
+    /// Chord over the tip radius at each station [-].
     pub chord_over_radius: Vec<f64>,
+    /// Built-in twist at each station [deg].
     pub twist_deg: Vec<f64>,
+    /// Thickness ratio t/c at each station [-].
     pub thickness_over_chord: Vec<f64>,
 }
 
+/// `[rotor]`: the rotor every hub carries.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RotorSection {
+    /// Tip radius [m].
     pub radius_m: f64,
+    /// Blades per rotor [-].
     pub blade_count: usize,
+    /// Inner end of the lifting blade over the tip radius [-].
     pub root_cutout_over_radius: f64,
     /// Exactly one of `tip_speed_m_s` and `speed_rpm`.
     pub tip_speed_m_s: Option<f64>,
+    /// Shaft speed, the alternative to `tip_speed_m_s` [rpm].
     pub speed_rpm: Option<f64>,
 }
 
+/// `[flight]`: steady level flight along +x.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct FlightSection {
+    /// True airspeed, 0 to half the tip speed [m/s].
     pub speed_m_s: f64,
 }
 
+/// `[vehicle]`: a regular multirotor layout of SPEC §1/§3 and its airframe.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct VehicleSection {
+    /// Number of rotors, even, 4 to 32 [-].
     pub rotor_count: usize,
+    /// Take-off mass [kg].
     pub mass_kg: f64,
+    /// Distance between neighbouring hubs, more than one rotor diameter [m].
     pub adjacent_hub_distance_m: f64,
+    /// Height of the rotor plane above the centre of gravity [m].
     pub rotor_plane_height_m: f64,
+    /// Fuselage flat-plate area per rotor; the fuselage's is this × the rotor count [m²].
     pub fuselage_area_per_rotor_m2: f64,
+    /// Depth of the fuselage centre of pressure below the centre of gravity [m].
     pub fuselage_cp_below_cg_m: f64,
+    /// Boom flat-plate area per metre of boom; total boom length = rotor count × polygon radius
+    /// [m²/m].
     pub boom_area_per_length_m: f64,
     /// κ of `aero::interference` [-].
     pub wake_far_downwash_factor: f64,
 }
 
+/// `[rig]`: fixed-pitch rotors in hover in one plane.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RigSection {
+    /// Collective of every rotor over the built-in twist, within ±30° [deg].
     pub collective_deg: f64,
+    /// `[[rig.rotor]]`, in rotor order: the first is rotor 1, the phase reference.
     pub rotor: Vec<RigRotorSection>,
 }
 
+/// `[[rig.rotor]]`: one hub of a rig, in the rig frame (x front, y left, rotor plane z = 0).
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RigRotorSection {
+    /// Hub x from the rig origin [m].
     pub hub_x_m: f64,
+    /// Hub y from the rig origin [m].
     pub hub_y_m: f64,
+    /// Rotation sense seen from above, `ccw` or `cw`.
     pub rotation: Rotation,
+    /// Phase ΔΨ of this rotor (SPEC §1) [deg].
     pub phase_deg: f64,
 }
 
+/// `[trim]`: every key optional, defaulting to [`TrimOptions::default`].
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TrimSection {
+    /// Force tolerance, positive [N].
     pub tolerance_force_n: Option<f64>,
+    /// Moment tolerance, positive [N·m].
     pub tolerance_moment_nm: Option<f64>,
+    /// Newton iterations allowed, 1 to 100 [-].
     pub max_iterations: Option<usize>,
 }
 
+/// `[model]`: every key optional, defaulting to [`BemtOptions::default`].
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ModelSection {
+    /// Radial sections of the blade-element model, 4 to 400 [-].
     pub sections: Option<usize>,
+    /// Azimuth steps per revolution, at least 8 and a multiple of the blade count [-].
     pub azimuth_steps: Option<usize>,
 }
 
@@ -144,21 +229,41 @@ pub struct ModelSection {
 /// A validated case: SI units, defaults resolved, geometry checked.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Case {
+    /// Identifier of the case, from `[case]`.
     pub name: String,
+    /// What the case is, from `[case]`.
     pub description: String,
+    /// ISA air at the case's altitude and temperature offset.
     pub air: Air,
     /// The rotor every hub carries (its rotation and collective are set per hub).
     pub rotor: Rotor,
+    /// Options of the blade-element model, `[model]` applied.
     pub model: BemtOptions,
+    /// Vehicle or rig, with what each needs.
     pub kind: CaseKind,
 }
 
+/// What a case describes.
 #[derive(Debug, Clone, PartialEq)]
 pub enum CaseKind {
     /// A multirotor in level flight, to be trimmed, its rotors interacting through their wakes.
-    Vehicle { vehicle: Vehicle, flight: FlightCondition, interference: WakeInterference, trim: TrimOptions },
+    Vehicle {
+        /// Layout, mass and drag.
+        vehicle: Vehicle,
+        /// Air and flight speed.
+        flight: FlightCondition,
+        /// Wake interference between the rotors.
+        interference: WakeInterference,
+        /// Trim settings, `[trim]` applied.
+        trim: TrimOptions,
+    },
     /// Fixed-pitch rotors in hover at the given hubs, with their phases ΔΨ [rad] (SPEC §1).
-    Rig { hubs: Vec<Hub>, phases_rad: Vec<f64> },
+    Rig {
+        /// Hubs in rotor order, positions in the rig frame (origin of the file, rotor plane z = 0).
+        hubs: Vec<Hub>,
+        /// Phase ΔΨ of each rotor, in rotor order [rad].
+        phases_rad: Vec<f64>,
+    },
 }
 
 fn finite(key: &str, v: f64) -> Result<f64, InvalidKey> {
