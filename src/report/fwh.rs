@@ -3,30 +3,46 @@
 use crate::acoustics::{ObserverSignal, signal};
 use serde::Serialize;
 
+/// The document `rotorphase fwh` prints.
 #[derive(Debug, Clone, Serialize)]
 pub struct FwhReport {
+    /// One entry per observer, in input order.
     pub observers: Vec<ObserverReport>,
 }
 
+/// One observer's pressure signal and levels.
 #[derive(Debug, Clone, Serialize)]
 pub struct ObserverReport {
+    /// Position at t = 0, as given [m].
     pub position_m: [f64; 3],
+    /// Whether the observer translates with the hub, as given.
     pub moves_with_rotor: bool,
+    /// Whether the signal is periodic over one revolution (then `harmonics` is filled).
     pub periodic: bool,
+    /// Observer times [s].
     pub time_s: Vec<f64>,
+    /// Thickness-noise pressure at each time [Pa].
     pub thickness_pa: Vec<f64>,
+    /// Loading-noise pressure at each time [Pa].
     pub loading_pa: Vec<f64>,
+    /// Acoustic pressure, thickness + loading, at each time [Pa].
     pub total_pa: Vec<f64>,
+    /// Root-mean-square of the fluctuating pressure [Pa].
     pub p_rms_pa: f64,
+    /// OASPL re 20 µPa [dB].
     pub oaspl_db: f64,
+    /// A-weighted OASPL (IEC 61672) [dB(A)].
     pub oaspl_a_db: f64,
     /// Shaft orders over one revolution; empty when the signal is not periodic.
     pub harmonics: Vec<HarmonicReport>,
 }
 
+/// One shaft order of the total pressure.
 #[derive(Debug, Clone, Serialize)]
 pub struct HarmonicReport {
+    /// Shaft order n, from 1 [-].
     pub order: usize,
+    /// Its frequency n·Ω/2π [Hz].
     pub frequency_hz: f64,
     /// Peak amplitude of the order [Pa].
     pub amplitude_pa: f64,
@@ -35,6 +51,7 @@ pub struct HarmonicReport {
 }
 
 impl ObserverReport {
+    /// The report of signal `s` received at the observer given at `position_m` [m].
     pub fn new(position_m: [f64; 3], moves_with_rotor: bool, s: &ObserverSignal) -> Self {
         let harmonics = s
             .harmonics

@@ -9,59 +9,93 @@ use serde::Serialize;
 /// Hemisphere metrics of thesis tables 5.2 and 5.3.
 #[derive(Debug, Clone, Serialize)]
 pub struct HemisphereMetrics {
+    /// Highest OASPL over the hemisphere [dB].
     pub max_spl_db: f64,
+    /// Lowest OASPL over the hemisphere [dB].
     pub min_spl_db: f64,
+    /// Mean of the OASPL values in dB over the hemisphere's points [dB].
     pub mean_spl_db: f64,
+    /// Sound power through the hemisphere, Σ I·A over its panels [W].
     pub sound_power_w: f64,
+    /// ΔPWL = 10·log10(P/P_reference); 0 for the reference itself [dB].
     pub delta_pwl_vs_reference_db: f64,
 }
 
+/// One ground sector's OASPL at the phases against the unsynchronised baseline.
 #[derive(Debug, Clone, Serialize)]
 pub struct SectorMetrics {
+    /// Sector name: `front`, `port` or `starboard`.
     pub sector: String,
+    /// Ground observers inside the sector [-].
     pub observers: usize,
+    /// Mean of the observers' OASPL in dB, the optimisation objective (SPEC §6) [dB].
     pub mean_oaspl_db: f64,
+    /// The same mean unsynchronised (rotors' mean squares summed) [dB].
     pub baseline_mean_oaspl_db: f64,
+    /// `mean_oaspl_db − baseline_mean_oaspl_db`, negative when the phases help [dB].
     pub change_db: f64,
-    /// Ground observer (x, y) of the sector's highest and lowest OASPL [m].
+    /// Ground observer (x, y) of the sector's highest OASPL [m].
     pub max_observer_m: [f64; 2],
+    /// Ground observer (x, y) of the sector's lowest OASPL [m].
     pub min_observer_m: [f64; 2],
+    /// Highest OASPL in the sector [dB].
     pub max_oaspl_db: f64,
+    /// Lowest OASPL in the sector [dB].
     pub min_oaspl_db: f64,
 }
 
+/// The numbers `rotorphase run` reports for one case and phase vector.
 #[derive(Debug, Clone, Serialize)]
 pub struct Summary {
+    /// Case name.
     pub case: String,
+    /// Phase vector, each wrapped to [−180°/B, 180°/B) (SPEC §1) [deg].
     pub phases_deg: Vec<f64>,
+    /// Hemisphere metrics of the unsynchronised reference.
     pub reference: HemisphereMetrics,
+    /// Hemisphere metrics at the phases.
     pub phased: HemisphereMetrics,
+    /// Front, port and starboard sectors on the ground grid, in that order.
     pub ground: Vec<SectorMetrics>,
+    /// Blade-passing frequency B·Ω/2π [Hz].
     pub bpf_hz: f64,
+    /// Largest fraction of a rotor's mean square outside the kept orders, over both grids [-].
     pub truncation_loss: f64,
 }
 
 /// The evaluators a run needs.
 pub struct RunFields<'a> {
+    /// The configuration the fields were built from (air, blade count).
     pub config: &'a Configuration,
+    /// The ground grid.
     pub ground: &'a ObserverGrid,
+    /// Evaluator over every observer of `ground`.
     pub ground_fields: &'a PhaseEvaluator,
+    /// The hemisphere grid, with panels for the sound power.
     pub hemisphere: &'a ObserverGrid,
+    /// Evaluator over every observer of `hemisphere`.
     pub hemisphere_fields: &'a PhaseEvaluator,
 }
 
 /// Mean squares [Pa²] and levels [dB] of one phase vector and of the unsynchronised reference on
 /// both grids, computed once for the summary, the CSV and the pictures.
 pub struct Maps {
+    /// Flat-weighted mean square at each ground observer at the phases [Pa²].
     pub ground_mean_square: Vec<f64>,
+    /// OASPL at each ground observer at the phases [dB].
     pub ground_db: Vec<f64>,
+    /// Unsynchronised OASPL at each ground observer [dB].
     pub ground_baseline_db: Vec<f64>,
+    /// Flat-weighted mean square at each hemisphere observer at the phases [Pa²].
     pub hemisphere_mean_square: Vec<f64>,
+    /// OASPL at each hemisphere observer at the phases [dB].
     pub hemisphere_db: Vec<f64>,
+    /// Unsynchronised OASPL at each hemisphere observer [dB].
     pub hemisphere_baseline_db: Vec<f64>,
 }
 
 impl Maps {
+    /// The maps at `phases_rad` [rad], one phase per rotor.
     pub fn new(f: &RunFields, phases_rad: &[f64]) -> Result<Maps, PhasingError> {
         let levels = |ms: &[f64]| ms.iter().map(|&m| phasing::level_db(m)).collect::<Vec<f64>>();
         let ground_mean_square = f.ground_fields.mean_square(phases_rad, Weighting::Flat)?;
