@@ -114,8 +114,9 @@ pub struct Comparison {
     pub fast_db: Vec<f64>,
     /// OASPL at every observer, full simulation [dB].
     pub full_db: Vec<f64>,
-    /// Mean OASPL over the sector's observers, fast and full [dB] (NaN without a sector).
+    /// Mean OASPL over the sector's observers, fast model (NaN without a sector) [dB].
     pub fast_sector_mean_db: f64,
+    /// Mean OASPL over the sector's observers, full simulation (NaN without a sector) [dB].
     pub full_sector_mean_db: f64,
 }
 
