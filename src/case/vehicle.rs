@@ -132,6 +132,25 @@ pub struct TrimSection {
     pub max_iterations: Option<usize>,
 }
 
+/// Fewest radial sections per blade `model.sections` may ask for [-].
+pub const MIN_SECTIONS: usize = 4;
+/// Most radial sections per blade `model.sections` may ask for [-]: a 0.25 %-of-span mesh, 20 times
+/// the default 20 (the thesis meshed 16). Every rotor-model evaluation solves sections × azimuth
+/// steps blade elements per rotor and keeps two load tables of that size, so this and
+/// [`MAX_AZIMUTH_STEPS`] together bound one rotor to 1.44 M elements (two 11.5 MB f64 tables).
+pub const MAX_SECTIONS: usize = 400;
+/// Fewest azimuth steps per revolution `model.azimuth_steps` may ask for [-].
+pub const MIN_AZIMUTH_STEPS: usize = 8;
+/// Most azimuth steps per revolution `model.azimuth_steps` may ask for [-]: 3600 is a 0.1° step,
+/// 20 times finer than the default 180 (the thesis' 2°) and far past what the blade-passage
+/// harmonics need; cost per rotor grows linearly with it (see [`MAX_SECTIONS`]). The rotor model
+/// itself accepts up to 7200, but a case file can arrive over HTTP, so it is held to half that.
+pub const MAX_AZIMUTH_STEPS: usize = 3600;
+/// Most `[[rig.rotor]]` entries a rig case may have [-]: the vehicle limit (`vehicle.rotor_count`
+/// up to 32). Every rotor is solved and radiates on its own, so cost grows at least linearly with
+/// the count, and the overlap check pairs every two rotors.
+pub const MAX_RIG_ROTORS: usize = 32;
+
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ModelSection {
@@ -219,11 +238,20 @@ impl TryFrom<CaseFile> for Case {
         if let Some(m) = &file.model {
             model.sections = m.sections.unwrap_or(model.sections);
             model.azimuth_steps = m.azimuth_steps.unwrap_or(model.azimuth_steps);
-            if !(4..=400).contains(&model.sections) {
-                return Err(invalid("model.sections", "must be 4 to 400"));
+            if !(MIN_SECTIONS..=MAX_SECTIONS).contains(&model.sections) {
+                return Err(invalid(
+                    "model.sections",
+                    format!("{}: must be {MIN_SECTIONS} to {MAX_SECTIONS}", model.sections),
+                ));
             }
-            if model.azimuth_steps < 8 || !model.azimuth_steps.is_multiple_of(rotor.blade_count) {
-                return Err(invalid("model.azimuth_steps", "must be at least 8 and a multiple of the blade count"));
+            let (steps, blades) = (model.azimuth_steps, rotor.blade_count);
+            if !(MIN_AZIMUTH_STEPS..=MAX_AZIMUTH_STEPS).contains(&steps) || !steps.is_multiple_of(blades) {
+                return Err(invalid(
+                    "model.azimuth_steps",
+                    format!(
+                        "{steps}: must be {MIN_AZIMUTH_STEPS} to {MAX_AZIMUTH_STEPS}, a multiple of the {blades} blades"
+                    ),
+                ));
             }
         }
 
@@ -284,6 +312,12 @@ impl TryFrom<CaseFile> for Case {
                 }
                 if rig.rotor.is_empty() {
                     return Err(invalid("rig.rotor", "needs at least one [[rig.rotor]]"));
+                }
+                if rig.rotor.len() > MAX_RIG_ROTORS {
+                    return Err(invalid(
+                        "rig.rotor",
+                        format!("{} rotors: at most {MAX_RIG_ROTORS} [[rig.rotor]] tables", rig.rotor.len()),
+                    ));
                 }
                 let mut hubs: Vec<Hub> = Vec::new();
                 let mut phases_rad = Vec::new();

@@ -1,7 +1,7 @@
 //! Case files: the nine shipped cases, and clear errors for bad input (file, key, line).
 
 use crate::aero::case;
-use rotorphase::case::vehicle::{Case, CaseError, CaseKind};
+use rotorphase::case::vehicle::{Case, CaseError, CaseKind, MAX_AZIMUTH_STEPS, MAX_RIG_ROTORS, MAX_SECTIONS};
 use std::process::Command;
 
 const ALL: [&str; 9] = [
@@ -122,6 +122,44 @@ fn mismatched_table_lengths() {
     assert_eq!(key, "blade.twist_deg");
     assert!(message.contains("14 entries"), "{message}");
     assert_eq!(line, line_of(&src, "twist_deg = ["));
+}
+
+/// Resolutions above the case-file limits are refused with the key and the limit named; the
+/// limits themselves are accepted.
+#[test]
+fn resolution_over_the_limit() {
+    let with_model = |body: &str| format!("{}\n[model]\n{body}\n", text("nasa_single"));
+    let src = with_model(&format!("azimuth_steps = {}", MAX_AZIMUTH_STEPS + 2));
+    let (key, message, line) = parse_err(&src);
+    assert_eq!(key, "model.azimuth_steps");
+    assert!(message.contains(&MAX_AZIMUTH_STEPS.to_string()), "{message}");
+    assert_eq!(line, line_of(&src, "azimuth_steps ="));
+
+    let src = with_model(&format!("sections = {}\nazimuth_steps = 360", MAX_SECTIONS + 1));
+    let (key, message, line) = parse_err(&src);
+    assert_eq!(key, "model.sections");
+    assert!(message.contains(&MAX_SECTIONS.to_string()), "{message}");
+    assert_eq!(line, line_of(&src, "sections ="));
+
+    let at_limit = with_model(&format!("sections = {MAX_SECTIONS}\nazimuth_steps = {MAX_AZIMUTH_STEPS}"));
+    let model = Case::parse(&at_limit, "fine.toml").unwrap().model;
+    assert_eq!((model.sections, model.azimuth_steps), (MAX_SECTIONS, MAX_AZIMUTH_STEPS));
+}
+
+/// A rig of more rotors than the limit is refused at its `[rig]` table.
+#[test]
+fn too_many_rig_rotors() {
+    let mut src = text("nasa_single");
+    for k in 1..=MAX_RIG_ROTORS {
+        src += &format!(
+            "\n[[rig.rotor]]\nhub_x_m = {}\nhub_y_m = 0.2\nrotation = \"ccw\"\nphase_deg = 0.0\n",
+            0.4 * k as f64
+        );
+    }
+    let (key, message, line) = parse_err(&src);
+    assert_eq!(key, "rig.rotor");
+    assert!(message.contains(&MAX_RIG_ROTORS.to_string()), "{message}");
+    assert_eq!(line, line_of(&src, "[rig]"));
 }
 
 #[test]
