@@ -74,6 +74,10 @@ pub struct OptimiseArgs {
     /// Lifting-line elements per blade of the full confirm, 4 to 100 (default 16)
     #[arg(long, requires = "confirm")]
     pub confirm_sections: Option<u32>,
+    /// Initial vortex core radius of the full confirm over the chord at 0.75 R, 0.001 to 10 (default
+    /// 0.8)
+    #[arg(long, requires = "confirm")]
+    pub confirm_core_over_c75: Option<f64>,
     /// Write the full confirm's difference map (full − fast OASPL) as an SVG contour map here
     /// (ground grids)
     #[arg(long, requires = "confirm")]
@@ -96,6 +100,7 @@ impl OptimiseArgs {
             revolutions: self.confirm_revolutions,
             step_deg: self.confirm_step_deg,
             sections: self.confirm_sections,
+            core_over_c75: self.confirm_core_over_c75,
         }));
         let request = OptimiseRequest {
             sector: self.sector.clone(),
@@ -165,11 +170,19 @@ pub fn run(args: OptimiseArgs) -> Result<(), Failure> {
         on_confirm: &mut on_confirm,
     };
     let subject = Subject { name: &case.name, case: &case, trim: &trim, config: &config, fast_vortex };
-    let report = pipeline::optimise(&subject, &solved, &valid, &mut hooks).map_err(common::pipeline_failure)?;
+    let outcome = pipeline::optimise(&subject, &solved, &valid, &mut hooks);
     bar.finish_and_clear();
     if let Some(b) = confirm_bar.get() {
         b.finish_and_clear();
     }
+    // a confirm that failed keeps the search's report: it is printed, then the run fails (exit 1)
+    let (report, failure) = match outcome {
+        Ok(report) => (report, None),
+        Err(e) => match e.kept_report().cloned() {
+            Some(report) => (report, Some(common::pipeline_failure(e))),
+            None => return Err(common::pipeline_failure(e)),
+        },
+    };
     if let (Some(path), Some(full)) = (&args.confirm_map, report.confirmation.as_ref().and_then(|c| c.full.as_ref())) {
         std::fs::write(path, difference_map(&case.name, &solved, &valid.sector, sector_name, full))
             .map_err(|e| Failure::bad_input(format!("--confirm-map {}: {e}", path.display())))?;
@@ -178,7 +191,7 @@ pub fn run(args: OptimiseArgs) -> Result<(), Failure> {
     if args.json {
         serde_json::to_writer(&mut out, &report).context("writing JSON")?;
         writeln!(out).context("writing")?;
-        return Ok(());
+        return failure.map_or(Ok(()), Err);
     }
     let r = &report;
     let mut lines = vec![
@@ -238,7 +251,7 @@ pub fn run(args: OptimiseArgs) -> Result<(), Failure> {
     for l in lines {
         writeln!(out, "{l}").context("writing")?;
     }
-    Ok(())
+    failure.map_or(Ok(()), Err)
 }
 
 /// The difference map on the ground grid, the sector outlined (as `rotorphase simulate` draws its

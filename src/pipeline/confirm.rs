@@ -53,6 +53,14 @@ pub struct ConfirmSettings {
     pub step_deg: f64,
     /// Lifting-line elements per blade [-].
     pub sections: usize,
+    /// Initial vortex core radius over the chord at 0.75 R [-] (stored settings from before the
+    /// option existed keep the default).
+    #[serde(default = "default_core_over_chord75")]
+    pub core_over_chord75: f64,
+}
+
+fn default_core_over_chord75() -> f64 {
+    VortexOptions::default().core_over_chord75
 }
 
 impl Default for ConfirmSettings {
@@ -63,6 +71,7 @@ impl Default for ConfirmSettings {
             revolutions: v.max_revolutions,
             step_deg: v.step_deg,
             sections: v.sections,
+            core_over_chord75: v.core_over_chord75,
         }
     }
 }
@@ -74,6 +83,7 @@ impl ConfirmSettings {
             sections: self.sections,
             step_deg: self.step_deg,
             max_revolutions: self.revolutions,
+            core_over_chord75: self.core_over_chord75,
             ..VortexOptions::default()
         }
     }

@@ -64,6 +64,15 @@ pub enum PipelineError {
     /// The full simulation (of the confirm, or of the isolated rotors) failed.
     #[error("full simulation: {0}")]
     Simulate(#[from] SimulateError),
+    /// The full confirm failed (its simulation diverged, say) after the search finished: the
+    /// search's report, without a confirmation, is kept here so that nothing is lost.
+    #[error("full confirm: {source}; the search's result is kept without a confirmation")]
+    Confirm {
+        /// The search's report.
+        report: Box<OptimiseReport>,
+        /// Why the confirm failed.
+        source: Box<PipelineError>,
+    },
     /// Fields handed in (from a cache) were computed on another grid.
     #[error("the fields do not match the {grid} grid")]
     FieldsMismatch {
@@ -73,6 +82,14 @@ pub enum PipelineError {
 }
 
 impl PipelineError {
+    /// The search's report a failed confirm kept ([`PipelineError::Confirm`]).
+    pub fn kept_report(&self) -> Option<&OptimiseReport> {
+        match self {
+            PipelineError::Confirm { report, .. } => Some(report),
+            _ => None,
+        }
+    }
+
     /// Whether the input is to blame (4xx, exit code 2) rather than the computation (500, exit
     /// code 1): a diverged simulation or a failed surrogate is never the user's fault.
     pub fn is_bad_input(&self) -> bool {
@@ -81,7 +98,10 @@ impl PipelineError {
             PipelineError::Trim(e) => !matches!(e, TrimError::Aero(_)),
             PipelineError::Optim(e) => !matches!(e, OptimError::Surrogate(_)),
             PipelineError::Simulate(e) => e.is_bad_input(),
-            PipelineError::Hook(_) | PipelineError::NoResult(_) | PipelineError::FieldsMismatch { .. } => false,
+            PipelineError::Hook(_)
+            | PipelineError::NoResult(_)
+            | PipelineError::Confirm { .. }
+            | PipelineError::FieldsMismatch { .. } => false,
         }
     }
 }

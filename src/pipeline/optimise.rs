@@ -95,7 +95,7 @@ impl Subject<'_> {
 /// The confirm step (`settings.confirm`) follows a search that was not cancelled. A cancel during
 /// the full confirm stops the simulation between revolutions: the report keeps the search's result
 /// and a confirmation whose `full.termination` is `stopped`. A full simulation that fails (e.g.
-/// diverges) leaves the report without a confirmation, with a warning.
+/// diverges) is a failed computation, [`PipelineError::Confirm`], which keeps the search's report.
 pub fn optimise(
     subject: &Subject,
     solved: &SolvedGrid,
@@ -176,24 +176,25 @@ pub fn optimise(
     };
     let mut warnings = outcome.warnings.clone();
     warnings.extend(resume_warnings);
+    let mut confirm_failure = None;
     let confirmation = match settings.confirm {
         _ if outcome.termination == Termination::Cancelled => None,
         None => None,
         Some(c) if c.model == ConfirmModel::Direct => {
             Some(confirm_direct(config, solved, &indices, &best_full, value)?)
         }
-        // minutes of search must not be lost to a simulation that diverged: the report stands
-        // without a confirmation and says why
+        // minutes of search must not be lost to a simulation that diverged: the error keeps the
+        // report
         Some(c) => match confirm_full(subject, solved, &indices, &best_full, value, &c, hooks) {
             Ok(c) => Some(c),
             Err(e) if e.is_bad_input() => return Err(e),
             Err(e) => {
-                warnings.push(format!("{e}; the search's result stands without a confirmation"));
+                confirm_failure = Some(e);
                 None
             }
         },
     };
-    Ok(OptimiseReport {
+    let report = OptimiseReport {
         case: case_name.to_string(),
         grid: solved.spec.name().to_string(),
         sector: sector_name.to_string(),
@@ -220,5 +221,9 @@ pub fn optimise(
         warnings,
         robustness,
         confirmation,
-    })
+    };
+    match confirm_failure {
+        None => Ok(report),
+        Some(e) => Err(PipelineError::Confirm { report: Box::new(report), source: Box::new(e) }),
+    }
 }

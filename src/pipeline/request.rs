@@ -262,6 +262,11 @@ pub struct ConfirmOptions {
     #[serde(default, deserialize_with = "integer", skip_serializing_if = "Option::is_none")]
     #[schema(minimum = 4, maximum = 100)]
     pub sections: Option<u32>,
+    /// Initial vortex core radius of the full confirm over the chord at 0.75 R, 0.001 to 10
+    /// (default 0.8).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(minimum = 0.001, maximum = 10)]
+    pub core_over_c75: Option<f64>,
 }
 
 impl ConfirmOptions {
@@ -411,6 +416,7 @@ impl OptimiseRequest {
             revolutions: self.confirm_revolutions,
             step_deg: self.confirm_step_deg,
             sections: self.confirm_sections,
+            core_over_c75: None,
         };
         let options = match (self.confirm, flat.is_empty()) {
             (Some(ConfirmRequest::Enabled(false)), false) => {
@@ -429,6 +435,7 @@ impl OptimiseRequest {
             revolutions: options.revolutions.map_or(defaults.revolutions, |r| r as usize),
             step_deg: options.step_deg.unwrap_or(defaults.step_deg),
             sections: options.sections.map_or(defaults.sections, |s| s as usize),
+            core_over_chord75: options.core_over_c75.unwrap_or(defaults.core_over_chord75),
         }))
     }
 }

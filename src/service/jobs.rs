@@ -75,6 +75,7 @@ impl JobSpec {
                 revolutions: Some(u32::try_from(c.revolutions).unwrap_or(u32::MAX)),
                 step_deg: Some(c.step_deg),
                 sections: Some(u32::try_from(c.sections).unwrap_or(u32::MAX)),
+                core_over_c75: Some(c.core_over_chord75),
             })
         });
         OptimiseRequest {
@@ -354,6 +355,11 @@ impl Jobs {
                 Ok(Some(Finish { state: JobState::Cancelled, result: None, error: None }))
             }
             Err(PipelineError::Hook(_)) if stopped && !cancelled => Ok(None),
+            // the search's report stays the job's result; the job failed with the confirm's reason
+            Err(e) if e.kept_report().is_some() => {
+                let result = serde_json::to_string(&e.kept_report()).map_err(|e| e.to_string())?;
+                Ok(Some(Finish { state: JobState::Failed, result: Some(result), error: Some(e.to_string()) }))
+            }
             Err(e) => Err(e.to_string()),
         }
     }

@@ -11,6 +11,9 @@ use rotorphase::pipeline::{
     self, ConfirmModel, ConfirmProgress, ConfirmSettings, FastRotorModel, GridSpec, Hooks, OptimiseReport,
     OptimiseSettings, SolvedGrid, Subject, Trial,
 };
+use rotorphase::pipeline::request::{
+    ConfirmOptions, ConfirmRequest, Layout, Limits, OptimiseRequest, SolutionOptions, ValidOptimise,
+};
 use rotorphase::simulate;
 use rotorphase::trim::TrimResult;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -53,6 +56,12 @@ fn quad_on(model: FastRotorModel, options: VortexOptions, spacing_m: f64) -> Qua
     Quad { case, trim, config, solved, fast_vortex: model.vortex_options(options) }
 }
 
+/// The front sector of the quad's grid with `settings`, as validation would give them.
+fn front(quad: &Quad, settings: &OptimiseSettings) -> ValidOptimise {
+    let sector = pipeline::parse_sector("front").unwrap();
+    ValidOptimise { grid: quad.solved.spec, sector_name: "front".into(), sector, settings: settings.clone() }
+}
+
 /// Runs with `replay`, cancelling once `stop_after` trials are recorded; the report and the new
 /// trials it reported.
 fn run(
@@ -78,7 +87,7 @@ fn run(
         on_progress: &mut on_progress,
         on_confirm: &mut |_| {},
     };
-    let report = pipeline::optimise(&quad.subject(), &quad.solved, "front", settings, &mut hooks).unwrap();
+    let report = pipeline::optimise(&quad.subject(), &quad.solved, &front(quad, settings), &mut hooks).unwrap();
     (report, recorded)
 }
 
@@ -255,7 +264,7 @@ fn cancel_stops_the_full_confirm_between_revolutions() {
         on_progress: &mut |_| {},
         on_confirm: &mut on_confirm,
     };
-    let report = pipeline::optimise(&quad.subject(), &quad.solved, "front", &settings, &mut hooks).unwrap();
+    let report = pipeline::optimise(&quad.subject(), &quad.solved, &front(&quad, &settings), &mut hooks).unwrap();
     assert_eq!(revolutions, vec![(1, 50)]);
     assert_eq!((report.evaluations, report.termination), (20, Termination::Budget));
     let c = report.confirmation.as_ref().unwrap();
@@ -266,30 +275,32 @@ fn cancel_stops_the_full_confirm_between_revolutions() {
     assert_eq!(report.best_phases_deg, uncancelled.best_phases_deg, "the search's result is intact");
 }
 
-/// Confirm options outside the simulation's limits are refused as bad input before the search.
+/// Confirm options outside the simulation's limits are refused as bad input by the request's
+/// validation, before anything is solved or searched.
 #[test]
 fn bad_confirm_options_are_bad_input() {
-    let quad = quad(50.0);
-    for bad in [
-        ConfirmSettings { step_deg: 25.0, ..quick_confirm(ConfirmModel::Full) },
-        ConfirmSettings { step_deg: 120.0, ..quick_confirm(ConfirmModel::Full) },
-        ConfirmSettings { sections: 2, ..quick_confirm(ConfirmModel::Full) },
-        ConfirmSettings { revolutions: 0, ..quick_confirm(ConfirmModel::Direct) },
+    let case = shipped::case("quad_forward").unwrap().unwrap();
+    let solution = SolutionOptions::default().validate().unwrap();
+    let quick = quick_confirm(ConfirmModel::Full);
+    for (bad, model) in [
+        (ConfirmOptions { step_deg: Some(25.0), ..ConfirmOptions::default() }, ConfirmModel::Full),
+        (ConfirmOptions { step_deg: Some(120.0), ..ConfirmOptions::default() }, ConfirmModel::Full),
+        (ConfirmOptions { sections: Some(2), ..ConfirmOptions::default() }, ConfirmModel::Full),
+        (ConfirmOptions { revolutions: Some(0), ..ConfirmOptions::default() }, ConfirmModel::Direct),
     ] {
-        let settings = OptimiseSettings { budget: Some(5), seed: 0, ..search_then(bad) };
-        let mut trials = 0;
-        let mut hooks = Hooks {
-            replay: &[],
-            cancel: None,
-            on_trials: &mut |t| {
-                trials += t.len();
-                Ok(())
-            },
-            on_progress: &mut |_| {},
-            on_confirm: &mut |_| {},
+        let confirm = ConfirmOptions {
+            model: Some(model),
+            revolutions: bad.revolutions.or(Some(quick.revolutions as u32)),
+            step_deg: bad.step_deg.or(Some(quick.step_deg)),
+            sections: bad.sections.or(Some(quick.sections as u32)),
         };
-        let e = pipeline::optimise(&quad.subject(), &quad.solved, "front", &settings, &mut hooks).unwrap_err();
-        assert!(e.is_bad_input(), "{bad:?}: {e}");
-        assert_eq!(trials, 0, "{bad:?}: refused before the search");
+        let request = OptimiseRequest {
+            budget: Some(5),
+            confirm: Some(ConfirmRequest::Options(confirm)),
+            ..OptimiseRequest::default()
+        };
+        let e = request.validate(Layout::of_case(&case), &solution, &Limits::UNBOUNDED).unwrap_err();
+        assert_eq!(e.field, "confirm", "{confirm:?}: {e}");
+        assert!(pipeline::PipelineError::from(e).is_bad_input());
     }
 }

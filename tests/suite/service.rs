@@ -149,10 +149,11 @@ fn is_problem(headers: &reqwest::header::HeaderMap, body: &Value, status: Status
 }
 
 /// List cases → create the quad solution → evaluate the thesis front phases → a front-sector job
-/// → poll (ETag) to succeeded → the result equals the CLI's for the same seed.
-/// Tolerances: evaluation 1e-9 dB and optimum 0.5 dB (the acceptance criterion) against
-/// `rotorphase evaluate/optimise` on the same grid; confirmed vs fast value 0.05 dB (the
-/// phasor ≡ direct FW-H tolerance of tests/suite/phasing.rs).
+/// per method → poll (ETag) to succeeded → each result equals the CLI's for the same seed and
+/// budget. Both front ends take one request type and call the same pipeline functions on the same
+/// fields, so the documents are equal field for field (tolerance: none, every float bit for bit);
+/// the direct confirm agrees with the fast value within 0.05 dB (the phasor ≡ direct FW-H
+/// tolerance of tests/suite/phasing.rs).
 #[tokio::test]
 async fn user_flow_matches_the_cli() {
     let dir = workdir("flow");
@@ -166,29 +167,83 @@ async fn user_flow_matches_the_cli() {
     let (status, _, again) = Server::send(server.post("/v1/solutions").json(&body)).await;
     assert_eq!((status, again["id"].as_str()), (StatusCode::OK, Some(solution.as_str())), "cached: 200, same id");
 
-    let request = json!({"sector": "front", "phases_deg": [THESIS_FRONT, [0.0, 0.0, 0.0, 0.0]], "grid_metrics": true});
+    let request = json!({"sector": "front", "phases_deg": [THESIS_FRONT, [0.0, 0.0, 0.0, 0.0]], "grid_metrics": true,
+        "spectra_at": [3]});
     let (status, _, evaluation) =
         Server::send(server.post(&format!("/v1/solutions/{solution}/evaluations")).json(&request)).await;
     assert_eq!(status, StatusCode::OK, "{evaluation}");
     let phases = THESIS_FRONT.map(|p| p.to_string()).join(",");
-    let cli =
-        cli_json(&["evaluate", "quad_forward", "--phases", &phases, "--sector", "front", "--grid", GRID, "--json"]);
+    let file = dir.join("phases.csv");
+    std::fs::write(&file, format!("{phases}\n0,0,0,0\n")).unwrap();
+    let cli = cli_json(&[
+        "evaluate",
+        "quad_forward",
+        "--phases-file",
+        file.to_str().unwrap(),
+        "--sector",
+        "front",
+        "--grid",
+        GRID,
+        "--grid-metrics",
+        "--spectra-at",
+        "3",
+        "--json",
+    ]);
+    assert_eq!(evaluation, cli, "the service's evaluation document is the CLI's");
     let served = evaluation["results"][0]["sector_mean_oaspl_db"].as_f64().unwrap();
-    assert!((served - cli["sector_mean_oaspl_db"].as_f64().unwrap()).abs() < 1e-9, "{served} vs {cli}");
-    assert!(
-        (evaluation["results"][0]["grid"]["max_oaspl_db"].as_f64().unwrap() - cli["max_oaspl_db"].as_f64().unwrap())
-            .abs()
-            < 1e-9
-    );
     assert!(
         served < evaluation["baseline_sector_mean_oaspl_db"].as_f64().unwrap() - 5.0,
         "the front phases quieten the front"
     );
 
-    let job = server
-        .submit(json!({"solution_id": solution, "sector": "front", "method": "gp", "budget": 30, "seed": 3,
-            "confirm": true, "confirm_model": "direct"}))
-        .await;
+    for (method, budget) in [("gp", 30), ("gp_scalar", 30), ("rbf", 30), ("de", 90)] {
+        let mut body = json!({"solution_id": solution, "sector": "front", "method": method, "budget": budget, "seed": 3});
+        if method == "gp" {
+            body["confirm"] = json!({"model": "direct"});
+        }
+        let job = server.submit(body).await;
+        if method == "gp" {
+            conditional_polls_until_done(&server, &job).await;
+        }
+        let result = server.until(&format!("/v1/jobs/{job}"), |v| v["state"] == "succeeded").await;
+        assert_eq!(result["progress"]["evaluations"], budget, "{result}");
+        let (status, result) = server.get(&format!("/v1/jobs/{job}/result")).await;
+        assert_eq!(status, StatusCode::OK);
+        let budget = budget.to_string();
+        let mut args = vec!["optimise", "quad_forward", "--sector", "front", "--grid", GRID, "--method", method];
+        args.extend(["--budget", &budget, "--seed", "3", "--json"]);
+        if method == "gp" {
+            args.extend(["--confirm", "--confirm-model", "direct"]);
+        }
+        let cli = cli_json(&args);
+        assert_eq!(result, cli, "{method}: the job's result is the CLI's");
+        if method != "gp" {
+            continue;
+        }
+        let trials = server.trials(&job).await;
+        assert_eq!(trials.len(), 30);
+        for (t, h) in trials.iter().zip(result["history"].as_array().unwrap()) {
+            assert_eq!((&t["evaluation"], &t["value_db"]), (&h["evaluation"], &h["value_db"]));
+        }
+        let (status, t) = server.get(&format!("/v1/jobs/{job}/trials?after=25")).await;
+        assert_eq!((status, t["trials"].as_array().unwrap().len(), &t["next_after"]), (StatusCode::OK, 5, &json!(30)));
+        let c = &result["confirmation"];
+        assert_eq!(c["model"], "direct", "{c}");
+        assert!(c["difference_db"].as_f64().unwrap().abs() <= 0.05, "{c}");
+        assert_eq!(c["fast_sector_mean_oaspl_db"], result["sector_mean_oaspl_db"]);
+        // the event stream of a finished job: its state, then the end of the stream
+        let text =
+            server.http.get(server.url(&format!("/v1/jobs/{job}/events"))).send().await.unwrap().text().await.unwrap();
+        assert!(text.contains("event: job") && text.contains("\"state\":\"succeeded\""), "{text}");
+    }
+    let metrics = server.http.get(server.url("/metrics")).send().await.unwrap().text().await.unwrap();
+    assert!(metrics.contains("rotorphase_http_requests_total"), "{metrics}");
+    server.kill();
+}
+
+/// Polls a job with `If-None-Match` until it succeeds: 304 while unchanged, and 304 after the
+/// final state too.
+async fn conditional_polls_until_done(server: &Server, job: &str) {
     let (mut polls, mut not_modified, mut tag) = (0, 0, String::new());
     loop {
         let mut r = server.http.get(server.url(&format!("/v1/jobs/{job}")));
@@ -210,51 +265,9 @@ async fn user_flow_matches_the_cli() {
         assert!(polls < 100_000 && v["state"] != "failed", "{v}");
         tokio::time::sleep(Duration::from_millis(5)).await;
     }
-    // after the final state the ETag stays: a conditional poll is 304
     let r = server.http.get(server.url(&format!("/v1/jobs/{job}"))).header("if-none-match", &tag).send().await.unwrap();
     assert_eq!(r.status(), StatusCode::NOT_MODIFIED);
     assert!(not_modified <= polls);
-
-    let (status, result) = server.get(&format!("/v1/jobs/{job}/result")).await;
-    assert_eq!(status, StatusCode::OK);
-    let cli = cli_json(&[
-        "optimise",
-        "quad_forward",
-        "--sector",
-        "front",
-        "--grid",
-        GRID,
-        "--method",
-        "gp",
-        "--budget",
-        "30",
-        "--seed",
-        "3",
-        "--json",
-    ]);
-    let (ours, theirs) =
-        (result["sector_mean_oaspl_db"].as_f64().unwrap(), cli["sector_mean_oaspl_db"].as_f64().unwrap());
-    assert!((ours - theirs).abs() <= 0.5, "service {ours} dB, CLI {theirs} dB");
-    assert_eq!(result["evaluations"], 30);
-    let c = &result["confirmation"];
-    assert_eq!(c["model"], "direct", "{c}");
-    assert!(c["difference_db"].as_f64().unwrap().abs() <= 0.05, "{c}");
-    assert_eq!(c["fast_sector_mean_oaspl_db"], result["sector_mean_oaspl_db"]);
-    let trials = server.trials(&job).await;
-    assert_eq!(trials.len(), 30);
-    for (t, h) in trials.iter().zip(result["history"].as_array().unwrap()) {
-        assert_eq!((&t["evaluation"], &t["value_db"]), (&h["evaluation"], &h["value_db"]));
-    }
-    let (status, t) = server.get(&format!("/v1/jobs/{job}/trials?after=25")).await;
-    assert_eq!((status, t["trials"].as_array().unwrap().len(), &t["next_after"]), (StatusCode::OK, 5, &json!(30)));
-
-    // the event stream of a finished job: its state, then the end of the stream
-    let text =
-        server.http.get(server.url(&format!("/v1/jobs/{job}/events"))).send().await.unwrap().text().await.unwrap();
-    assert!(text.contains("event: job") && text.contains("\"state\":\"succeeded\""), "{text}");
-    let metrics = server.http.get(server.url("/metrics")).send().await.unwrap().text().await.unwrap();
-    assert!(metrics.contains("rotorphase_http_requests_total"), "{metrics}");
-    server.kill();
 }
 
 /// SIGKILL while a job runs, restart on the same database: the job finishes, no trial is lost or
@@ -393,6 +406,11 @@ async fn jobs_contract_and_error_paths() {
     assert_eq!(ids, expected);
     let (_, page) = server.get("/v1/jobs?state=queued").await;
     assert_eq!(page["jobs"].as_array().unwrap().len(), 3);
+    // an empty token is the first page (AIP-158), an integral number an integer
+    let (status, page) = server.get("/v1/jobs?page_size=3.0&page_token=").await;
+    assert_eq!(status, StatusCode::OK, "{page}");
+    let first: Vec<&str> = page["jobs"].as_array().unwrap().iter().map(|j| j["id"].as_str().unwrap()).collect();
+    assert_eq!(first, ids[..3].iter().map(String::as_str).collect::<Vec<_>>());
     let (status, headers, problem) = Server::send(server.http.get(server.url("/v1/jobs?page_token=zz"))).await;
     assert_eq!(status, StatusCode::BAD_REQUEST);
     is_problem(&headers, &problem, status);
@@ -460,6 +478,15 @@ async fn jobs_contract_and_error_paths() {
         ("/v1/solutions", json!({"case_toml": "[case]\nname = 3"})),
         ("/v1/jobs", json!({"solution_id": solution, "method": "simplex"})),
         ("/v1/jobs", json!({"solution_id": solution, "budget": 100000})),
+        ("/v1/jobs", json!({"solution_id": solution, "method": "gp_scalar", "budget": 501})),
+        ("/v1/jobs", json!({"solution_id": solution, "method": "rbf", "budget": 501})),
+        ("/v1/jobs", json!({"solution_id": solution, "phase_error_deg": 180.5})),
+        ("/v1/jobs", json!({"solution_id": solution, "phase_error_deg": -1.0})),
+        ("/v1/jobs", json!({"solution_id": solution, "budget": 20.5})),
+        ("/v1/jobs", json!({"solution_id": solution, "confirm": {"sections": 2}})),
+        ("/v1/jobs", json!({"solution_id": solution, "confirm": {"sections": 8}, "confirm_sections": 8})),
+        ("/v1/jobs", json!({"solution_id": solution, "sector": "front", "colour": "red"})),
+        ("/v1/solutions", json!({"case": "quad_forward", "colour": "red"})),
         ("/v1/jobs", json!({"case": "nasa_single"})),
         ("/v1/jobs", json!({"solution_id": "nope"})),
         ("/v1/jobs", json!({"solution_id": solution, "case": "quad_forward"})),
