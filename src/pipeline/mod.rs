@@ -62,16 +62,16 @@ pub enum PipelineError {
     #[error("no evaluation succeeded before the run stopped ({0:?})")]
     NoResult(Termination),
     /// The full simulation (of the confirm, or of the isolated rotors) failed.
-    #[error("full simulation: {0}")]
+    #[error(transparent)]
     Simulate(#[from] SimulateError),
     /// The full confirm failed (its simulation diverged, say) after the search finished: the
     /// search's report, without a confirmation, is kept here so that nothing is lost.
-    #[error("full confirm: {source}; the search's result is kept without a confirmation")]
+    #[error("full confirm: {cause}; the search's result is kept without a confirmation")]
     Confirm {
         /// The search's report.
         report: Box<OptimiseReport>,
-        /// Why the confirm failed.
-        source: Box<PipelineError>,
+        /// Why the confirm failed (in the message, not a source: a job stores the message alone).
+        cause: Box<PipelineError>,
     },
     /// Fields handed in (from a cache) were computed on another grid.
     #[error("the fields do not match the {grid} grid")]

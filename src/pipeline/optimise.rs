@@ -224,6 +224,6 @@ pub fn optimise(
     };
     match confirm_failure {
         None => Ok(report),
-        Some(e) => Err(PipelineError::Confirm { report: Box::new(report), source: Box::new(e) }),
+        Some(e) => Err(PipelineError::Confirm { report: Box::new(report), cause: Box::new(e) }),
     }
 }
