@@ -8,18 +8,29 @@ use sqlx::any::{AnyPoolOptions, AnyRow};
 use sqlx::{AnyPool, Row};
 use std::time::{SystemTime, UNIX_EPOCH};
 
+/// Why a store call failed. The HTTP handlers answer every one of these 500 (`/readyz`: 503).
 #[derive(Debug, thiserror::Error)]
 pub enum StoreError {
+    /// The database failed a query or the connection (unreachable, locked past the busy timeout,
+    /// a constraint other than the idempotency key's).
     #[error("database: {0}")]
     Database(#[from] sqlx::Error),
+    /// Applying the migrations failed in [`SqlStore::connect`].
     #[error("migrations: {0}")]
     Migrate(#[from] sqlx::migrate::MigrateError),
+    /// The database URL is neither `sqlite:…` nor `postgres://…`/`postgresql://…`; returned by
+    /// [`SqlStore::connect`] before anything is opened.
     #[error("database URL `{0}`: expected sqlite://PATH or postgres://…")]
     Url(String),
+    /// What the database holds is not what this version wrote: an unknown state or status name,
+    /// fewer migrations applied than it ships ([`Store::ready`]), or a job gone right after its
+    /// insert.
     #[error("stored row is malformed: {0}")]
     Malformed(String),
 }
 
+/// What every [`Store`] method returns: a boxed future of its value or a [`StoreError`], boxed so
+/// that the trait stays object-safe (the service holds an `Arc<dyn Store>`).
 pub type StoreResult<'a, T> = BoxFuture<'a, Result<T, StoreError>>;
 
 /// States of a job; `queued`, `running` and `cancelling` are live, the rest final.
@@ -39,11 +50,26 @@ pub type StoreResult<'a, T> = BoxFuture<'a, Result<T, StoreError>>;
 #[serde(rename_all = "snake_case")]
 #[strum(serialize_all = "snake_case")]
 pub enum JobState {
+    /// Stored and waiting for a worker slot: [`Store::claim_next`] moves the oldest to `running`;
+    /// a cancel moves it straight to `cancelled`. Jobs a stop or a crash interrupted come back
+    /// here ([`Store::requeue_interrupted`]).
     Queued,
+    /// Claimed by a worker, which commits its trials batch by batch. Leaves for `succeeded` or
+    /// `failed` when the run ends, for `cancelling` on a cancel, and back to `queued` on a
+    /// shutdown or, after a crash, at the next start-up (then resumed from its trials).
     Running,
+    /// Cancelled while running: the worker stops after its current batch (or confirm revolution)
+    /// and stores `cancelled` (`failed` if the run errs first). Left `cancelling` by a server that
+    /// died, it is queued again with `cancel_requested` kept and cancelled once claimed.
     Cancelling,
+    /// Final: the search, and the confirm when asked for, ran to the end; `result` holds the
+    /// report. Only [`Store::delete_job`] removes it.
     Succeeded,
+    /// Final: the run raised an error (stored request unreadable, solution failed, a pipeline or
+    /// store error); `error` says why.
     Failed,
+    /// Final: cancelled by a user, while queued (no result) or while running (the report of the
+    /// search so far as `result`, when it made any evaluation).
     Cancelled,
 }
 
@@ -84,8 +110,13 @@ impl JobState {
 #[serde(rename_all = "snake_case")]
 #[strum(serialize_all = "snake_case")]
 pub enum SolutionStatus {
+    /// Registered, its build running (a build a stop interrupted is restarted at start-up):
+    /// evaluations are answered 409 with `Retry-After`, jobs wait for it, a delete is refused.
     Building,
+    /// Built: the cache file is written and `summary` set; evaluations and jobs use it.
     Ready,
+    /// The build failed; `error` says why. The next request for the same solution builds it again
+    /// (back to `building`).
     Failed,
 }
 
@@ -100,91 +131,140 @@ impl SolutionStatus {
     }
 }
 
+/// A row of the `solutions` table: a solution's metadata (the payload is in its cache file).
 #[derive(Debug, Clone, PartialEq)]
 pub struct SolutionRow {
+    /// Content hash of the solution's validated case, grids, harmonics, rotor model and model
+    /// version (32 hex digits); the primary key and the cache file's name.
     pub id: String,
+    /// Creation order (1 + the largest at insertion); list pages continue after a `seq`.
     pub seq: i64,
+    /// Name of the case: the shipped case's, or the `name` in an inline case's TOML.
     pub case_name: String,
     /// The canonical request (JSON), enough to rebuild the solution.
     pub request: String,
+    /// Build state: `building` on insertion, set by [`Store::set_solution`] when a build ends or
+    /// is retried.
     pub status: SolutionStatus,
     /// JSON summary once ready.
     pub summary: Option<String>,
+    /// Why the last build failed; set with `failed`, cleared when the build is retried.
     pub error: Option<String>,
+    /// When the row was inserted, Unix time [ms].
     pub created_at_ms: i64,
+    /// When the status was last set, Unix time [ms].
     pub updated_at_ms: i64,
 }
 
+/// A row of the `jobs` table: an optimisation job, its progress and its outcome.
 #[derive(Debug, Clone, PartialEq)]
 pub struct JobRow {
+    /// Random id made at submission (32 hex digits): the `{id}` of `/v1/jobs/{id}`.
     pub id: String,
+    /// Creation order (1 + the largest at insertion): the queue's order and the list pages'.
     pub seq: i64,
+    /// The `Idempotency-Key` header the job was submitted with, unique among jobs; `None` without.
     pub idempotency_key: Option<String>,
+    /// SHA-256 of the submitted body as the service re-serialises it (64 hex digits): a retry with
+    /// the same idempotency key must match it.
     pub request_hash: String,
     /// The validated job request (JSON).
     pub request: String,
+    /// The solution the job optimises on ([`SolutionRow::id`]).
     pub solution_id: String,
+    /// Where the job is in its life; see [`JobState`].
     pub state: JobState,
+    /// A user asked to cancel: set by the cancel route's transition and kept across a requeue, so
+    /// a resumed job ends `cancelled`.
     pub cancel_requested: bool,
+    /// Objective evaluations recorded so far (the last recorded trial's number); set with every
+    /// batch by [`Store::record`].
     pub evaluations: i64,
+    /// Most objective evaluations of the search, resolved at submission.
     pub budget: i64,
+    /// Lowest sector mean OASPL among the recorded trials [dB]; `None` until one succeeds.
     pub best_value_db: Option<f64>,
     /// JSON array.
     pub best_phases_deg: Option<String>,
     /// JSON result document once finished with one.
     pub result: Option<String>,
+    /// Why the job failed; set with `failed` by [`Store::finish`].
     pub error: Option<String>,
     /// How many times a worker has started the job (> 1 after a resume).
     pub attempts: i64,
     /// Grows with every change; the ETag.
     pub version: i64,
+    /// When the job was submitted, Unix time [ms].
     pub created_at_ms: i64,
+    /// When the row last changed (state, progress or outcome), Unix time [ms].
     pub updated_at_ms: i64,
 }
 
+/// A job to insert with [`Store::insert_job`]: stored `queued` with no evaluations, `attempts` 0
+/// and `version` 1.
 #[derive(Debug, Clone, PartialEq)]
 pub struct NewJob {
+    /// Fresh random id (32 hex digits).
     pub id: String,
+    /// The submission's `Idempotency-Key`, if any: an insert with a key already taken returns that
+    /// job instead.
     pub idempotency_key: Option<String>,
+    /// SHA-256 of the submitted body (64 hex digits), for [`JobRow::request_hash`].
     pub request_hash: String,
+    /// The validated job request, a [`JobSpec`](super::jobs::JobSpec) as JSON.
     pub request: String,
+    /// The solution the job optimises on.
     pub solution_id: String,
+    /// Most objective evaluations, resolved by validation.
     pub budget: i64,
 }
 
 /// The outcome of inserting a job with an idempotency key.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Inserted {
+    /// No job had the key (or there was none): the row just inserted, `queued`.
     New(JobRow),
     /// A job with this key exists already.
     Existing(JobRow),
 }
 
+/// A row of the `trials` table: one objective evaluation of a job, keyed by job and `evaluation`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TrialRow {
+    /// 1-based position in the job's history; a job's trials are numbered 1, 2, … without gaps.
     pub evaluation: i64,
+    /// 1-based ask-tell round of the optimiser that proposed the point.
     pub iteration: i64,
     /// The optimiser's variables [rad], exact: the hex of each f64's bits, comma-separated.
     pub point: String,
     /// JSON array of the full phase vector [deg].
     pub phases_deg: String,
+    /// Sector mean OASPL [dB]; `None` when the evaluation failed.
     pub value_db: Option<f64>,
+    /// Why the evaluation failed; `None` when it succeeded.
     pub error: Option<String>,
 }
 
 /// Where a job's progress stands after a batch of trials.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Progress {
+    /// Evaluations recorded, the last trial's number: stored as [`JobRow::evaluations`].
     pub evaluations: i64,
+    /// Lowest sector mean OASPL so far, the replayed trials included [dB].
     pub best_value_db: Option<f64>,
+    /// The full phase vector of that value, a JSON array [deg].
     pub best_phases_deg: Option<String>,
 }
 
 /// A final or intermediate state change of a job.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Finish {
+    /// The state the job moves to (the runner stores `succeeded`, `failed` or `cancelled`).
     pub state: JobState,
+    /// The report (JSON) to store as [`JobRow::result`]; `None` after a failure or a cancel before
+    /// any evaluation.
     pub result: Option<String>,
+    /// The failure to store as [`JobRow::error`]; `None` unless the job failed.
     pub error: Option<String>,
 }
 
@@ -193,10 +273,15 @@ pub trait Store: Send + Sync + 'static {
     /// Reachable and migrated.
     fn ready(&self) -> StoreResult<'_, ()>;
 
+    /// Inserts solution `id` as `building` with the next `seq` and returns its row; `None`, and
+    /// nothing written, when a solution with this id exists.
     fn insert_solution(&self, id: &str, case_name: &str, request: &str) -> StoreResult<'_, Option<SolutionRow>>;
+    /// The solution `id`; `None` when there is none.
     fn solution(&self, id: &str) -> StoreResult<'_, Option<SolutionRow>>;
     /// Ordered by creation, after `after_seq`.
     fn solutions(&self, after_seq: i64, limit: i64) -> StoreResult<'_, Vec<SolutionRow>>;
+    /// Replaces the status, summary and error of solution `id` (`None` clears) and stamps
+    /// `updated_at`; an unknown id changes nothing.
     fn set_solution(
         &self,
         id: &str,
@@ -204,14 +289,22 @@ pub trait Store: Send + Sync + 'static {
         summary: Option<String>,
         error: Option<String>,
     ) -> StoreResult<'_, ()>;
+    /// Deletes the row of solution `id` (its jobs stay); false when there was none.
     fn delete_solution(&self, id: &str) -> StoreResult<'_, bool>;
+    /// Every solution still `building`, in creation order: at start-up, the builds a stop
+    /// interrupted.
     fn solutions_building(&self) -> StoreResult<'_, Vec<SolutionRow>>;
 
+    /// Inserts `job` as `queued` with the next `seq`; [`Inserted::Existing`] with the stored job,
+    /// and nothing written, when its idempotency key is taken.
     fn insert_job(&self, job: NewJob) -> StoreResult<'_, Inserted>;
+    /// The job `id`; `None` when there is none.
     fn job(&self, id: &str) -> StoreResult<'_, Option<JobRow>>;
+    /// The job submitted with the idempotency key `key`, if any.
     fn job_by_key(&self, key: &str) -> StoreResult<'_, Option<JobRow>>;
     /// Ordered by creation, after `after_seq`, optionally in one state.
     fn jobs(&self, state: Option<JobState>, after_seq: i64, limit: i64) -> StoreResult<'_, Vec<JobRow>>;
+    /// How many jobs are in one of `states`, which must not be empty (PostgreSQL refuses `IN ()`).
     fn count_jobs(&self, states: &[JobState]) -> StoreResult<'_, i64>;
     /// Jobs using a solution that are not final.
     fn live_jobs_of(&self, solution_id: &str) -> StoreResult<'_, i64>;
@@ -223,6 +316,7 @@ pub trait Store: Send + Sync + 'static {
     fn record(&self, id: &str, trials: Vec<TrialRow>, progress: Progress) -> StoreResult<'_, ()>;
     /// Sets the state, result and error of a running or cancelling job.
     fn finish(&self, id: &str, finish: Finish) -> StoreResult<'_, ()>;
+    /// At most `limit` trials of job `id` numbered above `after`, in order.
     fn trials(&self, id: &str, after: i64, limit: i64) -> StoreResult<'_, Vec<TrialRow>>;
     /// Deletes a final job and its trials; false when it is not final or does not exist.
     fn delete_job(&self, id: &str) -> StoreResult<'_, bool>;
@@ -230,6 +324,7 @@ pub trait Store: Send + Sync + 'static {
     fn requeue_interrupted(&self) -> StoreResult<'_, u64>;
 }
 
+/// The current Unix time [ms] (0 for a clock before 1970): the stamp of every row.
 pub fn now_ms() -> i64 {
     SystemTime::now().duration_since(UNIX_EPOCH).map_or(0, |d| d.as_millis() as i64)
 }
