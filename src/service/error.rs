@@ -11,6 +11,7 @@ use axum::response::{IntoResponse, Response};
 use serde::Serialize;
 use serde::de::DeserializeOwned;
 
+/// Media type of every error body; [`problem_responses`] leaves responses that carry it alone.
 pub const PROBLEM_JSON: &str = "application/problem+json";
 
 /// An RFC 9457 problem document.
@@ -31,26 +32,47 @@ pub struct Problem {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, strum::IntoStaticStr, strum::VariantArray)]
 #[strum(serialize_all = "kebab-case")]
 pub enum ErrorClass {
+    /// 400: malformed JSON, a bad path or query (page size or token, trial range), or a client
+    /// error status made by a layer that has no class of its own.
     BadRequest,
+    /// 401: a route that needs the bearer token got none or a wrong one (with
+    /// `WWW-Authenticate: Bearer`).
     Unauthorized,
+    /// 404: no such route, case, solution or job.
     NotFound,
+    /// 405: the route exists but does not take this method.
     MethodNotAllowed,
+    /// 406: only a 406 made outside the handlers, rewritten by [`problem_responses`].
     NotAcceptable,
+    /// 408: the request ran past [`Limits::request_timeout`](super::Limits::request_timeout).
     Timeout,
+    /// 409: the target's state forbids the request: a solution still being built, failed, or used
+    /// by a live job; a job with no result (yet), not finished (delete) or finished (cancel).
     Conflict,
+    /// 412: only a 412 made outside the handlers, rewritten by [`problem_responses`].
     PreconditionFailed,
+    /// 413: the body is larger than [`Limits::max_body_bytes`](super::Limits::max_body_bytes).
     PayloadTooLarge,
+    /// 415: a JSON body without `Content-Type: application/json`.
     UnsupportedMediaType,
+    /// 422: well-formed but refused: a body of the wrong shape, an unknown case or field, a bad
+    /// grid, sector, phase vector or budget, an idempotency key reused with another body.
     Validation,
+    /// 429: [`Limits::max_queued_jobs`](super::Limits::max_queued_jobs) jobs are queued already
+    /// (with `Retry-After`).
     QueueFull,
+    /// 500: the server itself failed (store, panic, unreadable stored data); the cause is logged
+    /// and the body is generic.
     Internal,
     /// A computation failed (a simulation diverged, a surrogate could not be fitted): 500 with
     /// the reason, unlike [`ErrorClass::Internal`]'s generic body.
     ComputationFailed,
+    /// 503: the store is unreachable or not fully migrated (`/readyz`).
     Unavailable,
 }
 
 impl ErrorClass {
+    /// The HTTP status the class is answered with.
     pub fn status(self) -> StatusCode {
         match self {
             ErrorClass::BadRequest => StatusCode::BAD_REQUEST,
@@ -74,6 +96,7 @@ impl ErrorClass {
         self.into()
     }
 
+    /// The problem `type`: `urn:rotorphase:problem:` and the class's kebab-case name.
     pub fn type_uri(self) -> String {
         format!("urn:rotorphase:problem:{}", self.slug())
     }
@@ -102,24 +125,31 @@ impl ErrorClass {
 /// A failed request: its class, what to tell the client, and optionally when to retry.
 #[derive(Debug)]
 pub struct AppError {
+    /// The class: the problem's `type`, `title` and status.
     pub class: ErrorClass,
+    /// The problem's `detail`, sent to the client as it is.
     pub detail: String,
+    /// Sent as `Retry-After` when set [s].
     pub retry_after_s: Option<u64>,
 }
 
 impl AppError {
+    /// An error of `class` telling `detail`, without `Retry-After`.
     pub fn new(class: ErrorClass, detail: impl Into<String>) -> Self {
         AppError { class, detail: detail.into(), retry_after_s: None }
     }
 
+    /// 404: `{what} does not exist`.
     pub fn not_found(what: impl std::fmt::Display) -> Self {
         Self::new(ErrorClass::NotFound, format!("{what} does not exist"))
     }
 
+    /// 422: the input is well-formed but refused, for the reason `detail`.
     pub fn validation(detail: impl Into<String>) -> Self {
         Self::new(ErrorClass::Validation, detail)
     }
 
+    /// 409: the target's state forbids the request, as `detail` says.
     pub fn conflict(detail: impl Into<String>) -> Self {
         Self::new(ErrorClass::Conflict, detail)
     }
@@ -130,6 +160,7 @@ impl AppError {
         Self::new(ErrorClass::Internal, "the server failed to handle the request; the cause is logged")
     }
 
+    /// The same error telling the client to retry after `seconds` [s].
     pub fn retry_after(mut self, seconds: u64) -> Self {
         self.retry_after_s = Some(seconds);
         self
