@@ -25,15 +25,26 @@ use tokio::sync::{Notify, Semaphore, broadcast, watch};
 /// never changes a stored job. Read back, it is validated again into the [`ValidOptimise`] it was.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct JobSpec {
+    /// The solution the job runs on ([`SolutionRow::id`](super::store::SolutionRow::id)).
     pub solution_id: String,
+    /// Name of the objective's grid (`ground` or `hemisphere`), one of the solution's.
     pub grid: String,
+    /// The sector as the request named it (`front`, `port`, `starboard` or `custom:…`).
     pub sector: String,
+    /// The optimisation method (`gp`, `rbf`, `de`, …).
     pub method: Method,
+    /// Most objective evaluations, resolved at submission (the method's default when the request
+    /// gave none).
     pub budget: Option<usize>,
+    /// Seed of every random choice: with the recorded trials it makes a resume replay exactly.
     pub seed: u64,
+    /// Points per surrogate or random iteration, 1 to 64.
     pub batch: usize,
+    /// Phase-controller error σ of the robustness block [deg]; `None`: no robustness block.
     pub phase_error_deg: Option<f64>,
+    /// Monte Carlo samples of the robustness block (stored, at its default, even without one).
     pub samples: usize,
+    /// Whether the best phases are re-evaluated after the search ([`JobSpec::confirm_settings`]).
     pub confirm: bool,
     /// The confirm model and its options. A request stored with `confirm` and without them was
     /// submitted before the full model existed and keeps the direct model it asked for.
@@ -107,6 +118,8 @@ struct Running {
     confirm: Mutex<Option<ConfirmProgress>>,
 }
 
+/// The job runner: the dispatcher, the worker slots, the stop flags of running jobs and the
+/// broadcast of job changes that event streams follow.
 pub struct Jobs {
     store: Arc<dyn Store>,
     solutions: Arc<Solutions>,
@@ -119,6 +132,8 @@ pub struct Jobs {
 }
 
 impl Jobs {
+    /// A runner on `store` and `solutions` running at most `workers` jobs at once; nothing is
+    /// claimed before [`Jobs::start`].
     pub fn new(store: Arc<dyn Store>, solutions: Arc<Solutions>, workers: usize) -> Arc<Jobs> {
         Arc::new(Jobs {
             store,
@@ -132,10 +147,13 @@ impl Jobs {
         })
     }
 
+    /// Every later change of any job (claimed, batch recorded, confirm revolution, cancelled,
+    /// ended, deleted); a receiver that lags behind gets `Lagged` and should read the job again.
     pub fn subscribe(&self) -> broadcast::Receiver<Changed> {
         self.changes.subscribe()
     }
 
+    /// Turns `true` when [`Jobs::shutdown`] begins: event streams end on it.
     pub fn shutdown_signal(&self) -> watch::Receiver<bool> {
         self.shutdown.subscribe()
     }
@@ -164,6 +182,7 @@ impl Jobs {
         *running.get(id)?.confirm.lock().expect("confirm lock")
     }
 
+    /// Tells subscribers that job `id` changed outside the runner, e.g. it was deleted.
     pub fn notify(&self, id: &str) {
         self.changed(id);
     }

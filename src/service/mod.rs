@@ -31,14 +31,24 @@ use tower_http::request_id::{MakeRequestUuid, PropagateRequestIdLayer, SetReques
 use tower_http::timeout::TimeoutLayer;
 use tower_http::trace::TraceLayer;
 
+/// Why the service did not start, or stopped serving ([`serve`], [`AppState::open`]).
 #[derive(Debug, thiserror::Error)]
 pub enum ServiceError {
+    /// Connecting, migrating or requeueing interrupted jobs in the store failed at start-up.
     #[error(transparent)]
     Store(#[from] StoreError),
+    /// The configuration is refused: listening beyond loopback without a bearer token.
     #[error("{0}")]
     Config(String),
+    /// An I/O step failed: creating the cache directory, binding the address or serving.
     #[error("{what}: {source}")]
-    Io { what: String, source: std::io::Error },
+    Io {
+        /// The step, e.g. `binding 0.0.0.0:8080`, or the cache directory's path.
+        what: String,
+        /// The operating system's error.
+        source: std::io::Error,
+    },
+    /// Restarting the interrupted solution builds failed ([`AppState::start`]).
     #[error("starting: {0}")]
     Start(String),
 }
@@ -90,6 +100,7 @@ impl Default for Limits {
 /// How to run the service.
 #[derive(Debug, Clone)]
 pub struct Config {
+    /// Address to listen on; port 0 picks a free one. Beyond loopback it needs `token`.
     pub addr: SocketAddr,
     /// `sqlite://PATH` or `postgres://…`.
     pub database_url: String,
@@ -99,6 +110,7 @@ pub struct Config {
     pub token: Option<String>,
     /// Whether the read routes also need the token.
     pub protect_reads: bool,
+    /// Sizes, counts and times the service allows.
     pub limits: Limits,
 }
 
@@ -108,11 +120,13 @@ pub struct Cpu {
     permits: Arc<Semaphore>,
 }
 
+/// A task given to [`Cpu::run`] returned no value: it panicked, or the pool was closed.
 #[derive(Debug, thiserror::Error)]
 #[error("a CPU task failed: {0}")]
 pub struct CpuError(String);
 
 impl Cpu {
+    /// A pool running at most `tasks` closures at once (at least 1).
     pub fn new(tasks: usize) -> Cpu {
         Cpu { permits: Arc::new(Semaphore::new(tasks.max(1))) }
     }
@@ -127,13 +141,22 @@ impl Cpu {
 /// Everything a handler reaches.
 #[derive(Clone)]
 pub struct AppState {
+    /// Metadata of solutions, jobs and trials.
     pub store: Arc<dyn Store>,
+    /// The solutions: builds, disk cache, in-memory LRU.
     pub solutions: Arc<Solutions>,
+    /// The job runner: dispatcher, cancels, change events.
     pub jobs: Arc<Jobs>,
+    /// The bounded pool for solution builds and evaluations.
     pub cpu: Cpu,
+    /// This server's limits ([`Config::limits`]).
     pub limits: Limits,
+    /// Bearer token of the mutating routes (and, with `protect_reads`, the reads); `None`: no
+    /// route asks for one.
     pub token: Option<Arc<str>>,
+    /// Whether the read routes also need `token`.
     pub protect_reads: bool,
+    /// Handle of the process-wide Prometheus recorder, rendered by `/metrics`.
     pub metrics: PrometheusHandle,
 }
 

@@ -24,9 +24,13 @@ use std::sync::{Arc, Mutex};
 /// single-rotor model. Stored with the solution, so a lost cache file can be rebuilt.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SolutionSpec {
+    /// Name of the case: the shipped case's, or the `name` in the inline TOML.
     pub case_name: String,
+    /// The case file's TOML text, parsed and validated again whenever the spec is.
     pub case_toml: String,
+    /// The observer grids the rotor fields are built on.
     pub grids: Vec<GridSpec>,
+    /// Blade-passing-frequency harmonics kept in the fields, 1 to 40.
     pub bpf_harmonics: usize,
     /// Absent in specs stored before the choice existed: blade elements.
     #[serde(default)]
@@ -62,14 +66,20 @@ impl SolutionSpec {
 /// A built solution in memory.
 #[derive(Debug)]
 pub struct Solution {
+    /// Content hash of the solution's validated inputs (32 hex digits), as
+    /// [`SolutionSpec::validate`] gives it.
     pub id: String,
+    /// Name of the case the solution was built from.
     pub case_name: String,
     /// The validated case (the full confirm simulates it).
     pub case: Case,
+    /// The fast configuration: every rotor's isolated loads, their placement and the medium.
     pub config: Configuration,
+    /// The trim the loads come from: state, convergence, warnings.
     pub trim: TrimResult,
     /// The single-rotor solutions of `config`'s loads (`vortex`: `VortexOptions::default()`).
     pub rotor_model: FastRotorModel,
+    /// Harmonics kept and samples per revolution of the rotor fields.
     pub options: FieldOptions,
     /// Field data is dropped once the evaluators hold it.
     pub grids: Vec<SolvedGrid>,
@@ -80,6 +90,7 @@ pub struct Solution {
 const SECTORS_KEPT: usize = 64;
 
 impl Solution {
+    /// The solved grid named `name` (`ground` or `hemisphere`); `None` when the solution has none.
     pub fn grid(&self, name: &str) -> Option<&SolvedGrid> {
         self.grids.iter().find(|g| g.spec.name() == name)
     }
@@ -340,16 +351,28 @@ fn decode(bytes: &[u8], case: Case) -> Result<Solution, String> {
 
 // ---- registry ----------------------------------------------------------------------------------
 
+/// Why a solution cannot be had; the HTTP answer of each is in its variant.
 #[derive(Debug, thiserror::Error)]
 pub enum SolutionError {
+    /// No solution has this id (404).
     #[error("solution {0} does not exist")]
     NotFound(String),
+    /// The solution's build has not ended (409 with `Retry-After`).
     #[error("solution {0} is still being built")]
     Building(String),
+    /// The solution's last build failed (409); the next request that registers it builds again.
     #[error("solution {id} failed: {error}")]
-    Failed { id: String, error: String },
+    Failed {
+        /// Id of the solution whose build failed (32 hex digits).
+        id: String,
+        /// Why the build failed, as stored in its row.
+        error: String,
+    },
+    /// The store failed (500).
     #[error(transparent)]
     Store(#[from] StoreError),
+    /// Anything else (500): a stored spec that no longer reads or validates, a cache file that
+    /// cannot be written or removed, a rebuild that failed, a CPU task that panicked.
     #[error("{0}")]
     Internal(String),
 }
@@ -398,6 +421,9 @@ pub struct Solutions {
 }
 
 impl Solutions {
+    /// The registry on `store`, caching solution files in `dir` (which must exist) and keeping
+    /// about `capacity_bytes` [bytes] of solutions in memory (one solution larger than that alone
+    /// is still kept).
     pub fn new(store: Arc<dyn Store>, dir: PathBuf, cpu: Cpu, capacity_bytes: usize) -> Solutions {
         Solutions {
             store,
@@ -568,6 +594,7 @@ impl Solutions {
         Ok(deleted)
     }
 
+    /// Whether this process is building solution `id` right now.
     pub fn is_building(&self, id: &str) -> bool {
         self.building.lock().expect("building lock").contains_key(id)
     }
