@@ -181,6 +181,8 @@ pub struct RandomSearch {
 }
 
 impl RandomSearch {
+    /// A search seeded by `seed` asking `batch` points per iteration (fewer when the budget left
+    /// is smaller).
     pub fn new(seed: u64, batch: usize) -> RandomSearch {
         RandomSearch { rng: StdRng::seed_from_u64(seed), batch }
     }
@@ -242,12 +244,16 @@ pub struct DifferentialEvolution {
     rng: StdRng,
     /// Fixed at construction: 10·d, at least 10 (the mutation needs 4 distinct members).
     population_size: usize,
+    /// Differential weight F, the factor of the difference vector in a mutation [0.8].
     pub f: f64,
+    /// Crossover probability CR: each coordinate of a trial is the mutant's with this probability,
+    /// one random coordinate always [0.9].
     pub cr: f64,
     population: Vec<(Vec<f64>, f64)>,
 }
 
 impl DifferentialEvolution {
+    /// The reference's defaults on `space`, seeded by `seed`.
     pub fn new(space: &Space, seed: u64) -> DifferentialEvolution {
         DifferentialEvolution {
             rng: StdRng::seed_from_u64(seed),
@@ -330,6 +336,7 @@ pub struct CompassSearch {
 }
 
 impl CompassSearch {
+    /// The default steps, seeded by `seed`; the first ask is a uniform random start.
     pub fn new(seed: u64) -> CompassSearch {
         CompassSearch {
             rng: StdRng::seed_from_u64(seed),
@@ -404,6 +411,8 @@ pub struct SurrogateSearch {
     pub doe_size: usize,
     /// Infill points per iteration [1].
     pub batch: usize,
+    /// The GP fits' hyperparameter search [defaults, with [`Interactions::Differences`] on a space
+    /// of relative phases].
     pub gp_options: GpOptions,
     /// Nelder–Mead starts of the EI search, from the best of a random candidate set [8].
     pub infill_starts: usize,
@@ -426,6 +435,8 @@ pub struct SurrogateSearch {
 }
 
 impl SurrogateSearch {
+    /// A `kind` search on `space` seeded by `seed` with `batch` infill points per iteration (at
+    /// least 1), every other setting at its default.
     pub fn new(kind: SurrogateKind, space: &Space, seed: u64, batch: usize) -> SurrogateSearch {
         SurrogateSearch {
             kind,

@@ -2,8 +2,10 @@
 
 use super::document::{MAX_PIXEL, text_width};
 
+/// How an axis places its values.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Scale {
+    /// Proportionally, with 1-2-5 ticks.
     Linear,
     /// Decades; only positive values are drawn.
     Log10,
@@ -13,20 +15,27 @@ pub enum Scale {
 /// and widens it to round tick values.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Axis {
+    /// Axis title with its unit in brackets.
     pub label: String,
+    /// Linear or decades.
     pub scale: Scale,
+    /// The range shown, `(lo, hi)` in either order; it is used unless a bound is not finite (or
+    /// not positive on a log axis), and then the data's range is.
     pub range: Option<(f64, f64)>,
 }
 
 impl Axis {
+    /// A linear axis titled `label`, its range fitted to the data.
     pub fn linear(label: impl Into<String>) -> Self {
         Self { label: label.into(), scale: Scale::Linear, range: None }
     }
 
+    /// A decade axis titled `label`, its range fitted to whole decades of the data.
     pub fn log10(label: impl Into<String>) -> Self {
         Self { label: label.into(), scale: Scale::Log10, range: None }
     }
 
+    /// The same axis showing `lo` to `hi` (either order) instead of the data's range.
     pub fn with_range(self, lo: f64, hi: f64) -> Self {
         Self { range: Some((lo, hi)), ..self }
     }

@@ -11,8 +11,11 @@ use std::fmt::Write as _;
 /// non-finite ones leave their cell blank.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Heatmap {
+    /// Cell-centre x coordinates, along the flight direction (drawn up) [m].
     pub x_m: Vec<f64>,
+    /// Cell-centre y coordinates, positive to port (drawn to the left) [m].
     pub y_m: Vec<f64>,
+    /// The field, x-major, in the unit of `label`.
     pub values: Vec<f64>,
     /// Colour-bar label with its unit, e.g. `"OASPL [dB]"`.
     pub label: String,
@@ -45,17 +48,24 @@ impl Heatmap {
 /// What is drawn on top of a contour map.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Overlay {
+    /// Sector outlines, dashed, each label at 0.8 of its radius.
     pub sectors: Vec<SectorOutline>,
+    /// Labelled points, drawn above everything else.
     pub markers: Vec<Marker>,
+    /// Values of the iso-lines, in the unit of the map's values; non-finite ones are skipped.
     pub contour_levels: Vec<f64>,
 }
 
 /// A circular sector centred on the origin; azimuth 0 is +x, positive towards +y.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SectorOutline {
+    /// Azimuth of the sector's centre line [deg].
     pub centre_deg: f64,
+    /// Half the sector's opening [deg] (its magnitude, capped at 180).
     pub half_width_deg: f64,
+    /// Radius of the arc [m].
     pub radius_m: f64,
+    /// Text on the centre line at 0.8 of the radius; empty for none.
     pub label: String,
 }
 
@@ -74,8 +84,11 @@ impl SectorOutline {
 /// A labelled point on the ground, e.g. a rotor hub or the loudest observer.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Marker {
+    /// Position along the flight direction [m]; a marker with a non-finite coordinate is skipped.
     pub x_m: f64,
+    /// Position to port [m].
     pub y_m: f64,
+    /// Text right of the point (left of it where it would leave the map); empty for none.
     pub label: String,
 }
 

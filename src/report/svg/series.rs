@@ -7,9 +7,13 @@ use super::document::n;
 /// the palette colour of the series' position. An empty label leaves the series out of the legend.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Series {
+    /// Legend text, shortened to 36 characters ending in `…` when longer.
     pub label: String,
+    /// `(x, y)` in drawing order; on a polar chart `(azimuth [deg], value)`.
     pub points: Vec<(f64, f64)>,
+    /// SVG colour of the line, stems and markers.
     pub color: Option<String>,
+    /// Drawn with a dashed stroke instead of a solid one.
     pub dashed: bool,
 }
 
