@@ -172,6 +172,31 @@ paths:
             application/json:
               schema:
                 $ref: '#/components/schemas/JobView'
+          links:
+            CancelJob:
+              operationId: cancel_job
+              parameters:
+                id: $response.body#/id
+            DeleteJob:
+              operationId: delete_job
+              parameters:
+                id: $response.body#/id
+            GetJob:
+              operationId: get_job
+              parameters:
+                id: $response.body#/id
+            JobEvents:
+              operationId: job_events
+              parameters:
+                id: $response.body#/id
+            JobResult:
+              operationId: job_result
+              parameters:
+                id: $response.body#/id
+            JobTrials:
+              operationId: job_trials
+              parameters:
+                id: $response.body#/id
         '400':
           description: Malformed JSON
           content:
@@ -531,6 +556,19 @@ paths:
             application/json:
               schema:
                 $ref: '#/components/schemas/SolutionView'
+          links:
+            DeleteSolution:
+              operationId: delete_solution
+              parameters:
+                id: $response.body#/id
+            EvaluatePhases:
+              operationId: evaluate
+              parameters:
+                id: $response.body#/id
+            GetSolution:
+              operationId: get_solution
+              parameters:
+                id: $response.body#/id
         '202':
           description: Being built
           headers:
@@ -548,6 +586,19 @@ paths:
             application/json:
               schema:
                 $ref: '#/components/schemas/SolutionView'
+          links:
+            DeleteSolution:
+              operationId: delete_solution
+              parameters:
+                id: $response.body#/id
+            EvaluatePhases:
+              operationId: evaluate
+              parameters:
+                id: $response.body#/id
+            GetSolution:
+              operationId: get_solution
+              parameters:
+                id: $response.body#/id
         '400':
           description: Malformed JSON
           content:
@@ -669,14 +720,14 @@ paths:
         content:
           application/json:
             schema:
-              $ref: '#/components/schemas/EvaluationRequest'
+              $ref: '#/components/schemas/EvaluateRequest'
         required: true
       responses:
         '200':
           content:
             application/json:
               schema:
-                $ref: '#/components/schemas/EvaluationResponse'
+                $ref: '#/components/schemas/EvaluationReport'
         '400':
           description: Malformed JSON or path
           content:
@@ -743,17 +794,17 @@ components:
       - rotors
       - blades
       properties:
-        name:
-          type: string
+        blades:
+          type: integer
+          minimum: 0
         description:
           type: string
         kind:
           type: string
           description: '`vehicle` (trimmed in level flight) or `rig` (fixed pitch, hover).'
+        name:
+          type: string
         rotors:
-          type: integer
-          minimum: 0
-        blades:
           type: integer
           minimum: 0
     ConfirmModel:
@@ -762,6 +813,54 @@ components:
       enum:
       - full
       - direct
+    ConfirmOptions:
+      type: object
+      description: The options of the confirm step; every field optional.
+      properties:
+        core_over_c75:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: |-
+            Initial vortex core radius of the full confirm over the chord at 0.75 R, 0.001 to 10
+            (default 0.8).
+          maximum: 10
+          minimum: 0.001
+        model:
+          oneOf:
+          - $ref: '#/components/schemas/ConfirmModel'
+            description: |-
+              `full` (default: the free-wake vortex simulation, all rotors interacting; minutes) or
+              `direct` (the time-domain FW-H of the same isolated-rotor loads; seconds).
+          - type: 'null'
+        revolutions:
+          type:
+          - integer
+          - 'null'
+          format: int32
+          description: |-
+            Revolution budget of the full confirm, 1 to 1000 (default 30); it stops earlier once the
+            thrust is periodic.
+          maximum: 1000
+          minimum: 1
+        sections:
+          type:
+          - integer
+          - 'null'
+          format: int32
+          description: Lifting-line elements per blade of the full confirm, 4 to 100 (default 16).
+          maximum: 100
+          minimum: 4
+        step_deg:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: |-
+            Rotor turn per time step of the full confirm [deg], at most 45 with 360/step a whole
+            multiple of the blade count (default 10).
+      additionalProperties: false
     ConfirmProgress:
       type: object
       description: Where the full confirm is.
@@ -769,14 +868,6 @@ components:
       - revolution
       - revolutions
       properties:
-        revolution:
-          type: integer
-          description: Revolutions simulated [-].
-          minimum: 0
-        revolutions:
-          type: integer
-          description: The revolution budget [-].
-          minimum: 0
         change:
           type:
           - number
@@ -785,6 +876,21 @@ components:
           description: |-
             Relative change of the revolution-mean thrust over the last revolution (NaN, serialised
             null, until the wake has reached its full length) [-].
+        revolution:
+          type: integer
+          description: Revolutions simulated [-].
+          minimum: 0
+        revolutions:
+          type: integer
+          description: The revolution budget [-].
+          minimum: 0
+    ConfirmRequest:
+      oneOf:
+      - type: boolean
+        description: Whether to confirm, with the default options.
+      - $ref: '#/components/schemas/ConfirmOptions'
+        description: Confirm with these options (the others keep their defaults).
+      description: 'The confirm step as asked: `true` (the full model with its defaults), `false`, or its options.'
     Confirmation:
       type: object
       description: The best phases re-evaluated by another model, beside the fast value.
@@ -796,18 +902,6 @@ components:
       - confirmed_sector_mean_oaspl_db
       - difference_db
       properties:
-        model:
-          $ref: '#/components/schemas/ConfirmModel'
-        model_description:
-          type: string
-          description: What the model is, in words.
-        sector_observers:
-          type: integer
-          minimum: 0
-        fast_sector_mean_oaspl_db:
-          type: number
-          format: double
-          description: Phase superposition of the cached fields (f32 harmonics), the optimiser's objective [dB].
         confirmed_sector_mean_oaspl_db:
           type: number
           format: double
@@ -816,12 +910,24 @@ components:
           type: number
           format: double
           description: Confirmed minus fast [dB].
+        fast_sector_mean_oaspl_db:
+          type: number
+          format: double
+          description: Phase superposition of the cached fields (f32 harmonics), the optimiser's objective [dB].
         full:
           oneOf:
           - $ref: '#/components/schemas/FullConfirmation'
             description: The full model's simulation and difference map; absent for `direct`.
           - type: 'null'
-    EvaluationRequest:
+        model:
+          $ref: '#/components/schemas/ConfirmModel'
+        model_description:
+          type: string
+          description: What the model is, in words.
+        sector_observers:
+          type: integer
+          minimum: 0
+    EvaluateRequest:
       type: object
       description: Phase vectors to evaluate on one grid of a solution, and what to report.
       required:
@@ -832,11 +938,12 @@ components:
           - string
           - 'null'
           description: '`ground` or `hemisphere` (default: the solution''s first grid).'
-        sector:
-          type:
-          - string
-          - 'null'
-          description: '`front`, `port`, `starboard` or `custom:CENTRE_DEG:HALF_WIDTH_DEG:RADIUS_M` (default front).'
+        grid_metrics:
+          type: boolean
+          description: Also max, min, mean OASPL over the grid, mean dB(A), sound power (closed grids).
+        map:
+          type: boolean
+          description: 'Also the OASPL at every observer (the service: at most 16 phase vectors).'
         phases_deg:
           type: array
           items:
@@ -845,29 +952,33 @@ components:
               type: number
               format: double
           description: |-
-            One or many phase vectors [deg], one value per rotor (rotor 1 is the reference); at most
-            1000 per request.
+            One or many phase vectors [deg], one value per rotor (rotor 1 is the reference); the service
+            takes at most 1000 per request.
           maxItems: 1000
           minItems: 1
-        grid_metrics:
-          type: boolean
-          description: Also max, min, mean OASPL over the grid, mean dB(A), sound power (closed grids).
-        map:
-          type: boolean
-          description: Also the OASPL at every observer (at most 16 phase vectors).
+        sector:
+          type:
+          - string
+          - 'null'
+          description: '`front` (default), `port`, `starboard` or `custom:CENTRE_DEG:HALF_WIDTH_DEG:RADIUS_M`.'
         spectra_at:
           type: array
           items:
             type: integer
             format: int32
             minimum: 0
-          description: Also the spectra at these observer indices (at most 16 observers and 16 phase vectors).
+          description: |-
+            Also the spectra at these observer indices (the service: at most 16 observers and 16 phase
+            vectors).
           maxItems: 16
-      additionalProperties: false
-    EvaluationResponse:
+    EvaluationReport:
       type: object
+      description: |-
+        The answer to an evaluation request (field names are a contract of `rotorphase evaluate --json`
+        and of the service's evaluations, which are this one document).
       required:
       - solution_id
+      - case
       - grid
       - sector
       - observers
@@ -876,30 +987,45 @@ components:
       - truncation_loss
       - results
       properties:
-        solution_id:
-          type: string
-        grid:
-          type: string
-        sector:
-          type: string
-        observers:
-          type: integer
-          minimum: 0
-        sector_observers:
-          type: integer
-          minimum: 0
         baseline_sector_mean_oaspl_db:
           type: number
           format: double
-          description: 'Unsynchronised: per observer the incoherent sum of the rotors'' mean squares.'
-        truncation_loss:
-          type: number
+          description: 'Unsynchronised: per observer the incoherent sum of the rotors'' mean squares [dB].'
+        baseline_sound_power_w:
+          type:
+          - number
+          - 'null'
           format: double
-          description: Largest share of any rotor's mean square outside the kept harmonics [-].
+          description: Unsynchronised sound power, with grid metrics on a closed grid (the hemisphere) [W].
+        case:
+          type: string
+          description: The case's name.
+        grid:
+          type: string
+          description: '`ground` or `hemisphere`.'
+        observers:
+          type: integer
+          description: Observers of the grid [-].
+          minimum: 0
         results:
           type: array
           items:
             $ref: '#/components/schemas/Metrics'
+          description: One per phase vector, in request order.
+        sector:
+          type: string
+          description: The sector as the request named it.
+        sector_observers:
+          type: integer
+          description: Observers in the sector [-].
+          minimum: 0
+        solution_id:
+          type: string
+          description: The solution's content hash ([`super::request::ValidSolution::id`]).
+        truncation_loss:
+          type: number
+          format: double
+          description: Largest share of any rotor's mean square outside the kept harmonics [-].
     FastRotorModel:
       type: string
       description: The single-rotor solutions the fast model superposes.
@@ -923,38 +1049,13 @@ components:
       - baseline_sector_mean_oaspl_db
       - reduction_db
       properties:
-        sections:
-          type: integer
-          description: Lifting-line elements per blade [-].
-          minimum: 0
-        step_deg:
+        baseline_sector_mean_oaspl_db:
           type: number
           format: double
-          description: Rotor turn per time step [deg].
-        max_revolutions:
-          type: integer
-          description: The revolution budget [-].
-          minimum: 0
-        termination:
-          type: string
           description: |-
-            `periodic` (converged), `budget` (the revolutions were spent first) or `stopped` (a cancel
-            stopped it between revolutions: the loads are those of the last revolutions simulated).
-        revolutions:
-          type: integer
-          description: Revolutions simulated [-].
-          minimum: 0
-        last_change:
-          type:
-          - number
-          - 'null'
-          format: double
-          description: Last relative change of the revolution-mean thrust (null until the wake was full) [-].
-        warnings:
-          type: array
-          items:
-            type: string
-          description: Non-fatal findings of the simulation.
+            The full model's unsynchronised sector mean: per observer the incoherent sum of the
+            simulated rotors' mean squares (the thesis' estimate of the unsynchronised vehicle from the
+            same simulation) [dB].
         difference_map_db:
           type: array
           items:
@@ -963,16 +1064,12 @@ components:
           description: |-
             Per observer of the grid (the optimisation's grid, in its order): full minus fast OASPL at
             the best phases [dB].
-        sector_difference_min_db:
-          type: number
+        interaction_db:
+          type:
+          - number
+          - 'null'
           format: double
-          description: Least, greatest and mean of the difference map over the sector's observers [dB].
-        sector_difference_max_db:
-          type: number
-          format: double
-        sector_difference_mean_db:
-          type: number
-          format: double
+          description: 'Full minus isolated sector mean: the interaction alone [dB].'
         isolated_sector_mean_oaspl_db:
           type:
           - number
@@ -984,23 +1081,52 @@ components:
             stopped the confirm [dB]. Full minus this is the interaction of rotors and wakes alone, the
             comparison the thesis made; full minus fast adds the rotor model. With the `vortex` rotor
             model the fast model is this superposition, and this is its value.
-        interaction_db:
+        last_change:
           type:
           - number
           - 'null'
           format: double
-          description: 'Full minus isolated sector mean: the interaction alone [dB].'
-        baseline_sector_mean_oaspl_db:
-          type: number
-          format: double
-          description: |-
-            The full model's unsynchronised sector mean: per observer the incoherent sum of the
-            simulated rotors' mean squares (the thesis' estimate of the unsynchronised vehicle from the
-            same simulation) [dB].
+          description: Last relative change of the revolution-mean thrust (null until the wake was full) [-].
+        max_revolutions:
+          type: integer
+          description: The revolution budget [-].
+          minimum: 0
         reduction_db:
           type: number
           format: double
           description: 'Its baseline minus its value at the best phases: the reduction the full model confirms [dB].'
+        revolutions:
+          type: integer
+          description: Revolutions simulated [-].
+          minimum: 0
+        sections:
+          type: integer
+          description: Lifting-line elements per blade [-].
+          minimum: 0
+        sector_difference_max_db:
+          type: number
+          format: double
+        sector_difference_mean_db:
+          type: number
+          format: double
+        sector_difference_min_db:
+          type: number
+          format: double
+          description: Least, greatest and mean of the difference map over the sector's observers [dB].
+        step_deg:
+          type: number
+          format: double
+          description: Rotor turn per time step [deg].
+        termination:
+          type: string
+          description: |-
+            `periodic` (converged), `budget` (the revolutions were spent first) or `stopped` (a cancel
+            stopped it between revolutions: the loads are those of the last revolutions simulated).
+        warnings:
+          type: array
+          items:
+            type: string
+          description: Non-fatal findings of the simulation.
     GridMetrics:
       type: object
       required:
@@ -1012,13 +1138,13 @@ components:
         max_oaspl_db:
           type: number
           format: double
-        min_oaspl_db:
+        mean_oaspl_a_db:
           type: number
           format: double
         mean_oaspl_db:
           type: number
           format: double
-        mean_oaspl_a_db:
+        min_oaspl_db:
           type: number
           format: double
         sound_power_w:
@@ -1034,27 +1160,27 @@ components:
         required:
         - kind
         properties:
-          spacing_m:
-            type: number
-            format: double
-            description: Point spacing [m], 5 to 150 (default 5).
           kind:
             type: string
             enum:
             - ground
+          spacing_m:
+            type: number
+            format: double
+            description: Point spacing [m], 5 to 150 (default 5).
       - type: object
         description: The 14.5 m hemisphere below the vehicle; `step_deg` 5 gives 19 rings × 72 meridians.
         required:
         - kind
         properties:
-          step_deg:
-            type: number
-            format: double
-            description: Ring and meridian spacing [deg], a divisor of 90 between 5 and 45 (default 5).
           kind:
             type: string
             enum:
             - hemisphere
+          step_deg:
+            type: number
+            format: double
+            description: Ring and meridian spacing [deg], a divisor of 90 between 5 and 45 (default 5).
       description: An observer grid moving with the vehicle, by kind and resolution.
     Health:
       type: object
@@ -1090,14 +1216,14 @@ components:
       - sector_mean_oaspl_db
       - phases_deg
       properties:
-        sector_mean_oaspl_db:
-          type: number
-          format: double
         phases_deg:
           type: array
           items:
             type: number
             format: double
+        sector_mean_oaspl_db:
+          type: number
+          format: double
     JobList:
       type: object
       required:
@@ -1119,96 +1245,27 @@ components:
       - budget
       - phase
       properties:
-        evaluations:
+        budget:
           type: integer
           format: int64
-        budget:
+        confirm:
+          oneOf:
+          - $ref: '#/components/schemas/ConfirmProgress'
+          - type: 'null'
+        evaluations:
           type: integer
           format: int64
         phase:
           type: string
           description: '`search`, or `confirm` while the full confirm runs (then `confirm` tells where it is).'
-        confirm:
-          oneOf:
-          - $ref: '#/components/schemas/ConfirmProgress'
-          - type: 'null'
     JobRequest:
       type: object
       description: |-
-        An optimisation: the solution (or a case to build it from), the sector, the method and its
-        budget and seed.
+        An optimisation: the solution (exactly one of `solution_id`, `case` and `case_toml`; with a case
+        it is solved and cached first), the sector, the method with its budget and seed, and the
+        optional robustness and confirm steps. The flat `confirm_*` fields are deprecated aliases of the
+        `confirm` object's, accepted for one release.
       properties:
-        solution_id:
-          type:
-          - string
-          - 'null'
-          description: A solution made before; give this, `case` or `case_toml`.
-        case:
-          type:
-          - string
-          - 'null'
-          description: A shipped case, solved (and cached) first.
-        case_toml:
-          type:
-          - string
-          - 'null'
-          description: An inline case file (TOML text), solved (and cached) first.
-        grids:
-          type:
-          - array
-          - 'null'
-          items:
-            $ref: '#/components/schemas/GridSpec'
-          description: 'With `case`/`case_toml`: the grids of the solution (default: the 5 m ground plane).'
-        bpf_harmonics:
-          type:
-          - integer
-          - 'null'
-          format: int32
-          description: 'With `case`/`case_toml`: BPF harmonics kept, 1 to 40 (default 20).'
-          maximum: 40
-          minimum: 1
-        rotor_model:
-          oneOf:
-          - $ref: '#/components/schemas/FastRotorModel'
-            description: |-
-              With `case`/`case_toml`: the single-rotor model of the solution, `bemt` (default) or
-              `vortex` (as for `POST /v1/solutions`).
-          - type: 'null'
-        grid:
-          type:
-          - string
-          - 'null'
-          description: 'The grid of the objective, `ground` or `hemisphere` (default: the solution''s first grid).'
-        sector:
-          type:
-          - string
-          - 'null'
-          description: '`front`, `port`, `starboard` or `custom:CENTRE_DEG:HALF_WIDTH_DEG:RADIUS_M` (default front).'
-        method:
-          type:
-          - string
-          - 'null'
-          description: |-
-            gp (default; a process per observer), gp_scalar (one on the sector mean), rbf, random, de,
-            exhaustive or multistart.
-        budget:
-          type:
-          - integer
-          - 'null'
-          format: int64
-          description: |-
-            Most evaluations (default: gp, gp_scalar, rbf 15·(N−1), random/de 1000·(N−1), exhaustive the 2° grid,
-            multistart 100 000); at most 500 for the surrogates and 1 000 000 otherwise.
-          maximum: 1000000
-          minimum: 1
-        seed:
-          type:
-          - integer
-          - 'null'
-          format: int64
-          description: 'Seed of every random choice (default 0): the same seed gives the same history.'
-          minimum: 0
         batch:
           type:
           - integer
@@ -1217,12 +1274,110 @@ components:
           description: Points per surrogate or random iteration, 1 to 64 (default 1).
           maximum: 64
           minimum: 1
+        bpf_harmonics:
+          type:
+          - integer
+          - 'null'
+          format: int32
+          description: BPF harmonics kept, 1 to 40 (default 20).
+          maximum: 40
+          minimum: 1
+        budget:
+          type:
+          - integer
+          - 'null'
+          format: int64
+          description: |-
+            Most evaluations (default: gp, gp_scalar, rbf 15·(N−1), random/de 1000·(N−1), exhaustive
+            the 2° grid, multistart 100 000); the service allows at most 500 for the surrogates (gp,
+            gp_scalar, rbf) and 1 000 000 otherwise.
+          minimum: 1
+        case:
+          type: string
+          description: A shipped case, solved (and cached) first.
+          enum:
+          - nasa_single
+          - nasa_counter_0
+          - nasa_counter_90
+          - nasa_co_0
+          - nasa_co_45
+          - nasa_co_90
+          - quad_forward
+          - hexa_forward
+          - octa_forward
+        case_toml:
+          type: string
+          description: An inline case file (TOML text), solved (and cached) first.
+        confirm:
+          oneOf:
+          - $ref: '#/components/schemas/ConfirmRequest'
+            description: |-
+              Re-evaluate the best phases after the search: `true` (the full model with its defaults),
+              `false` (default) or the options `{model, revolutions, step_deg, sections}`.
+          - type: 'null'
+        confirm_model:
+          oneOf:
+          - $ref: '#/components/schemas/ConfirmModel'
+            description: Deprecated alias of `confirm.model` (accepted for one release); implies `confirm`.
+          - type: 'null'
+        confirm_revolutions:
+          type:
+          - integer
+          - 'null'
+          format: int32
+          description: Deprecated alias of `confirm.revolutions` (accepted for one release); implies `confirm`.
+          deprecated: true
+          maximum: 1000
+          minimum: 1
+        confirm_sections:
+          type:
+          - integer
+          - 'null'
+          format: int32
+          description: Deprecated alias of `confirm.sections` (accepted for one release); implies `confirm`.
+          deprecated: true
+          maximum: 100
+          minimum: 4
+        confirm_step_deg:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: Deprecated alias of `confirm.step_deg` (accepted for one release); implies `confirm`.
+          deprecated: true
+        grid:
+          type:
+          - string
+          - 'null'
+          description: 'The grid of the objective, `ground` or `hemisphere` (default: the solution''s first grid).'
+        grids:
+          type:
+          - array
+          - 'null'
+          items:
+            $ref: '#/components/schemas/GridSpec'
+          description: 'Grids to build the rotor fields on, at most one per kind (default: the 5 m ground plane).'
+        method:
+          oneOf:
+          - $ref: '#/components/schemas/MethodName'
+            description: The optimiser (default `gp`, a process per observer).
+          - type: 'null'
         phase_error_deg:
           type:
           - number
           - 'null'
           format: double
-          description: 'Phase-controller error σ [deg]: adds the robustness block.'
+          description: 'Phase-controller error σ, 0 to 180 [deg]: adds the robustness block.'
+          maximum: 180
+          minimum: 0
+        rotor_model:
+          oneOf:
+          - $ref: '#/components/schemas/FastRotorModel'
+            description: |-
+              Single-rotor solutions the fast model superposes: `bemt` (default; blade elements, seconds
+              for a build) or `vortex` (every rotor simulated alone with its free wake at the default
+              vortex options, the thesis' isolated-rotor UPM solutions; a minute or more per build).
+          - type: 'null'
         samples:
           type:
           - integer
@@ -1231,46 +1386,21 @@ components:
           description: Monte Carlo samples of the robustness block, 1 to 100 000 (default 2000).
           maximum: 100000
           minimum: 1
-        confirm:
-          type:
-          - boolean
-          - 'null'
-          description: |-
-            Re-evaluate the best phases after the search (default false; `true` alone: the full model
-            with its default options). Implied by any `confirm_*` field.
-        confirm_model:
+        sector:
           type:
           - string
           - 'null'
-          description: |-
-            `full` (default: the free-wake vortex simulation, all rotors interacting; minutes) or
-            `direct` (the time-domain FW-H of the same isolated-rotor loads; seconds).
-        confirm_revolutions:
+          description: '`front` (default), `port`, `starboard` or `custom:CENTRE_DEG:HALF_WIDTH_DEG:RADIUS_M`.'
+        seed:
           type:
           - integer
           - 'null'
-          format: int32
-          description: |-
-            Revolution budget of the full confirm, 1 to 1000 (default 30); it stops earlier once the
-            thrust is periodic.
-          maximum: 1000
-          minimum: 1
-        confirm_step_deg:
-          type:
-          - number
-          - 'null'
-          format: double
-          description: |-
-            Rotor turn per time step of the full confirm [deg], at most 45 with 360/step a whole
-            multiple of the blade count (default 10).
-        confirm_sections:
-          type:
-          - integer
-          - 'null'
-          format: int32
-          description: Lifting-line elements per blade of the full confirm, 4 to 100 (default 16).
-          maximum: 100
-          minimum: 4
+          format: int64
+          description: 'Seed of every random choice (default 0): the same seed gives the same history.'
+          minimum: 0
+        solution_id:
+          type: string
+          description: A solution made before.
       additionalProperties: false
     JobState:
       type: string
@@ -1298,22 +1428,15 @@ components:
       - created_at_ms
       - updated_at_ms
       properties:
-        id:
-          type: string
-        state:
-          $ref: '#/components/schemas/JobState'
-        solution_id:
-          type: string
-        grid:
-          type: string
-        sector:
-          type: string
-        method:
-          type: string
-        seed:
+        attempts:
           type: integer
           format: int64
-          minimum: 0
+          description: Starts by a worker; above 1 after a resume.
+        best:
+          oneOf:
+          - $ref: '#/components/schemas/JobBest'
+            description: Best so far.
+          - type: 'null'
         confirm:
           type: boolean
         confirm_model:
@@ -1321,28 +1444,46 @@ components:
           - $ref: '#/components/schemas/ConfirmModel'
             description: '`full` or `direct` when `confirm`.'
           - type: 'null'
-        progress:
-          $ref: '#/components/schemas/JobProgress'
-        best:
-          oneOf:
-          - $ref: '#/components/schemas/JobBest'
-            description: Best so far.
-          - type: 'null'
+        created_at_ms:
+          type: integer
+          format: int64
         error:
           type:
           - string
           - 'null'
           description: Why the job failed.
-        attempts:
+        grid:
+          type: string
+        id:
+          type: string
+        method:
+          type: string
+        progress:
+          $ref: '#/components/schemas/JobProgress'
+        sector:
+          type: string
+        seed:
           type: integer
           format: int64
-          description: Starts by a worker; above 1 after a resume.
-        created_at_ms:
-          type: integer
-          format: int64
+          minimum: 0
+        solution_id:
+          type: string
+        state:
+          $ref: '#/components/schemas/JobState'
         updated_at_ms:
           type: integer
           format: int64
+    MethodName:
+      type: string
+      description: The spellings of [`Method`] for the OpenAPI description (the enum itself is serde's).
+      enum:
+      - gp
+      - gp_scalar
+      - rbf
+      - random
+      - de
+      - exhaustive
+      - multistart
     Metrics:
       type: object
       description: The metrics of one phase vector (field names are a contract).
@@ -1350,15 +1491,6 @@ components:
       - phases_deg
       - sector_mean_oaspl_db
       properties:
-        phases_deg:
-          type: array
-          items:
-            type: number
-            format: double
-          description: Wrapped to [−180°/B, 180°/B).
-        sector_mean_oaspl_db:
-          type: number
-          format: double
         grid:
           oneOf:
           - $ref: '#/components/schemas/GridMetrics'
@@ -1372,6 +1504,15 @@ components:
             type: number
             format: double
           description: OASPL at every observer of the grid [dB], when asked for.
+        phases_deg:
+          type: array
+          items:
+            type: number
+            format: double
+          description: Wrapped to [−180°/B, 180°/B).
+        sector_mean_oaspl_db:
+          type: number
+          format: double
         spectra:
           type: array
           items:
@@ -1399,66 +1540,163 @@ components:
       - history
       - warnings
       properties:
-        case:
-          type: string
-        grid:
-          type: string
-        sector:
-          type: string
-        sector_observers:
-          type: integer
-          minimum: 0
-        method:
-          type: string
-        rotor_model:
-          $ref: '#/components/schemas/FastRotorModel'
-          description: The single-rotor solutions the fast model (the optimiser's objective) superposes.
-        seed:
-          type: integer
-          format: int64
-          minimum: 0
-        budget:
-          type: integer
-          minimum: 0
+        baseline_sector_mean_oaspl_db:
+          type: number
+          format: double
+          description: 'Unsynchronised: per observer the incoherent sum of the rotors'' mean squares.'
         best_phases_deg:
           type: array
           items:
             type: number
             format: double
           description: One per rotor, rotor 1 = 0, wrapped to [−180°/B, 180°/B).
-        sector_mean_oaspl_db:
-          type: number
-          format: double
-        baseline_sector_mean_oaspl_db:
-          type: number
-          format: double
-          description: 'Unsynchronised: per observer the incoherent sum of the rotors'' mean squares.'
-        reduction_db:
-          type: number
-          format: double
-          description: Baseline minus optimum [dB].
+        budget:
+          type: integer
+          minimum: 0
+        case:
+          type: string
+        confirmation:
+          oneOf:
+          - $ref: '#/components/schemas/Confirmation'
+          - type: 'null'
         evaluations:
           type: integer
           minimum: 0
-        termination:
+        grid:
           type: string
         history:
           type: array
           items:
             $ref: '#/components/schemas/HistoryEntry'
+        method:
+          type: string
+        reduction_db:
+          type: number
+          format: double
+          description: Baseline minus optimum [dB].
+        robustness:
+          oneOf:
+          - $ref: '#/components/schemas/Robustness'
+          - type: 'null'
+        rotor_model:
+          $ref: '#/components/schemas/FastRotorModel'
+          description: The single-rotor solutions the fast model (the optimiser's objective) superposes.
+        sector:
+          type: string
+        sector_mean_oaspl_db:
+          type: number
+          format: double
+        sector_observers:
+          type: integer
+          minimum: 0
+        seed:
+          type: integer
+          format: int64
+          minimum: 0
+        termination:
+          type: string
         warnings:
           type: array
           items:
             type: string
           description: Non-fatal findings of the optimiser and of a resumed run.
-        robustness:
+    OptimiseRequest:
+      type: object
+      description: An optimisation over a sector of a solution's grid; every field optional.
+      properties:
+        batch:
+          type:
+          - integer
+          - 'null'
+          format: int32
+          description: Points per surrogate or random iteration, 1 to 64 (default 1).
+          maximum: 64
+          minimum: 1
+        budget:
+          type:
+          - integer
+          - 'null'
+          format: int64
+          description: |-
+            Most evaluations (default: gp, gp_scalar, rbf 15·(N−1), random/de 1000·(N−1), exhaustive
+            the 2° grid, multistart 100 000); the service allows at most 500 for the surrogates (gp,
+            gp_scalar, rbf) and 1 000 000 otherwise.
+          minimum: 1
+        confirm:
           oneOf:
-          - $ref: '#/components/schemas/Robustness'
+          - $ref: '#/components/schemas/ConfirmRequest'
+            description: |-
+              Re-evaluate the best phases after the search: `true` (the full model with its defaults),
+              `false` (default) or the options `{model, revolutions, step_deg, sections}`.
           - type: 'null'
-        confirmation:
+        confirm_model:
           oneOf:
-          - $ref: '#/components/schemas/Confirmation'
+          - $ref: '#/components/schemas/ConfirmModel'
+            description: Deprecated alias of `confirm.model` (accepted for one release); implies `confirm`.
           - type: 'null'
+        confirm_revolutions:
+          type:
+          - integer
+          - 'null'
+          format: int32
+          description: Deprecated alias of `confirm.revolutions` (accepted for one release); implies `confirm`.
+          deprecated: true
+          maximum: 1000
+          minimum: 1
+        confirm_sections:
+          type:
+          - integer
+          - 'null'
+          format: int32
+          description: Deprecated alias of `confirm.sections` (accepted for one release); implies `confirm`.
+          deprecated: true
+          maximum: 100
+          minimum: 4
+        confirm_step_deg:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: Deprecated alias of `confirm.step_deg` (accepted for one release); implies `confirm`.
+          deprecated: true
+        grid:
+          type:
+          - string
+          - 'null'
+          description: 'The grid of the objective, `ground` or `hemisphere` (default: the solution''s first grid).'
+        method:
+          oneOf:
+          - $ref: '#/components/schemas/MethodName'
+            description: The optimiser (default `gp`, a process per observer).
+          - type: 'null'
+        phase_error_deg:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: 'Phase-controller error σ, 0 to 180 [deg]: adds the robustness block.'
+          maximum: 180
+          minimum: 0
+        samples:
+          type:
+          - integer
+          - 'null'
+          format: int32
+          description: Monte Carlo samples of the robustness block, 1 to 100 000 (default 2000).
+          maximum: 100000
+          minimum: 1
+        sector:
+          type:
+          - string
+          - 'null'
+          description: '`front` (default), `port`, `starboard` or `custom:CENTRE_DEG:HALF_WIDTH_DEG:RADIUS_M`.'
+        seed:
+          type:
+          - integer
+          - 'null'
+          format: int64
+          description: 'Seed of every random choice (default 0): the same seed gives the same history.'
+          minimum: 0
     Problem:
       type: object
       description: An RFC 9457 problem document.
@@ -1468,20 +1706,20 @@ components:
       - status
       - detail
       properties:
-        type:
+        detail:
           type: string
-          description: Stable identifier of the error class, e.g. `urn:rotorphase:problem:not-found`.
-        title:
-          type: string
-          description: Short summary of the class.
+          description: What went wrong with this request.
         status:
           type: integer
           format: int32
           description: The HTTP status code.
           minimum: 0
-        detail:
+        title:
           type: string
-          description: What went wrong with this request.
+          description: Short summary of the class.
+        type:
+          type: string
+          description: Stable identifier of the error class, e.g. `urn:rotorphase:problem:not-found`.
     Robustness:
       type: object
       description: Sector mean OASPL under controller error, seeded Monte Carlo (seed = the run's seed).
@@ -1493,19 +1731,6 @@ components:
       - baseline_mean_db
       - baseline_p90_db
       properties:
-        phase_error_deg:
-          type: number
-          format: double
-        samples:
-          type: integer
-          minimum: 0
-        optimum_mean_db:
-          type: number
-          format: double
-          description: Every rotor's phase off by an independent N(0, σ²) error from the optimum.
-        optimum_p90_db:
-          type: number
-          format: double
         baseline_mean_db:
           type: number
           format: double
@@ -1515,41 +1740,37 @@ components:
         baseline_p90_db:
           type: number
           format: double
+        optimum_mean_db:
+          type: number
+          format: double
+          description: Every rotor's phase off by an independent N(0, σ²) error from the optimum.
+        optimum_p90_db:
+          type: number
+          format: double
+        phase_error_deg:
+          type: number
+          format: double
+        samples:
+          type: integer
+          minimum: 0
     SolutionList:
       type: object
       required:
       - solutions
       properties:
-        solutions:
-          type: array
-          items:
-            $ref: '#/components/schemas/SolutionView'
         next_page_token:
           type:
           - string
           - 'null'
           description: Pass as `page_token` for the next page; absent on the last.
-    SolutionRequest:
-      type: object
-      description: A case by shipped name or inline TOML, with the grids and harmonics to build.
-      properties:
-        case:
-          type:
-          - string
-          - 'null'
-          description: A shipped case (`GET /v1/cases`); give this or `case_toml`.
-        case_toml:
-          type:
-          - string
-          - 'null'
-          description: An inline case file (TOML text); give this or `case`.
-        grids:
-          type:
-          - array
-          - 'null'
+        solutions:
+          type: array
           items:
-            $ref: '#/components/schemas/GridSpec'
-          description: 'Grids to build the rotor fields on, at most one per kind (default: the 5 m ground plane).'
+            $ref: '#/components/schemas/SolutionView'
+    SolutionOptions:
+      type: object
+      description: 'How a solution is built from its case: grids, kept harmonics, single-rotor model.'
+      properties:
         bpf_harmonics:
           type:
           - integer
@@ -1558,6 +1779,58 @@ components:
           description: BPF harmonics kept, 1 to 40 (default 20).
           maximum: 40
           minimum: 1
+        grids:
+          type:
+          - array
+          - 'null'
+          items:
+            $ref: '#/components/schemas/GridSpec'
+          description: 'Grids to build the rotor fields on, at most one per kind (default: the 5 m ground plane).'
+        rotor_model:
+          oneOf:
+          - $ref: '#/components/schemas/FastRotorModel'
+            description: |-
+              Single-rotor solutions the fast model superposes: `bemt` (default; blade elements, seconds
+              for a build) or `vortex` (every rotor simulated alone with its free wake at the default
+              vortex options, the thesis' isolated-rotor UPM solutions; a minute or more per build).
+          - type: 'null'
+    SolutionRequest:
+      type: object
+      description: |-
+        A case by shipped name or inline TOML (exactly one of `case` and `case_toml`), with the grids,
+        harmonics and single-rotor model to build.
+      properties:
+        bpf_harmonics:
+          type:
+          - integer
+          - 'null'
+          format: int32
+          description: BPF harmonics kept, 1 to 40 (default 20).
+          maximum: 40
+          minimum: 1
+        case:
+          type: string
+          description: A shipped case (`GET /v1/cases`).
+          enum:
+          - nasa_single
+          - nasa_counter_0
+          - nasa_counter_90
+          - nasa_co_0
+          - nasa_co_45
+          - nasa_co_90
+          - quad_forward
+          - hexa_forward
+          - octa_forward
+        case_toml:
+          type: string
+          description: An inline case file (TOML text).
+        grids:
+          type:
+          - array
+          - 'null'
+          items:
+            $ref: '#/components/schemas/GridSpec'
+          description: 'Grids to build the rotor fields on, at most one per kind (default: the 5 m ground plane).'
         rotor_model:
           oneOf:
           - $ref: '#/components/schemas/FastRotorModel'
@@ -1583,11 +1856,19 @@ components:
       - created_at_ms
       - updated_at_ms
       properties:
+        case:
+          type: string
+        created_at_ms:
+          type: integer
+          format: int64
+        error:
+          type:
+          - string
+          - 'null'
+          description: Why the build failed.
         id:
           type: string
           description: Content hash of the validated case, grids, harmonics and model version.
-        case:
-          type: string
         status:
           $ref: '#/components/schemas/SolutionStatus'
         summary:
@@ -1595,14 +1876,6 @@ components:
           - object
           - 'null'
           description: 'Trim state, per-rotor loads, grids: once ready.'
-        error:
-          type:
-          - string
-          - 'null'
-          description: Why the build failed.
-        created_at_ms:
-          type: integer
-          format: int64
         updated_at_ms:
           type: integer
           format: int64
@@ -1615,15 +1888,15 @@ components:
       - frequency_hz
       - spl_db
       properties:
-        observer:
-          type: integer
-          minimum: 0
-        position_m:
+        frequency_hz:
           type: array
           items:
             type: number
             format: double
-        frequency_hz:
+        observer:
+          type: integer
+          minimum: 0
+        position_m:
           type: array
           items:
             type: number
@@ -1644,16 +1917,16 @@ components:
       properties:
         job_id:
           type: string
-        trials:
-          type: array
-          items:
-            $ref: '#/components/schemas/TrialView'
         next_after:
           type: integer
           format: int64
           description: Pass as `after` for the next trials.
         state:
           $ref: '#/components/schemas/JobState'
+        trials:
+          type: array
+          items:
+            $ref: '#/components/schemas/TrialView'
     TrialView:
       type: object
       required:
@@ -1661,6 +1934,10 @@ components:
       - iteration
       - phases_deg
       properties:
+        error:
+          type:
+          - string
+          - 'null'
         evaluation:
           type: integer
           format: int64
@@ -1679,10 +1956,6 @@ components:
           - 'null'
           format: double
           description: Sector mean OASPL; null when the evaluation failed.
-        error:
-          type:
-          - string
-          - 'null'
   securitySchemes:
     bearer:
       type: http

@@ -122,6 +122,7 @@ impl Layout {
 pub struct SolutionOptions {
     /// Grids to build the rotor fields on, at most one per kind (default: the 5 m ground plane).
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(min_items = 1, max_items = 2)]
     pub grids: Option<Vec<GridSpec>>,
     /// BPF harmonics kept, 1 to 40 (default 20).
     #[serde(default, deserialize_with = "integer", skip_serializing_if = "Option::is_none")]

@@ -10,6 +10,9 @@ fn run(args: &[&str]) -> (i32, String, String) {
     (out.status.code().unwrap(), String::from_utf8(out.stdout).unwrap(), String::from_utf8(out.stderr).unwrap())
 }
 
+/// `evaluate --json` is the service's evaluation document: the solution id, the grid and sector
+/// with their observer counts, the baseline, and per phase vector the sector mean and the grid
+/// metrics asked for.
 #[test]
 fn evaluate_keeps_the_contract_fields() {
     let (code, stdout, stderr) = run(&[
@@ -23,26 +26,34 @@ fn evaluate_keeps_the_contract_fields() {
         "hemisphere",
         "--bpf-harmonics",
         "5",
+        "--grid-metrics",
         "--json",
     ]);
     assert_eq!(code, 0, "{stderr}");
     let v: Value = serde_json::from_str(&stdout).unwrap();
     for key in [
-        "phases_deg",
+        "solution_id",
+        "case",
         "grid",
         "sector",
-        "sector_mean_oaspl_db",
+        "observers",
+        "sector_observers",
         "baseline_sector_mean_oaspl_db",
-        "max_oaspl_db",
-        "min_oaspl_db",
-        "mean_oaspl_db",
-        "sound_power_w",
+        "baseline_sound_power_w",
+        "truncation_loss",
     ] {
         assert!(v.get(key).is_some(), "missing {key}");
     }
+    let r = &v["results"][0];
+    for key in ["phases_deg", "sector_mean_oaspl_db"] {
+        assert!(r.get(key).is_some(), "missing results[0].{key}");
+    }
+    for key in ["max_oaspl_db", "min_oaspl_db", "mean_oaspl_db", "mean_oaspl_a_db", "sound_power_w"] {
+        assert!(r["grid"].get(key).is_some(), "missing results[0].grid.{key}");
+    }
     // Wrapped to [−90°, 90°) for two blades: 90° reads −90°.
-    assert_eq!(v["phases_deg"], serde_json::json!([0.0, -90.0, -45.0, -45.0]));
-    assert!(v["max_oaspl_db"].as_f64().unwrap() >= v["mean_oaspl_db"].as_f64().unwrap());
+    assert_eq!(r["phases_deg"], serde_json::json!([0.0, -90.0, -45.0, -45.0]));
+    assert!(r["grid"]["max_oaspl_db"].as_f64().unwrap() >= r["grid"]["mean_oaspl_db"].as_f64().unwrap());
 }
 
 #[test]
@@ -81,6 +92,12 @@ fn evaluate_rejects_bad_phases_and_sectors() {
         (vec!["evaluate", "quad_forward", "--phases", "0,0,0,0", "--sector", "aft"], "--sector"),
         (vec!["evaluate", "quad_forward", "--phases", "0,0,0,0", "--grid", "moon"], "--grid"),
         (vec!["evaluate", "no_such_case", "--phases", "0"], "no_such_case"),
+        (vec!["evaluate", "quad_forward", "--phases", "0,0,0,0", "--bpf-harmonics", "41"], "--bpf-harmonics"),
+        (vec!["optimise", "quad_forward", "--phase-error-deg", "180.5"], "--phase-error-deg"),
+        (vec!["optimise", "quad_forward", "--phase-error-deg", "-1"], "--phase-error-deg"),
+        (vec!["optimise", "quad_forward", "--batch", "65"], "--batch"),
+        (vec!["optimise", "quad_forward", "--method", "simplex"], "--method"),
+        (vec!["optimise", "quad_forward", "--confirm", "--confirm-step-deg", "25"], "--confirm"),
     ] {
         let (code, stdout, stderr) = run(&args);
         assert_eq!(code, 2, "{args:?}: {stderr}");
@@ -177,4 +194,46 @@ fn optimise_rejects_bad_requests() {
         assert!(stdout.is_empty());
         assert!(stderr.contains(needle), "{args:?}: {stderr}");
     }
+}
+
+/// A full simulation that diverges (a 45° step with a vortex core of 0.001 chords diverges within
+/// the first steps) is a failed computation with its reason, exit 1, never rejected input (exit 2):
+/// for `simulate`, and for the confirm of `optimise`, which still prints the search's report.
+#[test]
+fn a_diverging_simulation_fails_with_its_reason() {
+    let dir = std::env::temp_dir().join(format!("rotorphase-diverge-{}", std::process::id()));
+    let (code, _, stderr) = run(&[
+        "simulate",
+        "quad_forward",
+        "--step-deg",
+        "45",
+        "--core-over-c75",
+        "0.001",
+        "--revolutions",
+        "2",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 1, "{stderr}");
+    assert!(stderr.contains("diverged"), "{stderr}");
+    let (code, stdout, stderr) = run(&[
+        "optimise",
+        "quad_forward",
+        "--grid",
+        "ground:50",
+        "--budget",
+        "5",
+        "--confirm",
+        "--confirm-step-deg",
+        "45",
+        "--confirm-core-over-c75",
+        "0.001",
+        "--json",
+    ]);
+    assert_eq!(code, 1, "{stderr}");
+    assert!(stderr.contains("diverged") && stderr.contains("kept"), "{stderr}");
+    let report: Value = serde_json::from_str(&stdout).unwrap();
+    assert_eq!(report["evaluations"], 5, "the search's report is printed");
+    assert!(report.get("confirmation").is_none(), "{report}");
+    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -133,7 +133,7 @@ fn replayed_trials_resume_a_run_exactly() {
 /// Coarse options of the full confirm for tests: 6 sections, 30° steps (12 per revolution, a
 /// multiple of the 2 blades), 3 revolutions.
 fn quick_confirm(model: ConfirmModel) -> ConfirmSettings {
-    ConfirmSettings { model, revolutions: 3, step_deg: 30.0, sections: 6 }
+    ConfirmSettings { model, revolutions: 3, step_deg: 30.0, sections: 6, ..ConfirmSettings::default() }
 }
 
 /// A 20-evaluation random search, then `confirm`.
@@ -293,6 +293,7 @@ fn bad_confirm_options_are_bad_input() {
             revolutions: bad.revolutions.or(Some(quick.revolutions as u32)),
             step_deg: bad.step_deg.or(Some(quick.step_deg)),
             sections: bad.sections.or(Some(quick.sections as u32)),
+            core_over_c75: None,
         };
         let request = OptimiseRequest {
             budget: Some(5),

@@ -270,6 +270,27 @@ async fn conditional_polls_until_done(server: &Server, job: &str) {
     assert!(not_modified <= polls);
 }
 
+/// A job whose full confirm diverges (45° steps, a vortex core of 0.001 chords) is accepted (the
+/// options are within their ranges), then fails with the simulation's reason, its search's report
+/// kept as the result: a failed computation, never bad input.
+#[tokio::test]
+async fn a_diverging_confirm_fails_the_job_with_its_reason() {
+    let dir = workdir("diverge");
+    let server = Server::start(&dir, &[], None);
+    let solution = server.quad_solution().await;
+    let job = server
+        .submit(json!({"solution_id": solution, "budget": 5, "confirm": {"step_deg": 45.0, "core_over_c75": 0.001}}))
+        .await;
+    let view = server.until(&format!("/v1/jobs/{job}"), |v| v["state"] == "failed" || v["state"] == "succeeded").await;
+    assert_eq!(view["state"], "failed", "{view}");
+    assert!(view["error"].as_str().unwrap().contains("diverged"), "{view}");
+    let (status, result) = server.get(&format!("/v1/jobs/{job}/result")).await;
+    assert_eq!(status, StatusCode::OK, "{result}");
+    assert_eq!(result["evaluations"], 5);
+    assert!(result.get("confirmation").is_none(), "{result}");
+    server.kill();
+}
+
 /// SIGKILL while a job runs, restart on the same database: the job finishes, no trial is lost or
 /// changed, earlier results are intact; a SIGTERM later checkpoints it (exit 0) and it finishes
 /// after the next start. Random search replays exactly, so the result equals an uninterrupted

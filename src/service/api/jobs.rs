@@ -12,7 +12,8 @@ pub struct JobListParams {
     #[param(minimum = 1, maximum = 100)]
     #[serde(default, deserialize_with = "integer")]
     pub page_size: Option<u32>,
-    /// The `next_page_token` of the previous page.
+    /// The `next_page_token` of the previous page; empty or absent: the first page.
+    #[param(pattern = "^(p[0-9a-f]{1,16})?$")]
     pub page_token: Option<String>,
 }
 

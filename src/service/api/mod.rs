@@ -90,18 +90,19 @@ pub fn router(timeout: Duration) -> OpenApiRouter<AppState> {
 
 /// The OpenAPI document as JSON.
 pub fn openapi_json() -> String {
-    described().to_pretty_json().expect("the description serialises")
+    serde_json::to_string_pretty(&described()).expect("the description serialises")
 }
 
 /// The OpenAPI document as YAML, as committed in `api/openapi.yaml`.
 pub fn openapi_yaml() -> String {
-    described().to_yaml().expect("the description serialises")
+    yaml_serde::to_string(&described()).expect("the description serialises")
 }
 
 /// The routes' description with the request documents that flatten others written out as the
 /// server reads them: one object of all their fields, no others (serde's `flatten` cannot deny
-/// unknown fields, so the handlers refuse them), and exactly one source of the solution.
-fn described() -> utoipa::openapi::OpenApi {
+/// unknown fields, so the handlers refuse them), and exactly one source of the solution. It stays
+/// JSON: utoipa's schema types cannot hold an object with a `oneOf` beside its properties.
+fn described() -> serde_json::Value {
     let openapi = router(Duration::from_secs(1)).into_openapi();
     let mut doc = serde_json::to_value(&openapi).expect("the description serialises");
     let shipped: Vec<&str> = shipped::CASES.iter().map(|(n, _)| *n).collect();
@@ -112,7 +113,7 @@ fn described() -> utoipa::openapi::OpenApi {
         let flat = flattened(schemas, name, sources, &shipped);
         schemas.insert(name.to_string(), flat);
     }
-    serde_json::from_value(doc).expect("the rewritten description is an OpenAPI document")
+    doc
 }
 
 /// The schema `name` (an `allOf` of referenced and inline objects) as one closed object whose
@@ -156,7 +157,8 @@ pub struct PageParams {
     #[param(minimum = 1, maximum = 100)]
     #[serde(default, deserialize_with = "integer")]
     pub page_size: Option<u32>,
-    /// The `next_page_token` of the previous page.
+    /// The `next_page_token` of the previous page; empty or absent: the first page.
+    #[param(pattern = "^(p[0-9a-f]{1,16})?$")]
     pub page_token: Option<String>,
 }
 

@@ -85,10 +85,10 @@ pub struct SolutionList {
     security(("bearer" = [])),
     responses(
         (status = 200, description = "The solution exists", body = SolutionView,
-            links(("GetSolution" = (operation_id = "get_solution", parameters(("id" = "$response.body#/id")))), ("DeleteSolution" = (operation_id = "delete_solution", parameters(("id" = "$response.body#/id")))), ("EvaluatePhases" = (operation_id = "evaluate", parameters(("id" = "$response.body#/id")))))),
+            links(("GetSolution" = (operation_id = "get_solution", parameters(("id" = "$response.body#/id")))), ("DeleteSolution" = (operation_id = "delete_solution", parameters(("id" = "$response.body#/id")))), ("EvaluatePhases" = (operation_id = "evaluate", parameters(("id" = "$response.body#/id")))), ("SubmitJob" = (operation_id = "create_job", request_body = json!({"solution_id": "$response.body#/id"}))))),
         (status = 202, description = "Being built", body = SolutionView,
             headers(("Location" = String, description = "The solution"), ("Retry-After" = u64, description = "Seconds")),
-            links(("GetSolution" = (operation_id = "get_solution", parameters(("id" = "$response.body#/id")))), ("DeleteSolution" = (operation_id = "delete_solution", parameters(("id" = "$response.body#/id")))), ("EvaluatePhases" = (operation_id = "evaluate", parameters(("id" = "$response.body#/id")))))),
+            links(("GetSolution" = (operation_id = "get_solution", parameters(("id" = "$response.body#/id")))), ("DeleteSolution" = (operation_id = "delete_solution", parameters(("id" = "$response.body#/id")))), ("EvaluatePhases" = (operation_id = "evaluate", parameters(("id" = "$response.body#/id")))), ("SubmitJob" = (operation_id = "create_job", request_body = json!({"solution_id": "$response.body#/id"}))))),
         (status = 400, description = "Malformed JSON", body = Problem, content_type = "application/problem+json"),
         (status = 401, description = "Missing or wrong bearer token", body = Problem, content_type = "application/problem+json"),
         (status = 413, description = "Body too large", body = Problem, content_type = "application/problem+json"),
