@@ -1,14 +1,24 @@
 //! Interpolation kernels shared by the solvers: periodic cubic splines for tabulated loads and
 //! four-point Lagrange weights for resampling signals on non-uniform abscissae.
 
+/// Why knots were refused or values could not be fitted on them.
 #[derive(Debug, thiserror::Error, PartialEq)]
 pub enum InterpError {
+    /// Fewer than 3 knots, the count given [-].
     #[error("a periodic spline needs at least 3 knots, got {0}")]
     TooFewKnots(usize),
+    /// The knots do not increase strictly or span a period or more, or a knot or the period is not
+    /// finite.
     #[error("knots must increase strictly and span less than one period")]
     KnotsNotIncreasing,
+    /// Not one value per knot.
     #[error("{values} values for {knots} knots")]
-    LengthMismatch { knots: usize, values: usize },
+    LengthMismatch {
+        /// Knots of the spline [-].
+        knots: usize,
+        /// Values given [-].
+        values: usize,
+    },
 }
 
 /// Knots of a periodic cubic spline with the factorised system for its second derivatives, shared
