@@ -8,31 +8,47 @@ use serde::Serialize;
 /// service's job result).
 #[derive(Debug, Clone, Serialize, utoipa::ToSchema)]
 pub struct OptimiseReport {
+    /// The case's name.
     pub case: String,
+    /// The objective's grid, `ground` or `hemisphere`.
     pub grid: String,
+    /// The sector as the request named it.
     pub sector: String,
+    /// Observers of the grid in the sector, over which the objective averages [-].
     pub sector_observers: usize,
+    /// The optimiser, as the request spells it (`gp`, `gp_scalar`, …).
     #[schema(value_type = String)]
     pub method: Method,
     /// The single-rotor solutions the fast model (the optimiser's objective) superposes.
     pub rotor_model: FastRotorModel,
+    /// Seed of every random choice: the optimiser's proposals and the robustness samples [-].
     pub seed: u64,
+    /// Most objective evaluations, resolved (the method's default when the request named none) [-].
     pub budget: usize,
     /// One per rotor, rotor 1 = 0, wrapped to [−180°/B, 180°/B).
     pub best_phases_deg: Vec<f64>,
+    /// Mean OASPL over the sector's observers at the best phases, the optimiser's value [dB].
     pub sector_mean_oaspl_db: f64,
     /// Unsynchronised: per observer the incoherent sum of the rotors' mean squares.
     pub baseline_sector_mean_oaspl_db: f64,
     /// Baseline minus optimum [dB].
     pub reduction_db: f64,
+    /// Objective evaluations in the history, failed and replayed ones included [-].
     pub evaluations: usize,
+    /// Why the search stopped: `budget` (spent), `cancelled` or `exhausted` (the optimiser had
+    /// nothing left to propose, as when an exhaustive grid is complete).
     #[schema(value_type = String)]
     pub termination: Termination,
+    /// Every objective evaluation, in order.
     pub history: Vec<HistoryEntry>,
     /// Non-fatal findings of the optimiser and of a resumed run.
     pub warnings: Vec<String>,
+    /// The sector mean under phase-controller error; present when the request gave
+    /// `phase_error_deg`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub robustness: Option<Robustness>,
+    /// The best phases re-evaluated by the confirm model; absent without a confirm step, after a
+    /// cancelled search and in the report a failed full confirm kept.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub confirmation: Option<Confirmation>,
 }
@@ -44,9 +60,12 @@ impl OptimiseReport {
     }
 }
 
+/// One objective evaluation of the search.
 #[derive(Debug, Clone, Serialize, utoipa::ToSchema)]
 pub struct HistoryEntry {
+    /// 1-based position in the history [-].
     pub evaluation: usize,
+    /// The phases evaluated, one per rotor, rotor 1 = 0, wrapped to [−180°/B, 180°/B) [deg].
     pub phases_deg: Vec<f64>,
     /// null when the evaluation failed.
     pub value_db: Option<f64>,
@@ -55,23 +74,29 @@ pub struct HistoryEntry {
 /// Sector mean OASPL under controller error, seeded Monte Carlo (seed = the run's seed).
 #[derive(Debug, Clone, Serialize, utoipa::ToSchema)]
 pub struct Robustness {
+    /// Standard deviation σ of each rotor's phase-controller error, as requested [deg].
     pub phase_error_deg: f64,
+    /// Monte Carlo samples of each of the two spreads [-].
     pub samples: usize,
     /// Every rotor's phase off by an independent N(0, σ²) error from the optimum.
     pub optimum_mean_db: f64,
+    /// 90th percentile of the sector mean over the same perturbed samples [dB].
     pub optimum_p90_db: f64,
     /// Every rotor's phase independent and uniform: the unsynchronised controller. Its mean of dB
     /// values lies below `baseline_sector_mean_oaspl_db`, the dB of the mean squares (Jensen).
     pub baseline_mean_db: f64,
+    /// 90th percentile of the sector mean over the same uniform samples [dB].
     pub baseline_p90_db: f64,
 }
 
 /// The best phases re-evaluated by another model, beside the fast value.
 #[derive(Debug, Clone, Serialize, utoipa::ToSchema)]
 pub struct Confirmation {
+    /// The confirming model, `full` or `direct`.
     pub model: ConfirmModel,
     /// What the model is, in words.
     pub model_description: String,
+    /// Observers in the sector, over which both means are taken [-].
     pub sector_observers: usize,
     /// Phase superposition of the cached fields (f32 harmonics), the optimiser's objective [dB].
     pub fast_sector_mean_oaspl_db: f64,
@@ -105,9 +130,11 @@ pub struct FullConfirmation {
     /// Per observer of the grid (the optimisation's grid, in its order): full minus fast OASPL at
     /// the best phases [dB].
     pub difference_map_db: Vec<f64>,
-    /// Least, greatest and mean of the difference map over the sector's observers [dB].
+    /// Least of the difference map over the sector's observers [dB].
     pub sector_difference_min_db: f64,
+    /// Greatest of the difference map over the sector's observers [dB].
     pub sector_difference_max_db: f64,
+    /// Mean of the difference map over the sector's observers [dB].
     pub sector_difference_mean_db: f64,
     /// Sector mean OASPL of every rotor simulated alone (its own free wake, the trim state's
     /// collective and interference inflow) and superposed at the best phases, null when a cancel
