@@ -20,6 +20,7 @@ pub struct EvaluationDetail {
 pub struct Metrics {
     /// Wrapped to [−180°/B, 180°/B).
     pub phases_deg: Vec<f64>,
+    /// Mean OASPL over the sector's observers at these phases, the optimiser's objective [dB].
     pub sector_mean_oaspl_db: f64,
     /// Grid-wide figures, when asked for.
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -27,15 +28,21 @@ pub struct Metrics {
     /// OASPL at every observer of the grid [dB], when asked for.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub oaspl_map_db: Option<Vec<f64>>,
+    /// The spectrum at each observer asked for, in request order; omitted when none was.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub spectra: Vec<Spectrum>,
 }
 
+/// Figures of one phase vector over every observer of the grid.
 #[derive(Debug, Clone, Serialize, utoipa::ToSchema)]
 pub struct GridMetrics {
+    /// Greatest OASPL [dB].
     pub max_oaspl_db: f64,
+    /// Least OASPL [dB].
     pub min_oaspl_db: f64,
+    /// Mean of the observers' OASPL in dB (not of their mean squares) [dB].
     pub mean_oaspl_db: f64,
+    /// Mean of the observers' A-weighted OASPL [dB(A)].
     pub mean_oaspl_a_db: f64,
     /// Closed grids only (the hemisphere) [W].
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -45,8 +52,11 @@ pub struct GridMetrics {
 /// The kept harmonics at one observer.
 #[derive(Debug, Clone, Serialize, utoipa::ToSchema)]
 pub struct Spectrum {
+    /// Index of the observer in the grid, as requested [-].
     pub observer: usize,
+    /// The observer's position relative to the vehicle centre, local horizontal frame, x, y, z [m].
     pub position_m: [f64; 3],
+    /// Frequency of each kept order, the shaft orders B, 2B, …, M·B times the shaft frequency [Hz].
     pub frequency_hz: Vec<f64>,
     /// 20·log10(|2P_n|/√2 / 20 µPa) per kept order [dB].
     pub spl_db: Vec<f64>,
