@@ -125,10 +125,15 @@ pub fn parse_sector(spec: &str) -> Result<Sector, InputError> {
 /// A configuration's rotor fields on one grid and their evaluator.
 #[derive(Debug, Clone)]
 pub struct SolvedGrid {
+    /// The grid's kind and resolution.
     pub spec: GridSpec,
+    /// The observers `spec` builds.
     pub grid: ObserverGrid,
+    /// Kept harmonics and source sampling of the fields; a full confirm's loads use the same.
     pub options: FieldOptions,
+    /// Every rotor's field on `grid`, in rotor order.
     pub fields: Vec<Arc<RotorField>>,
+    /// The phase superposition of `fields` over the whole grid (restricted for a sector's mean).
     pub evaluator: PhaseEvaluator,
 }
 
