@@ -46,6 +46,7 @@ impl ConfirmModel {
 /// keep their defaults). Defaults: the full model with `VortexOptions::default()`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct ConfirmSettings {
+    /// Which model re-evaluates the best phases; `direct` uses none of the simulation settings.
     pub model: ConfirmModel,
     /// Revolution budget of the simulation; it stops earlier once the thrust is periodic [-].
     pub revolutions: usize,

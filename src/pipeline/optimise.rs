@@ -13,10 +13,12 @@ use std::sync::atomic::{AtomicBool, Ordering};
 /// How to optimise: method, budget, seed and the optional robustness and confirm steps.
 #[derive(Debug, Clone, PartialEq)]
 pub struct OptimiseSettings {
+    /// The optimiser.
     pub method: Method,
     /// Most objective evaluations; `None`: gp/rbf 15·(N−1), random/de 1000·(N−1), exhaustive the
     /// grid, multistart 100 000.
     pub budget: Option<usize>,
+    /// Seed of every random choice: the optimiser's proposals and the robustness samples [-].
     pub seed: u64,
     /// Points proposed per surrogate or random iteration (≥ 1).
     pub batch: usize,
@@ -74,8 +76,12 @@ pub struct Hooks<'a> {
 pub struct Subject<'a> {
     /// The name in the report.
     pub name: &'a str,
+    /// The validated case.
     pub case: &'a Case,
+    /// Its trim state (collectives, attitude; rigs: fixed pitch), at which the full confirm flies.
     pub trim: &'a TrimResult,
+    /// The fast configuration whose fields the search superposes; the full confirm replaces its
+    /// loads by the simulated ones.
     pub config: &'a Configuration,
     /// `Some(options)` when `config`'s loads are the isolated free-wake rotors simulated with
     /// these options (`FastRotorModel::Vortex`); a full confirm with the same options then does
@@ -84,6 +90,7 @@ pub struct Subject<'a> {
 }
 
 impl Subject<'_> {
+    /// The single-rotor solutions of `config`: `vortex` when `fast_vortex` is set, else `bemt`.
     pub fn rotor_model(&self) -> FastRotorModel {
         if self.fast_vortex.is_some() { FastRotorModel::Vortex } else { FastRotorModel::Bemt }
     }
