@@ -45,11 +45,14 @@ pub const MAX_PHASE_ERROR_DEG: f64 = 180.0;
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error("{field}: {reason}")]
 pub struct InputError {
+    /// The field refused, as the JSON request spells it.
     pub field: String,
+    /// Why, in words.
     pub reason: String,
 }
 
 impl InputError {
+    /// The refusal of `field` for `reason`.
     pub fn new(field: impl Into<String>, reason: impl Into<String>) -> Self {
         InputError { field: field.into(), reason: reason.into() }
     }
@@ -95,7 +98,9 @@ impl Limits {
 /// What a request is checked against: the rotor count and blades of the case.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Layout {
+    /// Rotors of the case [-].
     pub rotors: usize,
+    /// Blades of every rotor [-].
     pub blades: usize,
 }
 
@@ -137,12 +142,18 @@ pub struct SolutionOptions {
 /// A validated [`SolutionOptions`]: defaults resolved, grids checked.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ValidSolution {
+    /// Grids to build the rotor fields on: at least one, at most one per kind, each buildable; the
+    /// first is the default grid of optimise and evaluate requests.
     pub grids: Vec<GridSpec>,
+    /// BPF harmonics kept, 1 to 40 [-].
     pub bpf_harmonics: usize,
+    /// Single-rotor solutions the fast model superposes.
     pub rotor_model: FastRotorModel,
 }
 
 impl SolutionOptions {
+    /// Defaults and ranges: the 5 m ground plane when no grids are given (an empty list is
+    /// refused), no kind twice, every grid's resolution within its limits, 1 to 40 harmonics.
     pub fn validate(&self) -> Result<ValidSolution, InputError> {
         let grids = self.grids.clone().unwrap_or_else(|| vec![GridSpec::GROUND]);
         if grids.is_empty() {
@@ -337,12 +348,20 @@ pub struct OptimiseRequest {
 #[serde(rename_all = "snake_case")]
 #[allow(dead_code)]
 pub enum MethodName {
+    /// Surrogate search with a Gaussian process per observer of the sector (the composite GP).
     Gp,
+    /// Surrogate search with one Gaussian process on the (warped) sector mean alone.
     GpScalar,
+    /// Surrogate search with a cubic radial basis function.
     Rbf,
+    /// Uniform random search.
     Random,
+    /// Differential evolution (DE/rand/1/bin).
     De,
+    /// Every point of a grid with 90 points per period of each relative phase (2° for a two-bladed
+    /// rotor).
     Exhaustive,
+    /// Compass search restarted from uniform random points.
     Multistart,
 }
 
@@ -354,6 +373,7 @@ pub struct ValidOptimise {
     pub grid: GridSpec,
     /// The sector as named in the request (the report repeats it).
     pub sector_name: String,
+    /// The sector `sector_name` names.
     pub sector: Sector,
     /// Method, budget (resolved), seed, batch, robustness and confirm.
     pub settings: OptimiseSettings,
@@ -471,11 +491,15 @@ pub struct EvaluateRequest {
 /// A validated [`EvaluateRequest`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct ValidEvaluate {
+    /// The grid to evaluate on, one of the solution's.
     pub grid: GridSpec,
+    /// The sector as named in the request (the report repeats it).
     pub sector_name: String,
+    /// The sector `sector_name` names.
     pub sector: Sector,
     /// The phase vectors [rad], one value per rotor.
     pub phases_rad: Vec<Vec<f64>>,
+    /// What to compute beyond the sector mean.
     pub detail: EvaluationDetail,
 }
 
