@@ -148,6 +148,8 @@ fn flattened(
     })
 }
 
+/// The query of a paged list (`GET /v1/solutions`), oldest first: `page_size` items after the
+/// position `page_token` names; no other parameter is accepted.
 #[derive(Debug, Deserialize, IntoParams)]
 #[into_params(parameter_in = Query)]
 #[serde(deny_unknown_fields)]
