@@ -465,6 +465,7 @@ impl OptimiseRequest {
 
 /// Phase vectors to evaluate on one grid of a solution, and what to report.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
+#[serde(deny_unknown_fields)]
 pub struct EvaluateRequest {
     /// `ground` or `hemisphere` (default: the solution's first grid).
     #[serde(default, skip_serializing_if = "Option::is_none")]

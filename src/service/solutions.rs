@@ -168,6 +168,11 @@ impl Solution {
             "bpf_harmonics": self.options.bpf_harmonics,
             "samples_per_revolution": self.options.samples_per_revolution,
             "rotor_model": self.rotor_model,
+            // a phase vector to start evaluations from: the rig's own phases, zeros for a vehicle
+            "case_phases_deg": match &self.case.kind {
+                crate::case::vehicle::CaseKind::Rig { phases_rad, .. } => phases_rad.iter().map(|p| p.to_degrees()).collect(),
+                crate::case::vehicle::CaseKind::Vehicle { .. } => vec![0.0; self.config.rotors()],
+            },
             "model": MODEL_VERSION,
         })
     }

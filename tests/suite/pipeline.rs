@@ -7,12 +7,12 @@ use rotorphase::case::shipped;
 use rotorphase::case::vehicle::Case;
 use rotorphase::optim::{Method, Termination};
 use rotorphase::phasing::{Configuration, FieldCache, FieldOptions};
+use rotorphase::pipeline::request::{
+    ConfirmOptions, ConfirmRequest, Layout, Limits, OptimiseRequest, SolutionOptions, ValidOptimise,
+};
 use rotorphase::pipeline::{
     self, ConfirmModel, ConfirmProgress, ConfirmSettings, FastRotorModel, GridSpec, Hooks, OptimiseReport,
     OptimiseSettings, SolvedGrid, Subject, Trial,
-};
-use rotorphase::pipeline::request::{
-    ConfirmOptions, ConfirmRequest, Layout, Limits, OptimiseRequest, SolutionOptions, ValidOptimise,
 };
 use rotorphase::simulate;
 use rotorphase::trim::TrimResult;

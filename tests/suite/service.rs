@@ -197,7 +197,8 @@ async fn user_flow_matches_the_cli() {
     );
 
     for (method, budget) in [("gp", 30), ("gp_scalar", 30), ("rbf", 30), ("de", 90)] {
-        let mut body = json!({"solution_id": solution, "sector": "front", "method": method, "budget": budget, "seed": 3});
+        let mut body =
+            json!({"solution_id": solution, "sector": "front", "method": method, "budget": budget, "seed": 3});
         if method == "gp" {
             body["confirm"] = json!({"model": "direct"});
         }

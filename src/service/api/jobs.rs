@@ -13,7 +13,7 @@ pub struct JobListParams {
     #[serde(default, deserialize_with = "integer")]
     pub page_size: Option<u32>,
     /// The `next_page_token` of the previous page; empty or absent: the first page.
-    #[param(pattern = "^(p[0-9a-f]{1,16})?$")]
+    #[param(pattern = "^(p[0-9a-f]{1,15})?$")]
     pub page_token: Option<String>,
 }
 
@@ -43,6 +43,17 @@ pub struct JobRequest {
     #[serde(flatten, skip_serializing)]
     #[schema(ignore)]
     pub unknown: Unknown,
+}
+
+/// One server-sent event of a job's stream, as a client's parser sees it.
+#[derive(ToSchema)]
+#[allow(dead_code)] // describes the wire format; the stream writes it through axum's `Event`
+pub struct JobEvent {
+    /// The event's name: `job`.
+    #[schema(pattern = "^job$")]
+    event: String,
+    /// The job's `JobView` document as JSON text.
+    data: String,
 }
 
 #[derive(Debug, Serialize, ToSchema)]
@@ -452,7 +463,7 @@ pub(super) async fn cancel_job(State(state): State<AppState>, Path(id): Path<Str
 #[utoipa::path(get, path = "/v1/jobs/{id}/events", tag = "jobs",
     params(("id" = String, Path, description = "Job id")),
     responses(
-        (status = 200, description = "An event stream of JobView documents", content_type = "text/event-stream", body = String),
+        (status = 200, description = "An event stream of JobView documents", content_type = "text/event-stream", body = JobEvent),
         (status = 400, description = "Malformed path", body = Problem, content_type = "application/problem+json"),
         (status = 404, description = "No such job", body = Problem, content_type = "application/problem+json"),
     ))]

@@ -116,8 +116,8 @@ fn described() -> serde_json::Value {
     doc
 }
 
-/// The schema `name` (an `allOf` of referenced and inline objects) as one closed object whose
-/// `sources` are exclusive (`oneOf` of their presence) and non-null; `case` lists `shipped`.
+/// The schema `name` (an `allOf` of referenced and inline objects) as one closed object with
+/// exactly one of `sources` given as a string (`oneOf`); `case` lists `shipped`.
 fn flattened(
     schemas: &serde_json::Map<String, serde_json::Value>,
     name: &str,
@@ -133,13 +133,12 @@ fn flattened(
         };
         properties.extend(part["properties"].as_object().expect("an object schema").clone());
     }
-    for source in sources {
-        properties[*source]["type"] = "string".into();
-    }
     if let Some(case) = properties.get_mut("case") {
         case["enum"] = shipped.into();
     }
-    let one_of: Vec<serde_json::Value> = sources.iter().map(|s| serde_json::json!({"required": [s]})).collect();
+    // a source given as null is absent, so each branch asks for a string
+    let one_of: Vec<serde_json::Value> =
+        sources.iter().map(|s| serde_json::json!({"required": [s], "properties": {*s: {"type": "string"}}})).collect();
     serde_json::json!({
         "type": "object",
         "description": schema["description"],
@@ -160,7 +159,7 @@ pub struct PageParams {
     #[serde(default, deserialize_with = "integer")]
     pub page_size: Option<u32>,
     /// The `next_page_token` of the previous page; empty or absent: the first page.
-    #[param(pattern = "^(p[0-9a-f]{1,16})?$")]
+    #[param(pattern = "^(p[0-9a-f]{1,15})?$")]
     pub page_token: Option<String>,
 }
 

@@ -133,7 +133,10 @@ pub(super) async fn list_solutions(
 #[utoipa::path(get, path = "/v1/solutions/{id}", tag = "solutions",
     params(("id" = String, Path, description = "Solution id")),
     responses(
-        (status = 200, body = SolutionView),
+        (status = 200, body = SolutionView,
+            links(("EvaluatePhases" = (operation_id = "evaluate", parameters(("id" = "$response.body#/id")),
+                    request_body = json!({"phases_deg": ["$response.body#/summary/case_phases_deg"], "grid_metrics": true}))),
+                ("SubmitJob" = (operation_id = "create_job", request_body = json!({"solution_id": "$response.body#/id"}))))),
         (status = 400, description = "Malformed path", body = Problem, content_type = "application/problem+json"),
         (status = 404, description = "No such solution", body = Problem, content_type = "application/problem+json"),
     ))]
