@@ -1,0 +1,2094 @@
+openapi: 3.1.0
+info:
+  title: rotorphase
+  description: 'Tonal noise of multirotors and the rotor phases that steer it: cached solutions, acoustic evaluations and optimisation jobs. Every error is an RFC 9457 problem document.'
+  license:
+    name: ''
+  version: 0.1.0
+paths:
+  /healthz:
+    get:
+      tags:
+      - operations
+      summary: 'Liveness: the process answers.'
+      operationId: healthz
+      responses:
+        '200':
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Health'
+  /metrics:
+    get:
+      tags:
+      - operations
+      summary: Prometheus metrics (text exposition format).
+      operationId: metrics_text
+      responses:
+        '200':
+          description: Metrics
+          content:
+            text/plain:
+              schema:
+                type: string
+  /readyz:
+    get:
+      tags:
+      - operations
+      summary: 'Readiness: the store answers and its migrations are applied.'
+      operationId: readyz
+      responses:
+        '200':
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Health'
+        '503':
+          description: Store unreachable or not migrated
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+  /v1/cases:
+    get:
+      tags:
+      - cases
+      summary: The shipped cases.
+      operationId: list_cases
+      responses:
+        '200':
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/CaseList'
+  /v1/cases/{name}:
+    get:
+      tags:
+      - cases
+      summary: One shipped case with its TOML text.
+      operationId: get_case
+      parameters:
+      - name: name
+        in: path
+        description: Shipped case name, e.g. quad_forward
+        required: true
+        schema:
+          type: string
+      responses:
+        '200':
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/CaseDetail'
+        '400':
+          description: Malformed path
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '404':
+          description: No such case
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+  /v1/jobs:
+    get:
+      tags:
+      - jobs
+      summary: The jobs, oldest first, optionally in one state.
+      operationId: list_jobs
+      parameters:
+      - name: state
+        in: query
+        description: Only jobs in this state.
+        required: false
+        schema:
+          $ref: '#/components/schemas/JobState'
+      - name: page_size
+        in: query
+        description: Items per page, 1 to 100 (default 20).
+        required: false
+        schema:
+          type: integer
+          format: int32
+          maximum: 100
+          minimum: 1
+      - name: page_token
+        in: query
+        description: 'The `next_page_token` of the previous page; empty or absent: the first page.'
+        required: false
+        schema:
+          type: string
+          pattern: ^(p[0-9a-f]{1,15})?$
+      responses:
+        '200':
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/JobList'
+        '400':
+          description: Bad state, page_size or page_token
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+    post:
+      tags:
+      - jobs
+      summary: |-
+        Submits an optimisation: 202 with its `Location`. With an `Idempotency-Key`, the same key and
+        body give the same job; the same key with another body is refused (422).
+      operationId: create_job
+      parameters:
+      - name: Idempotency-Key
+        in: header
+        description: 'Makes retries safe: same key and body, same job'
+        required: false
+        schema:
+          type:
+          - string
+          - 'null'
+      requestBody:
+        content:
+          application/json:
+            schema:
+              $ref: '#/components/schemas/JobRequest'
+        required: true
+      responses:
+        '202':
+          description: Queued (or the job of this idempotency key)
+          headers:
+            Location:
+              schema:
+                type: string
+              description: The job
+            Retry-After:
+              schema:
+                type: integer
+                format: int64
+                minimum: 0
+              description: Seconds
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/JobView'
+          links:
+            CancelJob:
+              operationId: cancel_job
+              parameters:
+                id: $response.body#/id
+            DeleteJob:
+              operationId: delete_job
+              parameters:
+                id: $response.body#/id
+            GetJob:
+              operationId: get_job
+              parameters:
+                id: $response.body#/id
+            JobEvents:
+              operationId: job_events
+              parameters:
+                id: $response.body#/id
+            JobResult:
+              operationId: job_result
+              parameters:
+                id: $response.body#/id
+            JobTrials:
+              operationId: job_trials
+              parameters:
+                id: $response.body#/id
+        '400':
+          description: Malformed JSON
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '401':
+          description: Missing or wrong bearer token
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '413':
+          description: Body too large
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '415':
+          description: Not JSON
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '422':
+          description: Invalid request, or an idempotency key reused with another body
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '429':
+          description: The queue is full
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+                format: int64
+                minimum: 0
+              description: Seconds
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+      security:
+      - bearer: []
+  /v1/jobs/{id}:
+    get:
+      tags:
+      - jobs
+      summary: State, progress (evaluations done and budget) and best so far; `ETag` for conditional polls.
+      operationId: get_job
+      parameters:
+      - name: id
+        in: path
+        description: Job id
+        required: true
+        schema:
+          type: string
+      - name: If-None-Match
+        in: header
+        description: 'An ETag of this job: 304 while unchanged'
+        required: false
+        schema:
+          type:
+          - string
+          - 'null'
+      responses:
+        '200':
+          headers:
+            ETag:
+              schema:
+                type: string
+              description: Changes with every change of the job
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/JobView'
+        '304':
+          description: Unchanged since the given ETag
+        '400':
+          description: Malformed path
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '404':
+          description: No such job
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+    delete:
+      tags:
+      - jobs
+      summary: Deletes a finished job with its trials and result.
+      operationId: delete_job
+      parameters:
+      - name: id
+        in: path
+        description: Job id
+        required: true
+        schema:
+          type: string
+      responses:
+        '204':
+          description: Deleted
+        '400':
+          description: Malformed path
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '401':
+          description: Missing or wrong bearer token
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '404':
+          description: No such job
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '409':
+          description: The job is not finished
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+      security:
+      - bearer: []
+  /v1/jobs/{id}/cancel:
+    post:
+      tags:
+      - jobs
+      summary: |-
+        Cancels a job: a queued job at once (200), a running one after its current batch (202,
+        `cancelling`, then `cancelled` with the best so far as its result).
+      operationId: cancel_job
+      parameters:
+      - name: id
+        in: path
+        description: Job id
+        required: true
+        schema:
+          type: string
+      responses:
+        '200':
+          description: Cancelled
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/JobView'
+        '202':
+          description: Cancelling
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/JobView'
+        '400':
+          description: Malformed path
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '401':
+          description: Missing or wrong bearer token
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '404':
+          description: No such job
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '409':
+          description: The job has finished
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+      security:
+      - bearer: []
+  /v1/jobs/{id}/events:
+    get:
+      tags:
+      - jobs
+      summary: |-
+        Server-sent events: `job` with the job's state document on every change; the stream ends when
+        the job is final or the server stops.
+      operationId: job_events
+      parameters:
+      - name: id
+        in: path
+        description: Job id
+        required: true
+        schema:
+          type: string
+      responses:
+        '200':
+          description: An event stream of JobView documents
+          content:
+            text/event-stream:
+              schema:
+                $ref: '#/components/schemas/JobEvent'
+        '400':
+          description: Malformed path
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '404':
+          description: No such job
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+  /v1/jobs/{id}/result:
+    get:
+      tags:
+      - jobs
+      summary: 'The result of a succeeded (or cancelled) job: best phases, fast and confirmed values, history.'
+      operationId: job_result
+      parameters:
+      - name: id
+        in: path
+        description: Job id
+        required: true
+        schema:
+          type: string
+      responses:
+        '200':
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/OptimiseReport'
+        '400':
+          description: Malformed path
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '404':
+          description: No such job
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '409':
+          description: Not finished, failed, or cancelled before any evaluation
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+  /v1/jobs/{id}/trials:
+    get:
+      tags:
+      - jobs
+      summary: Trials after evaluation `after`, in order (incremental polling for dashboards).
+      operationId: job_trials
+      parameters:
+      - name: id
+        in: path
+        description: Job id
+        required: true
+        schema:
+          type: string
+      - name: after
+        in: query
+        description: Only trials with a larger evaluation number (default 0).
+        required: false
+        schema:
+          type: integer
+          format: int64
+          minimum: 0
+      - name: limit
+        in: query
+        description: Most trials returned, 1 to 10 000 (default 1000).
+        required: false
+        schema:
+          type: integer
+          format: int32
+          maximum: 10000
+          minimum: 1
+      responses:
+        '200':
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/TrialPage'
+        '400':
+          description: Malformed path or query
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '404':
+          description: No such job
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+  /v1/solutions:
+    get:
+      tags:
+      - solutions
+      summary: The solutions, oldest first.
+      operationId: list_solutions
+      parameters:
+      - name: page_size
+        in: query
+        description: Items per page, 1 to 100 (default 20).
+        required: false
+        schema:
+          type: integer
+          format: int32
+          maximum: 100
+          minimum: 1
+      - name: page_token
+        in: query
+        description: 'The `next_page_token` of the previous page; empty or absent: the first page.'
+        required: false
+        schema:
+          type: string
+          pattern: ^(p[0-9a-f]{1,15})?$
+      responses:
+        '200':
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/SolutionList'
+        '400':
+          description: Bad page_size or page_token
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+    post:
+      tags:
+      - solutions
+      summary: |-
+        Trims the case and builds its isolated-rotor solutions and rotor fields: 200 with the cached
+        solution when it exists, else 202 and its `Location` (poll it until `ready`).
+      operationId: create_solution
+      requestBody:
+        content:
+          application/json:
+            schema:
+              $ref: '#/components/schemas/SolutionRequest'
+        required: true
+      responses:
+        '200':
+          description: The solution exists
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/SolutionView'
+          links:
+            DeleteSolution:
+              operationId: delete_solution
+              parameters:
+                id: $response.body#/id
+            EvaluatePhases:
+              operationId: evaluate
+              parameters:
+                id: $response.body#/id
+            GetSolution:
+              operationId: get_solution
+              parameters:
+                id: $response.body#/id
+            SubmitJob:
+              operationId: create_job
+              requestBody:
+                solution_id: $response.body#/id
+        '202':
+          description: Being built
+          headers:
+            Location:
+              schema:
+                type: string
+              description: The solution
+            Retry-After:
+              schema:
+                type: integer
+                format: int64
+                minimum: 0
+              description: Seconds
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/SolutionView'
+          links:
+            DeleteSolution:
+              operationId: delete_solution
+              parameters:
+                id: $response.body#/id
+            EvaluatePhases:
+              operationId: evaluate
+              parameters:
+                id: $response.body#/id
+            GetSolution:
+              operationId: get_solution
+              parameters:
+                id: $response.body#/id
+            SubmitJob:
+              operationId: create_job
+              requestBody:
+                solution_id: $response.body#/id
+        '400':
+          description: Malformed JSON
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '401':
+          description: Missing or wrong bearer token
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '413':
+          description: Body too large
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '415':
+          description: Not JSON
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '422':
+          description: Invalid case, grid or harmonics
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+      security:
+      - bearer: []
+  /v1/solutions/{id}:
+    get:
+      tags:
+      - solutions
+      summary: 'One solution: status, trim state, per-rotor loads, grids.'
+      operationId: get_solution
+      parameters:
+      - name: id
+        in: path
+        description: Solution id
+        required: true
+        schema:
+          type: string
+      responses:
+        '200':
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/SolutionView'
+          links:
+            EvaluatePhases:
+              operationId: evaluate
+              parameters:
+                id: $response.body#/id
+              requestBody:
+                phases_deg:
+                - $response.body#/summary/case_phases_deg
+                grid_metrics: true
+            SubmitJob:
+              operationId: create_job
+              requestBody:
+                solution_id: $response.body#/id
+        '400':
+          description: Malformed path
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '404':
+          description: No such solution
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+    delete:
+      tags:
+      - solutions
+      summary: Deletes a solution and its cache; refused while it is built or used by a live job.
+      operationId: delete_solution
+      parameters:
+      - name: id
+        in: path
+        description: Solution id
+        required: true
+        schema:
+          type: string
+      responses:
+        '204':
+          description: Deleted
+        '400':
+          description: Malformed path
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '401':
+          description: Missing or wrong bearer token
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '404':
+          description: No such solution
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '409':
+          description: Being built or used by a live job
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+      security:
+      - bearer: []
+  /v1/solutions/{id}/evaluations:
+    post:
+      tags:
+      - solutions
+      summary: Metrics of one or many phase vectors by phase superposition (synchronous).
+      operationId: evaluate
+      parameters:
+      - name: id
+        in: path
+        description: Solution id
+        required: true
+        schema:
+          type: string
+      requestBody:
+        content:
+          application/json:
+            schema:
+              $ref: '#/components/schemas/EvaluateRequest'
+        required: true
+      responses:
+        '200':
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/EvaluationReport'
+        '400':
+          description: Malformed JSON or path
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '404':
+          description: No such solution
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '409':
+          description: The solution is being built or failed
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '413':
+          description: Body too large
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '415':
+          description: Not JSON
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '422':
+          description: Bad grid, sector, phase vectors or limits
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+components:
+  schemas:
+    CaseDetail:
+      allOf:
+      - $ref: '#/components/schemas/CaseSummary'
+      - type: object
+        required:
+        - toml
+        properties:
+          toml:
+            type: string
+            description: The case file (TOML), units in every key.
+    CaseList:
+      type: object
+      required:
+      - cases
+      properties:
+        cases:
+          type: array
+          items:
+            $ref: '#/components/schemas/CaseSummary'
+    CaseSummary:
+      type: object
+      required:
+      - name
+      - description
+      - kind
+      - rotors
+      - blades
+      properties:
+        name:
+          type: string
+        description:
+          type: string
+        kind:
+          type: string
+          description: '`vehicle` (trimmed in level flight) or `rig` (fixed pitch, hover).'
+        rotors:
+          type: integer
+          minimum: 0
+        blades:
+          type: integer
+          minimum: 0
+    ConfirmModel:
+      type: string
+      description: The model of the confirm step.
+      enum:
+      - full
+      - direct
+    ConfirmOptions:
+      type: object
+      description: The options of the confirm step; every field optional.
+      properties:
+        model:
+          oneOf:
+          - $ref: '#/components/schemas/ConfirmModel'
+            description: |-
+              `full` (default: the free-wake vortex simulation, all rotors interacting; minutes) or
+              `direct` (the time-domain FW-H of the same isolated-rotor loads; seconds).
+          - type: 'null'
+        revolutions:
+          type:
+          - integer
+          - 'null'
+          format: int32
+          description: |-
+            Revolution budget of the full confirm, 1 to 1000 (default 30); it stops earlier once the
+            thrust is periodic.
+          maximum: 1000
+          minimum: 1
+        step_deg:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: |-
+            Rotor turn per time step of the full confirm [deg], at most 45 with 360/step a whole
+            multiple of the blade count (default 10).
+        sections:
+          type:
+          - integer
+          - 'null'
+          format: int32
+          description: Lifting-line elements per blade of the full confirm, 4 to 100 (default 16).
+          maximum: 100
+          minimum: 4
+        core_over_c75:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: |-
+            Initial vortex core radius of the full confirm over the chord at 0.75 R, 0.001 to 10
+            (default 0.8).
+          maximum: 10
+          minimum: 0.001
+      additionalProperties: false
+    ConfirmProgress:
+      type: object
+      description: Where the full confirm is.
+      required:
+      - revolution
+      - revolutions
+      properties:
+        revolution:
+          type: integer
+          description: Revolutions simulated [-].
+          minimum: 0
+        revolutions:
+          type: integer
+          description: The revolution budget [-].
+          minimum: 0
+        change:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: |-
+            Relative change of the revolution-mean thrust over the last revolution (NaN, serialised
+            null, until the wake has reached its full length) [-].
+    ConfirmRequest:
+      oneOf:
+      - type: boolean
+        description: Whether to confirm, with the default options.
+      - $ref: '#/components/schemas/ConfirmOptions'
+        description: Confirm with these options (the others keep their defaults).
+      description: 'The confirm step as asked: `true` (the full model with its defaults), `false`, or its options.'
+    Confirmation:
+      type: object
+      description: The best phases re-evaluated by another model, beside the fast value.
+      required:
+      - model
+      - model_description
+      - sector_observers
+      - fast_sector_mean_oaspl_db
+      - confirmed_sector_mean_oaspl_db
+      - difference_db
+      properties:
+        model:
+          $ref: '#/components/schemas/ConfirmModel'
+          description: The confirming model, `full` or `direct`.
+        model_description:
+          type: string
+          description: What the model is, in words.
+        sector_observers:
+          type: integer
+          description: Observers in the sector, over which both means are taken [-].
+          minimum: 0
+        fast_sector_mean_oaspl_db:
+          type: number
+          format: double
+          description: Phase superposition of the cached fields (f32 harmonics), the optimiser's objective [dB].
+        confirmed_sector_mean_oaspl_db:
+          type: number
+          format: double
+          description: The confirming model [dB].
+        difference_db:
+          type: number
+          format: double
+          description: Confirmed minus fast [dB].
+        full:
+          oneOf:
+          - $ref: '#/components/schemas/FullConfirmation'
+            description: The full model's simulation and difference map; absent for `direct`.
+          - type: 'null'
+    EvaluateRequest:
+      type: object
+      description: Phase vectors to evaluate on one grid of a solution, and what to report.
+      required:
+      - phases_deg
+      properties:
+        grid:
+          type:
+          - string
+          - 'null'
+          description: '`ground` or `hemisphere` (default: the solution''s first grid).'
+        sector:
+          type:
+          - string
+          - 'null'
+          description: '`front` (default), `port`, `starboard` or `custom:CENTRE_DEG:HALF_WIDTH_DEG:RADIUS_M`.'
+        phases_deg:
+          type: array
+          items:
+            type: array
+            items:
+              type: number
+              format: double
+          description: |-
+            One or many phase vectors [deg], one value per rotor (rotor 1 is the reference); the service
+            takes at most 1000 per request.
+          maxItems: 1000
+          minItems: 1
+        grid_metrics:
+          type: boolean
+          description: Also max, min, mean OASPL over the grid, mean dB(A), sound power (closed grids).
+        map:
+          type: boolean
+          description: 'Also the OASPL at every observer (the service: at most 16 phase vectors).'
+        spectra_at:
+          type: array
+          items:
+            type: integer
+            format: int32
+            minimum: 0
+          description: |-
+            Also the spectra at these observer indices (the service: at most 16 observers and 16 phase
+            vectors).
+          maxItems: 16
+      additionalProperties: false
+    EvaluationReport:
+      type: object
+      description: |-
+        The answer to an evaluation request (field names are a contract of `rotorphase evaluate --json`
+        and of the service's evaluations, which are this one document).
+      required:
+      - solution_id
+      - case
+      - grid
+      - sector
+      - observers
+      - sector_observers
+      - baseline_sector_mean_oaspl_db
+      - truncation_loss
+      - results
+      properties:
+        solution_id:
+          type: string
+          description: The solution's content hash ([`super::request::ValidSolution::id`]).
+        case:
+          type: string
+          description: The case's name.
+        grid:
+          type: string
+          description: '`ground` or `hemisphere`.'
+        sector:
+          type: string
+          description: The sector as the request named it.
+        observers:
+          type: integer
+          description: Observers of the grid [-].
+          minimum: 0
+        sector_observers:
+          type: integer
+          description: Observers in the sector [-].
+          minimum: 0
+        baseline_sector_mean_oaspl_db:
+          type: number
+          format: double
+          description: 'Unsynchronised: per observer the incoherent sum of the rotors'' mean squares [dB].'
+        baseline_sound_power_w:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: Unsynchronised sound power, with grid metrics on a closed grid (the hemisphere) [W].
+        truncation_loss:
+          type: number
+          format: double
+          description: Largest share of any rotor's mean square outside the kept harmonics [-].
+        results:
+          type: array
+          items:
+            $ref: '#/components/schemas/Metrics'
+          description: One per phase vector, in request order.
+    FastRotorModel:
+      type: string
+      description: The single-rotor solutions the fast model superposes.
+      enum:
+      - bemt
+      - vortex
+    FullConfirmation:
+      type: object
+      description: The full simulation behind a confirmation.
+      required:
+      - sections
+      - step_deg
+      - max_revolutions
+      - termination
+      - revolutions
+      - warnings
+      - difference_map_db
+      - sector_difference_min_db
+      - sector_difference_max_db
+      - sector_difference_mean_db
+      - baseline_sector_mean_oaspl_db
+      - reduction_db
+      properties:
+        sections:
+          type: integer
+          description: Lifting-line elements per blade [-].
+          minimum: 0
+        step_deg:
+          type: number
+          format: double
+          description: Rotor turn per time step [deg].
+        max_revolutions:
+          type: integer
+          description: The revolution budget [-].
+          minimum: 0
+        termination:
+          type: string
+          description: |-
+            `periodic` (converged), `budget` (the revolutions were spent first) or `stopped` (a cancel
+            stopped it between revolutions: the loads are those of the last revolutions simulated).
+        revolutions:
+          type: integer
+          description: Revolutions simulated [-].
+          minimum: 0
+        last_change:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: Last relative change of the revolution-mean thrust (null until the wake was full) [-].
+        warnings:
+          type: array
+          items:
+            type: string
+          description: Non-fatal findings of the simulation.
+        difference_map_db:
+          type: array
+          items:
+            type: number
+            format: double
+          description: |-
+            Per observer of the grid (the optimisation's grid, in its order): full minus fast OASPL at
+            the best phases [dB].
+        sector_difference_min_db:
+          type: number
+          format: double
+          description: Least of the difference map over the sector's observers [dB].
+        sector_difference_max_db:
+          type: number
+          format: double
+          description: Greatest of the difference map over the sector's observers [dB].
+        sector_difference_mean_db:
+          type: number
+          format: double
+          description: Mean of the difference map over the sector's observers [dB].
+        isolated_sector_mean_oaspl_db:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: |-
+            Sector mean OASPL of every rotor simulated alone (its own free wake, the trim state's
+            collective and interference inflow) and superposed at the best phases, null when a cancel
+            stopped the confirm [dB]. Full minus this is the interaction of rotors and wakes alone, the
+            comparison the thesis made; full minus fast adds the rotor model. With the `vortex` rotor
+            model the fast model is this superposition, and this is its value.
+        interaction_db:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: 'Full minus isolated sector mean: the interaction alone [dB].'
+        baseline_sector_mean_oaspl_db:
+          type: number
+          format: double
+          description: |-
+            The full model's unsynchronised sector mean: per observer the incoherent sum of the
+            simulated rotors' mean squares (the thesis' estimate of the unsynchronised vehicle from the
+            same simulation) [dB].
+        reduction_db:
+          type: number
+          format: double
+          description: 'Its baseline minus its value at the best phases: the reduction the full model confirms [dB].'
+    GridMetrics:
+      type: object
+      description: Figures of one phase vector over every observer of the grid.
+      required:
+      - max_oaspl_db
+      - min_oaspl_db
+      - mean_oaspl_db
+      - mean_oaspl_a_db
+      properties:
+        max_oaspl_db:
+          type: number
+          format: double
+          description: Greatest OASPL [dB].
+        min_oaspl_db:
+          type: number
+          format: double
+          description: Least OASPL [dB].
+        mean_oaspl_db:
+          type: number
+          format: double
+          description: Mean of the observers' OASPL in dB (not of their mean squares) [dB].
+        mean_oaspl_a_db:
+          type: number
+          format: double
+          description: Mean of the observers' A-weighted OASPL [dB(A)].
+        sound_power_w:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: Closed grids only (the hemisphere) [W].
+    GridSpec:
+      oneOf:
+      - type: object
+        description: The thesis ground plane, 450 m × 300 m, 150 m below; `spacing_m` 5 gives 91 × 61 points.
+        required:
+        - kind
+        properties:
+          spacing_m:
+            type: number
+            format: double
+            description: Point spacing [m], 5 to 150 (default 5).
+          kind:
+            type: string
+            enum:
+            - ground
+      - type: object
+        description: The 14.5 m hemisphere below the vehicle; `step_deg` 5 gives 19 rings × 72 meridians.
+        required:
+        - kind
+        properties:
+          step_deg:
+            type: number
+            format: double
+            description: Ring and meridian spacing [deg], a divisor of 90 between 5 and 45 (default 5).
+          kind:
+            type: string
+            enum:
+            - hemisphere
+      description: An observer grid moving with the vehicle, by kind and resolution.
+    Health:
+      type: object
+      required:
+      - status
+      properties:
+        status:
+          type: string
+          description: '`ok`.'
+    HistoryEntry:
+      type: object
+      description: One objective evaluation of the search.
+      required:
+      - evaluation
+      - phases_deg
+      properties:
+        evaluation:
+          type: integer
+          description: 1-based position in the history [-].
+          minimum: 0
+        phases_deg:
+          type: array
+          items:
+            type: number
+            format: double
+          description: The phases evaluated, one per rotor, rotor 1 = 0, wrapped to [−180°/B, 180°/B) [deg].
+        value_db:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: null when the evaluation failed.
+    JobBest:
+      type: object
+      required:
+      - sector_mean_oaspl_db
+      - phases_deg
+      properties:
+        sector_mean_oaspl_db:
+          type: number
+          format: double
+        phases_deg:
+          type: array
+          items:
+            type: number
+            format: double
+    JobEvent:
+      type: object
+      description: One server-sent event of a job's stream, as a client's parser sees it.
+      required:
+      - event
+      - data
+      properties:
+        event:
+          type: string
+          description: 'The event''s name: `job`.'
+          pattern: ^job$
+        data:
+          type: string
+          description: The job's `JobView` document as JSON text.
+    JobList:
+      type: object
+      required:
+      - jobs
+      properties:
+        jobs:
+          type: array
+          items:
+            $ref: '#/components/schemas/JobView'
+        next_page_token:
+          type:
+          - string
+          - 'null'
+          description: Pass as `page_token` for the next page; absent on the last.
+    JobProgress:
+      type: object
+      required:
+      - evaluations
+      - budget
+      - phase
+      properties:
+        evaluations:
+          type: integer
+          format: int64
+        budget:
+          type: integer
+          format: int64
+        phase:
+          type: string
+          description: '`search`, or `confirm` while the full confirm runs (then `confirm` tells where it is).'
+        confirm:
+          oneOf:
+          - $ref: '#/components/schemas/ConfirmProgress'
+          - type: 'null'
+    JobRequest:
+      type: object
+      description: |-
+        An optimisation: the solution (exactly one of `solution_id`, `case` and `case_toml`; with a case
+        it is solved and cached first), the sector, the method with its budget and seed, and the
+        optional robustness and confirm steps. The flat `confirm_*` fields are deprecated aliases of the
+        `confirm` object's, accepted for one release.
+      properties:
+        grids:
+          type:
+          - array
+          - 'null'
+          items:
+            $ref: '#/components/schemas/GridSpec'
+          description: 'Grids to build the rotor fields on, at most one per kind (default: the 5 m ground plane).'
+          maxItems: 2
+          minItems: 1
+        bpf_harmonics:
+          type:
+          - integer
+          - 'null'
+          format: int32
+          description: BPF harmonics kept, 1 to 40 (default 20).
+          maximum: 40
+          minimum: 1
+        rotor_model:
+          oneOf:
+          - $ref: '#/components/schemas/FastRotorModel'
+            description: |-
+              Single-rotor solutions the fast model superposes: `bemt` (default; blade elements, seconds
+              for a build) or `vortex` (every rotor simulated alone with its free wake at the default
+              vortex options, the thesis' isolated-rotor UPM solutions; a minute or more per build).
+          - type: 'null'
+        grid:
+          type:
+          - string
+          - 'null'
+          description: 'The grid of the objective, `ground` or `hemisphere` (default: the solution''s first grid).'
+        sector:
+          type:
+          - string
+          - 'null'
+          description: '`front` (default), `port`, `starboard` or `custom:CENTRE_DEG:HALF_WIDTH_DEG:RADIUS_M`.'
+        method:
+          oneOf:
+          - $ref: '#/components/schemas/Method'
+            description: The optimiser (default `gp`, a process per observer).
+          - type: 'null'
+        budget:
+          type:
+          - integer
+          - 'null'
+          format: int64
+          description: |-
+            Most evaluations (default: gp, gp_scalar, rbf 15·(N−1), random/de 1000·(N−1), exhaustive
+            the 2° grid, multistart 100 000); the service allows at most 500 for the surrogates (gp,
+            gp_scalar, rbf) and 1 000 000 otherwise.
+          minimum: 1
+        seed:
+          type:
+          - integer
+          - 'null'
+          format: int64
+          description: 'Seed of every random choice (default 0): the same seed gives the same history.'
+          minimum: 0
+        batch:
+          type:
+          - integer
+          - 'null'
+          format: int32
+          description: Points per surrogate or random iteration, 1 to 64 (default 1).
+          maximum: 64
+          minimum: 1
+        phase_error_deg:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: 'Phase-controller error σ, 0 to 180 [deg]: adds the robustness block.'
+          maximum: 180
+          minimum: 0
+        samples:
+          type:
+          - integer
+          - 'null'
+          format: int32
+          description: Monte Carlo samples of the robustness block, 1 to 100 000 (default 2000).
+          maximum: 100000
+          minimum: 1
+        confirm:
+          oneOf:
+          - $ref: '#/components/schemas/ConfirmRequest'
+            description: |-
+              Re-evaluate the best phases after the search: `true` (the full model with its defaults),
+              `false` (default) or the options `{model, revolutions, step_deg, sections}`.
+          - type: 'null'
+        confirm_model:
+          oneOf:
+          - $ref: '#/components/schemas/ConfirmModel'
+            description: Deprecated alias of `confirm.model` (accepted for one release); implies `confirm`.
+          - type: 'null'
+        confirm_revolutions:
+          type:
+          - integer
+          - 'null'
+          format: int32
+          description: Deprecated alias of `confirm.revolutions` (accepted for one release); implies `confirm`.
+          deprecated: true
+          maximum: 1000
+          minimum: 1
+        confirm_step_deg:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: Deprecated alias of `confirm.step_deg` (accepted for one release); implies `confirm`.
+          deprecated: true
+        confirm_sections:
+          type:
+          - integer
+          - 'null'
+          format: int32
+          description: Deprecated alias of `confirm.sections` (accepted for one release); implies `confirm`.
+          deprecated: true
+          maximum: 100
+          minimum: 4
+        solution_id:
+          type:
+          - string
+          - 'null'
+          description: A solution made before.
+        case:
+          type:
+          - string
+          - 'null'
+          description: A shipped case, solved (and cached) first.
+          enum:
+          - nasa_single
+          - nasa_counter_0
+          - nasa_counter_90
+          - nasa_co_0
+          - nasa_co_45
+          - nasa_co_90
+          - quad_forward
+          - hexa_forward
+          - octa_forward
+        case_toml:
+          type:
+          - string
+          - 'null'
+          description: An inline case file (TOML text), solved (and cached) first.
+      additionalProperties: false
+      oneOf:
+      - required:
+        - solution_id
+        properties:
+          solution_id:
+            type: string
+      - required:
+        - case
+        properties:
+          case:
+            type: string
+      - required:
+        - case_toml
+        properties:
+          case_toml:
+            type: string
+    JobState:
+      type: string
+      description: States of a job; `queued`, `running` and `cancelling` are live, the rest final.
+      enum:
+      - queued
+      - running
+      - cancelling
+      - succeeded
+      - failed
+      - cancelled
+    JobView:
+      type: object
+      required:
+      - id
+      - state
+      - solution_id
+      - grid
+      - sector
+      - method
+      - seed
+      - confirm
+      - progress
+      - attempts
+      - created_at_ms
+      - updated_at_ms
+      properties:
+        id:
+          type: string
+        state:
+          $ref: '#/components/schemas/JobState'
+        solution_id:
+          type: string
+        grid:
+          type: string
+        sector:
+          type: string
+        method:
+          type: string
+        seed:
+          type: integer
+          format: int64
+          minimum: 0
+        confirm:
+          type: boolean
+        confirm_model:
+          oneOf:
+          - $ref: '#/components/schemas/ConfirmModel'
+            description: '`full` or `direct` when `confirm`.'
+          - type: 'null'
+        progress:
+          $ref: '#/components/schemas/JobProgress'
+        best:
+          oneOf:
+          - $ref: '#/components/schemas/JobBest'
+            description: Best so far.
+          - type: 'null'
+        error:
+          type:
+          - string
+          - 'null'
+          description: Why the job failed.
+        attempts:
+          type: integer
+          format: int64
+          description: Starts by a worker; above 1 after a resume.
+        created_at_ms:
+          type: integer
+          format: int64
+        updated_at_ms:
+          type: integer
+          format: int64
+    Method:
+      type: string
+      description: |-
+        The optimisation methods, spelled as the command line and the service take them (`gp`,
+        `gp_scalar`, …): strum gives the names to parse and list, serde the same ones in JSON.
+      enum:
+      - gp
+      - gp_scalar
+      - rbf
+      - random
+      - de
+      - exhaustive
+      - multistart
+    Metrics:
+      type: object
+      description: The metrics of one phase vector (field names are a contract).
+      required:
+      - phases_deg
+      - sector_mean_oaspl_db
+      properties:
+        phases_deg:
+          type: array
+          items:
+            type: number
+            format: double
+          description: Wrapped to [−180°/B, 180°/B).
+        sector_mean_oaspl_db:
+          type: number
+          format: double
+          description: Mean OASPL over the sector's observers at these phases, the optimiser's objective [dB].
+        grid:
+          oneOf:
+          - $ref: '#/components/schemas/GridMetrics'
+            description: Grid-wide figures, when asked for.
+          - type: 'null'
+        oaspl_map_db:
+          type:
+          - array
+          - 'null'
+          items:
+            type: number
+            format: double
+          description: OASPL at every observer of the grid [dB], when asked for.
+        spectra:
+          type: array
+          items:
+            $ref: '#/components/schemas/Spectrum'
+          description: The spectrum at each observer asked for, in request order; omitted when none was.
+    OptimiseReport:
+      type: object
+      description: |-
+        The optimisation result (field names are a contract of `rotorphase optimise --json` and of the
+        service's job result).
+      required:
+      - case
+      - grid
+      - sector
+      - sector_observers
+      - method
+      - rotor_model
+      - seed
+      - budget
+      - best_phases_deg
+      - sector_mean_oaspl_db
+      - baseline_sector_mean_oaspl_db
+      - reduction_db
+      - evaluations
+      - termination
+      - history
+      - warnings
+      properties:
+        case:
+          type: string
+          description: The case's name.
+        grid:
+          type: string
+          description: The objective's grid, `ground` or `hemisphere`.
+        sector:
+          type: string
+          description: The sector as the request named it.
+        sector_observers:
+          type: integer
+          description: Observers of the grid in the sector, over which the objective averages [-].
+          minimum: 0
+        method:
+          type: string
+          description: The optimiser, as the request spells it (`gp`, `gp_scalar`, …).
+        rotor_model:
+          $ref: '#/components/schemas/FastRotorModel'
+          description: The single-rotor solutions the fast model (the optimiser's objective) superposes.
+        seed:
+          type: integer
+          format: int64
+          description: 'Seed of every random choice: the optimiser''s proposals and the robustness samples [-].'
+          minimum: 0
+        budget:
+          type: integer
+          description: Most objective evaluations, resolved (the method's default when the request named none) [-].
+          minimum: 0
+        best_phases_deg:
+          type: array
+          items:
+            type: number
+            format: double
+          description: One per rotor, rotor 1 = 0, wrapped to [−180°/B, 180°/B).
+        sector_mean_oaspl_db:
+          type: number
+          format: double
+          description: Mean OASPL over the sector's observers at the best phases, the optimiser's value [dB].
+        baseline_sector_mean_oaspl_db:
+          type: number
+          format: double
+          description: 'Unsynchronised: per observer the incoherent sum of the rotors'' mean squares.'
+        reduction_db:
+          type: number
+          format: double
+          description: Baseline minus optimum [dB].
+        evaluations:
+          type: integer
+          description: Objective evaluations in the history, failed and replayed ones included [-].
+          minimum: 0
+        termination:
+          type: string
+          description: |-
+            Why the search stopped: `budget` (spent), `cancelled` or `exhausted` (the optimiser had
+            nothing left to propose, as when an exhaustive grid is complete).
+        history:
+          type: array
+          items:
+            $ref: '#/components/schemas/HistoryEntry'
+          description: Every objective evaluation, in order.
+        warnings:
+          type: array
+          items:
+            type: string
+          description: Non-fatal findings of the optimiser and of a resumed run.
+        robustness:
+          oneOf:
+          - $ref: '#/components/schemas/Robustness'
+            description: |-
+              The sector mean under phase-controller error; present when the request gave
+              `phase_error_deg`.
+          - type: 'null'
+        confirmation:
+          oneOf:
+          - $ref: '#/components/schemas/Confirmation'
+            description: |-
+              The best phases re-evaluated by the confirm model; absent without a confirm step, after a
+              cancelled search and in the report a failed full confirm kept.
+          - type: 'null'
+    OptimiseRequest:
+      type: object
+      description: An optimisation over a sector of a solution's grid; every field optional.
+      properties:
+        grid:
+          type:
+          - string
+          - 'null'
+          description: 'The grid of the objective, `ground` or `hemisphere` (default: the solution''s first grid).'
+        sector:
+          type:
+          - string
+          - 'null'
+          description: '`front` (default), `port`, `starboard` or `custom:CENTRE_DEG:HALF_WIDTH_DEG:RADIUS_M`.'
+        method:
+          oneOf:
+          - $ref: '#/components/schemas/Method'
+            description: The optimiser (default `gp`, a process per observer).
+          - type: 'null'
+        budget:
+          type:
+          - integer
+          - 'null'
+          format: int64
+          description: |-
+            Most evaluations (default: gp, gp_scalar, rbf 15·(N−1), random/de 1000·(N−1), exhaustive
+            the 2° grid, multistart 100 000); the service allows at most 500 for the surrogates (gp,
+            gp_scalar, rbf) and 1 000 000 otherwise.
+          minimum: 1
+        seed:
+          type:
+          - integer
+          - 'null'
+          format: int64
+          description: 'Seed of every random choice (default 0): the same seed gives the same history.'
+          minimum: 0
+        batch:
+          type:
+          - integer
+          - 'null'
+          format: int32
+          description: Points per surrogate or random iteration, 1 to 64 (default 1).
+          maximum: 64
+          minimum: 1
+        phase_error_deg:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: 'Phase-controller error σ, 0 to 180 [deg]: adds the robustness block.'
+          maximum: 180
+          minimum: 0
+        samples:
+          type:
+          - integer
+          - 'null'
+          format: int32
+          description: Monte Carlo samples of the robustness block, 1 to 100 000 (default 2000).
+          maximum: 100000
+          minimum: 1
+        confirm:
+          oneOf:
+          - $ref: '#/components/schemas/ConfirmRequest'
+            description: |-
+              Re-evaluate the best phases after the search: `true` (the full model with its defaults),
+              `false` (default) or the options `{model, revolutions, step_deg, sections}`.
+          - type: 'null'
+        confirm_model:
+          oneOf:
+          - $ref: '#/components/schemas/ConfirmModel'
+            description: Deprecated alias of `confirm.model` (accepted for one release); implies `confirm`.
+          - type: 'null'
+        confirm_revolutions:
+          type:
+          - integer
+          - 'null'
+          format: int32
+          description: Deprecated alias of `confirm.revolutions` (accepted for one release); implies `confirm`.
+          deprecated: true
+          maximum: 1000
+          minimum: 1
+        confirm_step_deg:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: Deprecated alias of `confirm.step_deg` (accepted for one release); implies `confirm`.
+          deprecated: true
+        confirm_sections:
+          type:
+          - integer
+          - 'null'
+          format: int32
+          description: Deprecated alias of `confirm.sections` (accepted for one release); implies `confirm`.
+          deprecated: true
+          maximum: 100
+          minimum: 4
+    Problem:
+      type: object
+      description: An RFC 9457 problem document.
+      required:
+      - type
+      - title
+      - status
+      - detail
+      properties:
+        type:
+          type: string
+          description: Stable identifier of the error class, e.g. `urn:rotorphase:problem:not-found`.
+        title:
+          type: string
+          description: Short summary of the class.
+        status:
+          type: integer
+          format: int32
+          description: The HTTP status code.
+          minimum: 0
+        detail:
+          type: string
+          description: What went wrong with this request.
+    Robustness:
+      type: object
+      description: Sector mean OASPL under controller error, seeded Monte Carlo (seed = the run's seed).
+      required:
+      - phase_error_deg
+      - samples
+      - optimum_mean_db
+      - optimum_p90_db
+      - baseline_mean_db
+      - baseline_p90_db
+      properties:
+        phase_error_deg:
+          type: number
+          format: double
+          description: Standard deviation σ of each rotor's phase-controller error, as requested [deg].
+        samples:
+          type: integer
+          description: Monte Carlo samples of each of the two spreads [-].
+          minimum: 0
+        optimum_mean_db:
+          type: number
+          format: double
+          description: Every rotor's phase off by an independent N(0, σ²) error from the optimum.
+        optimum_p90_db:
+          type: number
+          format: double
+          description: 90th percentile of the sector mean over the same perturbed samples [dB].
+        baseline_mean_db:
+          type: number
+          format: double
+          description: |-
+            Every rotor's phase independent and uniform: the unsynchronised controller. Its mean of dB
+            values lies below `baseline_sector_mean_oaspl_db`, the dB of the mean squares (Jensen).
+        baseline_p90_db:
+          type: number
+          format: double
+          description: 90th percentile of the sector mean over the same uniform samples [dB].
+    SolutionList:
+      type: object
+      required:
+      - solutions
+      properties:
+        solutions:
+          type: array
+          items:
+            $ref: '#/components/schemas/SolutionView'
+        next_page_token:
+          type:
+          - string
+          - 'null'
+          description: Pass as `page_token` for the next page; absent on the last.
+    SolutionOptions:
+      type: object
+      description: 'How a solution is built from its case: grids, kept harmonics, single-rotor model.'
+      properties:
+        grids:
+          type:
+          - array
+          - 'null'
+          items:
+            $ref: '#/components/schemas/GridSpec'
+          description: 'Grids to build the rotor fields on, at most one per kind (default: the 5 m ground plane).'
+          maxItems: 2
+          minItems: 1
+        bpf_harmonics:
+          type:
+          - integer
+          - 'null'
+          format: int32
+          description: BPF harmonics kept, 1 to 40 (default 20).
+          maximum: 40
+          minimum: 1
+        rotor_model:
+          oneOf:
+          - $ref: '#/components/schemas/FastRotorModel'
+            description: |-
+              Single-rotor solutions the fast model superposes: `bemt` (default; blade elements, seconds
+              for a build) or `vortex` (every rotor simulated alone with its free wake at the default
+              vortex options, the thesis' isolated-rotor UPM solutions; a minute or more per build).
+          - type: 'null'
+    SolutionRequest:
+      type: object
+      description: |-
+        A case by shipped name or inline TOML (exactly one of `case` and `case_toml`), with the grids,
+        harmonics and single-rotor model to build.
+      properties:
+        grids:
+          type:
+          - array
+          - 'null'
+          items:
+            $ref: '#/components/schemas/GridSpec'
+          description: 'Grids to build the rotor fields on, at most one per kind (default: the 5 m ground plane).'
+          maxItems: 2
+          minItems: 1
+        bpf_harmonics:
+          type:
+          - integer
+          - 'null'
+          format: int32
+          description: BPF harmonics kept, 1 to 40 (default 20).
+          maximum: 40
+          minimum: 1
+        rotor_model:
+          oneOf:
+          - $ref: '#/components/schemas/FastRotorModel'
+            description: |-
+              Single-rotor solutions the fast model superposes: `bemt` (default; blade elements, seconds
+              for a build) or `vortex` (every rotor simulated alone with its free wake at the default
+              vortex options, the thesis' isolated-rotor UPM solutions; a minute or more per build).
+          - type: 'null'
+        case:
+          type:
+          - string
+          - 'null'
+          description: A shipped case (`GET /v1/cases`).
+          enum:
+          - nasa_single
+          - nasa_counter_0
+          - nasa_counter_90
+          - nasa_co_0
+          - nasa_co_45
+          - nasa_co_90
+          - quad_forward
+          - hexa_forward
+          - octa_forward
+        case_toml:
+          type:
+          - string
+          - 'null'
+          description: An inline case file (TOML text).
+      additionalProperties: false
+      oneOf:
+      - required:
+        - case
+        properties:
+          case:
+            type: string
+      - required:
+        - case_toml
+        properties:
+          case_toml:
+            type: string
+    SolutionStatus:
+      type: string
+      description: Build state of a solution.
+      enum:
+      - building
+      - ready
+      - failed
+    SolutionView:
+      type: object
+      required:
+      - id
+      - case
+      - status
+      - created_at_ms
+      - updated_at_ms
+      properties:
+        id:
+          type: string
+          description: Content hash of the validated case, grids, harmonics and model version.
+        case:
+          type: string
+        status:
+          $ref: '#/components/schemas/SolutionStatus'
+        summary:
+          type:
+          - object
+          - 'null'
+          description: 'Trim state, per-rotor loads, grids: once ready.'
+        error:
+          type:
+          - string
+          - 'null'
+          description: Why the build failed.
+        created_at_ms:
+          type: integer
+          format: int64
+        updated_at_ms:
+          type: integer
+          format: int64
+    Spectrum:
+      type: object
+      description: The kept harmonics at one observer.
+      required:
+      - observer
+      - position_m
+      - frequency_hz
+      - spl_db
+      properties:
+        observer:
+          type: integer
+          description: Index of the observer in the grid, as requested [-].
+          minimum: 0
+        position_m:
+          type: array
+          items:
+            type: number
+            format: double
+          description: The observer's position relative to the vehicle centre, local horizontal frame, x, y, z [m].
+        frequency_hz:
+          type: array
+          items:
+            type: number
+            format: double
+          description: Frequency of each kept order, the shaft orders B, 2B, …, M·B times the shaft frequency [Hz].
+        spl_db:
+          type: array
+          items:
+            type: number
+            format: double
+          description: 20·log10(|2P_n|/√2 / 20 µPa) per kept order [dB].
+    TrialPage:
+      type: object
+      required:
+      - job_id
+      - trials
+      - next_after
+      - state
+      properties:
+        job_id:
+          type: string
+        trials:
+          type: array
+          items:
+            $ref: '#/components/schemas/TrialView'
+        next_after:
+          type: integer
+          format: int64
+          description: Pass as `after` for the next trials.
+        state:
+          $ref: '#/components/schemas/JobState'
+    TrialView:
+      type: object
+      required:
+      - evaluation
+      - iteration
+      - phases_deg
+      properties:
+        evaluation:
+          type: integer
+          format: int64
+        iteration:
+          type: integer
+          format: int64
+        phases_deg:
+          type: array
+          items:
+            type: number
+            format: double
+          description: The full phase vector, rotor 1 = 0 [deg].
+        value_db:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: Sector mean OASPL; null when the evaluation failed.
+        error:
+          type:
+          - string
+          - 'null'
+  securitySchemes:
+    bearer:
+      type: http
+      scheme: bearer
+tags:
+- name: cases
+  description: The shipped case files
+- name: solutions
+  description: Cached isolated-rotor solutions and their rotor fields
+- name: jobs
+  description: Phase optimisation jobs
+- name: operations
+  description: Health, readiness, metrics

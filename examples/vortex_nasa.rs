@@ -8,7 +8,7 @@
 //! what the hover wake's instability does to the tone.
 
 use rotorphase::aero::Bemt;
-use rotorphase::aero::vortex::{Convection, Termination, VortexOptions};
+use rotorphase::aero::vortex::{Convection, SimulationEnd, VortexOptions};
 use rotorphase::case::vehicle::{Case, CaseKind};
 use rotorphase::phasing::{Configuration, FieldCache, FieldOptions};
 use rotorphase::simulate;
@@ -66,9 +66,9 @@ fn main() {
             im += t * a.sin();
         }
         let revolutions = match outcome.termination {
-            Termination::Periodic { revolutions, .. } => format!("{revolutions}"),
-            Termination::Budget { revolutions, .. } => format!("{revolutions} (budget)"),
-            Termination::Stopped { revolutions, .. } => format!("{revolutions} (stopped)"),
+            SimulationEnd::Periodic { revolutions, .. } => format!("{revolutions}"),
+            SimulationEnd::Budget { revolutions, .. } => format!("{revolutions} (budget)"),
+            SimulationEnd::Stopped { revolutions, .. } => format!("{revolutions} (stopped)"),
         };
         let near_plane_above: Vec<f64> =
             sim.tip_vortices().iter().flatten().filter(|p| p.y.abs() < 0.03 && p.z > 0.0).map(|p| p.z).collect();

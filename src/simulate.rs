@@ -8,7 +8,7 @@
 //! rotor at a time, superposed) it is the interaction alone.
 
 use crate::acoustics::{ObserverGrid, Sector};
-use crate::aero::vortex::{Outcome, Simulation, VortexError, VortexModel, VortexOptions};
+use crate::aero::vortex::{Simulation, SimulationOutcome, VortexError, VortexModel, VortexOptions};
 use crate::aero::{AeroError, OperatingPoint};
 use crate::case::vehicle::{Case, CaseKind};
 use crate::phasing::{Configuration, FieldCache, FieldOptions, PhaseEvaluator, PhasingError, Scratch, Weighting};
@@ -85,7 +85,7 @@ pub fn simulation(
 }
 
 /// The fast configuration with its loads replaced by the simulated ones (same placement, air).
-pub fn full_configuration(fast: &Configuration, outcome: &Outcome) -> Result<Configuration, SimulateError> {
+pub fn full_configuration(fast: &Configuration, outcome: &SimulationOutcome) -> Result<Configuration, SimulateError> {
     if outcome.rotors.len() != fast.rotors() {
         return Err(SimulateError::RotorCount { simulated: outcome.rotors.len(), placed: fast.rotors() });
     }

@@ -8,16 +8,16 @@ pub mod vehicle;
 /// A rejected input: the field path (`rotor.sections.span_m[2]`) and what is wrong with it.
 #[derive(Debug, thiserror::Error, PartialEq)]
 #[error("{field}: {message}")]
-pub struct CaseError {
+pub struct FwhInputError {
     /// Path of the offending field, `input` when the document as a whole is wrong.
     pub field: String,
     /// What is wrong with it.
     pub message: String,
 }
 
-impl CaseError {
+impl FwhInputError {
     /// An error about `field` (a path such as `rotor.sections.span_m[2]`).
     pub fn new(field: impl Into<String>, message: impl Into<String>) -> Self {
-        CaseError { field: field.into(), message: message.into() }
+        FwhInputError { field: field.into(), message: message.into() }
     }
 }

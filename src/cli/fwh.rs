@@ -3,7 +3,7 @@
 use super::Failure;
 use anyhow::Context;
 use rotorphase::acoustics::{self, AcousticsError};
-use rotorphase::case::{CaseError, fwh};
+use rotorphase::case::{FwhInputError, fwh};
 use rotorphase::report::fwh::{FwhReport, ObserverReport};
 use std::io::Write;
 use std::path::PathBuf;
@@ -50,12 +50,12 @@ pub fn run(args: FwhArgs) -> Result<(), Failure> {
 }
 
 /// Solver errors name observers and elements by index; say which input fields those are.
-fn located(error: AcousticsError) -> CaseError {
+fn located(error: AcousticsError) -> FwhInputError {
     match &error {
         AcousticsError::SupersonicSource { observer, .. } | AcousticsError::ObserverOnSource { observer, .. } => {
-            CaseError::new(format!("observers[{observer}]"), error.to_string())
+            FwhInputError::new(format!("observers[{observer}]"), error.to_string())
         }
-        _ => CaseError::new("input", error.to_string()),
+        _ => FwhInputError::new("input", error.to_string()),
     }
 }
 

@@ -4,7 +4,7 @@
 use super::{Failure, common};
 use anyhow::Context;
 use rotorphase::acoustics::ObserverGrid;
-use rotorphase::aero::vortex::{SegmentKind, Termination, VortexOptions, VortexWarning};
+use rotorphase::aero::vortex::{SegmentKind, SimulationEnd, VortexOptions, VortexWarning};
 use rotorphase::phasing::{FieldOptions, wrapped_deg};
 use rotorphase::report::svg::{self, Axis, Heatmap, Overlay, SectorOutline, Series};
 use rotorphase::report::vtk;
@@ -195,9 +195,9 @@ pub fn run(args: SimulateArgs) -> Result<(), Failure> {
     }
 
     let (reason, revolutions, change) = match outcome.termination {
-        Termination::Periodic { revolutions, change } => ("periodic", revolutions, change),
-        Termination::Budget { revolutions, change } => ("budget", revolutions, change),
-        Termination::Stopped { revolutions, change } => ("stopped", revolutions, change),
+        SimulationEnd::Periodic { revolutions, change } => ("periodic", revolutions, change),
+        SimulationEnd::Budget { revolutions, change } => ("budget", revolutions, change),
+        SimulationEnd::Stopped { revolutions, change } => ("stopped", revolutions, change),
     };
     let rotors: Vec<serde_json::Value> = outcome
         .rotors

@@ -47,6 +47,7 @@ pub trait Optimizer {
     Eq,
     serde::Serialize,
     serde::Deserialize,
+    utoipa::ToSchema,
     strum::Display,
     strum::EnumString,
     strum::IntoStaticStr,

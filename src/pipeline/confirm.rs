@@ -159,7 +159,7 @@ pub(super) fn confirm_full(
     let (full_map, full_db) = (&full_levels.map_db, full_levels.sector_mean_db);
     let difference: Vec<f64> = full_map.iter().zip(&fast_map).map(|(a, b)| a - b).collect();
     let in_sector: Vec<f64> = indices.iter().map(|&i| difference[i]).collect();
-    let stopped = matches!(outcome.termination, vortex::Termination::Stopped { .. });
+    let stopped = matches!(outcome.termination, vortex::SimulationEnd::Stopped { .. });
     let isolated = if stopped {
         None
     } else if subject.fast_vortex == Some(options) {
@@ -169,9 +169,9 @@ pub(super) fn confirm_full(
         Some(simulate::levels(&isolated, &solved.grid, indices, phases_rad, solved.options)?.sector_mean_db)
     };
     let (reason, revolutions, change) = match outcome.termination {
-        vortex::Termination::Periodic { revolutions, change } => ("periodic", revolutions, change),
-        vortex::Termination::Budget { revolutions, change } => ("budget", revolutions, change),
-        vortex::Termination::Stopped { revolutions, change } => ("stopped", revolutions, change),
+        vortex::SimulationEnd::Periodic { revolutions, change } => ("periodic", revolutions, change),
+        vortex::SimulationEnd::Budget { revolutions, change } => ("budget", revolutions, change),
+        vortex::SimulationEnd::Stopped { revolutions, change } => ("stopped", revolutions, change),
     };
     Ok(Confirmation {
         model: ConfirmModel::Full,

@@ -298,7 +298,6 @@ pub struct OptimiseRequest {
     pub sector: Option<String>,
     /// The optimiser (default `gp`, a process per observer).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    #[schema(value_type = Option<MethodName>)]
     pub method: Option<Method>,
     /// Most evaluations (default: gp, gp_scalar, rbf 15·(N−1), random/de 1000·(N−1), exhaustive
     /// the 2° grid, multistart 100 000); the service allows at most 500 for the surrogates (gp,
@@ -342,28 +341,6 @@ pub struct OptimiseRequest {
     #[serde(default, deserialize_with = "integer", skip_serializing_if = "Option::is_none")]
     #[schema(deprecated, minimum = 4, maximum = 100)]
     pub confirm_sections: Option<u32>,
-}
-
-/// The spellings of [`Method`] for the OpenAPI description (the enum itself is serde's).
-#[derive(utoipa::ToSchema)]
-#[serde(rename_all = "snake_case")]
-#[allow(dead_code)]
-pub enum MethodName {
-    /// Surrogate search with a Gaussian process per observer of the sector (the composite GP).
-    Gp,
-    /// Surrogate search with one Gaussian process on the (warped) sector mean alone.
-    GpScalar,
-    /// Surrogate search with a cubic radial basis function.
-    Rbf,
-    /// Uniform random search.
-    Random,
-    /// Differential evolution (DE/rand/1/bin).
-    De,
-    /// Every point of a grid with 90 points per period of each relative phase (2° for a two-bladed
-    /// rotor).
-    Exhaustive,
-    /// Compass search restarted from uniform random points.
-    Multistart,
 }
 
 /// A validated [`OptimiseRequest`]: the grid and sector resolved, the settings with every default

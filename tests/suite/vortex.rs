@@ -5,7 +5,7 @@
 
 use super::aero::case;
 use nalgebra::Vector3;
-use rotorphase::aero::vortex::{Outcome, RotorResult, Simulation, Termination, VortexModel, VortexOptions};
+use rotorphase::aero::vortex::{RotorResult, Simulation, SimulationEnd, SimulationOutcome, VortexModel, VortexOptions};
 use rotorphase::aero::{Bemt, OperatingPoint, RotorModel};
 use rotorphase::case::vehicle::CaseKind;
 use rotorphase::geometry::Hub;
@@ -20,8 +20,8 @@ fn origin_hub(rotation: rotorphase::geometry::Rotation) -> Hub {
 }
 
 /// One CF125 stand-in rotor in hover (nasa_single), run from an impulsive start to periodicity.
-fn hover() -> &'static (Simulation, Outcome) {
-    static HOVER: OnceLock<(Simulation, Outcome)> = OnceLock::new();
+fn hover() -> &'static (Simulation, SimulationOutcome) {
+    static HOVER: OnceLock<(Simulation, SimulationOutcome)> = OnceLock::new();
     HOVER.get_or_init(|| {
         let c = case("nasa_single");
         let op = OperatingPoint::hover(c.air);
@@ -47,7 +47,7 @@ fn hover_thrust_within_ten_percent_of_bemt() {
 #[test]
 fn hover_run_stops_on_periodicity() {
     let out = &hover().1;
-    let Termination::Periodic { revolutions, change } = out.termination else {
+    let SimulationEnd::Periodic { revolutions, change } = out.termination else {
         panic!("{:?}", out.termination);
     };
     let n = out.revolution_thrust_n.len();

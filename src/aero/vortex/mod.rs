@@ -181,7 +181,7 @@ pub enum Convection {
 /// Why a run stopped.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "reason", rename_all = "snake_case")]
-pub enum Termination {
+pub enum SimulationEnd {
     /// Revolution-mean thrusts periodic within the tolerance.
     Periodic {
         /// Revolutions simulated since the impulsive start [-].
@@ -295,7 +295,7 @@ pub struct RotorResult {
 
 /// Result of a run: per-rotor loads, histories, termination and warnings.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct Outcome {
+pub struct SimulationOutcome {
     /// Each rotor's averaged loads, in rotor order.
     pub rotors: Vec<RotorResult>,
     /// Time of every step since the impulsive start [s].
@@ -305,21 +305,21 @@ pub struct Outcome {
     /// Revolution-mean thrust of every rotor, `[revolution][rotor]` [N].
     pub revolution_thrust_n: Vec<Vec<f64>>,
     /// Why the run stopped.
-    pub termination: Termination,
+    pub termination: SimulationEnd,
     /// Vortex segments in the wake at the end [-].
     pub wake_segments: usize,
     /// Non-fatal findings of the run.
     pub warnings: Vec<VortexWarning>,
 }
 
-impl Outcome {
+impl SimulationOutcome {
     /// The per-rotor loads, in rotor order.
     pub fn loads(&self) -> Vec<BladeLoads> {
         self.rotors.iter().map(|r| r.loads.clone()).collect()
     }
 
-    /// Whether the run stopped on periodic thrust ([`Termination::Periodic`]).
+    /// Whether the run stopped on periodic thrust ([`SimulationEnd::Periodic`]).
     pub fn converged(&self) -> bool {
-        matches!(self.termination, Termination::Periodic { .. })
+        matches!(self.termination, SimulationEnd::Periodic { .. })
     }
 }

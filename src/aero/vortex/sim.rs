@@ -2,7 +2,7 @@
 
 use super::kernel::{CoreProfile, SegmentGeometry, segment_velocity};
 use super::tree::Tree;
-use super::{Convection, Outcome, RotorResult, Termination, VortexError, VortexOptions, VortexWarning};
+use super::{Convection, RotorResult, SimulationEnd, SimulationOutcome, VortexError, VortexOptions, VortexWarning};
 use crate::aero::polar::{SectionPolar, kinematic_viscosity_m2_s};
 use crate::aero::{AeroError, AeroWarning, BladeLoads, HubLoads, OperatingPoint, RotorModel};
 use crate::atmosphere::Air;
@@ -880,7 +880,7 @@ impl Simulation {
 
     /// March until periodic or `options.max_revolutions` more revolutions have been simulated;
     /// `progress(revolution, change)` after each revolution.
-    pub fn run(&mut self, progress: &dyn Fn(usize, f64)) -> Result<Outcome, VortexError> {
+    pub fn run(&mut self, progress: &dyn Fn(usize, f64)) -> Result<SimulationOutcome, VortexError> {
         self.run_until(&mut |revolution, change| {
             progress(revolution, change);
             true
@@ -888,8 +888,11 @@ impl Simulation {
     }
 
     /// `run`, with `progress(revolution, change)` deciding after each revolution whether to go on
-    /// (false: stop with `Termination::Stopped`).
-    pub fn run_until(&mut self, progress: &mut dyn FnMut(usize, f64) -> bool) -> Result<Outcome, VortexError> {
+    /// (false: stop with `SimulationEnd::Stopped`).
+    pub fn run_until(
+        &mut self,
+        progress: &mut dyn FnMut(usize, f64) -> bool,
+    ) -> Result<SimulationOutcome, VortexError> {
         let per_rev = self.options.steps_per_revolution();
         let mut done = 0;
         let termination = loop {
@@ -901,26 +904,27 @@ impl Simulation {
             let go_on = progress(self.steps / per_rev, change);
             // periodic, and every averaged revolution had the full wake
             if change < self.options.periodicity_tolerance && self.monitor.len() >= self.options.load_revolutions {
-                break Termination::Periodic { revolutions: self.steps / per_rev, change };
+                break SimulationEnd::Periodic { revolutions: self.steps / per_rev, change };
             }
             if done >= self.options.max_revolutions {
-                break Termination::Budget { revolutions: self.steps / per_rev, change };
+                break SimulationEnd::Budget { revolutions: self.steps / per_rev, change };
             }
             if !go_on {
-                break Termination::Stopped { revolutions: self.steps / per_rev, change };
+                break SimulationEnd::Stopped { revolutions: self.steps / per_rev, change };
             }
         };
         self.outcome(termination)
     }
 
     /// The result of the revolution simulated last.
-    pub fn outcome(&self, termination: Termination) -> Result<Outcome, VortexError> {
+    pub fn outcome(&self, termination: SimulationEnd) -> Result<SimulationOutcome, VortexError> {
         let per_rev = self.options.steps_per_revolution();
         if self.records.len() < per_rev {
             return Err(VortexError::NoRevolution);
         }
         let mut warnings = Vec::new();
-        if let Termination::Budget { revolutions, change } | Termination::Stopped { revolutions, change } = termination
+        if let SimulationEnd::Budget { revolutions, change } | SimulationEnd::Stopped { revolutions, change } =
+            termination
         {
             warnings.push(VortexWarning::NotPeriodic { revolutions, change });
         }
@@ -937,7 +941,7 @@ impl Simulation {
                 Ok(result)
             })
             .collect::<Result<Vec<_>, VortexError>>()?;
-        Ok(Outcome {
+        Ok(SimulationOutcome {
             rotors,
             time_s: self.time_s.clone(),
             thrust_history_n: self.thrust_history_n.clone(),
@@ -1174,7 +1178,7 @@ impl RotorModel for VortexModel {
         let mut sim = Simulation::new(vec![setup], op.air, free_stream(op), self.options).map_err(to_aero)?;
         let outcome = sim.run(&|_, _| {}).map_err(to_aero)?;
         let mut loads = outcome.rotors[0].loads.clone();
-        if let Termination::Budget { revolutions, change } | Termination::Stopped { revolutions, change } =
+        if let SimulationEnd::Budget { revolutions, change } | SimulationEnd::Stopped { revolutions, change } =
             outcome.termination
         {
             loads.warnings.push(AeroWarning::NotPeriodic { revolutions, change });
@@ -1238,7 +1242,7 @@ mod tests {
         for _ in 0..5 * options.steps_per_revolution() {
             sim.step().unwrap();
         }
-        let outcome = sim.outcome(Termination::Stopped { revolutions: 5, change: f64::NAN }).unwrap();
+        let outcome = sim.outcome(SimulationEnd::Stopped { revolutions: 5, change: f64::NAN }).unwrap();
         let revs = &outcome.revolution_thrust_n;
         let mean = revs[2..].iter().map(|r| r[0]).sum::<f64>() / 3.0;
         assert!((revs[1][0] - revs[4][0]).abs() > 1e-3 * mean, "revolutions must differ for the test to bite");
@@ -1246,7 +1250,7 @@ mod tests {
         let collective = sim.setups[0].rotor.collective_rad + 0.01;
         sim.set_controls(&[0.0], &[collective]).unwrap();
         assert!(matches!(
-            sim.outcome(Termination::Stopped { revolutions: 5, change: f64::NAN }),
+            sim.outcome(SimulationEnd::Stopped { revolutions: 5, change: f64::NAN }),
             Err(VortexError::NoRevolution)
         ));
     }
