@@ -37,25 +37,10 @@ pub trait Optimizer {
     }
 }
 
+spelled_enum! {
 /// The optimisation methods, spelled as the command line and the service take them (`gp`,
 /// `gp_scalar`, …): strum gives the names to parse and list, serde the same ones in JSON.
-#[derive(
-    Debug,
-    Clone,
-    Copy,
-    PartialEq,
-    Eq,
-    serde::Serialize,
-    serde::Deserialize,
-    utoipa::ToSchema,
-    strum::Display,
-    strum::EnumString,
-    strum::IntoStaticStr,
-    strum::VariantNames,
-    strum::VariantArray,
-)]
-#[serde(rename_all = "snake_case")]
-#[strum(serialize_all = "snake_case")]
+#[derive(utoipa::ToSchema)]
 pub enum Method {
     /// [`SurrogateSearch`] with a Gaussian process: on the components when the objective has them.
     Gp,
@@ -71,6 +56,7 @@ pub enum Method {
     Exhaustive,
     /// [`CompassSearch`].
     Multistart,
+}
 }
 
 impl Method {

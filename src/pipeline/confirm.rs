@@ -8,24 +8,9 @@ use crate::simulate::{self, SimulateError};
 use serde::{Deserialize, Serialize};
 use std::sync::atomic::Ordering;
 
+spelled_enum! {
 /// The model of the confirm step.
-#[derive(
-    Debug,
-    Clone,
-    Copy,
-    PartialEq,
-    Eq,
-    Serialize,
-    Deserialize,
-    utoipa::ToSchema,
-    strum::Display,
-    strum::EnumString,
-    strum::IntoStaticStr,
-    strum::VariantNames,
-    strum::VariantArray,
-)]
-#[serde(rename_all = "snake_case")]
-#[strum(serialize_all = "snake_case")]
+#[derive(utoipa::ToSchema)]
 pub enum ConfirmModel {
     /// The full simulation (`aero::vortex`: all rotors and wakes interacting) at the best phases,
     /// its loads through the same fields and grid as the fast model.
@@ -33,6 +18,7 @@ pub enum ConfirmModel {
     /// The direct time-domain FW-H of the same isolated-rotor loads: checks the superposition of
     /// cached fields only, in seconds.
     Direct,
+}
 }
 
 impl ConfirmModel {

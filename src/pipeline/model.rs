@@ -8,32 +8,15 @@ use crate::case::vehicle::Case;
 use crate::phasing::Configuration;
 use crate::simulate::{self};
 use crate::trim::TrimResult;
-use serde::{Deserialize, Serialize};
 
 /// Trim (rigs: fixed pitch) and the isolated solution of every rotor, with the fast rotor model.
 pub fn solve(case: &Case) -> Result<(Configuration, TrimResult), PipelineError> {
     Ok(Configuration::from_case(case, &Bemt { options: case.model })?)
 }
 
+spelled_enum! {
 /// The single-rotor solutions the fast model superposes.
-#[derive(
-    Debug,
-    Clone,
-    Copy,
-    Default,
-    PartialEq,
-    Eq,
-    Serialize,
-    Deserialize,
-    utoipa::ToSchema,
-    strum::Display,
-    strum::EnumString,
-    strum::IntoStaticStr,
-    strum::VariantNames,
-    strum::VariantArray,
-)]
-#[serde(rename_all = "snake_case")]
-#[strum(serialize_all = "snake_case")]
+#[derive(Default, utoipa::ToSchema)]
 pub enum FastRotorModel {
     /// Blade elements with Pitt–Peters inflow and the interference inflow model (`aero::bemt`):
     /// milliseconds per rotor.
@@ -44,6 +27,7 @@ pub enum FastRotorModel {
     /// (isolated-rotor UPM solutions superposed). Seconds to a minute per rotor; the full confirm
     /// then differs from it by the interaction of rotors and wakes alone.
     Vortex,
+}
 }
 
 impl FastRotorModel {

@@ -33,22 +33,9 @@ pub enum StoreError {
 /// that the trait stays object-safe (the service holds an `Arc<dyn Store>`).
 pub type StoreResult<'a, T> = BoxFuture<'a, Result<T, StoreError>>;
 
+spelled_enum! {
 /// States of a job; `queued`, `running` and `cancelling` are live, the rest final.
-#[derive(
-    Debug,
-    Clone,
-    Copy,
-    PartialEq,
-    Eq,
-    serde::Serialize,
-    serde::Deserialize,
-    utoipa::ToSchema,
-    strum::IntoStaticStr,
-    strum::EnumString,
-    strum::VariantArray,
-)]
-#[serde(rename_all = "snake_case")]
-#[strum(serialize_all = "snake_case")]
+#[derive(utoipa::ToSchema)]
 pub enum JobState {
     /// Stored and waiting for a worker slot: [`Store::claim_next`] moves the oldest to `running`;
     /// a cancel moves it straight to `cancelled`. Jobs a stop or a crash interrupted come back
@@ -72,6 +59,7 @@ pub enum JobState {
     /// search so far as `result`, when it made any evaluation).
     Cancelled,
 }
+}
 
 impl JobState {
     /// Every state.
@@ -93,22 +81,9 @@ impl JobState {
     }
 }
 
+spelled_enum! {
 /// Build state of a solution.
-#[derive(
-    Debug,
-    Clone,
-    Copy,
-    PartialEq,
-    Eq,
-    serde::Serialize,
-    serde::Deserialize,
-    utoipa::ToSchema,
-    strum::IntoStaticStr,
-    strum::EnumString,
-    strum::VariantArray,
-)]
-#[serde(rename_all = "snake_case")]
-#[strum(serialize_all = "snake_case")]
+#[derive(utoipa::ToSchema)]
 pub enum SolutionStatus {
     /// Registered, its build running (a build a stop interrupted is restarted at start-up):
     /// evaluations are answered 409 with `Retry-After`, jobs wait for it, a delete is refused.
@@ -118,6 +93,7 @@ pub enum SolutionStatus {
     /// The build failed; `error` says why. The next request for the same solution builds it again
     /// (back to `building`).
     Failed,
+}
 }
 
 impl SolutionStatus {
