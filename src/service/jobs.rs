@@ -10,9 +10,7 @@ use super::store::{Finish, JobRow, JobState, Progress, Store, TrialRow};
 use crate::aero::vortex::VortexOptions;
 use crate::optim::{Method, Termination};
 use crate::phasing;
-use crate::pipeline::request::{
-    ConfirmOptions, ConfirmRequest, Layout, Limits, OptimiseRequest, SolutionOptions, ValidOptimise,
-};
+use crate::pipeline::request::{ConfirmOptions, ConfirmRequest, Layout, Limits, OptimiseRequest, ValidOptimise};
 use crate::pipeline::{self, ConfirmModel, ConfirmProgress, ConfirmSettings, Hooks, PipelineError, Subject, Trial};
 use serde::{Deserialize, Serialize};
 use std::collections::HashMap;
@@ -290,15 +288,9 @@ impl Jobs {
             Err(e) => return Err(e.to_string()),
         };
         let replay = self.replay(&job.id).await?;
-        let solution_options = SolutionOptions {
-            grids: Some(solution.grids.iter().map(|g| g.spec).collect()),
-            ..SolutionOptions::default()
-        }
-        .validate()
-        .map_err(|e| e.to_string())?;
         let valid = spec
             .request()
-            .validate(Layout::of(&solution.config), &solution_options, &Limits::UNBOUNDED)
+            .validate(Layout::of(&solution.config), &solution.valid(), &Limits::UNBOUNDED)
             .map_err(|e| format!("stored request: {e}"))?;
         let handle = tokio::runtime::Handle::current();
         let (store, id, flags_run) = (self.store.clone(), job.id.clone(), flags.clone());

@@ -90,6 +90,16 @@ pub struct Solution {
 const SECTORS_KEPT: usize = 64;
 
 impl Solution {
+    /// The validated options the solution was built from, without validating them again (which
+    /// would build every observer grid): its grids in order, harmonics and rotor model.
+    pub fn valid(&self) -> ValidSolution {
+        ValidSolution {
+            grids: self.grids.iter().map(|g| g.spec).collect(),
+            bpf_harmonics: self.options.bpf_harmonics,
+            rotor_model: self.rotor_model,
+        }
+    }
+
     /// The solved grid named `name` (`ground` or `hemisphere`); `None` when the solution has none.
     pub fn grid(&self, name: &str) -> Option<&SolvedGrid> {
         self.grids.iter().find(|g| g.spec.name() == name)

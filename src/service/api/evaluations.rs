@@ -21,11 +21,9 @@ pub(super) async fn evaluate(
     Json(request): Json<EvaluateRequest>,
 ) -> Result<Json<EvaluationReport>, AppError> {
     let solution = state.solutions.get(&id).await.map_err(solution_error)?;
-    let grids = SolutionOptions { grids: Some(solution.grids.iter().map(|g| g.spec).collect()), ..Default::default() }
-        .validate()
+    let valid = request
+        .validate(Layout::of(&solution.config), &solution.valid(), &state.limits.request_limits())
         .map_err(input_error)?;
-    let valid =
-        request.validate(Layout::of(&solution.config), &grids, &state.limits.request_limits()).map_err(input_error)?;
     let report = state
         .cpu
         .run(move || -> Result<EvaluationReport, pipeline::PipelineError> {
