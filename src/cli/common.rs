@@ -7,7 +7,8 @@ use indicatif::{ProgressBar, ProgressStyle};
 use rotorphase::acoustics::{ObserverGrid, Sector};
 use rotorphase::case::{shipped, vehicle::Case};
 use rotorphase::phasing::{Configuration, FieldCache, FieldOptions, PhaseEvaluator};
-use rotorphase::pipeline::{self, GridSpec, InputError, PipelineError, SolvedGrid};
+use rotorphase::pipeline::request::SolutionOptions;
+use rotorphase::pipeline::{self, FastRotorModel, GridSpec, InputError, PipelineError, SolvedGrid};
 use rotorphase::trim::TrimResult;
 use std::path::Path;
 
@@ -79,6 +80,16 @@ pub fn evaluator(
 /// (14.5 m, 5° × 5°).
 pub fn grid(text: &str) -> Result<GridSpec, Failure> {
     GridSpec::parse(text).map_err(input_failure)
+}
+
+/// The solution options `--grid`, `--bpf-harmonics` and `--rotor-model` spell (the grid, when
+/// given, is the solution's one grid).
+pub fn solution_options(
+    grid: Option<&str>,
+    bpf_harmonics: Option<u32>,
+    rotor_model: Option<FastRotorModel>,
+) -> Result<SolutionOptions, Failure> {
+    Ok(SolutionOptions { grids: grid.map(self::grid).transpose()?.map(|g| vec![g]), bpf_harmonics, rotor_model })
 }
 
 /// `front`, `port`, `starboard`, or `custom:CENTRE_DEG:HALF_WIDTH_DEG:RADIUS_M`.

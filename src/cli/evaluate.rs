@@ -5,7 +5,7 @@
 use super::{Failure, common};
 use anyhow::Context;
 use rotorphase::phasing::{FieldCache, FieldOptions, metrics};
-use rotorphase::pipeline::request::{EvaluateRequest, Layout, Limits, SolutionOptions};
+use rotorphase::pipeline::request::{EvaluateRequest, Layout, Limits};
 use rotorphase::pipeline::{self, EvaluationReport, FastRotorModel};
 use std::io::Write;
 use std::path::PathBuf;
@@ -73,13 +73,9 @@ fn phase_vectors(args: &EvaluateArgs) -> Result<Vec<Vec<f64>>, Failure> {
 
 pub fn run(args: EvaluateArgs) -> Result<(), Failure> {
     let case = common::load_case(&args.case)?;
-    let solution = SolutionOptions {
-        grids: args.grid.as_deref().map(common::grid).transpose()?.map(|g| vec![g]),
-        bpf_harmonics: args.bpf_harmonics,
-        rotor_model: args.rotor_model,
-    }
-    .validate()
-    .map_err(common::input_failure)?;
+    let solution = common::solution_options(args.grid.as_deref(), args.bpf_harmonics, args.rotor_model)?
+        .validate()
+        .map_err(common::input_failure)?;
     let request = EvaluateRequest {
         grid: None,
         sector: args.sector.clone(),

@@ -90,11 +90,7 @@ pub struct OptimiseArgs {
 impl OptimiseArgs {
     /// The solution and optimisation requests the flags spell.
     fn requests(&self) -> Result<(SolutionOptions, OptimiseRequest), Failure> {
-        let solution = SolutionOptions {
-            grids: self.grid.as_deref().map(common::grid).transpose()?.map(|g| vec![g]),
-            bpf_harmonics: self.bpf_harmonics,
-            rotor_model: self.rotor_model,
-        };
+        let solution = common::solution_options(self.grid.as_deref(), self.bpf_harmonics, self.rotor_model)?;
         let confirm = self.confirm.then_some(ConfirmRequest::Options(ConfirmOptions {
             model: self.confirm_model,
             revolutions: self.confirm_revolutions,
