@@ -416,6 +416,7 @@ impl OptimiseRequest {
             sections: self.confirm_sections,
             core_over_c75: None,
         };
+        // the flat fields alone imply the confirm; `true` takes them (or the defaults)
         let options = match (self.confirm, flat.is_empty()) {
             (Some(ConfirmRequest::Enabled(false)), false) => {
                 return Err(InputError::new("confirm", "confirm_* fields given with `confirm: false`"));
@@ -423,9 +424,9 @@ impl OptimiseRequest {
             (Some(ConfirmRequest::Options(_)), false) => {
                 return Err(InputError::new("confirm", "options in `confirm` and in confirm_* fields: give one form"));
             }
-            (Some(ConfirmRequest::Enabled(false)), true) | (None, true) => return Ok(None),
+            (Some(ConfirmRequest::Enabled(false)) | None, true) => return Ok(None),
             (Some(ConfirmRequest::Options(o)), true) => o,
-            (Some(ConfirmRequest::Enabled(true)) | None, false) | (Some(ConfirmRequest::Enabled(true)), true) => flat,
+            (Some(ConfirmRequest::Enabled(true)), _) | (None, false) => flat,
         };
         let defaults = ConfirmSettings::default();
         Ok(Some(ConfirmSettings {
