@@ -128,7 +128,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/JobList'
         '400':
-          description: Bad state, page_size or page_token
+          description: Malformed query (state, page_size, page_token)
           content:
             application/problem+json:
               schema:
@@ -275,6 +275,19 @@ paths:
             application/json:
               schema:
                 $ref: '#/components/schemas/JobView'
+          links:
+            JobEvents:
+              operationId: job_events
+              parameters:
+                id: $response.body#/id
+            JobResult:
+              operationId: job_result
+              parameters:
+                id: $response.body#/id
+            JobTrials:
+              operationId: job_trials
+              parameters:
+                id: $response.body#/id
         '304':
           description: Unchanged since the given ETag
         '400':
@@ -492,7 +505,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/TrialPage'
         '400':
-          description: Malformed path or query
+          description: Malformed path or query (after, limit)
           content:
             application/problem+json:
               schema:
@@ -533,7 +546,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/SolutionList'
         '400':
-          description: Bad page_size or page_token
+          description: Malformed query (page_size, page_token)
           content:
             application/problem+json:
               schema:
@@ -665,10 +678,6 @@ paths:
               operationId: evaluate
               parameters:
                 id: $response.body#/id
-              requestBody:
-                phases_deg:
-                - $response.body#/summary/case_phases_deg
-                grid_metrics: true
             SubmitJob:
               operationId: create_job
               requestBody:

@@ -82,14 +82,29 @@ pub fn grid(text: &str) -> Result<GridSpec, Failure> {
     GridSpec::parse(text).map_err(input_failure)
 }
 
-/// The solution options `--grid`, `--bpf-harmonics` and `--rotor-model` spell (the grid, when
-/// given, is the solution's one grid).
-pub fn solution_options(
-    grid: Option<&str>,
-    bpf_harmonics: Option<u32>,
-    rotor_model: Option<FastRotorModel>,
-) -> Result<SolutionOptions, Failure> {
-    Ok(SolutionOptions { grids: grid.map(self::grid).transpose()?.map(|g| vec![g]), bpf_harmonics, rotor_model })
+/// The flags of a solution's options, shared by `evaluate` and `optimise`.
+#[derive(Debug, clap::Args)]
+pub struct SolutionArgs {
+    /// ground[:SPACING_M] (default, 5 m) or hemisphere[:STEP_DEG] (default 5°)
+    #[arg(long)]
+    pub grid: Option<String>,
+    /// BPF harmonics kept, 1 to 40 (default 20)
+    #[arg(long)]
+    pub bpf_harmonics: Option<u32>,
+    /// Single-rotor solutions the fast model superposes: bemt (default; blade elements,
+    /// milliseconds) or vortex (every rotor simulated alone with its free wake at the default
+    /// vortex options, as the thesis superposed isolated UPM rotors; a minute or so). The trim
+    /// stays the blade-element one
+    #[arg(long, value_parser = enum_parser::<FastRotorModel>())]
+    pub rotor_model: Option<FastRotorModel>,
+}
+
+impl SolutionArgs {
+    /// The solution options the flags spell (the grid, when given, is the solution's one grid).
+    pub fn options(&self) -> Result<SolutionOptions, Failure> {
+        let grids = self.grid.as_deref().map(grid).transpose()?.map(|g| vec![g]);
+        Ok(SolutionOptions { grids, bpf_harmonics: self.bpf_harmonics, rotor_model: self.rotor_model })
+    }
 }
 
 /// `front`, `port`, `starboard`, or `custom:CENTRE_DEG:HALF_WIDTH_DEG:RADIUS_M`.

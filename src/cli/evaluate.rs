@@ -6,7 +6,7 @@ use super::{Failure, common};
 use anyhow::Context;
 use rotorphase::phasing::{FieldCache, FieldOptions, metrics};
 use rotorphase::pipeline::request::{EvaluateRequest, Layout, Limits};
-use rotorphase::pipeline::{self, EvaluationReport, FastRotorModel};
+use rotorphase::pipeline::{self, EvaluationReport};
 use std::io::Write;
 use std::path::PathBuf;
 
@@ -25,16 +25,9 @@ pub struct EvaluateArgs {
     /// front (default), port, starboard or custom:CENTRE_DEG:HALF_WIDTH_DEG:RADIUS_M
     #[arg(long)]
     pub sector: Option<String>,
-    /// ground[:SPACING_M] (default, 5 m) or hemisphere[:STEP_DEG] (default 5°)
-    #[arg(long)]
-    pub grid: Option<String>,
-    /// BPF harmonics kept, 1 to 40 (default 20)
-    #[arg(long)]
-    pub bpf_harmonics: Option<u32>,
-    /// Single-rotor solutions the fast model superposes: bemt (default) or vortex (every rotor
-    /// simulated alone with its free wake)
-    #[arg(long, value_parser = common::enum_parser::<FastRotorModel>())]
-    pub rotor_model: Option<FastRotorModel>,
+    /// The solution: grid, harmonics, rotor model
+    #[command(flatten)]
+    pub solution: common::SolutionArgs,
     /// Also max, min, mean OASPL over the grid, mean dB(A), sound power (hemisphere)
     #[arg(long)]
     pub grid_metrics: bool,
@@ -73,9 +66,7 @@ fn phase_vectors(args: &EvaluateArgs) -> Result<Vec<Vec<f64>>, Failure> {
 
 pub fn run(args: EvaluateArgs) -> Result<(), Failure> {
     let case = common::load_case(&args.case)?;
-    let solution = common::solution_options(args.grid.as_deref(), args.bpf_harmonics, args.rotor_model)?
-        .validate()
-        .map_err(common::input_failure)?;
+    let solution = args.solution.options()?.validate().map_err(common::input_failure)?;
     let request = EvaluateRequest {
         grid: None,
         sector: args.sector.clone(),

@@ -23,9 +23,9 @@ pub struct OptimiseArgs {
     /// front (default), port, starboard or custom:CENTRE_DEG:HALF_WIDTH_DEG:RADIUS_M
     #[arg(long)]
     pub sector: Option<String>,
-    /// ground[:SPACING_M] (default, 5 m) or hemisphere[:STEP_DEG] (default 5°)
-    #[arg(long)]
-    pub grid: Option<String>,
+    /// The solution: grid, harmonics, rotor model
+    #[command(flatten)]
+    pub solution: common::SolutionArgs,
     /// gp (default; a process per observer), gp_scalar (one on the sector mean), rbf, random, de,
     /// exhaustive (2° grid) or multistart (compass search)
     #[arg(long, value_parser = common::enum_parser::<Method>())]
@@ -47,15 +47,6 @@ pub struct OptimiseArgs {
     /// Monte Carlo samples of the robustness block, 1 to 100 000 (default 2000)
     #[arg(long)]
     pub samples: Option<u32>,
-    /// BPF harmonics kept, 1 to 40 (default 20)
-    #[arg(long)]
-    pub bpf_harmonics: Option<u32>,
-    /// Single-rotor solutions the fast model superposes: bemt (default; blade elements,
-    /// milliseconds) or vortex (every rotor simulated alone with its free wake at the default
-    /// vortex options, as the thesis superposed isolated UPM rotors; a minute or so). The trim
-    /// stays the blade-element one
-    #[arg(long, value_parser = common::enum_parser::<FastRotorModel>())]
-    pub rotor_model: Option<FastRotorModel>,
     /// Re-evaluate the best phases with the confirm model (default the full simulation: minutes)
     #[arg(long)]
     pub confirm: bool,
@@ -90,7 +81,7 @@ pub struct OptimiseArgs {
 impl OptimiseArgs {
     /// The solution and optimisation requests the flags spell.
     fn requests(&self) -> Result<(SolutionOptions, OptimiseRequest), Failure> {
-        let solution = common::solution_options(self.grid.as_deref(), self.bpf_harmonics, self.rotor_model)?;
+        let solution = self.solution.options()?;
         let confirm = self.confirm.then_some(ConfirmRequest::Options(ConfirmOptions {
             model: self.confirm_model,
             revolutions: self.confirm_revolutions,

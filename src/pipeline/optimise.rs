@@ -7,11 +7,13 @@ use crate::case::vehicle::Case;
 use crate::optim::{Driver, Event, Method, StopRules, Termination, robust};
 use crate::phasing::{self, AllPhasesObjective, Configuration, SectorObjective};
 use crate::trim::TrimResult;
+use serde::{Deserialize, Serialize};
 use std::cell::RefCell;
 use std::sync::atomic::{AtomicBool, Ordering};
 
-/// How to optimise: method, budget, seed and the optional robustness and confirm steps.
-#[derive(Debug, Clone, PartialEq)]
+/// How to optimise: method, budget, seed and the optional robustness and confirm steps. Its serde
+/// form is the one a service stores with a job.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct OptimiseSettings {
     /// The optimiser.
     pub method: Method,
@@ -27,6 +29,7 @@ pub struct OptimiseSettings {
     /// Monte Carlo samples of the robustness block.
     pub samples: usize,
     /// Re-evaluate the best phases with another model after the search (`None`: no confirm step).
+    #[serde(rename = "confirm_settings", default, skip_serializing_if = "Option::is_none")]
     pub confirm: Option<ConfirmSettings>,
 }
 

@@ -8,10 +8,12 @@
 use super::solutions::{SolutionError, Solutions};
 use super::store::{Finish, JobRow, JobState, Progress, Store, TrialRow};
 use crate::aero::vortex::VortexOptions;
-use crate::optim::{Method, Termination};
+use crate::optim::Termination;
 use crate::phasing;
 use crate::pipeline::request::{ConfirmOptions, ConfirmRequest, Layout, Limits, OptimiseRequest, ValidOptimise};
-use crate::pipeline::{self, ConfirmModel, ConfirmProgress, ConfirmSettings, Hooks, PipelineError, Subject, Trial};
+use crate::pipeline::{
+    self, ConfirmModel, ConfirmProgress, ConfirmSettings, Hooks, OptimiseSettings, PipelineError, Subject, Trial,
+};
 use serde::{Deserialize, Serialize};
 use std::collections::HashMap;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -29,50 +31,34 @@ pub struct JobSpec {
     pub grid: String,
     /// The sector as the request named it (`front`, `port`, `starboard` or `custom:…`).
     pub sector: String,
-    /// The optimisation method (`gp`, `rbf`, `de`, …).
-    pub method: Method,
-    /// Most objective evaluations, resolved at submission (the method's default when the request
-    /// gave none).
-    pub budget: Option<usize>,
-    /// Seed of every random choice: with the recorded trials it makes a resume replay exactly.
-    pub seed: u64,
-    /// Points per surrogate or random iteration, 1 to 64.
-    pub batch: usize,
-    /// Phase-controller error σ of the robustness block [deg]; `None`: no robustness block.
-    pub phase_error_deg: Option<f64>,
-    /// Monte Carlo samples of the robustness block (stored, at its default, even without one).
-    pub samples: usize,
+    /// Method, budget (resolved at submission: the method's default when the request gave none),
+    /// seed (with the recorded trials it makes a resume replay exactly), batch, robustness block
+    /// (its samples stored at their default even without one) and confirm model (stored as
+    /// `confirm_settings`).
+    #[serde(flatten)]
+    pub settings: OptimiseSettings,
     /// Whether the best phases are re-evaluated after the search ([`JobSpec::confirm_settings`]).
+    /// A spec stored with it and without `confirm_settings` was submitted before the full model
+    /// existed and keeps the direct model it asked for.
     pub confirm: bool,
-    /// The confirm model and its options. A request stored with `confirm` and without them was
-    /// submitted before the full model existed and keeps the direct model it asked for.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub confirm_settings: Option<ConfirmSettings>,
 }
 
 impl JobSpec {
     /// The stored form of a validated request on the solution `solution_id`.
     pub fn new(solution_id: String, valid: &ValidOptimise) -> JobSpec {
-        let s = &valid.settings;
         JobSpec {
             solution_id,
             grid: valid.grid.name().to_string(),
             sector: valid.sector_name.clone(),
-            method: s.method,
-            budget: s.budget,
-            seed: s.seed,
-            batch: s.batch,
-            phase_error_deg: s.phase_error_deg,
-            samples: s.samples,
-            confirm: s.confirm.is_some(),
-            confirm_settings: s.confirm,
+            settings: valid.settings.clone(),
+            confirm: valid.settings.confirm.is_some(),
         }
     }
 
     /// The confirm step asked for, if any.
     pub fn confirm_settings(&self) -> Option<ConfirmSettings> {
         self.confirm.then(|| {
-            self.confirm_settings.unwrap_or(ConfirmSettings { model: ConfirmModel::Direct, ..Default::default() })
+            self.settings.confirm.unwrap_or(ConfirmSettings { model: ConfirmModel::Direct, ..Default::default() })
         })
     }
 
@@ -87,15 +73,16 @@ impl JobSpec {
                 core_over_c75: Some(c.core_over_chord75),
             })
         });
+        let s = &self.settings;
         OptimiseRequest {
             grid: Some(self.grid.clone()),
             sector: Some(self.sector.clone()),
-            method: Some(self.method),
-            budget: self.budget.map(|b| b as u64),
-            seed: Some(self.seed),
-            batch: Some(u32::try_from(self.batch).unwrap_or(u32::MAX)),
-            phase_error_deg: self.phase_error_deg,
-            samples: Some(u32::try_from(self.samples).unwrap_or(u32::MAX)),
+            method: Some(s.method),
+            budget: s.budget.map(|b| b as u64),
+            seed: Some(s.seed),
+            batch: Some(u32::try_from(s.batch).unwrap_or(u32::MAX)),
+            phase_error_deg: s.phase_error_deg,
+            samples: Some(u32::try_from(s.samples).unwrap_or(u32::MAX)),
             confirm: Some(confirm.unwrap_or(ConfirmRequest::Enabled(false))),
             ..OptimiseRequest::default()
         }

@@ -64,8 +64,12 @@ pub struct Limits {
     pub job_workers: usize,
     /// Most jobs waiting in the queue (default 64): further submissions get 429.
     pub max_queued_jobs: usize,
-    /// Blocking CPU tasks at once for solution builds and evaluations (default: the core count).
+    /// Blocking CPU tasks at once for evaluations and cache loads (default: the core count).
     pub cpu_tasks: usize,
+    /// Solution builds at once (default: half the cores, at least one). Builds take seconds to
+    /// minutes, so they queue among themselves in a pool of their own and never in front of an
+    /// evaluation, which takes milliseconds.
+    pub build_tasks: usize,
     /// In-memory solution cache [bytes] (default 512 MiB); the disk cache is unbounded.
     pub cache_bytes: usize,
     /// Time allowed for one request (default 60 s; event streams are exempt): 408 after it.
@@ -91,6 +95,7 @@ impl Default for Limits {
             job_workers: 1,
             max_queued_jobs: 64,
             cpu_tasks: std::thread::available_parallelism().map_or(2, |n| n.get()),
+            build_tasks: std::thread::available_parallelism().map_or(1, |n| (n.get() / 2).max(1)),
             cache_bytes: 512 << 20,
             request_timeout: Duration::from_secs(60),
         }
@@ -114,7 +119,16 @@ pub struct Config {
     pub limits: Limits,
 }
 
-/// The bounded pool for CPU work reached from async code.
+/// The two pools of a solution store: long builds, short cache loads.
+#[derive(Debug, Clone)]
+pub struct Pools {
+    /// Solution builds ([`Limits::build_tasks`]).
+    pub builds: Cpu,
+    /// Cache loads, shared with the evaluations ([`Limits::cpu_tasks`]).
+    pub loads: Cpu,
+}
+
+/// A bounded pool for CPU work reached from async code.
 #[derive(Debug, Clone)]
 pub struct Cpu {
     permits: Arc<Semaphore>,
@@ -147,7 +161,7 @@ pub struct AppState {
     pub solutions: Arc<Solutions>,
     /// The job runner: dispatcher, cancels, change events.
     pub jobs: Arc<Jobs>,
-    /// The bounded pool for solution builds and evaluations.
+    /// The bounded pool for evaluations (and solution cache loads).
     pub cpu: Cpu,
     /// This server's limits ([`Config::limits`]).
     pub limits: Limits,
@@ -186,8 +200,9 @@ impl AppState {
             .map_err(|source| ServiceError::Io { what: format!("{}", config.cache_dir.display()), source })?;
         let store: Arc<dyn Store> = Arc::new(SqlStore::connect(&config.database_url).await?);
         let cpu = Cpu::new(config.limits.cpu_tasks);
+        let pools = Pools { builds: Cpu::new(config.limits.build_tasks), loads: cpu.clone() };
         let solutions =
-            Arc::new(Solutions::new(store.clone(), config.cache_dir.clone(), cpu.clone(), config.limits.cache_bytes));
+            Arc::new(Solutions::new(store.clone(), config.cache_dir.clone(), pools, config.limits.cache_bytes));
         let jobs = Jobs::new(store.clone(), solutions.clone(), config.limits.job_workers.max(1));
         let requeued = store.requeue_interrupted().await?;
         if requeued > 0 {

@@ -2,7 +2,7 @@
 //! grids, built once per content hash on the CPU pool, kept in an on-disk cache (one file per
 //! solution) with an in-memory LRU bounded in bytes in front of it.
 
-use super::Cpu;
+use super::Pools;
 use super::store::{SolutionRow, SolutionStatus, Store, StoreError};
 use crate::acoustics::{Medium, ObserverGrid, Sector};
 use crate::aero::BladeLoads;
@@ -429,7 +429,7 @@ type BuildDone = tokio::sync::watch::Receiver<Option<Result<(), String>>>;
 pub struct Solutions {
     store: Arc<dyn Store>,
     dir: PathBuf,
-    cpu: Cpu,
+    pools: Pools,
     lru: Mutex<Lru>,
     /// Builds in progress, to wait on.
     building: Mutex<HashMap<String, BuildDone>>,
@@ -439,11 +439,11 @@ impl Solutions {
     /// The registry on `store`, caching solution files in `dir` (which must exist) and keeping
     /// about `capacity_bytes` [bytes] of solutions in memory (one solution larger than that alone
     /// is still kept).
-    pub fn new(store: Arc<dyn Store>, dir: PathBuf, cpu: Cpu, capacity_bytes: usize) -> Solutions {
+    pub fn new(store: Arc<dyn Store>, dir: PathBuf, pools: Pools, capacity_bytes: usize) -> Solutions {
         Solutions {
             store,
             dir,
-            cpu,
+            pools,
             lru: Mutex::new(Lru {
                 entries: lru::LruCache::new(NonZeroUsize::new(4096).expect("non-zero")),
                 bytes: 0,
@@ -523,7 +523,8 @@ impl Solutions {
         let (id_owned, spec) = (id.to_string(), spec.clone());
         let path = self.path(id);
         let solution = self
-            .cpu
+            .pools
+            .builds
             .run(move || -> Result<Solution, String> {
                 let mut solution = build(&id_owned, &spec).map_err(|e| e.to_string())?;
                 let bytes = encode(&solution);
@@ -558,7 +559,8 @@ impl Solutions {
             .map_err(|e| SolutionError::Internal(format!("stored request of {id}: {e}")))?;
         let id_owned = id.to_string();
         let solution = self
-            .cpu
+            .pools
+            .loads
             .run(move || -> Result<Solution, String> {
                 let cached = std::fs::File::open(&path).and_then(|mut f| {
                     let mut bytes = Vec::new();

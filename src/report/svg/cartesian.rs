@@ -116,13 +116,7 @@ fn cartesian(title: &str, x: &Axis, y: &Axis, series: &[Series], stems: bool) ->
     }
     svg.raw("</g>");
 
-    svg.raw(&format!(
-        r##"<rect x="{}" y="{}" width="{}" height="{}" fill="none" stroke="#000000"/>"##,
-        n(plot.x0),
-        n(plot.y0),
-        n(plot.x1 - plot.x0),
-        n(plot.y1 - plot.y0)
-    ));
+    svg.frame(&plot);
     for t in x_ticks.iter().filter(|t| t.labelled) {
         if let Some(px) = mx.px(t.value) {
             svg.raw(&format!(

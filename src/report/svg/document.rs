@@ -69,6 +69,11 @@ pub(super) fn esc(s: &str) -> String {
     out
 }
 
+/// The `x`, `y`, `width` and `height` attributes of a `<rect>` covering `r`.
+fn placed(r: &Rect) -> String {
+    format!(r#"x="{}" y="{}" width="{}" height="{}""#, n(r.x0), n(r.y0), n(r.x1 - r.x0), n(r.y1 - r.y0))
+}
+
 /// Document under construction: header, white page and title on creation.
 pub(super) struct Svg {
     out: String,
@@ -140,18 +145,16 @@ impl Svg {
         let _ = writeln!(self.out, r#"<g class="{class}"><title>{}</title>"#, esc(label));
     }
 
+    /// The black outline of the plot area `r`.
+    pub(super) fn frame(&mut self, r: &Rect) {
+        let _ = writeln!(self.out, r##"<rect {} fill="none" stroke="#000000"/>"##, placed(r));
+    }
+
     /// Defines a clip path for `r` widened by `margin` pixels and returns its id.
     pub(super) fn clip_rect(&mut self, r: &Rect, margin: f64) -> String {
         let r = Rect { x0: r.x0 - margin, y0: r.y0 - margin, x1: r.x1 + margin, y1: r.y1 + margin };
         let id = format!("{}-clip", self.id);
-        let _ = writeln!(
-            self.out,
-            r#"<defs><clipPath id="{id}"><rect x="{}" y="{}" width="{}" height="{}"/></clipPath></defs>"#,
-            n(r.x0),
-            n(r.y0),
-            n(r.x1 - r.x0),
-            n(r.y1 - r.y0)
-        );
+        let _ = writeln!(self.out, r#"<defs><clipPath id="{id}"><rect {}/></clipPath></defs>"#, placed(&r));
         id
     }
 

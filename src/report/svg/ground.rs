@@ -270,13 +270,7 @@ pub fn contour_map(title: &str, map: &Heatmap, overlay: &Overlay) -> String {
         }
     }
 
-    svg.raw(&format!(
-        r##"<rect x="{}" y="{}" width="{}" height="{}" fill="none" stroke="#000000"/>"##,
-        n(plot.x0),
-        n(plot.y0),
-        n(plot.x1 - plot.x0),
-        n(plot.y1 - plot.y0)
-    ));
+    svg.frame(&plot);
     for t in linear_ticks(x_lo, x_hi, (mh / 60.0).max(2.0)) {
         let y = sy(t.value);
         svg.raw(&format!(

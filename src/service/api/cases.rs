@@ -54,8 +54,6 @@ pub(super) async fn list_cases() -> Result<Json<CaseList>, AppError> {
     params(("name" = String, Path, description = "Shipped case name, e.g. quad_forward")),
     responses(
         (status = 200, body = CaseDetail),
-        (status = 400, description = "Malformed path", body = Problem, content_type = "application/problem+json"),
-        (status = 404, description = "No such case", body = Problem, content_type = "application/problem+json"),
     ))]
 pub(super) async fn get_case(Path(name): Path<String>) -> Result<Json<CaseDetail>, AppError> {
     let (n, text) =

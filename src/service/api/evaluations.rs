@@ -8,12 +8,8 @@ use super::*;
     request_body = EvaluateRequest,
     responses(
         (status = 200, body = EvaluationReport),
-        (status = 400, description = "Malformed JSON or path", body = Problem, content_type = "application/problem+json"),
-        (status = 404, description = "No such solution", body = Problem, content_type = "application/problem+json"),
-        (status = 409, description = "The solution is being built or failed", body = Problem, content_type = "application/problem+json"),
-        (status = 413, description = "Body too large", body = Problem, content_type = "application/problem+json"),
-        (status = 415, description = "Not JSON", body = Problem, content_type = "application/problem+json"),
-        (status = 422, description = "Bad grid, sector, phase vectors or limits", body = Problem, content_type = "application/problem+json"),
+        (status = 409, description = "The solution is being built or failed"),
+        (status = 422, description = "Bad grid, sector, phase vectors or limits"),
     ))]
 pub(super) async fn evaluate(
     State(state): State<AppState>,

@@ -114,8 +114,8 @@ impl JobView {
             solution_id: row.solution_id.clone(),
             grid: spec.grid,
             sector: spec.sector,
-            method: spec.method.to_string(),
-            seed: spec.seed,
+            method: spec.settings.method.to_string(),
+            seed: spec.settings.seed,
             confirm: spec.confirm,
             confirm_model,
             progress: {
@@ -239,12 +239,8 @@ fn random_id() -> String {
         (status = 202, description = "Queued (or the job of this idempotency key)", body = JobView,
             headers(("Location" = String, description = "The job"), ("Retry-After" = u64, description = "Seconds")),
             links(("GetJob" = (operation_id = "get_job", parameters(("id" = "$response.body#/id")))), ("JobTrials" = (operation_id = "job_trials", parameters(("id" = "$response.body#/id")))), ("JobResult" = (operation_id = "job_result", parameters(("id" = "$response.body#/id")))), ("CancelJob" = (operation_id = "cancel_job", parameters(("id" = "$response.body#/id")))), ("DeleteJob" = (operation_id = "delete_job", parameters(("id" = "$response.body#/id")))), ("JobEvents" = (operation_id = "job_events", parameters(("id" = "$response.body#/id")))))),
-        (status = 400, description = "Malformed JSON", body = Problem, content_type = "application/problem+json"),
-        (status = 401, description = "Missing or wrong bearer token", body = Problem, content_type = "application/problem+json"),
-        (status = 413, description = "Body too large", body = Problem, content_type = "application/problem+json"),
-        (status = 415, description = "Not JSON", body = Problem, content_type = "application/problem+json"),
-        (status = 422, description = "Invalid request, or an idempotency key reused with another body", body = Problem, content_type = "application/problem+json"),
-        (status = 429, description = "The queue is full", body = Problem, content_type = "application/problem+json",
+        (status = 422, description = "Invalid request, or an idempotency key reused with another body"),
+        (status = 429, description = "The queue is full",
             headers(("Retry-After" = u64, description = "Seconds"))),
     ))]
 pub(super) async fn create_job(
@@ -308,7 +304,6 @@ pub(super) async fn create_job(
 #[utoipa::path(get, path = "/v1/jobs", tag = "jobs", params(JobListParams),
     responses(
         (status = 200, body = JobList),
-        (status = 400, description = "Bad state, page_size or page_token", body = Problem, content_type = "application/problem+json"),
     ))]
 pub(super) async fn list_jobs(
     State(state): State<AppState>,
@@ -329,10 +324,9 @@ pub(super) async fn list_jobs(
     params(("id" = String, Path, description = "Job id"),
            ("If-None-Match" = Option<String>, Header, description = "An ETag of this job: 304 while unchanged")),
     responses(
-        (status = 200, body = JobView, headers(("ETag" = String, description = "Changes with every change of the job"))),
+        (status = 200, body = JobView, headers(("ETag" = String, description = "Changes with every change of the job")),
+            links(("JobTrials" = (operation_id = "job_trials", parameters(("id" = "$response.body#/id")))), ("JobResult" = (operation_id = "job_result", parameters(("id" = "$response.body#/id")))), ("JobEvents" = (operation_id = "job_events", parameters(("id" = "$response.body#/id")))))),
         (status = 304, description = "Unchanged since the given ETag"),
-        (status = 400, description = "Malformed path", body = Problem, content_type = "application/problem+json"),
-        (status = 404, description = "No such job", body = Problem, content_type = "application/problem+json"),
     ))]
 pub(super) async fn get_job(
     State(state): State<AppState>,
@@ -358,10 +352,7 @@ pub(super) async fn get_job(
     security(("bearer" = [])),
     responses(
         (status = 204, description = "Deleted"),
-        (status = 400, description = "Malformed path", body = Problem, content_type = "application/problem+json"),
-        (status = 401, description = "Missing or wrong bearer token", body = Problem, content_type = "application/problem+json"),
-        (status = 404, description = "No such job", body = Problem, content_type = "application/problem+json"),
-        (status = 409, description = "The job is not finished", body = Problem, content_type = "application/problem+json"),
+        (status = 409, description = "The job is not finished"),
     ))]
 pub(super) async fn delete_job(State(state): State<AppState>, Path(id): Path<String>) -> Result<StatusCode, AppError> {
     let row = job_row(&state, &id).await?;
@@ -377,8 +368,6 @@ pub(super) async fn delete_job(State(state): State<AppState>, Path(id): Path<Str
     params(("id" = String, Path, description = "Job id"), TrialParams),
     responses(
         (status = 200, body = TrialPage),
-        (status = 400, description = "Malformed path or query", body = Problem, content_type = "application/problem+json"),
-        (status = 404, description = "No such job", body = Problem, content_type = "application/problem+json"),
     ))]
 pub(super) async fn job_trials(
     State(state): State<AppState>,
@@ -406,9 +395,7 @@ pub(super) async fn job_trials(
     params(("id" = String, Path, description = "Job id")),
     responses(
         (status = 200, body = OptimiseReport),
-        (status = 400, description = "Malformed path", body = Problem, content_type = "application/problem+json"),
-        (status = 404, description = "No such job", body = Problem, content_type = "application/problem+json"),
-        (status = 409, description = "Not finished, failed, or cancelled before any evaluation", body = Problem, content_type = "application/problem+json"),
+        (status = 409, description = "Not finished, failed, or cancelled before any evaluation"),
     ))]
 pub(super) async fn job_result(State(state): State<AppState>, Path(id): Path<String>) -> Result<Response, AppError> {
     let row = job_row(&state, &id).await?;
@@ -434,10 +421,7 @@ pub(super) async fn job_result(State(state): State<AppState>, Path(id): Path<Str
     responses(
         (status = 200, description = "Cancelled", body = JobView),
         (status = 202, description = "Cancelling", body = JobView),
-        (status = 400, description = "Malformed path", body = Problem, content_type = "application/problem+json"),
-        (status = 401, description = "Missing or wrong bearer token", body = Problem, content_type = "application/problem+json"),
-        (status = 404, description = "No such job", body = Problem, content_type = "application/problem+json"),
-        (status = 409, description = "The job has finished", body = Problem, content_type = "application/problem+json"),
+        (status = 409, description = "The job has finished"),
     ))]
 pub(super) async fn cancel_job(State(state): State<AppState>, Path(id): Path<String>) -> Result<Response, AppError> {
     loop {
@@ -464,8 +448,6 @@ pub(super) async fn cancel_job(State(state): State<AppState>, Path(id): Path<Str
     params(("id" = String, Path, description = "Job id")),
     responses(
         (status = 200, description = "An event stream of JobView documents", content_type = "text/event-stream", body = JobEvent),
-        (status = 400, description = "Malformed path", body = Problem, content_type = "application/problem+json"),
-        (status = 404, description = "No such job", body = Problem, content_type = "application/problem+json"),
     ))]
 pub(super) async fn job_events(State(state): State<AppState>, Path(id): Path<String>) -> Result<Response, AppError> {
     job_row(&state, &id).await?;

@@ -46,6 +46,7 @@ const RETRY_AFTER_S: u64 = 1;
         description = "Tonal noise of multirotors and the rotor phases that steer it: cached solutions, \
                        acoustic evaluations and optimisation jobs. Every error is an RFC 9457 problem document."
     ),
+    components(schemas(Problem)),
     modifiers(&BearerAuth),
     tags(
         (name = "cases", description = "The shipped case files"),
@@ -113,7 +114,67 @@ fn described() -> serde_json::Value {
         let flat = flattened(schemas, name, sources, &shipped);
         schemas.insert(name.to_string(), flat);
     }
+    let paths = doc["paths"].as_object_mut().expect("paths");
+    for (path, item) in paths.iter_mut() {
+        for operation in item.as_object_mut().expect("a path item").values_mut() {
+            shared_problems(path, operation);
+        }
+    }
     doc
+}
+
+/// Gives `operation` (at `path`) the problem answers its shape implies, where its annotation does
+/// not name them: a JSON body, path or query may be malformed (400), a path parameter may name
+/// nothing (404), a body may be too large (413) or not JSON (415), and a secured route refuses a
+/// missing or wrong token (401). Every 4xx and 5xx answer is a problem document (RFC 9457).
+fn shared_problems(path: &str, operation: &mut serde_json::Value) {
+    let by_id = path.contains('{');
+    let body = operation.get("requestBody").is_some();
+    // `/v1/jobs/{id}/result` names a job: the collection before the first parameter, singular
+    let thing = path.split('/').take_while(|s| !s.starts_with('{')).last().unwrap_or_default().trim_end_matches('s');
+    let query: Vec<&str> = operation["parameters"]
+        .as_array()
+        .into_iter()
+        .flatten()
+        .filter(|p| p["in"] == "query")
+        .filter_map(|p| p["name"].as_str())
+        .collect();
+    let mut malformed = Vec::new();
+    if body {
+        malformed.push("JSON".to_string());
+    }
+    if by_id {
+        malformed.push("path".to_string());
+    }
+    if !query.is_empty() {
+        malformed.push(format!("query ({})", query.join(", ")));
+    }
+    let mut implied = Vec::new();
+    if !malformed.is_empty() {
+        implied.push(("400", format!("Malformed {}", malformed.join(" or "))));
+    }
+    if operation.get("security").is_some() {
+        implied.push(("401", "Missing or wrong bearer token".to_string()));
+    }
+    if by_id {
+        implied.push(("404", format!("No such {thing}")));
+    }
+    if body {
+        implied.push(("413", "Body too large".to_string()));
+        implied.push(("415", "Not JSON".to_string()));
+    }
+    let responses = operation["responses"].as_object_mut().expect("responses");
+    for (status, description) in implied {
+        responses.entry(status).or_insert_with(|| serde_json::json!({"description": description}));
+    }
+    for (status, response) in responses.iter_mut() {
+        if (status.starts_with('4') || status.starts_with('5')) && response.get("content").is_none() {
+            response["content"] = serde_json::json!({
+                "application/problem+json": {"schema": {"$ref": "#/components/schemas/Problem"}}
+            });
+        }
+    }
+    responses.sort_keys();
 }
 
 /// The schema `name` (an `allOf` of referenced and inline objects) as one closed object with

@@ -17,7 +17,7 @@ pub(super) async fn healthz() -> Json<Health> {
 /// Readiness: the store answers and its migrations are applied.
 #[utoipa::path(get, path = "/readyz", tag = "operations", responses(
     (status = 200, body = Health),
-    (status = 503, description = "Store unreachable or not migrated", body = Problem, content_type = "application/problem+json"),
+    (status = 503, description = "Store unreachable or not migrated"),
 ))]
 pub(super) async fn readyz(State(state): State<AppState>) -> Result<Json<Health>, AppError> {
     state.store.ready().await.map_err(|e| AppError::new(ErrorClass::Unavailable, e.to_string()))?;

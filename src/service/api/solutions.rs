@@ -89,11 +89,7 @@ pub struct SolutionList {
         (status = 202, description = "Being built", body = SolutionView,
             headers(("Location" = String, description = "The solution"), ("Retry-After" = u64, description = "Seconds")),
             links(("GetSolution" = (operation_id = "get_solution", parameters(("id" = "$response.body#/id")))), ("DeleteSolution" = (operation_id = "delete_solution", parameters(("id" = "$response.body#/id")))), ("EvaluatePhases" = (operation_id = "evaluate", parameters(("id" = "$response.body#/id")))), ("SubmitJob" = (operation_id = "create_job", request_body = json!({"solution_id": "$response.body#/id"}))))),
-        (status = 400, description = "Malformed JSON", body = Problem, content_type = "application/problem+json"),
-        (status = 401, description = "Missing or wrong bearer token", body = Problem, content_type = "application/problem+json"),
-        (status = 413, description = "Body too large", body = Problem, content_type = "application/problem+json"),
-        (status = 415, description = "Not JSON", body = Problem, content_type = "application/problem+json"),
-        (status = 422, description = "Invalid case, grid or harmonics", body = Problem, content_type = "application/problem+json"),
+        (status = 422, description = "Invalid case, grid or harmonics"),
     ))]
 pub(super) async fn create_solution(
     State(state): State<AppState>,
@@ -113,7 +109,6 @@ pub(super) async fn create_solution(
 #[utoipa::path(get, path = "/v1/solutions", tag = "solutions", params(PageParams),
     responses(
         (status = 200, body = SolutionList),
-        (status = 400, description = "Bad page_size or page_token", body = Problem, content_type = "application/problem+json"),
     ))]
 pub(super) async fn list_solutions(
     State(state): State<AppState>,
@@ -134,11 +129,8 @@ pub(super) async fn list_solutions(
     params(("id" = String, Path, description = "Solution id")),
     responses(
         (status = 200, body = SolutionView,
-            links(("EvaluatePhases" = (operation_id = "evaluate", parameters(("id" = "$response.body#/id")),
-                    request_body = json!({"phases_deg": ["$response.body#/summary/case_phases_deg"], "grid_metrics": true}))),
+            links(("EvaluatePhases" = (operation_id = "evaluate", parameters(("id" = "$response.body#/id")))),
                 ("SubmitJob" = (operation_id = "create_job", request_body = json!({"solution_id": "$response.body#/id"}))))),
-        (status = 400, description = "Malformed path", body = Problem, content_type = "application/problem+json"),
-        (status = 404, description = "No such solution", body = Problem, content_type = "application/problem+json"),
     ))]
 pub(super) async fn get_solution(
     State(state): State<AppState>,
@@ -154,10 +146,7 @@ pub(super) async fn get_solution(
     security(("bearer" = [])),
     responses(
         (status = 204, description = "Deleted"),
-        (status = 400, description = "Malformed path", body = Problem, content_type = "application/problem+json"),
-        (status = 401, description = "Missing or wrong bearer token", body = Problem, content_type = "application/problem+json"),
-        (status = 404, description = "No such solution", body = Problem, content_type = "application/problem+json"),
-        (status = 409, description = "Being built or used by a live job", body = Problem, content_type = "application/problem+json"),
+        (status = 409, description = "Being built or used by a live job"),
     ))]
 pub(super) async fn delete_solution(
     State(state): State<AppState>,
