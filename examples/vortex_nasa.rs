@@ -2,7 +2,7 @@
 //! the 2/rev oscillation of the pair's thrust, and ΔPWL of the BPF tone through the 1.9 m
 //! hemisphere (as `rotorphase validate nasa`, with the simulated loads).
 //!
-//! `cargo run --release --example vortex_nasa -- [STEP_DEG] [NEAR_WAKE_DEG] [ab2|pc2b] [WAKE_REVOLUTIONS] [SHIFT_M] [LOAD_REVOLUTIONS]`
+//! `cargo run --release --example vortex_nasa -- [STEP_DEG] [NEAR_WAKE_DEG] [ab2|pc2b] [WAKE_REVOLUTIONS] [SHIFT_M] [LOAD_REVOLUTIONS] [CORE_GROWTH_A1]`
 //! (default 20°, then the `VortexOptions` defaults). `SHIFT_M` moves the simulated rig along x
 //! (the acoustic placement stays): a physically identical run whose rounding differs, which sizes
 //! what the hover wake's instability does to the tone.
@@ -42,6 +42,7 @@ fn main() {
             .get(4)
             .map_or(defaults.hover_wake_revolutions, |s| s.parse().expect("revolutions")),
         load_revolutions: args.get(6).map_or(defaults.load_revolutions, |s| s.parse().expect("load revolutions")),
+        core_growth_a1: args.get(7).map_or(defaults.core_growth_a1, |s| s.parse().expect("a1")),
         ..defaults
     };
     let shift_m: f64 = args.get(5).map_or(0.0, |s| s.parse().expect("shift [m]"));

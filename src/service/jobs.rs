@@ -429,4 +429,35 @@ mod tests {
         assert!(point.iter().zip(&back).all(|(a, b)| a.to_bits() == b.to_bits()));
         assert_eq!(super::decode_point("zz"), None);
     }
+
+    /// A job stored before the full model existed (`confirm` alone) reads back with the direct
+    /// confirm it asked for, and a stored spec keeps the field names stored rows have.
+    #[test]
+    fn stored_specs_read_back() {
+        use super::{ConfirmModel, JobSpec};
+        let legacy = r#"{"solution_id":"s","grid":"ground","sector":"front","method":"gp","budget":30,
+            "seed":7,"batch":1,"phase_error_deg":null,"samples":2000,"confirm":true}"#;
+        let spec: JobSpec = serde_json::from_str(legacy).unwrap();
+        assert_eq!(spec.confirm_settings().map(|c| c.model), Some(ConfirmModel::Direct));
+        assert_eq!((spec.settings.seed, spec.settings.budget), (7, Some(30)));
+        let written = serde_json::to_value(&spec).unwrap();
+        let keys: Vec<&str> = written.as_object().unwrap().keys().map(String::as_str).collect();
+        assert_eq!(
+            keys,
+            [
+                "solution_id",
+                "grid",
+                "sector",
+                "method",
+                "budget",
+                "seed",
+                "batch",
+                "phase_error_deg",
+                "samples",
+                "confirm"
+            ]
+        );
+        let again: JobSpec = serde_json::from_value(written).unwrap();
+        assert_eq!(again, spec);
+    }
 }
