@@ -351,15 +351,26 @@ impl TryFrom<CaseFile> for Case {
                     format!("{}: must be {MIN_SECTIONS} to {MAX_SECTIONS}", model.sections),
                 ));
             }
-            let (steps, blades) = (model.azimuth_steps, rotor.blade_count);
-            if !(MIN_AZIMUTH_STEPS..=MAX_AZIMUTH_STEPS).contains(&steps) || !steps.is_multiple_of(blades) {
-                return Err(invalid(
+        }
+        let (steps, blades) = (model.azimuth_steps, rotor.blade_count);
+        if !(MIN_AZIMUTH_STEPS..=MAX_AZIMUTH_STEPS).contains(&steps) || !steps.is_multiple_of(blades) {
+            let given = file.model.as_ref().is_some_and(|m| m.azimuth_steps.is_some());
+            // without `model.azimuth_steps` the default is what the blade count must divide
+            return Err(if given {
+                invalid(
                     "model.azimuth_steps",
                     format!(
                         "{steps}: must be {MIN_AZIMUTH_STEPS} to {MAX_AZIMUTH_STEPS}, a multiple of the {blades} blades"
                     ),
-                ));
-            }
+                )
+            } else {
+                invalid(
+                    "rotor.blade_count",
+                    format!(
+                        "{blades} blades do not divide the default {steps} azimuth steps: give model.azimuth_steps"
+                    ),
+                )
+            });
         }
 
         let kind = match (&file.vehicle, &file.rig) {

@@ -146,6 +146,20 @@ fn resolution_over_the_limit() {
     assert_eq!((model.sections, model.azimuth_steps), (MAX_SECTIONS, MAX_AZIMUTH_STEPS));
 }
 
+/// A blade count the default azimuth steps cannot share out evenly is refused at `blade_count`
+/// when the case gives no `model.azimuth_steps`, and accepted with steps it divides.
+#[test]
+fn blade_count_must_divide_the_azimuth_steps() {
+    let src = text("nasa_single").replace("blade_count = 2", "blade_count = 7");
+    let (key, message, line) = parse_err(&src);
+    assert_eq!(key, "rotor.blade_count");
+    assert!(message.contains("model.azimuth_steps"), "{message}");
+    assert_eq!(line, line_of(&src, "blade_count = 7"));
+
+    let with_steps = format!("{src}\n[model]\nazimuth_steps = 182\n");
+    assert_eq!(Case::parse(&with_steps, "seven.toml").unwrap().model.azimuth_steps, 182);
+}
+
 /// A rig of more rotors than the limit is refused at its `[rig]` table.
 #[test]
 fn too_many_rig_rotors() {
