@@ -1,14 +1,19 @@
 //! Validation against the NASA dual-rotor phase-synchronisation experiment (thesis ch. 4, table
 //! 4.4 and 4.5): radiated BPF sound power of six rig configurations with the fast isolated-rotor
-//! model, one geometry calibration for all.
+//! model, one geometry calibration for all, or with the full simulation of each rig
+//! ([`nasa_full`]).
 
 use crate::acoustics::{HemisphereResolution, ObserverGrid};
+use crate::aero::vortex::{SimulationEnd, VortexOptions};
 use crate::aero::{AeroError, Bemt};
 use crate::case::shipped;
 use crate::case::vehicle::{Case, CaseError, CaseKind};
 use crate::phasing::{Configuration, FieldCache, FieldOptions, PhaseEvaluator, PhasingError, Weighting, metrics};
+use crate::simulate::{self, SimulateError};
 use crate::trim::TrimError;
+use rustfft::num_complex::Complex64;
 use serde::Serialize;
+use std::cell::RefCell;
 
 /// Why the validation could not be computed.
 #[derive(Debug, thiserror::Error)]
@@ -25,6 +30,104 @@ pub enum ValidateError {
     /// The fields or their evaluation failed (field options, FW-H).
     #[error(transparent)]
     Phasing(#[from] PhasingError),
+    /// A rig's full simulation failed (for [`nasa_full`]).
+    #[error(transparent)]
+    Simulate(#[from] SimulateError),
+}
+
+/// What the full simulation of one rig case adds to its [`NasaCase`].
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FullRun {
+    /// Peak amplitude of the 2/rev harmonic (the BPF of these two-bladed rotors) of the rig's total
+    /// thrust over the last revolution [N].
+    pub thrust_2rev_n: f64,
+    /// Revolutions simulated since the impulsive start [-].
+    pub revolutions: usize,
+    /// Whether the run stopped on periodic thrust (else on its revolution budget).
+    pub periodic: bool,
+    /// Per rotor, the revolution-to-revolution coherence γ² = |⟨H⟩|²/⟨|H|²⟩ of its 2/rev thrust
+    /// harmonic H over the revolutions whose loads were averaged: 1 when every revolution repeats
+    /// it, near 1/K for K revolutions of unrelated phase [-].
+    pub coherence: Vec<f64>,
+    /// Tip-vortex nodes of the rotors within 3 cm of the rig's mid-plane (y = 0) and above the rotor
+    /// plane at the end: the fountain's returning vortices [-].
+    pub returned_tip_nodes: usize,
+    /// Height of the highest of them above the rotor plane (0 when none) [m].
+    pub highest_returned_m: f64,
+}
+
+/// Peak amplitude of harmonic `h` of one period `samples` (uniform in time).
+fn harmonic(samples: &[f64], h: usize) -> Complex64 {
+    let n = samples.len() as f64;
+    let sum: Complex64 = samples
+        .iter()
+        .enumerate()
+        .map(|(j, v)| Complex64::from_polar(*v, -std::f64::consts::TAU * (h * j) as f64 / n))
+        .sum();
+    2.0 * sum / n
+}
+
+/// γ² = |⟨H⟩|²/⟨|H|²⟩ of harmonic `h` over the whole periods of `samples` (`per_period` each); 1
+/// when the harmonic vanishes in every period (nothing to decorrelate).
+pub fn coherence(samples: &[f64], per_period: usize, h: usize) -> f64 {
+    let periods: Vec<_> = samples.chunks_exact(per_period).map(|p| harmonic(p, h)).collect();
+    let k = periods.len() as f64;
+    let power = periods.iter().map(|c| c.norm_sqr()).sum::<f64>() / k;
+    if power == 0.0 {
+        return 1.0;
+    }
+    (periods.iter().sum::<Complex64>() / k).norm_sqr() / power
+}
+
+/// The six cases with every rig simulated in full (`vortex`, the rig moved by `rig_shift_m` along x
+/// while the acoustic placement stays: a physically identical run whose rounding differs), in table
+/// order with what each run adds.
+pub fn nasa_full(
+    options: FieldOptions,
+    vortex: VortexOptions,
+    rig_shift_m: f64,
+    cache: &FieldCache,
+    progress: &dyn Fn(usize, usize),
+) -> Result<Vec<(NasaCase, FullRun)>, ValidateError> {
+    let runs = RefCell::new(Vec::new());
+    let full = |case: &Case| -> Result<Configuration, ValidateError> {
+        let (fast, trim) = Configuration::from_case(case, &Bemt { options: case.model })?;
+        let mut moved = case.clone();
+        let CaseKind::Rig { hubs, phases_rad } = &mut moved.kind else { unreachable!("NASA cases are rigs") };
+        hubs.iter_mut().for_each(|h| h.position_m.x += rig_shift_m);
+        let base_z = hubs.iter().map(|h| h.position_m.z).fold(f64::NEG_INFINITY, f64::max);
+        let phases_rad = phases_rad.clone();
+        let mut sim = simulate::simulation(&moved, &trim, &phases_rad, vortex)?;
+        let outcome = sim.run(&|_, _| {}).map_err(SimulateError::from)?;
+        let n = vortex.steps_per_revolution();
+        let history = &outcome.thrust_history_n;
+        let last: Vec<f64> = history[history.len() - n..].iter().map(|r| r.iter().sum()).collect();
+        let averaged = &history[history.len().saturating_sub(n * vortex.load_revolutions)..];
+        let coherence =
+            (0..sim.rotors()).map(|k| coherence(&averaged.iter().map(|r| r[k]).collect::<Vec<_>>(), n, 2)).collect();
+        let returned: Vec<f64> = sim
+            .tip_vortices()
+            .iter()
+            .flatten()
+            .filter(|p| p.y.abs() < 0.03 && p.z > base_z)
+            .map(|p| p.z - base_z)
+            .collect();
+        runs.borrow_mut().push(FullRun {
+            thrust_2rev_n: harmonic(&last, 2).norm(),
+            revolutions: match outcome.termination {
+                SimulationEnd::Periodic { revolutions, .. }
+                | SimulationEnd::Budget { revolutions, .. }
+                | SimulationEnd::Stopped { revolutions, .. } => revolutions,
+            },
+            periodic: outcome.converged(),
+            coherence,
+            returned_tip_nodes: returned.len(),
+            highest_returned_m: returned.iter().fold(0.0f64, |m, z| m.max(*z)),
+        });
+        Ok(simulate::full_configuration(&fast, &outcome)?)
+    };
+    let cases = nasa_with(options, cache, &full, progress)?;
+    Ok(cases.into_iter().zip(runs.into_inner()).collect())
 }
 
 /// One rig case of thesis table 4.5 with our numbers beside the experiment's and the thesis'.
@@ -140,4 +243,25 @@ pub fn nasa_with(
         progress(done + 1, TABLE.len());
     }
     Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{coherence, harmonic};
+    use std::f64::consts::TAU;
+
+    /// Closed forms: A·cos(2θ + φ) has a 2/rev harmonic of amplitude A; it repeats every
+    /// revolution (γ² = 1), a sign flip every revolution cancels it (γ² = 0), and nothing to
+    /// decorrelate is coherent. Tolerance 1e-12 (rounding of 36-point sums).
+    #[test]
+    fn coherence_of_closed_forms() {
+        let n = 36;
+        let wave = |sign: f64, j: usize| sign * 0.7 * (2.0 * TAU * j as f64 / n as f64 + 0.3).cos() + 4.9;
+        let steady: Vec<f64> = (0..4 * n).map(|j| wave(1.0, j)).collect();
+        assert!((harmonic(&steady[..n], 2).norm() - 0.7).abs() < 1e-12);
+        assert!((coherence(&steady, n, 2) - 1.0).abs() < 1e-12);
+        let flipping: Vec<f64> = (0..4 * n).map(|j| wave(if (j / n) % 2 == 0 { 1.0 } else { -1.0 }, j)).collect();
+        assert!(coherence(&flipping, n, 2) < 1e-12);
+        assert_eq!(coherence(&[4.9; 72], n, 2), 1.0);
+    }
 }

@@ -1,9 +1,12 @@
-//! `rotorphase validate nasa [--json] [--out DIR]`: the NASA dual-rotor reproduction.
+//! `rotorphase validate nasa [--rotor-model fast|full] [--step-deg D] [--load-revolutions K]
+//! [--rig-shift-m X] [--json] [--out DIR]`: the NASA dual-rotor reproduction, with the fast model or
+//! every rig simulated in full.
 
 use super::{Failure, common};
 use anyhow::Context;
+use rotorphase::aero::vortex::VortexOptions;
 use rotorphase::phasing::{FieldCache, FieldOptions};
-use rotorphase::validate::{self, NasaCase};
+use rotorphase::validate::{self, FullRun, NasaCase};
 use serde::Serialize;
 use std::io::Write;
 use std::path::PathBuf;
@@ -19,16 +22,72 @@ pub struct ValidateArgs {
     /// Directory for the report (cases.json and the BPF polar plots)
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// The rotors' loads: fast (default; isolated blade-element rotors) or full (each rig simulated
+    /// with its free wakes interacting; minutes)
+    #[arg(long, value_parser = ["fast", "full"], default_value = "fast")]
+    pub rotor_model: String,
+    /// Rotor turn per time step of the full simulation [deg] (default 10); 360/step a multiple of
+    /// the blade count
+    #[arg(long)]
+    pub step_deg: Option<f64>,
+    /// Revolutions whose phase-locked mean becomes the full simulation's loads (default 2)
+    #[arg(long)]
+    pub load_revolutions: Option<usize>,
+    /// Moves the simulated rig along x [m] (default 0; the acoustic placement stays): a physically
+    /// identical run whose rounding differs
+    #[arg(long, allow_hyphen_values = true)]
+    pub rig_shift_m: Option<f64>,
 }
 
+/// The fast model's table.
 #[derive(Debug, Serialize)]
 pub struct NasaReport<'a> {
     pub cases: &'a [NasaCase],
 }
 
+/// One case of the full-simulation table: the fast table's fields and what the run adds.
+#[derive(Debug, Serialize)]
+pub struct FullCase<'a> {
+    #[serde(flatten)]
+    pub case: &'a NasaCase,
+    #[serde(flatten)]
+    pub run: &'a FullRun,
+}
+
+/// The full simulation's table, with the options it ran at.
+#[derive(Debug, Serialize)]
+pub struct FullReport<'a> {
+    pub step_deg: f64,
+    pub load_revolutions: usize,
+    pub rig_shift_m: f64,
+    pub cases: Vec<FullCase<'a>>,
+}
+
+/// The full simulation's options the flags spell, checked against the rigs' two blades.
+fn vortex_options(args: &ValidateArgs) -> Result<(VortexOptions, f64), Failure> {
+    let defaults = VortexOptions::default();
+    let options = VortexOptions {
+        step_deg: args.step_deg.unwrap_or(defaults.step_deg),
+        load_revolutions: args.load_revolutions.unwrap_or(defaults.load_revolutions),
+        ..defaults
+    };
+    options.validate(2).map_err(Failure::bad_input)?;
+    let shift = args.rig_shift_m.unwrap_or(0.0);
+    if !shift.is_finite() || shift.abs() > 100.0 {
+        return Err(Failure::bad_input(format!("--rig-shift-m {shift}: must be within ±100 m")));
+    }
+    Ok((options, shift))
+}
+
 pub fn run(args: ValidateArgs) -> Result<(), Failure> {
-    let bar = common::progress(args.json, "NASA rig cases");
     let options = FieldOptions { bpf_harmonics: 5, samples_per_revolution: 180 };
+    if args.rotor_model == "full" {
+        return run_full(&args, options);
+    }
+    if args.step_deg.is_some() || args.load_revolutions.is_some() || args.rig_shift_m.is_some() {
+        return Err(Failure::bad_input("--step-deg, --load-revolutions and --rig-shift-m go with --rotor-model full"));
+    }
+    let bar = common::progress(args.json, "NASA rig cases");
     let cases = validate::nasa(options, &FieldCache::default(), &|done, total| {
         bar.set_length(total as u64);
         bar.set_position(done as u64);
@@ -64,6 +123,60 @@ pub fn run(args: ValidateArgs) -> Result<(), Failure> {
             c.thrust_n,
             c.experiment_thrust_n,
             c.thesis_thrust_n
+        )
+        .context("writing")?;
+    }
+    Ok(())
+}
+
+fn run_full(args: &ValidateArgs, options: FieldOptions) -> Result<(), Failure> {
+    let (vortex, shift) = vortex_options(args)?;
+    if args.out.is_some() {
+        return Err(Failure::bad_input("--out goes with the fast model's table"));
+    }
+    let bar = common::progress(args.json, "NASA rigs, full simulation");
+    let rows = validate::nasa_full(options, vortex, shift, &FieldCache::default(), &|done, total| {
+        bar.set_length(total as u64);
+        bar.set_position(done as u64);
+    })
+    .map_err(|e| Failure::other(anyhow::Error::new(e)))?;
+    bar.finish_and_clear();
+    let mut out = std::io::stdout().lock();
+    if args.json {
+        let report = FullReport {
+            step_deg: vortex.step_deg,
+            load_revolutions: vortex.load_revolutions,
+            rig_shift_m: shift,
+            cases: rows.iter().map(|(case, run)| FullCase { case, run }).collect(),
+        };
+        serde_json::to_writer(&mut out, &report).context("writing JSON")?;
+        writeln!(out).context("writing")?;
+        return Ok(());
+    }
+    writeln!(
+        out,
+        "NASA dual-rotor rig, full simulation ({}° step, loads of the last {} revolutions, rig moved {} m): \
+         BPF sound power through the lower hemisphere at 1.9 m (thesis tables 4.4, 4.5)",
+        vortex.step_deg, vortex.load_revolutions, shift
+    )
+    .context("writing")?;
+    writeln!(out, "case  ΔPWL [dB]  experiment [dB]  full − exp. [dB]  thrust [N]  exp. [N]  2/rev [N]  revolutions  coherence (per rotor)  returned tip nodes (highest [m])").context("writing")?;
+    for (c, r) in &rows {
+        let coherence: Vec<String> = r.coherence.iter().map(|g| format!("{g:.3}")).collect();
+        writeln!(
+            out,
+            "{:4}  {:>9.2}  {:>15.1}  {:>16.3}  {:>10.2}  {:>8.1}  {:>9.3}  {:>11}  {:>21}  {} ({:.3})",
+            c.id,
+            c.delta_pwl_db,
+            c.experiment_delta_pwl_db,
+            c.delta_pwl_db - c.experiment_delta_pwl_db,
+            c.thrust_n,
+            c.experiment_thrust_n,
+            r.thrust_2rev_n,
+            format!("{}{}", r.revolutions, if r.periodic { "" } else { " (budget)" }),
+            coherence.join(" "),
+            r.returned_tip_nodes,
+            r.highest_returned_m
         )
         .context("writing")?;
     }

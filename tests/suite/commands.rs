@@ -237,3 +237,37 @@ fn a_diverging_simulation_fails_with_its_reason() {
     assert!(report.get("confirmation").is_none(), "{report}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// `validate nasa --rotor-model full` simulates every rig and adds to the fast table's fields the
+/// 2/rev thrust swing, the revolutions and each rotor's coherence (a coarse 30° step keeps it to
+/// seconds). Case a is the single rotor normalised by twice itself: −3.0103 dB (1e-9). Thrusts
+/// within 10 % of the experiment (thesis table 4.4) even at this step. Options that only the full
+/// simulation reads are refused with the fast model (exit 2), and a step the blades cannot share
+/// is bad input.
+#[test]
+fn validate_nasa_with_the_full_simulation() {
+    let (code, stdout, stderr) = run(&["validate", "nasa", "--rotor-model", "full", "--step-deg", "30", "--json"]);
+    assert_eq!(code, 0, "{stderr}");
+    let report: Value = serde_json::from_str(&stdout).unwrap();
+    assert_eq!((report["step_deg"].as_f64(), report["load_revolutions"].as_u64()), (Some(30.0), Some(2)));
+    let cases = report["cases"].as_array().unwrap();
+    assert_eq!(cases.len(), 6);
+    let a = cases[0]["delta_pwl_db"].as_f64().unwrap();
+    assert!((a - 10.0 * 0.5f64.log10()).abs() < 1e-9, "{a}");
+    for c in cases {
+        let (thrust, measured) = (c["thrust_n"].as_f64().unwrap(), c["experiment_thrust_n"].as_f64().unwrap());
+        assert!((thrust / measured - 1.0).abs() < 0.10, "{c}");
+        assert!(c["thrust_2rev_n"].as_f64().unwrap() >= 0.0 && c["revolutions"].as_u64().unwrap() >= 2, "{c}");
+        let coherence = c["coherence"].as_array().unwrap();
+        assert!(coherence.iter().all(|g| (0.0..=1.0 + 1e-12).contains(&g.as_f64().unwrap())), "{c}");
+        assert!(c.get("polar_0_deg").is_some() && c.get("returned_tip_nodes").is_some(), "{c}");
+    }
+    assert_eq!(cases[1]["coherence"].as_array().unwrap().len(), 2);
+
+    let (code, _, stderr) = run(&["validate", "nasa", "--step-deg", "10"]);
+    assert_eq!(code, 2, "{stderr}");
+    assert!(stderr.contains("--rotor-model full"), "{stderr}");
+    let (code, _, stderr) = run(&["validate", "nasa", "--rotor-model", "full", "--step-deg", "7"]);
+    assert_eq!(code, 2, "{stderr}");
+    assert!(stderr.contains("step"), "{stderr}");
+}
