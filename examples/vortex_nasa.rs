@@ -30,21 +30,20 @@ fn main() {
         ..defaults
     };
     let shift_m = arg(5, "shift [m]", 0.0);
-    let field_options = FieldOptions::for_harmonics(20, 2);
-    let cache = FieldCache::default();
-    let fast = validate::nasa(field_options, &cache, &|_, _| {}).expect("NASA cases, fast model");
-    let full = validate::nasa_full(field_options, options, shift_m, &cache, &|_, _| {}).expect("NASA cases");
+    let full =
+        validate::nasa_full(FieldOptions::for_harmonics(20, 2), options, shift_m, &FieldCache::default(), &|_, _| {})
+            .expect("NASA cases");
     println!(
         "| case | thrust full [N] | fast [N] | experiment [N] | thesis [N] | 2/rev amplitude of the total [N] | ΔPWL full [dB] | experiment [dB] | full − experiment [dB] | thesis [dB] | revolutions | coherence per rotor | tip-vortex nodes above the disc within 3 cm of the mid-plane (highest [m]) |"
     );
     println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|");
-    for ((c, run), f) in full.iter().zip(&fast) {
+    for (c, run) in &full {
         let coherence: Vec<String> = run.coherence.iter().map(|g| format!("{g:.3}")).collect();
         println!(
             "| {} | {:.2} | {:.2} | {} | {} | {:.3} | {:+.2} | {:+.1} | {:+.3} | {:+.1} | {}{} | {} | {} ({:.3}) |",
             c.id,
             c.thrust_n,
-            f.thrust_n,
+            run.fast_thrust_n,
             c.experiment_thrust_n,
             c.thesis_thrust_n,
             run.thrust_2rev_n,

@@ -3,8 +3,9 @@
 //! model, one geometry calibration for all, or with the full simulation of each rig
 //! ([`nasa_full`]).
 
+use crate::acoustics::signal::Harmonics;
 use crate::acoustics::{HemisphereResolution, ObserverGrid};
-use crate::aero::vortex::{SimulationEnd, VortexOptions};
+use crate::aero::vortex::VortexOptions;
 use crate::aero::{AeroError, Bemt};
 use crate::case::shipped;
 use crate::case::vehicle::{Case, CaseError, CaseKind};
@@ -38,6 +39,9 @@ pub enum ValidateError {
 /// What the full simulation of one rig case adds to its [`NasaCase`].
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct FullRun {
+    /// The rig's total thrust with the fast model, beside the full simulation's
+    /// [`NasaCase::thrust_n`] [N].
+    pub fast_thrust_n: f64,
     /// Peak amplitude of the 2/rev harmonic (the BPF of these two-bladed rotors) of the rig's total
     /// thrust over the last revolution [N].
     pub thrust_2rev_n: f64,
@@ -56,15 +60,9 @@ pub struct FullRun {
     pub highest_returned_m: f64,
 }
 
-/// Peak amplitude of harmonic `h` of one period `samples` (uniform in time).
+/// Complex peak amplitude of order `h` of one period of `samples` (uniform in time).
 fn harmonic(samples: &[f64], h: usize) -> Complex64 {
-    let n = samples.len() as f64;
-    let sum: Complex64 = samples
-        .iter()
-        .enumerate()
-        .map(|(j, v)| Complex64::from_polar(*v, -std::f64::consts::TAU * (h * j) as f64 / n))
-        .sum();
-    2.0 * sum / n
+    2.0 * Harmonics::from_one_period(samples, 0.0, 1.0).coefficients[h - 1]
 }
 
 /// γ² = |⟨H⟩|²/⟨|H|²⟩ of harmonic `h` over the whole periods of `samples` (`per_period` each); 1
@@ -113,12 +111,9 @@ pub fn nasa_full(
             .map(|p| p.z - base_z)
             .collect();
         runs.borrow_mut().push(FullRun {
+            fast_thrust_n: fast.loads.iter().map(|l| l.hub.thrust_n).sum(),
             thrust_2rev_n: harmonic(&last, 2).norm(),
-            revolutions: match outcome.termination {
-                SimulationEnd::Periodic { revolutions, .. }
-                | SimulationEnd::Budget { revolutions, .. }
-                | SimulationEnd::Stopped { revolutions, .. } => revolutions,
-            },
+            revolutions: outcome.termination.parts().1,
             periodic: outcome.converged(),
             coherence,
             returned_tip_nodes: returned.len(),

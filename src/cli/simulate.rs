@@ -4,7 +4,7 @@
 use super::{Failure, common};
 use anyhow::Context;
 use rotorphase::acoustics::ObserverGrid;
-use rotorphase::aero::vortex::{SegmentKind, SimulationEnd, VortexOptions, VortexWarning};
+use rotorphase::aero::vortex::{SegmentKind, VortexOptions, VortexWarning};
 use rotorphase::phasing::{FieldOptions, wrapped_deg};
 use rotorphase::report::svg::{self, Axis, Heatmap, Overlay, SectorOutline, Series};
 use rotorphase::report::vtk;
@@ -194,11 +194,7 @@ pub fn run(args: SimulateArgs) -> Result<(), Failure> {
         }
     }
 
-    let (reason, revolutions, change) = match outcome.termination {
-        SimulationEnd::Periodic { revolutions, change } => ("periodic", revolutions, change),
-        SimulationEnd::Budget { revolutions, change } => ("budget", revolutions, change),
-        SimulationEnd::Stopped { revolutions, change } => ("stopped", revolutions, change),
-    };
+    let (reason, revolutions, change) = outcome.termination.parts();
     let rotors: Vec<serde_json::Value> = outcome
         .rotors
         .iter()

@@ -160,17 +160,18 @@ fn run_full(args: &ValidateArgs, options: FieldOptions) -> Result<(), Failure> {
         vortex.step_deg, vortex.load_revolutions, shift
     )
     .context("writing")?;
-    writeln!(out, "case  ΔPWL [dB]  experiment [dB]  full − exp. [dB]  thrust [N]  exp. [N]  2/rev [N]  revolutions  coherence (per rotor)  returned tip nodes (highest [m])").context("writing")?;
+    writeln!(out, "case  ΔPWL [dB]  experiment [dB]  full − exp. [dB]  thrust [N]  fast [N]  exp. [N]  2/rev [N]  revolutions  coherence (per rotor)  returned tip nodes (highest [m])").context("writing")?;
     for (c, r) in &rows {
         let coherence: Vec<String> = r.coherence.iter().map(|g| format!("{g:.3}")).collect();
         writeln!(
             out,
-            "{:4}  {:>9.2}  {:>15.1}  {:>16.3}  {:>10.2}  {:>8.1}  {:>9.3}  {:>11}  {:>21}  {} ({:.3})",
+            "{:4}  {:>9.2}  {:>15.1}  {:>16.3}  {:>10.2}  {:>8.2}  {:>8.1}  {:>9.3}  {:>11}  {:>21}  {} ({:.3})",
             c.id,
             c.delta_pwl_db,
             c.experiment_delta_pwl_db,
             c.delta_pwl_db - c.experiment_delta_pwl_db,
             c.thrust_n,
+            r.fast_thrust_n,
             c.experiment_thrust_n,
             r.thrust_2rev_n,
             format!("{}{}", r.revolutions, if r.periodic { "" } else { " (budget)" }),

@@ -154,11 +154,7 @@ pub(super) fn confirm_full(
         let isolated = simulate::isolated_configuration(subject.case, subject.config, subject.trim, options)?;
         Some(simulate::levels(&isolated, &solved.grid, indices, phases_rad, solved.options)?.sector_mean_db)
     };
-    let (reason, revolutions, change) = match outcome.termination {
-        vortex::SimulationEnd::Periodic { revolutions, change } => ("periodic", revolutions, change),
-        vortex::SimulationEnd::Budget { revolutions, change } => ("budget", revolutions, change),
-        vortex::SimulationEnd::Stopped { revolutions, change } => ("stopped", revolutions, change),
-    };
+    let (reason, revolutions, change) = outcome.termination.parts();
     Ok(Confirmation {
         model: ConfirmModel::Full,
         model_description: "full simulation (free-wake vortex lattice, all rotors and wakes interacting) at the best \

@@ -207,6 +207,18 @@ pub enum SimulationEnd {
     },
 }
 
+impl SimulationEnd {
+    /// The reason as serde spells it (`periodic`, `budget`, `stopped`), the revolutions simulated
+    /// since the impulsive start and the last relative change of the revolution-mean thrust.
+    pub fn parts(&self) -> (&'static str, usize, f64) {
+        match *self {
+            SimulationEnd::Periodic { revolutions, change } => ("periodic", revolutions, change),
+            SimulationEnd::Budget { revolutions, change } => ("budget", revolutions, change),
+            SimulationEnd::Stopped { revolutions, change } => ("stopped", revolutions, change),
+        }
+    }
+}
+
 /// Non-fatal findings of a simulation.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub enum VortexWarning {

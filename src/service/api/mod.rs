@@ -130,8 +130,6 @@ fn described() -> serde_json::Value {
 fn shared_problems(path: &str, operation: &mut serde_json::Value) {
     let by_id = path.contains('{');
     let body = operation.get("requestBody").is_some();
-    // `/v1/jobs/{id}/result` names a job: the collection before the first parameter, singular
-    let thing = path.split('/').take_while(|s| !s.starts_with('{')).last().unwrap_or_default().trim_end_matches('s');
     let query: Vec<&str> = operation["parameters"]
         .as_array()
         .into_iter()
@@ -139,16 +137,9 @@ fn shared_problems(path: &str, operation: &mut serde_json::Value) {
         .filter(|p| p["in"] == "query")
         .filter_map(|p| p["name"].as_str())
         .collect();
-    let mut malformed = Vec::new();
-    if body {
-        malformed.push("JSON".to_string());
-    }
-    if by_id {
-        malformed.push("path".to_string());
-    }
-    if !query.is_empty() {
-        malformed.push(format!("query ({})", query.join(", ")));
-    }
+    let query = (!query.is_empty()).then(|| format!("query ({})", query.join(", ")));
+    let malformed: Vec<&str> =
+        [body.then_some("JSON"), by_id.then_some("path"), query.as_deref()].into_iter().flatten().collect();
     let mut implied = Vec::new();
     if !malformed.is_empty() {
         implied.push(("400", format!("Malformed {}", malformed.join(" or "))));
@@ -157,7 +148,9 @@ fn shared_problems(path: &str, operation: &mut serde_json::Value) {
         implied.push(("401", "Missing or wrong bearer token".to_string()));
     }
     if by_id {
-        implied.push(("404", format!("No such {thing}")));
+        // `/v1/jobs/{id}/result` names a job: the collection before the first parameter, singular
+        let thing = path.split('/').take_while(|s| !s.starts_with('{')).last().unwrap_or_default();
+        implied.push(("404", format!("No such {}", thing.trim_end_matches('s'))));
     }
     if body {
         implied.push(("413", "Body too large".to_string()));
