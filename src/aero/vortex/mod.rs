@@ -32,10 +32,12 @@
 //! Vatistas et al. 1991 and Barnes & Hut 1986 (see `kernel`, `tree`); thesis §2.2.3–2.2.4, §3.1.2.
 
 mod kernel;
+pub mod particles;
 mod sim;
 mod tree;
 
 pub use kernel::{CoreProfile, Multipole, SegmentGeometry, segment_velocity};
+pub use particles::{Merging, Particle};
 pub use sim::{RotorSetup, SegmentKind, Simulation, VortexModel, WakeSegment};
 pub use tree::Tree;
 
@@ -44,6 +46,7 @@ use serde::{Deserialize, Serialize};
 
 /// Resolution, wake and solver settings of the full simulation. Defaults are quoted per field.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
 pub struct VortexOptions {
     /// Lifting-line elements per blade (default 16, the thesis' UPM mesh) [-].
     pub sections: usize,
@@ -75,8 +78,22 @@ pub struct VortexOptions {
     pub max_wake_revolutions: f64,
     /// Initial core radius over the chord at 0.75 R (default 0.8) [-].
     pub core_over_chord75: f64,
-    /// Bhagwat–Leishman coefficient a₁ of the turbulent viscosity δ = 1 + a₁·Γ_v/ν (default 6.5·10⁻⁵) [-].
+    /// Bhagwat–Leishman coefficient a₁ of the turbulent viscosity δ = 1 + a₁·Γ_v/ν (default 6.5·10⁻⁵);
+    /// particles spread their cores with the same δ·ν [-].
     pub core_growth_a1: f64,
+    /// What the far wake becomes with age (default filaments throughout).
+    pub wake: WakeModel,
+    /// With `wake = particles`: age at which the rolled-up tip and root filaments become vortex
+    /// particles (default 1 revolution; at least one time step beyond the near wake) [rev].
+    pub conversion_revolutions: f64,
+    /// With `wake = particles`: particles of opposite sign merge closer than this many mean cores
+    /// (default 1, `particles::Merging`) [-].
+    pub merge_overlap: f64,
+    /// With `wake = particles`: whether particle strengths follow the vortex stretching
+    /// dα/dt = (∇u)ᵀ·α (default false: at the defaults' resolution the stretched particle wake
+    /// diverges within three revolutions, docs/validation.md; without it the particles keep their
+    /// strengths while they move, spread and merge).
+    pub particle_stretching: bool,
     /// Barnes–Hut opening angle θ (default 0.3: velocities within 1 % of the direct sum, `tree`
     /// tests; 0 sums every segment directly) [-].
     pub opening_angle: f64,
@@ -106,6 +123,10 @@ impl Default for VortexOptions {
             max_wake_revolutions: 12.0,
             core_over_chord75: 0.8,
             core_growth_a1: 6.5e-5,
+            wake: WakeModel::Filaments,
+            conversion_revolutions: 1.0,
+            merge_overlap: 1.0,
+            particle_stretching: false,
             opening_angle: 0.3,
             relaxation: 0.5,
             circulation_tolerance: 1e-6,
@@ -146,6 +167,8 @@ impl VortexOptions {
             ("max wake revolutions", self.max_wake_revolutions, 0.25, 100.0, "[0.25, 100]"),
             ("core / c75", self.core_over_chord75, 1e-3, 10.0, "[1e-3, 10]"),
             ("core growth a1", self.core_growth_a1, 0.0, 1e-2, "[0, 1e-2]"),
+            ("conversion revolutions", self.conversion_revolutions, 0.05, 50.0, "[0.05, 50]"),
+            ("merge overlap", self.merge_overlap, 0.0, 5.0, "[0, 5]"),
             ("opening angle", self.opening_angle, 0.0, 1.0, "[0, 1]"),
             ("relaxation", self.relaxation, 0.01, 1.0, "[0.01, 1]"),
             ("circulation tolerance", self.circulation_tolerance, 1e-12, 0.1, "[1e-12, 0.1]"),
@@ -165,6 +188,20 @@ impl VortexOptions {
     pub fn steps_per_revolution(&self) -> usize {
         (360.0 / self.step_deg).round() as usize
     }
+}
+
+/// What the far wake is made of.
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, strum::EnumString, strum::Display, strum::VariantNames,
+)]
+#[serde(rename_all = "snake_case")]
+#[strum(serialize_all = "snake_case")]
+pub enum WakeModel {
+    /// Rolled-up tip and root filaments of fixed circulation out to the wake's age limit.
+    Filaments,
+    /// Filaments up to `conversion_revolutions`, vortex particles beyond (stretching, core
+    /// spreading with the turbulent viscosity, merging of overlapping opposite-signed vorticity).
+    Particles,
 }
 
 /// How wake nodes are marched in time.
@@ -320,6 +357,12 @@ pub struct SimulationOutcome {
     pub termination: SimulationEnd,
     /// Vortex segments in the wake at the end [-].
     pub wake_segments: usize,
+    /// Vortex particles in the wake at the end (0 with filaments) [-].
+    #[serde(default)]
+    pub wake_particles: usize,
+    /// Particle merges over the run (0 with filaments) [-].
+    #[serde(default)]
+    pub particle_merges: usize,
     /// Non-fatal findings of the run.
     pub warnings: Vec<VortexWarning>,
 }
