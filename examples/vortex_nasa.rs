@@ -3,7 +3,7 @@
 //! 2/rev swing of the rig's thrust, ΔPWL of the BPF tone through the 1.9 m hemisphere, the
 //! revolutions, and the fountain's returning tip vortices, as a Markdown table.
 //!
-//! `cargo run --release --example vortex_nasa -- [STEP_DEG] [NEAR_WAKE_DEG] [ab2|pc2b] [WAKE_REVOLUTIONS] [SHIFT_M] [LOAD_REVOLUTIONS] [CORE_GROWTH_A1]`
+//! `cargo run --release --example vortex_nasa -- [STEP_DEG] [NEAR_WAKE_DEG] [ab2|pc2b] [WAKE_REVOLUTIONS] [SHIFT_M] [LOAD_REVOLUTIONS] [CORE_GROWTH_A1] [filaments|particles] [CONVERSION_REVOLUTIONS] [MERGE_OVERLAP]`
 //! (default 20°, then the `VortexOptions` defaults). `SHIFT_M` moves the simulated rig along x
 //! (the acoustic placement stays): a physically identical run whose rounding differs, which sizes
 //! what the hover wake's instability does to the tone.
@@ -27,6 +27,9 @@ fn main() {
         hover_wake_revolutions: arg(4, "wake revolutions", defaults.hover_wake_revolutions),
         load_revolutions: args.get(6).map_or(defaults.load_revolutions, |s| s.parse().expect("load revolutions")),
         core_growth_a1: arg(7, "a1", defaults.core_growth_a1),
+        wake: args.get(8).map_or(defaults.wake, |s| s.parse().expect("wake: filaments or particles")),
+        conversion_revolutions: arg(9, "conversion revolutions", defaults.conversion_revolutions),
+        merge_overlap: arg(10, "merge overlap", defaults.merge_overlap),
         ..defaults
     };
     let shift_m = arg(5, "shift [m]", 0.0);

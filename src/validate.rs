@@ -53,8 +53,9 @@ pub struct FullRun {
     /// harmonic H over the revolutions whose loads were averaged: 1 when every revolution repeats
     /// it, near 1/K for K revolutions of unrelated phase [-].
     pub coherence: Vec<f64>,
-    /// Tip-vortex nodes of the rotors within 3 cm of the rig's mid-plane (y = 0) and above the rotor
-    /// plane at the end: the fountain's returning vortices [-].
+    /// Tip-vortex nodes (and particles converted from tip vortices) of the rotors within 3 cm of the
+    /// rig's mid-plane (y = 0) and above the rotor plane at the end: the fountain's returning
+    /// vortices [-].
     pub returned_tip_nodes: usize,
     /// Height of the highest of them above the rotor plane (0 when none) [m].
     pub highest_returned_m: f64,
@@ -105,8 +106,9 @@ pub fn nasa_full(
             (0..sim.rotors()).map(|k| coherence(&averaged.iter().map(|r| r[k]).collect::<Vec<_>>(), n, 2)).collect();
         let returned: Vec<f64> = sim
             .tip_vortices()
-            .iter()
+            .into_iter()
             .flatten()
+            .chain(sim.tip_particles())
             .filter(|p| p.y.abs() < 0.03 && p.z > base_z)
             .map(|p| p.z - base_z)
             .collect();

@@ -643,4 +643,88 @@ mod tests {
             Err(VortexError::NoRevolution)
         ));
     }
+
+    /// The hybrid wake: with a conversion age of one revolution, the rolled-up filaments end there
+    /// and particles carry the wake on to its age limit and no further. A far ring leaving the
+    /// filaments becomes particles that induce the flow its segments did: the tip vortex's within
+    /// 3 % of the largest at points four to eight cores from it (Gaussian against Vatistas cores:
+    /// measured 2.0 %), the whole ring's within 0.1 % 6–12 R away.
+    #[test]
+    fn filaments_become_particles_that_induce_the_same_flow() {
+        let case = crate::case::shipped::case("nasa_single").unwrap().unwrap();
+        let setup = RotorSetup { rotor: case.rotor, hub_m: Vector3::zeros(), phase_rad: 0.0 };
+        let options = VortexOptions {
+            step_deg: 30.0,
+            sections: 6,
+            hover_wake_revolutions: 2.0,
+            wake: WakeModel::Particles,
+            ..Default::default()
+        };
+        let mut sim = Simulation::new(vec![setup], case.air, Vector3::zeros(), options).unwrap();
+        let per_rev = options.steps_per_revolution();
+        for _ in 0..3 * per_rev {
+            sim.step().unwrap();
+            for sheet in &sim.sheets {
+                assert!(sheet.rows.len() - 1 + sheet.far.len() <= per_rev, "filaments beyond the conversion age");
+            }
+            let oldest = sim.particles.iter().map(|p| p.age_at_birth + (sim.steps - p.born_step)).max();
+            assert!(oldest.is_none_or(|age| age <= sim.lines[0].max_rows), "particles beyond the wake age");
+        }
+        assert!(sim.wake_particles() > 0 && sim.tip_particles().len() < sim.wake_particles());
+
+        // convert the oldest far ring of blade 1 by hand and compare the flows
+        let sheet = &sim.sheets[0];
+        let n = sheet.far.len();
+        let c = Conversion {
+            sheet: 0,
+            newer: sheet.far[n - 2].clone(),
+            gamma_newer: sheet.far_rings[n - 2],
+            older: sheet.far[n - 1].clone(),
+            gamma_older: sheet.far_rings[n - 1] * 1.3,
+            age: sheet.rows.len() + n - 1,
+        };
+        let delta = sim.core_growth();
+        let born = sim.converted(&c, &delta);
+        let chi = sim.setups[0].rotor.rotation.sign();
+        let core = sim.core_m(0, (c.age as f64 - 0.5) * sim.dt_s, &delta);
+        let segment = |a: Vector3<f64>, b: Vector3<f64>| SegmentGeometry {
+            start_m: a,
+            end_m: b,
+            core_m: core,
+            profile: CoreProfile::Vatistas2,
+        };
+        let removed = [
+            (segment(c.newer.x[0], c.older.x[0]), -chi * c.gamma_older),
+            (segment(c.newer.x[1], c.older.x[1]), chi * c.gamma_older),
+            (segment(c.newer.x[0], c.newer.x[1]), chi * (c.gamma_older - c.gamma_newer)),
+        ];
+        let around = |centre: Vector3<f64>, radius: f64, spread: f64| -> Vec<Vector3<f64>> {
+            (0..24)
+                .map(|q| {
+                    let angle = q as f64 * TAU / 24.0;
+                    let r = radius * (1.0 + spread * (q % 2) as f64);
+                    centre + Vector3::new(angle.cos(), angle.sin(), (2.0 * angle).sin()) * r
+                })
+                .collect()
+        };
+        let worst = |points: &[Vector3<f64>], segments: &[(SegmentGeometry, f64)], tip_only: bool| {
+            let (mut worst, mut scale) = (0.0f64, 0.0f64);
+            for p in points {
+                let filaments: Vector3<f64> = segments.iter().map(|(g, gamma)| segment_velocity(p, g, *gamma)).sum();
+                let blobs: Vector3<f64> = born
+                    .iter()
+                    .filter(|w| w.tip || !tip_only)
+                    .map(|w| particles::particle_velocity(p, &w.particle))
+                    .sum();
+                worst = worst.max((filaments - blobs).norm());
+                scale = scale.max(filaments.norm());
+            }
+            worst / scale
+        };
+        // the tip vortex's own flow, 4–8 cores from its midpoint
+        let near = worst(&around(0.5 * (c.newer.x[1] + c.older.x[1]), 4.0 * core, 1.0), &removed[1..2], true);
+        // the whole ring's flow 1–2 m (6–12 R) away: same strength and first moment
+        let far = worst(&around(c.newer.x[1], 1.0, 1.0), &removed, false);
+        assert!(near < 0.03 && far < 1e-3, "particles vs filaments: near {near}, far {far}");
+    }
 }
