@@ -4,7 +4,7 @@
 use super::{Failure, common};
 use anyhow::Context;
 use rotorphase::acoustics::ObserverGrid;
-use rotorphase::aero::vortex::{SegmentKind, VortexOptions, VortexWarning};
+use rotorphase::aero::vortex::{SegmentKind, VortexOptions, VortexWarning, WakeModel};
 use rotorphase::phasing::{FieldOptions, wrapped_deg};
 use rotorphase::report::svg::{self, Axis, Heatmap, Overlay, SectorOutline, Series};
 use rotorphase::report::vtk;
@@ -35,6 +35,13 @@ pub struct SimulateArgs {
     /// Initial vortex core radius over the chord at 0.75 R
     #[arg(long, default_value_t = VortexOptions::default().core_over_chord75)]
     pub core_over_c75: f64,
+    /// Far wake: filaments (rolled-up tip and root vortices throughout) or particles (the
+    /// filaments become vortex particles after --conversion-revolutions)
+    #[arg(long, default_value_t = VortexOptions::default().wake, value_parser = common::enum_parser::<WakeModel>())]
+    pub wake: WakeModel,
+    /// Age at which filaments become particles, with --wake particles [rev]
+    #[arg(long, default_value_t = VortexOptions::default().conversion_revolutions)]
+    pub conversion_revolutions: f64,
     /// Ground sector whose mean OASPL is reported (front, port, starboard, custom:…)
     #[arg(long, default_value = "front")]
     pub sector: String,
@@ -78,6 +85,8 @@ pub fn run(args: SimulateArgs) -> Result<(), Failure> {
         sections: args.sections,
         near_wake_deg: args.near_wake_deg,
         core_over_chord75: args.core_over_c75,
+        wake: args.wake,
+        conversion_revolutions: args.conversion_revolutions,
         ..VortexOptions::default()
     };
     // the set-up validates the options: a refused run writes nothing
@@ -144,6 +153,19 @@ pub fn run(args: SimulateArgs) -> Result<(), Failure> {
             ],
         ),
     )?;
+
+    let particles = sim.particles();
+    if !particles.is_empty() {
+        write(
+            "wake_particles.vtk",
+            vtk::points(
+                &format!("rotorphase {} wake particles, body frame [m]", case.name),
+                &particles.iter().map(|p| p.position_m.into()).collect::<Vec<_>>(),
+                &[("strength_m3_s", particles.iter().map(|p| p.strength_m3_s.into()).collect())],
+                &[("core_m", particles.iter().map(|p| p.core_m).collect())],
+            ),
+        )?;
+    }
 
     // Footprint of the simulated loads beside the fast model's: the thesis ground plane for a
     // vehicle, the microphone arcs for a rig (no sector there).
@@ -228,10 +250,14 @@ pub fn run(args: SimulateArgs) -> Result<(), Failure> {
         "sections": options.sections,
         "near_wake_deg": options.near_wake_deg,
         "core_over_c75": options.core_over_chord75,
+        "wake": options.wake,
+        "conversion_revolutions": options.conversion_revolutions,
         "termination": reason,
         "revolutions": revolutions,
         "last_change": finite(change),
         "wake_segments": outcome.wake_segments,
+        "wake_particles": outcome.wake_particles,
+        "particle_merges": outcome.particle_merges,
         "rotors": rotors,
         "sector": if is_rig { serde_json::Value::Null } else { serde_json::json!(args.sector) },
         "sector_mean_oaspl_full_db": finite(cmp.full_sector_mean_db),
@@ -252,9 +278,11 @@ pub fn run(args: SimulateArgs) -> Result<(), Failure> {
     }
     writeln!(
         out,
-        "{}: {reason} after {revolutions} revolutions, {} wake segments → {}",
+        "{}: {reason} after {revolutions} revolutions, {} wake segments, {} particles ({} merges) → {}",
         case.name,
         outcome.wake_segments,
+        outcome.wake_particles,
+        outcome.particle_merges,
         args.out.display()
     )
     .context("writing")?;

@@ -1,10 +1,11 @@
 //! `rotorphase validate nasa [--rotor-model fast|full] [--step-deg D] [--load-revolutions K]
-//! [--rig-shift-m X] [--json] [--out DIR]`: the NASA dual-rotor reproduction, with the fast model or
-//! every rig simulated in full.
+//! [--rig-shift-m X] [--core-over-c75 C] [--wake-revolutions W] [--wake filaments|particles]
+//! [--conversion-revolutions A] [--json] [--out DIR]`: the NASA dual-rotor reproduction, with the
+//! fast model or every rig simulated in full.
 
 use super::{Failure, common};
 use anyhow::Context;
-use rotorphase::aero::vortex::VortexOptions;
+use rotorphase::aero::vortex::{VortexOptions, WakeModel};
 use rotorphase::phasing::{FieldCache, FieldOptions};
 use rotorphase::validate::{self, FullRun, NasaCase};
 use serde::Serialize;
@@ -37,6 +38,19 @@ pub struct ValidateArgs {
     /// identical run whose rounding differs
     #[arg(long, allow_hyphen_values = true)]
     pub rig_shift_m: Option<f64>,
+    /// Initial vortex core radius over the chord at 0.75 R of the full simulation (default 0.8)
+    #[arg(long)]
+    pub core_over_c75: Option<f64>,
+    /// Hover wake age of the full simulation in revolutions (default 8)
+    #[arg(long)]
+    pub wake_revolutions: Option<f64>,
+    /// The full simulation's far wake: filaments or particles (default: the simulation's default)
+    #[arg(long, value_parser = common::enum_parser::<WakeModel>())]
+    pub wake: Option<WakeModel>,
+    /// Age at which the full simulation's filaments become particles, with --wake particles [rev]
+    /// (default 1)
+    #[arg(long)]
+    pub conversion_revolutions: Option<f64>,
 }
 
 /// The fast model's table.
@@ -60,6 +74,8 @@ pub struct FullReport<'a> {
     pub step_deg: f64,
     pub load_revolutions: usize,
     pub rig_shift_m: f64,
+    /// Every setting of the full simulation.
+    pub vortex_options: VortexOptions,
     pub cases: Vec<FullCase<'a>>,
 }
 
@@ -69,6 +85,10 @@ fn vortex_options(args: &ValidateArgs) -> Result<(VortexOptions, f64), Failure> 
     let options = VortexOptions {
         step_deg: args.step_deg.unwrap_or(defaults.step_deg),
         load_revolutions: args.load_revolutions.unwrap_or(defaults.load_revolutions),
+        core_over_chord75: args.core_over_c75.unwrap_or(defaults.core_over_chord75),
+        hover_wake_revolutions: args.wake_revolutions.unwrap_or(defaults.hover_wake_revolutions),
+        wake: args.wake.unwrap_or(defaults.wake),
+        conversion_revolutions: args.conversion_revolutions.unwrap_or(defaults.conversion_revolutions),
         ..defaults
     };
     options.validate(2).map_err(Failure::bad_input)?;
@@ -84,8 +104,20 @@ pub fn run(args: ValidateArgs) -> Result<(), Failure> {
     if args.rotor_model == "full" {
         return run_full(&args, options);
     }
-    if args.step_deg.is_some() || args.load_revolutions.is_some() || args.rig_shift_m.is_some() {
-        return Err(Failure::bad_input("--step-deg, --load-revolutions and --rig-shift-m go with --rotor-model full"));
+    let full_only = [
+        args.step_deg.is_some(),
+        args.load_revolutions.is_some(),
+        args.rig_shift_m.is_some(),
+        args.core_over_c75.is_some(),
+        args.wake_revolutions.is_some(),
+        args.wake.is_some(),
+        args.conversion_revolutions.is_some(),
+    ];
+    if full_only.contains(&true) {
+        return Err(Failure::bad_input(
+            "--step-deg, --load-revolutions, --rig-shift-m, --core-over-c75, --wake-revolutions, --wake and \
+             --conversion-revolutions go with --rotor-model full",
+        ));
     }
     let bar = common::progress(args.json, "NASA rig cases");
     let cases = validate::nasa(options, &FieldCache::default(), &|done, total| {
@@ -147,6 +179,7 @@ fn run_full(args: &ValidateArgs, options: FieldOptions) -> Result<(), Failure> {
             step_deg: vortex.step_deg,
             load_revolutions: vortex.load_revolutions,
             rig_shift_m: shift,
+            vortex_options: vortex,
             cases: rows.iter().map(|(case, run)| FullCase { case, run }).collect(),
         };
         serde_json::to_writer(&mut out, &report).context("writing JSON")?;
@@ -155,9 +188,20 @@ fn run_full(args: &ValidateArgs, options: FieldOptions) -> Result<(), Failure> {
     }
     writeln!(
         out,
-        "NASA dual-rotor rig, full simulation ({}° step, loads of the last {} revolutions, rig moved {} m): \
-         BPF sound power through the lower hemisphere at 1.9 m (thesis tables 4.4, 4.5)",
-        vortex.step_deg, vortex.load_revolutions, shift
+        "NASA dual-rotor rig, full simulation ({}° step, loads of the last {} revolutions, rig moved {} m, \
+         core {} c75, hover wake {} revolutions, far wake {}{}): BPF sound power through the lower \
+         hemisphere at 1.9 m (thesis tables 4.4, 4.5)",
+        vortex.step_deg,
+        vortex.load_revolutions,
+        shift,
+        vortex.core_over_chord75,
+        vortex.hover_wake_revolutions,
+        vortex.wake,
+        if vortex.wake == WakeModel::Particles {
+            format!(" from {} revolutions", vortex.conversion_revolutions)
+        } else {
+            String::new()
+        }
     )
     .context("writing")?;
     writeln!(out, "case  ΔPWL [dB]  experiment [dB]  full − exp. [dB]  thrust [N]  fast [N]  exp. [N]  2/rev [N]  revolutions  coherence (per rotor)  returned tip nodes (highest [m])").context("writing")?;
