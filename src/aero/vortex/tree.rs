@@ -294,6 +294,18 @@ mod tests {
     use super::super::kernel::CoreProfile;
     use super::*;
 
+    /// `n` segments joining `point(k)` to `point(k + 1)`, Vatistas cores of 0.05.
+    fn filament(n: usize, point: impl Fn(usize) -> Vector3<f64>) -> Vec<SegmentGeometry> {
+        (0..n)
+            .map(|k| SegmentGeometry {
+                start_m: point(k),
+                end_m: point(k + 1),
+                core_m: 0.05,
+                profile: CoreProfile::Vatistas2,
+            })
+            .collect()
+    }
+
     /// A helical filament (a tip vortex of 6 turns, 1200 segments) and points among its turns: the
     /// tree at θ = 0.5 agrees with the direct sum to 1 % of the largest velocity, and θ = 0 exactly.
     #[test]
@@ -303,14 +315,7 @@ mod tests {
             let t = k as f64 * 0.0314;
             Vector3::new(t.cos() * (1.0 - 0.002 * k as f64 / 12.0), t.sin(), -0.05 * t)
         };
-        let segments: Vec<SegmentGeometry> = (0..n)
-            .map(|k| SegmentGeometry {
-                start_m: point(k),
-                end_m: point(k + 1),
-                core_m: 0.05,
-                profile: CoreProfile::Vatistas2,
-            })
-            .collect();
+        let segments = filament(n, point);
         let strengths: Vec<f64> = (0..n).map(|k| 1.0 + 0.2 * (k as f64 * 0.01).sin()).collect();
         let targets: Vec<Vector3<f64>> = (0..50).map(|k| point(k * 24 + 7) + Vector3::new(0.03, -0.02, 0.01)).collect();
         let mut tree = Tree::build(segments.clone(), 0.3);
@@ -377,14 +382,7 @@ mod tests {
             let t = k as f64 * 0.05;
             Vector3::new(t.cos(), t.sin(), -0.04 * t)
         };
-        let segments: Vec<SegmentGeometry> = (0..400)
-            .map(|k| SegmentGeometry {
-                start_m: point(k),
-                end_m: point(k + 1),
-                core_m: 0.05,
-                profile: CoreProfile::Vatistas2,
-            })
-            .collect();
+        let segments = filament(400, point);
         let particles: Vec<Particle> = (0..600)
             .map(|k| {
                 let t = k as f64 * 0.02;

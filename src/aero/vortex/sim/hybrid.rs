@@ -86,6 +86,11 @@ impl Simulation {
         self.particles.len()
     }
 
+    /// Per particle of `particles()`, whether it was converted from a tip vortex.
+    pub fn tip_particle_flags(&self) -> Vec<bool> {
+        self.particles.iter().map(|wp| wp.tip).collect()
+    }
+
     /// Positions of the particles converted from tip vortices [m].
     pub fn tip_particles(&self) -> Vec<Vector3<f64>> {
         self.particles.iter().filter(|wp| wp.tip).map(|wp| wp.particle.position_m).collect()
