@@ -317,8 +317,9 @@ pub enum VortexError {
     /// tip speed, control vectors of the wrong length, or loads that cannot be put on the grid.
     #[error("vortex setup: {0}")]
     Setup(String),
-    /// A wake velocity became non-finite during the step.
-    #[error("simulation diverged at step {step} (non-finite wake velocity)")]
+    /// A wake velocity became non-finite, or beyond `sim::RUNAWAY_SPEED` tip speeds, during the
+    /// step.
+    #[error("simulation diverged at step {step} (wake velocity non-finite or beyond 100 tip speeds)")]
     Diverged {
         /// Time step since the impulsive start [-].
         step: usize,

@@ -34,6 +34,9 @@ use hybrid::{Conversion, WakeParticle};
 use line::{LineGeometry, RotorRecord, line_geometry};
 use wake::{Row, Sheet, rollup_weights, rows_mut};
 
+/// A wake velocity beyond this many tip speeds (plus the free stream) is a diverged run.
+pub(crate) const RUNAWAY_SPEED: f64 = 100.0;
+
 /// Velocities at the wake nodes then the particles, and the velocity gradients at the particles.
 type Sweep = (Vec<Vector3<f64>>, Vec<Matrix3<f64>>);
 
@@ -425,7 +428,9 @@ impl Simulation {
                     .collect::<Vec<_>>(),
             );
         }
-        let finite = |v: &Vector3<f64>| v.iter().all(|c| c.is_finite());
+        // a wake whose velocities run away stays finite for many steps, with loads to match
+        let limit = RUNAWAY_SPEED * (self.omega_rad_s * self.setups[0].rotor.radius_m + self.free_stream_m_s.norm());
+        let finite = |v: &Vector3<f64>| v.iter().all(|c| c.is_finite()) && v.norm() <= limit;
         if !velocities.iter().all(finite) || !gradient.iter().all(|g| g.iter().all(|c| c.is_finite())) {
             return Err(VortexError::Diverged { step: self.steps });
         }
@@ -726,5 +731,29 @@ mod tests {
         // the whole ring's flow 1–2 m (6–12 R) away: same strength and first moment
         let far = worst(&around(c.newer.x[1], 1.0, 1.0), &removed, false);
         assert!(near < 0.03 && far < 1e-3, "particles vs filaments: near {near}, far {far}");
+    }
+
+    /// A wake that runs away while staying finite ends the run as diverged instead of producing
+    /// loads: one particle given 10⁶ times the strength of the strongest makes the next step fail.
+    #[test]
+    fn runaway_wake_is_a_divergence() {
+        let case = crate::case::shipped::case("nasa_single").unwrap().unwrap();
+        let setup = RotorSetup { rotor: case.rotor, hub_m: Vector3::zeros(), phase_rad: 0.0 };
+        let options = VortexOptions {
+            step_deg: 30.0,
+            sections: 6,
+            hover_wake_revolutions: 2.0,
+            wake: WakeModel::Particles,
+            ..Default::default()
+        };
+        let mut sim = Simulation::new(vec![setup], case.air, Vector3::zeros(), options).unwrap();
+        for _ in 0..2 * options.steps_per_revolution() {
+            sim.step().unwrap();
+        }
+        let strongest = sim.particles.iter().map(|p| p.particle.strength_m3_s.norm()).fold(0.0, f64::max);
+        let p = &mut sim.particles[0].particle;
+        p.strength_m3_s *= 1e6 * strongest / p.strength_m3_s.norm();
+        let step = sim.steps + 1;
+        assert_eq!(sim.step(), Err(VortexError::Diverged { step }));
     }
 }
