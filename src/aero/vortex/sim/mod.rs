@@ -649,13 +649,9 @@ mod tests {
         ));
     }
 
-    /// The hybrid wake: with a conversion age of one revolution, the rolled-up filaments end there
-    /// and particles carry the wake on to its age limit and no further. A far ring leaving the
-    /// filaments becomes particles that induce the flow its segments did: the tip vortex's within
-    /// 3 % of the largest at points four to eight cores from it (Gaussian against Vatistas cores:
-    /// measured 2.0 %), the whole ring's within 0.1 % 6–12 R away.
-    #[test]
-    fn filaments_become_particles_that_induce_the_same_flow() {
+    /// The single CF125 rotor in hover, coarse (30° step, 6 sections), 2 revolutions of wake with
+    /// the particle far wake.
+    fn coarse_particle_hover() -> Simulation {
         let case = crate::case::shipped::case("nasa_single").unwrap().unwrap();
         let setup = RotorSetup { rotor: case.rotor, hub_m: Vector3::zeros(), phase_rad: 0.0 };
         let options = VortexOptions {
@@ -665,8 +661,18 @@ mod tests {
             wake: WakeModel::Particles,
             ..Default::default()
         };
-        let mut sim = Simulation::new(vec![setup], case.air, Vector3::zeros(), options).unwrap();
-        let per_rev = options.steps_per_revolution();
+        Simulation::new(vec![setup], case.air, Vector3::zeros(), options).unwrap()
+    }
+
+    /// The hybrid wake: with a conversion age of one revolution, the rolled-up filaments end there
+    /// and particles carry the wake on to its age limit and no further. A far ring leaving the
+    /// filaments becomes particles that induce the flow its segments did: the tip vortex's within
+    /// 3 % of the largest at points four to eight cores from it (Gaussian against Vatistas cores:
+    /// measured 2.0 %), the whole ring's within 0.1 % 6–12 R away.
+    #[test]
+    fn filaments_become_particles_that_induce_the_same_flow() {
+        let mut sim = coarse_particle_hover();
+        let per_rev = sim.options.steps_per_revolution();
         for _ in 0..3 * per_rev {
             sim.step().unwrap();
             for sheet in &sim.sheets {
@@ -737,17 +743,8 @@ mod tests {
     /// loads: one particle given 10⁶ times the strength of the strongest makes the next step fail.
     #[test]
     fn runaway_wake_is_a_divergence() {
-        let case = crate::case::shipped::case("nasa_single").unwrap().unwrap();
-        let setup = RotorSetup { rotor: case.rotor, hub_m: Vector3::zeros(), phase_rad: 0.0 };
-        let options = VortexOptions {
-            step_deg: 30.0,
-            sections: 6,
-            hover_wake_revolutions: 2.0,
-            wake: WakeModel::Particles,
-            ..Default::default()
-        };
-        let mut sim = Simulation::new(vec![setup], case.air, Vector3::zeros(), options).unwrap();
-        for _ in 0..2 * options.steps_per_revolution() {
+        let mut sim = coarse_particle_hover();
+        for _ in 0..2 * sim.options.steps_per_revolution() {
             sim.step().unwrap();
         }
         let strongest = sim.particles.iter().map(|p| p.particle.strength_m3_s.norm()).fold(0.0, f64::max);
