@@ -82,7 +82,7 @@ fn particle_sweep(c: &mut Criterion) {
         group.bench_with_input(BenchmarkId::new("velocity and gradient, tree theta 0.3", n), &n, |b, _| {
             b.iter(|| {
                 let t = Tree::with_particles(Vec::new(), black_box(particles.clone()), 0.3);
-                targets.par_iter().map(|p| t.velocity_and_gradient(p, 1e-4, true)).collect::<Vec<_>>()
+                targets.par_iter().map(|p| t.velocity_and_gradient(p, 1e-4)).collect::<Vec<_>>()
             })
         });
     }

@@ -55,13 +55,8 @@ fn main() {
     let mut particle_radii = vec![Vec::new(); depths.len()];
     for _ in 0..mean_revolutions * options.steps_per_revolution() {
         sim.step().expect("step");
-        let tip: Vec<(Vector3<f64>, f64)> = sim
-            .particles()
-            .iter()
-            .zip(sim.tip_particle_flags())
-            .filter(|(_, tip)| *tip)
-            .map(|(p, _)| (p.position_m, p.strength_m3_s.norm()))
-            .collect();
+        let tip: Vec<(Vector3<f64>, f64)> =
+            sim.tip_particles().iter().map(|p| (p.position_m, p.strength_m3_s.norm())).collect();
         for (d, depth) in depths.iter().enumerate() {
             let slab: Vec<&(Vector3<f64>, f64)> =
                 tip.iter().filter(|(x, _)| (x.z + depth * radius).abs() < 0.05 * radius).collect();

@@ -108,7 +108,7 @@ pub fn nasa_full(
             .tip_vortices()
             .into_iter()
             .flatten()
-            .chain(sim.tip_particles())
+            .chain(sim.tip_particles().iter().map(|p| p.position_m))
             .filter(|p| p.y.abs() < 0.03 && p.z > base_z)
             .map(|p| p.z - base_z)
             .collect();

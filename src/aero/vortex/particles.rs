@@ -247,7 +247,7 @@ impl ParticleField {
         let fields = if self.opening_angle > 0.0 {
             let tree = super::Tree::with_particles(Vec::new(), self.particles.clone(), self.opening_angle);
             let h = 1e-2 * self.particles.iter().map(|p| p.core_m).fold(f64::INFINITY, f64::min);
-            points.par_iter().map(|x| tree.velocity_and_gradient(x, h, true)).collect()
+            points.par_iter().map(|x| tree.velocity_and_gradient(x, h)).collect()
         } else {
             self.velocities(&points)
         };

@@ -211,13 +211,8 @@ impl Tree {
 
     /// Velocity [m/s] and velocity gradient ∂uᵢ/∂xⱼ [1/s] at `p`. Central differences of step `h_m`
     /// for multipoles and segments (choose it well below their cores and distances), analytic for
-    /// particles. Segments summed directly count in the gradient only with `near_segments`.
-    pub fn velocity_and_gradient(
-        &self,
-        p: &Vector3<f64>,
-        h_m: f64,
-        near_segments: bool,
-    ) -> (Vector3<f64>, Matrix3<f64>) {
+    /// particles.
+    pub fn velocity_and_gradient(&self, p: &Vector3<f64>, h_m: f64) -> (Vector3<f64>, Matrix3<f64>) {
         let (mut u, mut g) = (Vector3::zeros(), Matrix3::zeros());
         let (mut u_near, mut g_near) = (Vector3::zeros(), Matrix3::zeros());
         let differenced = |f: &dyn Fn(&Vector3<f64>) -> Vector3<f64>, g: &mut Matrix3<f64>| {
@@ -238,9 +233,7 @@ impl Tree {
                         Some(segment) => {
                             let gamma = self.strengths[i];
                             u_near += segment_velocity(p, segment, gamma);
-                            if near_segments {
-                                differenced(&|x| segment_velocity(x, segment, gamma), &mut g_near);
-                            }
+                            differenced(&|x| segment_velocity(x, segment, gamma), &mut g_near);
                         }
                         None => {
                             let (du, dg) = particle_velocity_gradient(p, &self.particles[i - self.segments.len()]);
@@ -401,7 +394,7 @@ mod tests {
         let h = 1e-5;
         let (mut worst_u, mut scale_u, mut worst_g, mut scale_g) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
         for p in &targets {
-            let (u, g) = tree.velocity_and_gradient(p, h, true);
+            let (u, g) = tree.velocity_and_gradient(p, h);
             let direct = tree.velocity_direct(p);
             let fd = Matrix3::from_columns(&std::array::from_fn::<_, 3, _>(|j| {
                 let e = Vector3::ith(j, h);

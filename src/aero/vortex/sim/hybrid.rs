@@ -86,14 +86,9 @@ impl Simulation {
         self.particles.len()
     }
 
-    /// Per particle of `particles()`, whether it was converted from a tip vortex.
-    pub fn tip_particle_flags(&self) -> Vec<bool> {
-        self.particles.iter().map(|wp| wp.tip).collect()
-    }
-
-    /// Positions of the particles converted from tip vortices [m].
-    pub fn tip_particles(&self) -> Vec<Vector3<f64>> {
-        self.particles.iter().filter(|wp| wp.tip).map(|wp| wp.particle.position_m).collect()
+    /// The particles converted from tip vortices.
+    pub fn tip_particles(&self) -> Vec<Particle> {
+        self.particles.iter().filter(|wp| wp.tip).map(|wp| wp.particle).collect()
     }
 
     /// The particles of a far-wake ring leaving the filaments: each trailer and the shed segment on

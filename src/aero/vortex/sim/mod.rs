@@ -416,7 +416,7 @@ impl Simulation {
             let fields: Vec<(Vector3<f64>, Matrix3<f64>)> = self
                 .particles
                 .par_iter()
-                .map(|wp| tree.velocity_and_gradient(&wp.particle.position_m, 1e-2 * wp.particle.core_m, true))
+                .map(|wp| tree.velocity_and_gradient(&wp.particle.position_m, 1e-2 * wp.particle.core_m))
                 .collect();
             velocities.extend(fields.iter().map(|(u, _)| self.free_stream_m_s + u));
             gradient = fields.into_iter().map(|(_, g)| g).collect();
