@@ -3,7 +3,7 @@
 //! the disc (filaments: where each blade's tip-vortex path crosses the depth; particles: the
 //! |α|-weighted mean radius of the tip particles within ±0.05 R of it).
 //!
-//! `cargo run --release --example vortex_hover -- [STEP_DEG] [NEAR_WAKE_DEG] [WAKE_REVOLUTIONS] [REVOLUTIONS] [THETA] [MEAN_REVOLUTIONS] [filaments|particles] [STRETCHING 0|1]`
+//! `cargo run --release --example vortex_hover -- [STEP_DEG] [NEAR_WAKE_DEG] [WAKE_REVOLUTIONS] [REVOLUTIONS] [THETA] [MEAN_REVOLUTIONS] [filaments|particles] [STRETCHING 0|1] [PARTICLE_CORE_GROWTH_A1]`
 
 use nalgebra::Vector3;
 use rotorphase::aero::vortex::{Simulation, VortexOptions};
@@ -24,6 +24,7 @@ fn main() {
         opening_angle: arg(5, defaults.opening_angle),
         wake: args.get(7).map_or(defaults.wake, |s| s.parse().expect("wake: filaments or particles")),
         particle_stretching: arg(8, 0.0) != 0.0,
+        particle_core_growth_a1: arg(9, defaults.particle_core_growth_a1),
         ..defaults
     };
     let case = shipped::case("nasa_single").expect("shipped case").expect("valid case");

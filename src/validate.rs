@@ -182,6 +182,21 @@ pub fn nasa(
     nasa_with(options, cache, &fast, progress)
 }
 
+/// [`nasa`] with every rotor simulated alone in its own free wake (`vortex` options) and
+/// superposed: the thesis' procedure (isolated UPM rotors), without the rotors' interaction.
+pub fn nasa_isolated_vortex(
+    options: FieldOptions,
+    vortex: VortexOptions,
+    cache: &FieldCache,
+    progress: &dyn Fn(usize, usize),
+) -> Result<Vec<NasaCase>, ValidateError> {
+    let isolated = |case: &Case| -> Result<Configuration, ValidateError> {
+        let (fast, trim) = Configuration::from_case(case, &Bemt { options: case.model })?;
+        Ok(simulate::isolated_configuration(case, &fast, &trim, vortex)?)
+    };
+    nasa_with(options, cache, &isolated, progress)
+}
+
 /// The six cases with the rotors' loads of `configure` (the full simulation, say) for each rig
 /// case; the same acoustics, table and reference values as [`nasa`].
 pub fn nasa_with(

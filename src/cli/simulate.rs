@@ -42,6 +42,9 @@ pub struct SimulateArgs {
     /// Age at which filaments become particles, with --wake particles [rev]
     #[arg(long, default_value_t = VortexOptions::default().conversion_revolutions)]
     pub conversion_revolutions: f64,
+    /// a₁ of the particles' turbulent core growth δ = 1 + a₁·Γ_max/ν, with --wake particles
+    #[arg(long, default_value_t = VortexOptions::default().particle_core_growth_a1)]
+    pub particle_core_growth_a1: f64,
     /// Ground sector whose mean OASPL is reported (front, port, starboard, custom:…)
     #[arg(long, default_value = "front")]
     pub sector: String,
@@ -87,6 +90,7 @@ pub fn run(args: SimulateArgs) -> Result<(), Failure> {
         core_over_chord75: args.core_over_c75,
         wake: args.wake,
         conversion_revolutions: args.conversion_revolutions,
+        particle_core_growth_a1: args.particle_core_growth_a1,
         ..VortexOptions::default()
     };
     // the set-up validates the options: a refused run writes nothing
@@ -252,6 +256,7 @@ pub fn run(args: SimulateArgs) -> Result<(), Failure> {
         "core_over_c75": options.core_over_chord75,
         "wake": options.wake,
         "conversion_revolutions": options.conversion_revolutions,
+        "particle_core_growth_a1": options.particle_core_growth_a1,
         "termination": reason,
         "revolutions": revolutions,
         "last_change": finite(change),

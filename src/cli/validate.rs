@@ -23,9 +23,10 @@ pub struct ValidateArgs {
     /// Directory for the report (cases.json and the BPF polar plots)
     #[arg(long)]
     pub out: Option<PathBuf>,
-    /// The rotors' loads: fast (default; isolated blade-element rotors) or full (each rig simulated
-    /// with its free wakes interacting; minutes)
-    #[arg(long, value_parser = ["fast", "full"], default_value = "fast")]
+    /// The rotors' loads: bemt (default; isolated blade-element rotors; `fast` is the same), vortex
+    /// (every rotor simulated alone with its free wake at the default options, superposed) or full
+    /// (each rig simulated with its free wakes interacting; minutes)
+    #[arg(long, value_parser = ["fast", "bemt", "vortex", "full"], default_value = "bemt")]
     pub rotor_model: String,
     /// Rotor turn per time step of the full simulation [deg] (default 10); 360/step a multiple of
     /// the blade count
@@ -51,6 +52,12 @@ pub struct ValidateArgs {
     /// (default 1)
     #[arg(long)]
     pub conversion_revolutions: Option<f64>,
+    /// a₁ of the particles' turbulent core growth, with --wake particles (default 6.5e-5)
+    #[arg(long)]
+    pub particle_core_growth_a1: Option<f64>,
+    /// Lifting-line elements per blade of the full simulation (default 16)
+    #[arg(long)]
+    pub sections: Option<usize>,
 }
 
 /// The fast model's table.
@@ -89,6 +96,8 @@ fn vortex_options(args: &ValidateArgs) -> Result<(VortexOptions, f64), Failure> 
         hover_wake_revolutions: args.wake_revolutions.unwrap_or(defaults.hover_wake_revolutions),
         wake: args.wake.unwrap_or(defaults.wake),
         conversion_revolutions: args.conversion_revolutions.unwrap_or(defaults.conversion_revolutions),
+        particle_core_growth_a1: args.particle_core_growth_a1.unwrap_or(defaults.particle_core_growth_a1),
+        sections: args.sections.unwrap_or(defaults.sections),
         ..defaults
     };
     options.validate(2).map_err(Failure::bad_input)?;
@@ -112,18 +121,25 @@ pub fn run(args: ValidateArgs) -> Result<(), Failure> {
         args.wake_revolutions.is_some(),
         args.wake.is_some(),
         args.conversion_revolutions.is_some(),
+        args.particle_core_growth_a1.is_some(),
+        args.sections.is_some(),
     ];
     if full_only.contains(&true) {
         return Err(Failure::bad_input(
-            "--step-deg, --load-revolutions, --rig-shift-m, --core-over-c75, --wake-revolutions, --wake and \
-             --conversion-revolutions go with --rotor-model full",
+            "--step-deg, --load-revolutions, --rig-shift-m, --core-over-c75, --wake-revolutions, --wake, \
+             --conversion-revolutions, --particle-core-growth-a1 and --sections go with --rotor-model full",
         ));
     }
     let bar = common::progress(args.json, "NASA rig cases");
-    let cases = validate::nasa(options, &FieldCache::default(), &|done, total| {
+    let progress = |done: usize, total: usize| {
         bar.set_length(total as u64);
         bar.set_position(done as u64);
-    })
+    };
+    let cases = if args.rotor_model == "vortex" {
+        validate::nasa_isolated_vortex(options, VortexOptions::default(), &FieldCache::default(), &progress)
+    } else {
+        validate::nasa(options, &FieldCache::default(), &progress)
+    }
     .map_err(|e| Failure::other(anyhow::Error::new(e)))?;
     bar.finish_and_clear();
     if let Some(dir) = &args.out {
@@ -137,7 +153,9 @@ pub fn run(args: ValidateArgs) -> Result<(), Failure> {
     }
     writeln!(
         out,
-        "NASA dual-rotor rig, BPF sound power through the lower hemisphere at 1.9 m (thesis tables 4.4, 4.5)"
+        "NASA dual-rotor rig, BPF sound power through the lower hemisphere at 1.9 m (thesis tables 4.4, 4.5), \
+         rotor model {}",
+        if args.rotor_model == "vortex" { "vortex (isolated free wakes)" } else { "bemt" }
     )
     .context("writing")?;
     writeln!(out, "case  configuration      ΔΨ [deg]  ΔPWL [dB]  band 0…−45° [dB]  experiment [dB]  thesis [dB]  thrust [N]  exp. [N]  thesis [N]").context("writing")?;

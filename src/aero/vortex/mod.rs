@@ -78,8 +78,8 @@ pub struct VortexOptions {
     pub max_wake_revolutions: f64,
     /// Initial core radius over the chord at 0.75 R (default 0.8) [-].
     pub core_over_chord75: f64,
-    /// Bhagwat–Leishman coefficient a₁ of the turbulent viscosity δ = 1 + a₁·Γ_v/ν (default 6.5·10⁻⁵);
-    /// particles spread their cores with the same δ·ν [-].
+    /// Bhagwat–Leishman coefficient a₁ of the filaments' turbulent viscosity δ = 1 + a₁·Γ_v/ν
+    /// (default 6.5·10⁻⁵) [-].
     pub core_growth_a1: f64,
     /// What the far wake becomes with age (default filaments throughout).
     pub wake: WakeModel,
@@ -94,6 +94,13 @@ pub struct VortexOptions {
     /// diverges within three revolutions, docs/validation.md; without it the particles keep their
     /// strengths while they move, spread and merge).
     pub particle_stretching: bool,
+    /// With `wake = particles`: a₁ of the particles' turbulent viscosity δ = 1 + a₁·Γ_max/ν, with
+    /// which they spread their cores (dσ²/dt = 2δν; ν_t ∝ Γ keeps the growth per revolution the
+    /// same fraction of the radius at every scale). Default 6.5·10⁻⁵, the filaments' value; a far
+    /// wake that breaks down turbulently would take more, but 0.04 (δ ≈ 10³ on the NASA rig, the
+    /// top of OLAF's documented range) spreads the slipstream instead of contracting it
+    /// (docs/validation.md) [-].
+    pub particle_core_growth_a1: f64,
     /// Barnes–Hut opening angle θ (default 0.3: velocities within 1 % of the direct sum, `tree`
     /// tests; 0 sums every segment directly) [-].
     pub opening_angle: f64,
@@ -127,6 +134,7 @@ impl Default for VortexOptions {
             conversion_revolutions: 1.0,
             merge_overlap: 1.0,
             particle_stretching: false,
+            particle_core_growth_a1: 6.5e-5,
             opening_angle: 0.3,
             relaxation: 0.5,
             circulation_tolerance: 1e-6,
@@ -169,6 +177,7 @@ impl VortexOptions {
             ("core growth a1", self.core_growth_a1, 0.0, 1e-2, "[0, 1e-2]"),
             ("conversion revolutions", self.conversion_revolutions, 0.05, 50.0, "[0.05, 50]"),
             ("merge overlap", self.merge_overlap, 0.0, 5.0, "[0, 5]"),
+            ("particle core growth a1", self.particle_core_growth_a1, 0.0, 1.0, "[0, 1]"),
             ("opening angle", self.opening_angle, 0.0, 1.0, "[0, 1]"),
             ("relaxation", self.relaxation, 0.01, 1.0, "[0.01, 1]"),
             ("circulation tolerance", self.circulation_tolerance, 1e-12, 0.1, "[1e-12, 0.1]"),

@@ -159,13 +159,19 @@ impl Simulation {
         (r0 * r0 + 4.0 * LAMB_ALPHA * delta[k] * self.nu_m2_s * age_s).sqrt()
     }
 
-    /// Turbulent-viscosity factor δ = 1 + a₁·Γ_max/ν of every rotor's cores (Bhagwat–Leishman).
+    /// Turbulent-viscosity factor δ = 1 + a₁·Γ_max/ν of every rotor's filament cores
+    /// (Bhagwat–Leishman).
     pub(super) fn core_growth(&self) -> Vec<f64> {
+        self.core_growth_with(self.options.core_growth_a1)
+    }
+
+    /// δ = 1 + a₁·Γ_max/ν of every rotor with the given a₁.
+    pub(super) fn core_growth_with(&self, a1: f64) -> Vec<f64> {
         let blades = self.blades();
         (0..self.rotors())
             .map(|k| {
                 let g = (0..blades).flat_map(|b| self.gamma[k * blades + b].iter()).fold(0.0f64, |m, v| m.max(v.abs()));
-                1.0 + self.options.core_growth_a1 * g / self.nu_m2_s
+                1.0 + a1 * g / self.nu_m2_s
             })
             .collect()
     }
