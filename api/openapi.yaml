@@ -916,6 +916,12 @@ components:
           description: |-
             Relative change of the revolution-mean thrust over the last revolution (NaN, serialised
             null, until the wake has reached its full length) [-].
+        round:
+          type:
+          - integer
+          - 'null'
+          description: 'Refinement round of the simulation (1: at the fast optimum); null without refinement [-].'
+          minimum: 0
     ConfirmRequest:
       oneOf:
       - type: boolean
@@ -1443,6 +1449,14 @@ components:
           deprecated: true
           maximum: 100
           minimum: 4
+        refine:
+          oneOf:
+          - $ref: '#/components/schemas/RefineRequest'
+            description: |-
+              After the confirm, the full model in the loop: `true` (4 rounds, 0.5 dB), `false` or
+              `{rounds, tolerance_db}`; implies the full confirm (refused with `direct`). Default: `true`
+              for a vehicle with the full confirm, `false` otherwise.
+          - type: 'null'
         solution_id:
           type:
           - string
@@ -1463,6 +1477,7 @@ components:
           - quad_forward
           - hexa_forward
           - octa_forward
+          - quad_slow
         case_toml:
           type:
           - string
@@ -1706,6 +1721,14 @@ components:
               The best phases re-evaluated by the confirm model; absent without a confirm step, after a
               cancelled search and in the report a failed full confirm kept.
           - type: 'null'
+        refinement:
+          oneOf:
+          - $ref: '#/components/schemas/Refinement'
+            description: |-
+              The full model in the loop after the confirm: every round, the returned phases and the
+              full model's value there; present when the request asked for `refine`. When present, its
+              `phases_deg` are the design the run returns and `best_phases_deg` the fast optimum.
+          - type: 'null'
     OptimiseRequest:
       type: object
       description: An optimisation over a sector of a solution's grid; every field optional.
@@ -1803,6 +1826,14 @@ components:
           deprecated: true
           maximum: 100
           minimum: 4
+        refine:
+          oneOf:
+          - $ref: '#/components/schemas/RefineRequest'
+            description: |-
+              After the confirm, the full model in the loop: `true` (4 rounds, 0.5 dB), `false` or
+              `{rounds, tolerance_db}`; implies the full confirm (refused with `direct`). Default: `true`
+              for a vehicle with the full confirm, `false` otherwise.
+          - type: 'null'
     Problem:
       type: object
       description: An RFC 9457 problem document.
@@ -1826,6 +1857,181 @@ components:
         detail:
           type: string
           description: What went wrong with this request.
+    RefineOptions:
+      type: object
+      description: The options of the refinement; every field optional.
+      properties:
+        rounds:
+          type:
+          - integer
+          - 'null'
+          format: int32
+          description: Most full simulations, the one at the fast optimum included, 1 to 20 (default 4).
+          maximum: 20
+          minimum: 1
+        tolerance_db:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: |-
+            The loop ends once the full model lies within this of the prediction and stops improving
+            (default 0.5) [dB].
+      additionalProperties: false
+    RefineRequest:
+      oneOf:
+      - type: boolean
+        description: Whether to refine, with the default options.
+      - $ref: '#/components/schemas/RefineOptions'
+        description: Refine with these options (the others keep their defaults).
+      description: 'The refinement as asked: `true` (its defaults), `false`, or its options.'
+    Refinement:
+      type: object
+      description: The refinement's rounds and the design it returns.
+      required:
+      - model
+      - rounds_allowed
+      - tolerance_db
+      - rounds
+      - replayed_rounds
+      - warnings
+      - stop
+      - converged
+      - phases_deg
+      - predicted_sector_mean_oaspl_db
+      - full_sector_mean_oaspl_db
+      - full_baseline_sector_mean_oaspl_db
+      - confirmed_reduction_db
+      - gain_over_fast_optimum_db
+      properties:
+        model:
+          type: string
+          description: How the design was found, in words.
+        rounds_allowed:
+          type: integer
+          description: The settings used.
+          minimum: 0
+        tolerance_db:
+          type: number
+          format: double
+          description: '[`RefineSettings::tolerance_db`] [dB].'
+        rounds:
+          type: array
+          items:
+            $ref: '#/components/schemas/RefinementRound'
+          description: Every full simulation, in order.
+        replayed_rounds:
+          type: integer
+          description: Rounds taken from an interrupted run's checkpoints instead of simulated again [-].
+          minimum: 0
+        warnings:
+          type: array
+          items:
+            type: string
+          description: Non-fatal findings (a checkpoint the resumed run did not propose again).
+        stop:
+          type: string
+          description: |-
+            `agreement` (the full model held the corrected model's prediction within the tolerance and
+            did not improve on the best), `local_optimum` (the corrected model saw no gain and no poll
+            of ±5° on any relative phase improved the full model by 0.1 dB), `rounds` (the budget was
+            spent first) or `stopped` (a cancel).
+        converged:
+          type: boolean
+          description: Whether the loop ended on a convergence rule (`agreement` or `local_optimum`).
+        phases_deg:
+          type: array
+          items:
+            type: number
+            format: double
+          description: 'The returned phases: the best of the full model, rotor 1 = 0, wrapped [deg].'
+        predicted_sector_mean_oaspl_db:
+          type: number
+          format: double
+          description: |-
+            What the model that proposed the returned phases predicted for them, before they were
+            simulated (round 1: the fast model) [dB].
+        full_sector_mean_oaspl_db:
+          type: number
+          format: double
+          description: The full model at the returned phases [dB].
+        full_baseline_sector_mean_oaspl_db:
+          type: number
+          format: double
+          description: The full model's unsynchronised baseline with the returned round's loads [dB].
+        confirmed_reduction_db:
+          type: number
+          format: double
+          description: Baseline minus value, both of the full model [dB].
+        gain_over_fast_optimum_db:
+          type: number
+          format: double
+          description: |-
+            The full model at the returned phases minus the full model at the fast optimum (round 1):
+            what the refinement gained (≤ 0) [dB].
+    RefinementRound:
+      type: object
+      description: One full simulation of the refinement.
+      required:
+      - round
+      - phases_deg
+      - predicted_db
+      - full_db
+      - full_baseline_db
+      - accepted
+      - termination
+      - revolutions
+      properties:
+        round:
+          type: integer
+          description: 1-based; round 1 simulates the fast optimum [-].
+          minimum: 0
+        phases_deg:
+          type: array
+          items:
+            type: number
+            format: double
+          description: The phases simulated, rotor 1 = 0, wrapped to [−180°/B, 180°/B) [deg].
+        predicted_db:
+          type: number
+          format: double
+          description: |-
+            What the model that proposed these phases predicted for them: round 1 the fast model,
+            later the corrected model of the best round before [dB].
+        full_db:
+          type: number
+          format: double
+          description: The full model's sector mean there [dB].
+        full_baseline_db:
+          type: number
+          format: double
+          description: The full model's unsynchronised sector mean with the same loads [dB].
+        accepted:
+          type: boolean
+          description: Whether these phases became the best of the full model so far (by more than 0.1 dB).
+        trust_radius_deg:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: |-
+            Half-width of the trust region the corrected model's proposal came from; null for round 1
+            and for the ±5° polls of the full model [deg].
+        termination:
+          type: string
+          description: '`periodic`, `budget` or `stopped`, as for the confirm.'
+        revolutions:
+          type: integer
+          description: 'Revolutions simulated in this round (after a restart: since the restart) [-].'
+          minimum: 0
+        wall_s:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: |-
+            Wall time of the round, the corrected model's fields included; null where the caller kept
+            no clock [s].
     Robustness:
       type: object
       description: Sector mean OASPL under controller error, seeded Monte Carlo (seed = the run's seed).
@@ -1952,6 +2158,7 @@ components:
           - quad_forward
           - hexa_forward
           - octa_forward
+          - quad_slow
         case_toml:
           type:
           - string

@@ -4,7 +4,7 @@
 use super::vehicle::{Case, CaseError};
 
 /// (name, TOML text) of every shipped case.
-pub const CASES: [(&str, &str); 9] = [
+pub const CASES: [(&str, &str); 10] = [
     ("nasa_single", include_str!("../../cases/nasa_single.toml")),
     ("nasa_counter_0", include_str!("../../cases/nasa_counter_0.toml")),
     ("nasa_counter_90", include_str!("../../cases/nasa_counter_90.toml")),
@@ -14,6 +14,7 @@ pub const CASES: [(&str, &str); 9] = [
     ("quad_forward", include_str!("../../cases/quad_forward.toml")),
     ("hexa_forward", include_str!("../../cases/hexa_forward.toml")),
     ("octa_forward", include_str!("../../cases/octa_forward.toml")),
+    ("quad_slow", include_str!("../../cases/quad_slow.toml")),
 ];
 
 /// The shipped case `name`, parsed and validated.

@@ -8,7 +8,9 @@ use rotorphase::acoustics::Sector;
 use rotorphase::aero::vortex::VortexOptions;
 use rotorphase::optim::{Event, Method};
 use rotorphase::phasing::{FieldCache, FieldOptions};
-use rotorphase::pipeline::request::{ConfirmOptions, ConfirmRequest, Layout, Limits, OptimiseRequest, SolutionOptions};
+use rotorphase::pipeline::request::{
+    ConfirmOptions, ConfirmRequest, Layout, Limits, OptimiseRequest, RefineOptions, RefineRequest, SolutionOptions,
+};
 use rotorphase::pipeline::{self, ConfirmModel, ConfirmProgress, FastRotorModel, Hooks, Subject};
 use rotorphase::pipeline::{FullConfirmation, GridSpec, SolvedGrid};
 use rotorphase::report::svg::{self, Heatmap, Overlay, SectorOutline};
@@ -73,6 +75,21 @@ pub struct OptimiseArgs {
     /// (ground grids)
     #[arg(long, requires = "confirm")]
     pub confirm_map: Option<std::path::PathBuf>,
+    /// After the full confirm, the full model in the loop: corrected fast model from the simulated
+    /// loads, trust-region steps, the full simulation again (implies --confirm with the full model;
+    /// the default for a vehicle's full confirm)
+    #[arg(long, conflicts_with = "no_refine")]
+    pub refine: bool,
+    /// The full confirm alone, without the refinement a vehicle's full confirm has by default
+    #[arg(long)]
+    pub no_refine: bool,
+    /// Most full simulations of --refine, the one at the fast optimum included, 1 to 20 (default 4)
+    #[arg(long, requires = "refine")]
+    pub refine_rounds: Option<u32>,
+    /// --refine ends once the full model lies within this of the prediction and stops improving
+    /// (default 0.5) [dB]
+    #[arg(long, requires = "refine")]
+    pub refine_tolerance_db: Option<f64>,
     /// JSON on stdout
     #[arg(long)]
     pub json: bool,
@@ -98,6 +115,14 @@ impl OptimiseArgs {
             phase_error_deg: self.phase_error_deg,
             samples: self.samples,
             confirm,
+            refine: if self.no_refine {
+                Some(RefineRequest::Enabled(false))
+            } else {
+                self.refine.then_some(RefineRequest::Options(RefineOptions {
+                    rounds: self.refine_rounds,
+                    tolerance_db: self.refine_tolerance_db,
+                }))
+            },
             ..OptimiseRequest::default()
         };
         Ok((solution, request))
@@ -145,16 +170,24 @@ pub fn run(args: OptimiseArgs) -> Result<(), Failure> {
         });
         bar.set_length(p.revolutions as u64);
         bar.set_position(p.revolution as u64);
+        let what = p.round.map_or_else(|| "full confirm".to_string(), |r| format!("refinement round {r}"));
         if p.change.is_finite() {
-            bar.set_message(format!("full confirm: thrust change {:.2} %", 100.0 * p.change));
+            bar.set_message(format!("{what}: thrust change {:.2} %", 100.0 * p.change));
+        } else {
+            bar.set_message(what);
         }
     };
+    let started = std::time::Instant::now();
+    let clock = move || started.elapsed().as_secs_f64();
     let mut hooks = Hooks {
         replay: &[],
         cancel: None,
         on_trials: &mut on_trials,
         on_progress: &mut on_progress,
         on_confirm: &mut on_confirm,
+        replay_rounds: &[],
+        on_round: &mut |_| Ok(()),
+        clock: Some(&clock),
     };
     let subject = Subject { name: &case.name, case: &case, trim: &trim, config: &config, fast_vortex };
     let outcome = pipeline::optimise(&subject, &solved, &valid, &mut hooks);
@@ -233,6 +266,33 @@ pub fn run(args: OptimiseArgs) -> Result<(), Failure> {
                 ));
             }
             lines.extend(f.warnings.iter().map(|w| format!("confirm warning: {w}")));
+        }
+    }
+    if let Some(f) = &r.refinement {
+        lines.push(format!(
+            "refinement             {} rounds, stop {} ({}): full model {:.2} dB at {:?}° (fast optimum {:+.2} dB), \
+             predicted {:.2} dB, full unsynchronised {:.2} dB (reduction {:.2} dB)",
+            f.rounds.len(),
+            f.stop,
+            if f.converged { "converged" } else { "not converged" },
+            f.full_sector_mean_oaspl_db,
+            f.phases_deg.iter().map(|p| (p * 100.0).round() / 100.0).collect::<Vec<_>>(),
+            f.gain_over_fast_optimum_db,
+            f.predicted_sector_mean_oaspl_db,
+            f.full_baseline_sector_mean_oaspl_db,
+            f.confirmed_reduction_db
+        ));
+        for q in &f.rounds {
+            lines.push(format!(
+                "  round {:<2} predicted {:.2} dB, full {:.2} dB{}, trust radius {}, {} revolutions{}",
+                q.round,
+                q.predicted_db,
+                q.full_db,
+                if q.accepted { " (best)" } else { "" },
+                q.trust_radius_deg.map_or("-".into(), |d| format!("{d:.1}°")),
+                q.revolutions,
+                q.wall_s.map_or(String::new(), |w| format!(", {w:.0} s"))
+            ));
         }
     }
     for l in lines {

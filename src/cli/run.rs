@@ -4,6 +4,7 @@ use super::{Failure, common, plots};
 use anyhow::Context;
 use rotorphase::acoustics::{HemisphereResolution, ObserverGrid};
 use rotorphase::phasing::{FieldCache, FieldOptions, Weighting};
+use rotorphase::pipeline::{self, FastRotorModel};
 use rotorphase::report::run::{self, Maps, RunFields};
 use std::io::Write;
 use std::path::PathBuf;
@@ -21,6 +22,11 @@ pub struct RunArgs {
     /// BPF harmonics kept
     #[arg(long, default_value_t = 20)]
     pub bpf_harmonics: usize,
+    /// Single-rotor solutions superposed: bemt (default; blade elements) or vortex (every rotor
+    /// simulated alone with its free wake, as the thesis superposed isolated UPM rotors; a minute
+    /// or so)
+    #[arg(long, default_value_t = FastRotorModel::Bemt, value_parser = common::enum_parser::<FastRotorModel>())]
+    pub rotor_model: FastRotorModel,
     /// summary.json on stdout as well
     #[arg(long)]
     pub json: bool,
@@ -28,7 +34,12 @@ pub struct RunArgs {
 
 pub fn run(args: RunArgs) -> Result<(), Failure> {
     let case = common::load_case(&args.case)?;
-    let (config, trim) = common::configuration(&case)?;
+    let spinner = common::spinner(
+        args.json || args.rotor_model == FastRotorModel::Bemt,
+        "trim, then each rotor alone with its free wake",
+    );
+    let (config, trim) = pipeline::fast_configuration(&case, args.rotor_model).map_err(common::pipeline_failure)?;
+    spinner.finish_and_clear();
     let phases = match &args.phases {
         Some(text) => common::phases(text, config.rotors(), "--phases")?,
         None => vec![0.0; config.rotors()],
@@ -55,6 +66,7 @@ pub fn run(args: RunArgs) -> Result<(), Failure> {
     };
     let json = serde_json::json!({
         "summary": summary,
+        "rotor_model": args.rotor_model,
         "trim": super::trim::TrimReport::from(&trim),
     });
     write("summary.json", serde_json::to_string_pretty(&json).map_err(|e| Failure::other(e.into()))?)?;
@@ -86,8 +98,15 @@ pub fn run(args: RunArgs) -> Result<(), Failure> {
         return Ok(());
     }
     let (r, p) = (&summary.reference, &summary.phased);
-    writeln!(out, "{} with phases {:?} deg → {}", case.name, summary.phases_deg, args.out.display())
-        .context("writing")?;
+    writeln!(
+        out,
+        "{} with phases {:?} deg, rotor model {} → {}",
+        case.name,
+        summary.phases_deg,
+        args.rotor_model,
+        args.out.display()
+    )
+    .context("writing")?;
     writeln!(out, "hemisphere r = 14.5 m      reference    phased").context("writing")?;
     writeln!(out, "  max SPL [dB]            {:>9.1} {:>9.1}", r.max_spl_db, p.max_spl_db).context("writing")?;
     writeln!(out, "  min SPL [dB]            {:>9.1} {:>9.1}", r.min_spl_db, p.min_spl_db).context("writing")?;

@@ -2,8 +2,8 @@
 
 use super::*;
 use crate::acoustics::ObserverGrid;
-use crate::aero::vortex::{self, VortexOptions};
-use crate::phasing::{self, Configuration, Weighting};
+use crate::aero::vortex::{self, Simulation, SimulationOutcome, VortexOptions};
+use crate::phasing::{self, Configuration, FieldCache, Scratch, Weighting};
 use crate::simulate::{self, SimulateError};
 use serde::{Deserialize, Serialize};
 use std::sync::atomic::Ordering;
@@ -87,6 +87,8 @@ pub struct ConfirmProgress {
     /// null, until the wake has reached its full length) [-].
     #[schema(value_type = Option<f64>)]
     pub change: f64,
+    /// Refinement round of the simulation (1: at the fast optimum); null without refinement [-].
+    pub round: Option<usize>,
 }
 
 /// The direct time-domain FW-H of the assembled configuration, all rotors phased together, at the
@@ -131,19 +133,110 @@ pub(super) fn confirm_full(
 ) -> Result<Confirmation, PipelineError> {
     let options = settings.vortex_options();
     let mut sim = simulate::simulation(subject.case, subject.trim, phases_rad, options)?;
+    let outcome = simulate_full(&mut sim, None, hooks)?;
+    let point = FullPoint::of(subject, solved, indices, phases_rad, &outcome)?;
+    confirmation(subject, solved, indices, phases_rad, fast_db, options, &outcome, &point)
+}
+
+/// Runs `sim` (from its impulsive start, or on from a restart) until periodic or its budget;
+/// `hooks.cancel` stops it between revolutions, `hooks.on_confirm` hears every revolution with
+/// the refinement `round`.
+pub(super) fn simulate_full(
+    sim: &mut Simulation,
+    round: Option<usize>,
+    hooks: &mut Hooks,
+) -> Result<SimulationOutcome, PipelineError> {
+    let revolutions = sim.options().max_revolutions;
     let cancel = hooks.cancel;
     let on_confirm = &mut *hooks.on_confirm;
-    let outcome = sim
+    Ok(sim
         .run_until(&mut |revolution, change| {
-            on_confirm(&ConfirmProgress { revolution, revolutions: options.max_revolutions, change });
+            on_confirm(&ConfirmProgress { revolution, revolutions, change, round });
             !cancel.is_some_and(|c| c.load(Ordering::Relaxed))
         })
-        .map_err(SimulateError::from)?;
-    let full = simulate::full_configuration(subject.config, &outcome)?;
+        .map_err(SimulateError::from)?)
+}
+
+/// The loads-corrected fast model: the fast configuration `config` with every rotor's loads from
+/// the full simulation `outcome` (interaction included), its fields on the grid of `solved` with
+/// the same field options. FW-H being linear, at the simulated phases it is the full model exactly;
+/// at other phases it shifts each rotor's simulated loads rigidly with its phase.
+pub fn corrected_model(
+    config: &Configuration,
+    solved: &SolvedGrid,
+    outcome: &SimulationOutcome,
+) -> Result<SolvedGrid, PipelineError> {
+    simulate::full_configuration(config, outcome)?;
+    corrected_model_of_loads(config, solved, outcome.loads())
+}
+
+/// [`corrected_model`] from the loads alone (a refinement round's checkpoint).
+pub(super) fn corrected_model_of_loads(
+    config: &Configuration,
+    solved: &SolvedGrid,
+    loads: Vec<crate::aero::BladeLoads>,
+) -> Result<SolvedGrid, PipelineError> {
+    if loads.len() != config.rotors() {
+        return Err(SimulateError::RotorCount { simulated: loads.len(), placed: config.rotors() }.into());
+    }
+    let full = Configuration { loads, ..config.clone() };
+    let fields = full.fields(&solved.grid, solved.options, &FieldCache::default(), &|_, _| {})?;
+    SolvedGrid::from_fields(solved.spec, solved.grid.clone(), solved.options, fields)
+}
+
+/// The full model at one phase vector: its own fields on the solved grid (the loads-corrected fast
+/// model, which equals the full model at these phases because FW-H is linear) and its levels there.
+pub(super) struct FullPoint {
+    /// The simulated loads' fields on the grid of `solved`, with their evaluator.
+    pub(super) corrected: SolvedGrid,
+    /// OASPL at every observer at the simulated phases [dB].
+    pub(super) map_db: Vec<f64>,
+    /// Sector mean at the simulated phases [dB].
+    pub(super) sector_mean_db: f64,
+    /// Sector mean with the same loads unsynchronised [dB].
+    pub(super) baseline_db: f64,
+}
+
+impl FullPoint {
+    pub(super) fn of(
+        subject: &Subject,
+        solved: &SolvedGrid,
+        indices: &[usize],
+        phases_rad: &[f64],
+        outcome: &SimulationOutcome,
+    ) -> Result<FullPoint, PipelineError> {
+        FullPoint::at(corrected_model(subject.config, solved, outcome)?, indices, phases_rad)
+    }
+
+    /// The corrected model's levels at the phases it was built from.
+    pub(super) fn at(corrected: SolvedGrid, indices: &[usize], phases_rad: &[f64]) -> Result<FullPoint, PipelineError> {
+        let map_db = corrected.evaluator.levels_db(phases_rad, Weighting::Flat)?;
+        let sector = corrected.evaluator.restrict(indices);
+        Ok(FullPoint {
+            sector_mean_db: sector.mean_level_db(phases_rad, &mut Scratch::default())?,
+            baseline_db: sector.baseline_mean_level_db(),
+            map_db,
+            corrected,
+        })
+    }
+}
+
+/// The confirmation of the fast value `fast_db` at `phases_rad` by the full simulation `outcome`
+/// (its levels `point`), with the isolated free-wake rotors superposed beside it.
+#[allow(clippy::too_many_arguments)]
+pub(super) fn confirmation(
+    subject: &Subject,
+    solved: &SolvedGrid,
+    indices: &[usize],
+    phases_rad: &[f64],
+    fast_db: f64,
+    options: VortexOptions,
+    outcome: &SimulationOutcome,
+    point: &FullPoint,
+) -> Result<Confirmation, PipelineError> {
+    let full_db = point.sector_mean_db;
     let fast_map = solved.evaluator.levels_db(phases_rad, Weighting::Flat)?;
-    let full_levels = simulate::levels(&full, &solved.grid, indices, phases_rad, solved.options)?;
-    let (full_map, full_db) = (&full_levels.map_db, full_levels.sector_mean_db);
-    let difference: Vec<f64> = full_map.iter().zip(&fast_map).map(|(a, b)| a - b).collect();
+    let difference: Vec<f64> = point.map_db.iter().zip(&fast_map).map(|(a, b)| a - b).collect();
     let in_sector: Vec<f64> = indices.iter().map(|&i| difference[i]).collect();
     let stopped = matches!(outcome.termination, vortex::SimulationEnd::Stopped { .. });
     let isolated = if stopped {
@@ -178,8 +271,8 @@ pub(super) fn confirm_full(
             difference_map_db: difference,
             isolated_sector_mean_oaspl_db: isolated,
             interaction_db: isolated.map(|i| full_db - i),
-            baseline_sector_mean_oaspl_db: full_levels.sector_baseline_db,
-            reduction_db: full_levels.sector_baseline_db - full_db,
+            baseline_sector_mean_oaspl_db: point.baseline_db,
+            reduction_db: point.baseline_db - full_db,
         }),
     })
 }

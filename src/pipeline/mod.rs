@@ -13,6 +13,7 @@ mod evaluate;
 mod grid;
 mod model;
 mod optimise;
+mod refine;
 mod replay;
 mod report;
 pub mod request;
@@ -20,14 +21,16 @@ pub mod request;
 pub use request::InputError;
 
 use confirm::confirm_full;
+use refine::refine;
 use replay::{Recording, RecordingState};
 use request::{ValidEvaluate, ValidOptimise};
 
-pub use confirm::{ConfirmModel, ConfirmProgress, ConfirmSettings, confirm_direct};
+pub use confirm::{ConfirmModel, ConfirmProgress, ConfirmSettings, confirm_direct, corrected_model};
 pub use evaluate::{EvaluationDetail, EvaluationReport, GridMetrics, Metrics, Spectrum, evaluate, evaluate_request};
 pub use grid::{GridSpec, SolvedGrid, parse_sector};
 pub use model::{FastRotorModel, fast_configuration, solve};
 pub use optimise::{Hooks, OptimiseSettings, Subject, Trial, optimise};
+pub use refine::{RefineSettings, Refinement, RefinementRound, RoundCheckpoint};
 pub use report::{Confirmation, FullConfirmation, HistoryEntry, OptimiseReport, Robustness};
 
 /// Version of the models behind a solution; part of every solution's content hash, so a change of

@@ -31,6 +31,10 @@ pub struct OptimiseSettings {
     /// Re-evaluate the best phases with another model after the search (`None`: no confirm step).
     #[serde(rename = "confirm_settings", default, skip_serializing_if = "Option::is_none")]
     pub confirm: Option<ConfirmSettings>,
+    /// Refine the fast optimum with the full model in the loop (needs the full confirm; `None`:
+    /// the confirm alone).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub refine: Option<RefineSettings>,
 }
 
 impl OptimiseSettings {
@@ -71,6 +75,14 @@ pub struct Hooks<'a> {
     pub on_progress: &'a mut dyn FnMut(&Event),
     /// After every revolution of the full confirm; `cancel` stops it between revolutions.
     pub on_confirm: &'a mut dyn FnMut(&ConfirmProgress),
+    /// Refinement rounds finished by an earlier, interrupted run of the same request: taken
+    /// instead of simulated where the run proposes the same phases.
+    pub replay_rounds: &'a [RoundCheckpoint],
+    /// After every refinement round simulated to its end; an error stops the run.
+    pub on_round: &'a mut dyn FnMut(&RoundCheckpoint) -> Result<(), String>,
+    /// Seconds on the caller's clock, for the wall time of refinement rounds (`None`: not
+    /// reported; the pipeline itself keeps no clock).
+    pub clock: Option<&'a dyn Fn() -> f64>,
 }
 
 /// What the full confirm simulates: the case and its trim state, besides the fast configuration
@@ -187,6 +199,7 @@ pub fn optimise(
     let mut warnings = outcome.warnings.clone();
     warnings.extend(resume_warnings);
     let mut confirm_failure = None;
+    let mut refinement = None;
     let confirmation = match settings.confirm {
         _ if outcome.termination == Termination::Cancelled => None,
         None => None,
@@ -195,14 +208,27 @@ pub fn optimise(
         }
         // minutes of search must not be lost to a simulation that diverged: the error keeps the
         // report
-        Some(c) => match confirm_full(subject, solved, &indices, &best_full, value, &c, hooks) {
-            Ok(c) => Some(c),
-            Err(e) if e.is_bad_input() => return Err(e),
-            Err(e) => {
-                confirm_failure = Some(e);
-                None
+        Some(c) => {
+            let confirmed = match settings.refine {
+                None => confirm_full(subject, solved, &indices, &best_full, value, &c, hooks).map(|c| (c, None)),
+                Some(r) => {
+                    let history: Vec<Vec<f64>> = outcome.history.iter().map(|t| t.point.clone()).collect();
+                    refine(subject, solved, &indices, &best_full, value, &c, &r, &history, settings.seed, hooks)
+                        .map(|(c, r)| (c, Some(r)))
+                }
+            };
+            match confirmed {
+                Ok((c, r)) => {
+                    refinement = r;
+                    Some(c)
+                }
+                Err(e) if e.is_bad_input() => return Err(e),
+                Err(e) => {
+                    confirm_failure = Some(e);
+                    None
+                }
             }
-        },
+        }
     };
     let report = OptimiseReport {
         case: case_name.to_string(),
@@ -231,6 +257,7 @@ pub fn optimise(
         warnings,
         robustness,
         confirmation,
+        refinement,
     };
     match confirm_failure {
         None => Ok(report),

@@ -2,7 +2,7 @@
 
 use super::*;
 use crate::optim::{Method, Termination};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// The optimisation result (field names are a contract of `rotorphase optimise --json` and of the
 /// service's job result).
@@ -51,12 +51,19 @@ pub struct OptimiseReport {
     /// cancelled search and in the report a failed full confirm kept.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub confirmation: Option<Confirmation>,
+    /// The full model in the loop after the confirm: every round, the returned phases and the
+    /// full model's value there; present when the request asked for `refine`. When present, its
+    /// `phases_deg` are the design the run returns and `best_phases_deg` the fast optimum.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub refinement: Option<Refinement>,
 }
 
 impl OptimiseReport {
-    /// Whether a stop cut the full confirm short (the search itself finished).
+    /// Whether a stop cut the full confirm or a refinement round short (the search itself
+    /// finished).
     pub fn confirmation_stopped(&self) -> bool {
         self.confirmation.as_ref().is_some_and(Confirmation::stopped)
+            || self.refinement.as_ref().is_some_and(|r| r.stop == "stopped")
     }
 }
 
@@ -90,7 +97,7 @@ pub struct Robustness {
 }
 
 /// The best phases re-evaluated by another model, beside the fast value.
-#[derive(Debug, Clone, Serialize, utoipa::ToSchema)]
+#[derive(Debug, Clone, Serialize, Deserialize, utoipa::ToSchema)]
 pub struct Confirmation {
     /// The confirming model, `full` or `direct`.
     pub model: ConfirmModel,
@@ -110,7 +117,7 @@ pub struct Confirmation {
 }
 
 /// The full simulation behind a confirmation.
-#[derive(Debug, Clone, Serialize, utoipa::ToSchema)]
+#[derive(Debug, Clone, Serialize, Deserialize, utoipa::ToSchema)]
 pub struct FullConfirmation {
     /// Lifting-line elements per blade [-].
     pub sections: usize,

@@ -6,7 +6,8 @@
 //! differ between them.
 
 use super::{
-    ConfirmModel, ConfirmSettings, EvaluationDetail, FastRotorModel, GridSpec, OptimiseSettings, parse_sector,
+    ConfirmModel, ConfirmSettings, EvaluationDetail, FastRotorModel, GridSpec, OptimiseSettings, RefineSettings,
+    parse_sector,
 };
 use crate::acoustics::Sector;
 use crate::case::vehicle::{Case, CaseKind};
@@ -102,21 +103,25 @@ pub struct Layout {
     pub rotors: usize,
     /// Blades of every rotor [-].
     pub blades: usize,
+    /// Whether the case is a vehicle in flight (a rig otherwise, or unknown): a vehicle's full
+    /// confirm refines by default.
+    pub vehicle: bool,
 }
 
 impl Layout {
     /// The layout of a validated case (vehicle hubs or rig hubs).
     pub fn of_case(case: &Case) -> Layout {
-        let rotors = match &case.kind {
-            CaseKind::Vehicle { vehicle, .. } => vehicle.hubs.len(),
-            CaseKind::Rig { hubs, .. } => hubs.len(),
+        let (rotors, vehicle) = match &case.kind {
+            CaseKind::Vehicle { vehicle, .. } => (vehicle.hubs.len(), true),
+            CaseKind::Rig { hubs, .. } => (hubs.len(), false),
         };
-        Layout { rotors, blades: case.rotor.blade_count }
+        Layout { rotors, blades: case.rotor.blade_count, vehicle }
     }
 
-    /// The layout of a solved configuration.
+    /// The layout of a solved configuration; whether it is a vehicle is not known there (`false`),
+    /// so requests validated against it name the refinement explicitly (stored job specs do).
     pub fn of(config: &Configuration) -> Layout {
-        Layout { rotors: config.rotors(), blades: config.blades() }
+        Layout { rotors: config.rotors(), blades: config.blades(), vehicle: false }
     }
 }
 
@@ -287,6 +292,30 @@ impl ConfirmOptions {
     }
 }
 
+/// The refinement as asked: `true` (its defaults), `false`, or its options.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
+#[serde(untagged)]
+pub enum RefineRequest {
+    /// Whether to refine, with the default options.
+    Enabled(bool),
+    /// Refine with these options (the others keep their defaults).
+    Options(RefineOptions),
+}
+
+/// The options of the refinement; every field optional.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct RefineOptions {
+    /// Most full simulations, the one at the fast optimum included, 1 to 20 (default 4).
+    #[serde(default, deserialize_with = "integer", skip_serializing_if = "Option::is_none")]
+    #[schema(minimum = 1, maximum = 20)]
+    pub rounds: Option<u32>,
+    /// The loop ends once the full model lies within this of the prediction and stops improving
+    /// (default 0.5) [dB].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tolerance_db: Option<f64>,
+}
+
 /// An optimisation over a sector of a solution's grid; every field optional.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 pub struct OptimiseRequest {
@@ -341,6 +370,11 @@ pub struct OptimiseRequest {
     #[serde(default, deserialize_with = "integer", skip_serializing_if = "Option::is_none")]
     #[schema(deprecated, minimum = 4, maximum = 100)]
     pub confirm_sections: Option<u32>,
+    /// After the confirm, the full model in the loop: `true` (4 rounds, 0.5 dB), `false` or
+    /// `{rounds, tolerance_db}`; implies the full confirm (refused with `direct`). Default: `true`
+    /// for a vehicle with the full confirm, `false` otherwise.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub refine: Option<RefineRequest>,
 }
 
 /// A validated [`OptimiseRequest`]: the grid and sector resolved, the settings with every default
@@ -384,7 +418,30 @@ impl OptimiseRequest {
         if let Some(s) = self.phase_error_deg.filter(|s| !(s.is_finite() && (0.0..=MAX_PHASE_ERROR_DEG).contains(s))) {
             return Err(InputError::new("phase_error_deg", format!("{s}: expected 0 to {MAX_PHASE_ERROR_DEG}")));
         }
-        let confirm = self.confirm_settings()?;
+        let mut confirm = self.confirm_settings()?;
+        let refine = match self.refine {
+            // a vehicle's full confirm refines unless asked not to (the fast model's optimum alone
+            // overstates the benefit where rotors and wakes interact)
+            None if layout.vehicle && confirm.is_some_and(|c| c.model == ConfirmModel::Full) => {
+                Some(RefineSettings::default())
+            }
+            None | Some(RefineRequest::Enabled(false)) => None,
+            Some(RefineRequest::Enabled(true)) => Some(RefineSettings::default()),
+            Some(RefineRequest::Options(o)) => Some(RefineSettings {
+                rounds: o.rounds.map_or(super::refine::DEFAULT_ROUNDS, |r| r as usize),
+                tolerance_db: o.tolerance_db.unwrap_or(super::refine::DEFAULT_TOLERANCE_DB),
+            }),
+        };
+        if let Some(r) = &refine {
+            r.validate()?;
+            match confirm {
+                None => confirm = Some(ConfirmSettings::default()),
+                Some(c) if c.model == ConfirmModel::Direct => {
+                    return Err(InputError::new("refine", "the refinement needs the full confirm, not `direct`"));
+                }
+                Some(_) => {}
+            }
+        }
         if let Some(c) = &confirm {
             c.vortex_options().validate(layout.blades).map_err(|e| InputError::new("confirm", e.to_string()))?;
         }
@@ -396,6 +453,7 @@ impl OptimiseRequest {
             phase_error_deg: self.phase_error_deg,
             samples,
             confirm,
+            refine,
         };
         let budget = settings.budget_for(layout.rotors - 1);
         let cap = if method.is_surrogate() { limits.max_surrogate_budget } else { limits.max_budget };
@@ -635,7 +693,7 @@ mod tests {
     }
 
     fn quad() -> (Layout, ValidSolution) {
-        (Layout { rotors: 4, blades: 2 }, SolutionOptions::default().validate().unwrap())
+        (Layout { rotors: 4, blades: 2, vehicle: true }, SolutionOptions::default().validate().unwrap())
     }
 
     fn check(json: serde_json::Value, limits: &Limits) -> Result<ValidOptimise, InputError> {

@@ -10,9 +10,12 @@ use super::store::{Finish, JobRow, JobState, Progress, Store, TrialRow};
 use crate::aero::vortex::VortexOptions;
 use crate::optim::Termination;
 use crate::phasing;
-use crate::pipeline::request::{ConfirmOptions, ConfirmRequest, Layout, Limits, OptimiseRequest, ValidOptimise};
+use crate::pipeline::request::{
+    ConfirmOptions, ConfirmRequest, Layout, Limits, OptimiseRequest, RefineOptions, RefineRequest, ValidOptimise,
+};
 use crate::pipeline::{
-    self, ConfirmModel, ConfirmProgress, ConfirmSettings, Hooks, OptimiseSettings, PipelineError, Subject, Trial,
+    self, ConfirmModel, ConfirmProgress, ConfirmSettings, Hooks, OptimiseSettings, PipelineError, RoundCheckpoint,
+    Subject, Trial,
 };
 use serde::{Deserialize, Serialize};
 use std::collections::HashMap;
@@ -84,6 +87,12 @@ impl JobSpec {
             phase_error_deg: s.phase_error_deg,
             samples: Some(u32::try_from(s.samples).unwrap_or(u32::MAX)),
             confirm: Some(confirm.unwrap_or(ConfirmRequest::Enabled(false))),
+            refine: Some(s.refine.map_or(RefineRequest::Enabled(false), |r| {
+                RefineRequest::Options(RefineOptions {
+                    rounds: Some(u32::try_from(r.rounds).unwrap_or(u32::MAX)),
+                    tolerance_db: Some(r.tolerance_db),
+                })
+            })),
             ..OptimiseRequest::default()
         }
     }
@@ -275,6 +284,14 @@ impl Jobs {
             Err(e) => return Err(e.to_string()),
         };
         let replay = self.replay(&job.id).await?;
+        let rounds: Vec<RoundCheckpoint> = self
+            .store
+            .rounds(&job.id)
+            .await
+            .map_err(|e| e.to_string())?
+            .iter()
+            .map(|text| serde_json::from_str(text).map_err(|e| format!("stored refinement round: {e}")))
+            .collect::<Result<_, _>>()?;
         let valid = spec
             .request()
             .validate(Layout::of(&solution.config), &solution.valid(), &Limits::UNBOUNDED)
@@ -314,12 +331,24 @@ impl Jobs {
                 *flags_run.confirm.lock().expect("confirm lock") = Some(*p);
                 this.changed(&id);
             };
+            let (round_store, round_id) = (store.clone(), id.clone());
+            let mut on_round = |c: &RoundCheckpoint| -> Result<(), String> {
+                let text = serde_json::to_string(c).map_err(|e| e.to_string())?;
+                handle
+                    .block_on(round_store.record_round(&round_id, c.record.round as i64, text))
+                    .map_err(|e| e.to_string())
+            };
+            let started = std::time::Instant::now();
+            let clock = move || started.elapsed().as_secs_f64();
             let mut hooks = Hooks {
                 replay: &replay,
                 cancel: Some(&flags_run.stop),
                 on_trials: &mut on_trials,
                 on_progress: &mut on_progress,
                 on_confirm: &mut on_confirm,
+                replay_rounds: &rounds,
+                on_round: &mut on_round,
+                clock: Some(&clock),
             };
             let subject = Subject {
                 name: &solution.case_name,

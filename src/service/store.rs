@@ -294,6 +294,10 @@ pub trait Store: Send + Sync + 'static {
     fn finish(&self, id: &str, finish: Finish) -> StoreResult<'_, ()>;
     /// At most `limit` trials of job `id` numbered above `after`, in order.
     fn trials(&self, id: &str, after: i64, limit: i64) -> StoreResult<'_, Vec<TrialRow>>;
+    /// Keeps a finished refinement round's checkpoint (JSON), replacing one of the same round.
+    fn record_round(&self, id: &str, round: i64, checkpoint: String) -> StoreResult<'_, ()>;
+    /// The job's refinement checkpoints, in round order.
+    fn rounds(&self, id: &str) -> StoreResult<'_, Vec<String>>;
     /// Deletes a final job and its trials; false when it is not final or does not exist.
     fn delete_job(&self, id: &str) -> StoreResult<'_, bool>;
     /// At start-up: jobs left running or cancelling by a stopped server are queued again.
@@ -684,6 +688,33 @@ impl Store for SqlStore {
         })
     }
 
+    fn record_round(&self, id: &str, round: i64, checkpoint: String) -> StoreResult<'_, ()> {
+        let id = id.to_string();
+        Box::pin(async move {
+            sqlx::query(
+                "INSERT INTO job_rounds (job_id, round, checkpoint) VALUES ($1, $2, $3) \
+                 ON CONFLICT (job_id, round) DO UPDATE SET checkpoint = excluded.checkpoint",
+            )
+            .bind(&id)
+            .bind(round)
+            .bind(checkpoint)
+            .execute(&self.pool)
+            .await?;
+            Ok(())
+        })
+    }
+
+    fn rounds(&self, id: &str) -> StoreResult<'_, Vec<String>> {
+        let id = id.to_string();
+        Box::pin(async move {
+            let rows = sqlx::query("SELECT checkpoint FROM job_rounds WHERE job_id = $1 ORDER BY round")
+                .bind(id)
+                .fetch_all(&self.pool)
+                .await?;
+            rows.iter().map(|r| Ok(r.try_get::<String, _>("checkpoint")?)).collect()
+        })
+    }
+
     fn delete_job(&self, id: &str) -> StoreResult<'_, bool> {
         let id = id.to_string();
         let q = sql(format!(
@@ -695,6 +726,7 @@ impl Store for SqlStore {
             let n = sqlx::query(q).bind(&id).execute(&mut *tx).await?.rows_affected();
             if n == 1 {
                 sqlx::query("DELETE FROM trials WHERE job_id = $1").bind(&id).execute(&mut *tx).await?;
+                sqlx::query("DELETE FROM job_rounds WHERE job_id = $1").bind(&id).execute(&mut *tx).await?;
             }
             tx.commit().await?;
             Ok(n == 1)

@@ -12,7 +12,7 @@ use rotorphase::pipeline::request::{
 };
 use rotorphase::pipeline::{
     self, ConfirmModel, ConfirmProgress, ConfirmSettings, FastRotorModel, GridSpec, Hooks, OptimiseReport,
-    OptimiseSettings, SolvedGrid, Subject, Trial,
+    OptimiseSettings, RefineSettings, RoundCheckpoint, SolvedGrid, Subject, Trial,
 };
 use rotorphase::simulate;
 use rotorphase::trim::TrimResult;
@@ -86,6 +86,9 @@ fn run(
         on_trials: &mut on_trials,
         on_progress: &mut on_progress,
         on_confirm: &mut |_| {},
+        replay_rounds: &[],
+        on_round: &mut |_| Ok(()),
+        clock: None,
     };
     let report = pipeline::optimise(&quad.subject(), &quad.solved, &front(quad, settings), &mut hooks).unwrap();
     (report, recorded)
@@ -103,6 +106,7 @@ fn replayed_trials_resume_a_run_exactly() {
             phase_error_deg: None,
             samples: 1,
             confirm: None,
+            refine: None,
         };
         let budget = settings.budget.unwrap();
         let (whole, all) = run(&quad, &settings, &[], None);
@@ -146,6 +150,7 @@ fn search_then(confirm: ConfirmSettings) -> OptimiseSettings {
         phase_error_deg: None,
         samples: 1,
         confirm: Some(confirm),
+        refine: None,
     }
 }
 
@@ -263,6 +268,9 @@ fn cancel_stops_the_full_confirm_between_revolutions() {
         on_trials: &mut |_| Ok(()),
         on_progress: &mut |_| {},
         on_confirm: &mut on_confirm,
+        replay_rounds: &[],
+        on_round: &mut |_| Ok(()),
+        clock: None,
     };
     let report = pipeline::optimise(&quad.subject(), &quad.solved, &front(&quad, &settings), &mut hooks).unwrap();
     assert_eq!(revolutions, vec![(1, 50)]);
@@ -304,4 +312,139 @@ fn bad_confirm_options_are_bad_input() {
         assert_eq!(e.field, "confirm", "{confirm:?}: {e}");
         assert!(pipeline::PipelineError::from(e).is_bad_input());
     }
+}
+
+/// A refinement after the quick full confirm, `rounds` full simulations at most.
+fn refined(quad: &Quad, rounds: usize, tolerance_db: f64) -> OptimiseReport {
+    let settings = OptimiseSettings {
+        refine: Some(RefineSettings { rounds, tolerance_db }),
+        ..search_then(quick_confirm(ConfirmModel::Full))
+    };
+    run(quad, &settings, &[], None).0
+}
+
+/// The loads-corrected model is the full model at the phases it was built from: built from an
+/// independent simulation at the fast optimum, its sector mean there equals the full model's
+/// (`simulate::levels` of the simulated loads) and the refinement's first round to 1e-6 dB (the
+/// criterion), while at other phases it differs from the fast model (it carries the simulated
+/// loads). With one round the refinement is that confirm alone: stop `rounds`, the fast optimum
+/// returned, its confirmation equal to the plain confirm's.
+#[test]
+fn corrected_model_equals_the_full_model_at_its_phases() {
+    let quad = quad(50.0);
+    let report = refined(&quad, 1, 0.5);
+    let r = report.refinement.as_ref().expect("a refinement");
+    assert_eq!((r.rounds.len(), r.stop.as_str(), r.converged), (1, "rounds", false));
+    assert_eq!(r.phases_deg, report.best_phases_deg);
+    let plain = confirmed(&quad, quick_confirm(ConfirmModel::Full));
+    let c = report.confirmation.as_ref().unwrap();
+    assert_eq!(
+        c.confirmed_sector_mean_oaspl_db.to_bits(),
+        plain.confirmation.unwrap().confirmed_sector_mean_oaspl_db.to_bits()
+    );
+
+    let phases: Vec<f64> = report.best_phases_deg.iter().map(|p| p.to_radians()).collect();
+    let options = quick_confirm(ConfirmModel::Full).vortex_options();
+    let outcome = simulate::simulation(&quad.case, &quad.trim, &phases, options).unwrap().run(&|_, _| {}).unwrap();
+    let corrected = pipeline::corrected_model(&quad.config, &quad.solved, &outcome).unwrap();
+    let indices = pipeline::parse_sector("front").unwrap().select(&quad.solved.grid);
+    let in_sector = corrected.evaluator.restrict(&indices);
+    let mean =
+        |e: &rotorphase::phasing::PhaseEvaluator, p: &[f64]| e.mean_level_db(p, &mut Default::default()).unwrap();
+    let full_config = simulate::full_configuration(&quad.config, &outcome).unwrap();
+    let full = simulate::levels(&full_config, &quad.solved.grid, &indices, &phases, quad.solved.options).unwrap();
+    let at = mean(&in_sector, &phases);
+    assert!((at - full.sector_mean_db).abs() <= 1e-6, "corrected {at} vs full {}", full.sector_mean_db);
+    assert!(
+        (at - r.full_sector_mean_oaspl_db).abs() <= 1e-6,
+        "corrected {at} vs round 1 {}",
+        r.full_sector_mean_oaspl_db
+    );
+    let elsewhere = [0.0, 0.4, -0.9, 1.2];
+    let fast = quad.solved.evaluator.restrict(&indices);
+    assert!(
+        (mean(&in_sector, &elsewhere) - mean(&fast, &elsewhere)).abs() > 0.1,
+        "the corrected model is the fast one"
+    );
+}
+
+/// The loop ends on its rules: with a generous budget on `agreement` or `local_optimum` (then
+/// every relative phase was polled ±5° from the returned phases without a gain of 0.1 dB), never
+/// returning worse than the fast optimum's full value, the returned round the best accepted one;
+/// a cancel during round 2 ends it `stopped` with round 1 intact and checkpointed, and the run
+/// resumed from that checkpoint takes round 1 without simulating it and proposes the same round 2.
+#[test]
+fn refinement_terminates_on_its_rules() {
+    let quad = quad(50.0);
+    let report = refined(&quad, 12, 0.5);
+    let r = report.refinement.as_ref().unwrap();
+    assert!(
+        r.converged && matches!(r.stop.as_str(), "agreement" | "local_optimum"),
+        "{} after {}",
+        r.stop,
+        r.rounds.len()
+    );
+    assert!(r.rounds.len() <= 12);
+    let first = r.rounds[0].full_db;
+    assert!(r.full_sector_mean_oaspl_db <= first, "{} worse than {first}", r.full_sector_mean_oaspl_db);
+    let best = r.rounds.iter().filter(|q| q.accepted).map(|q| q.full_db).fold(f64::INFINITY, f64::min);
+    assert_eq!(r.full_sector_mean_oaspl_db, best);
+    assert_eq!(r.gain_over_fast_optimum_db, r.full_sector_mean_oaspl_db - first);
+    if r.stop == "local_optimum" {
+        let returned = r.rounds.iter().position(|q| q.phases_deg == r.phases_deg).unwrap();
+        let polls: Vec<_> = r.rounds[returned + 1..].iter().filter(|q| q.trust_radius_deg.is_none()).collect();
+        assert!(polls.len() >= 6, "{} polls after the returned round", polls.len());
+        assert!(polls.iter().all(|q| q.full_db > r.full_sector_mean_oaspl_db - 0.1));
+    }
+
+    let settings = OptimiseSettings {
+        refine: Some(RefineSettings { rounds: 3, tolerance_db: 0.5 }),
+        ..search_then(quick_confirm(ConfirmModel::Full))
+    };
+    let refine = |replay: &[RoundCheckpoint], cancel_in: Option<usize>| {
+        let cancel = AtomicBool::new(false);
+        let mut checkpoints = Vec::new();
+        let mut simulated = Vec::new();
+        let mut on_confirm = |p: &ConfirmProgress| {
+            simulated.push(p.round);
+            if p.round == cancel_in {
+                cancel.store(true, Ordering::Relaxed);
+            }
+        };
+        let mut on_round = |c: &RoundCheckpoint| {
+            checkpoints.push(c.clone());
+            Ok(())
+        };
+        let mut hooks = Hooks {
+            replay: &[],
+            cancel: Some(&cancel),
+            on_trials: &mut |_| Ok(()),
+            on_progress: &mut |_| {},
+            on_confirm: &mut on_confirm,
+            replay_rounds: replay,
+            on_round: &mut on_round,
+            clock: None,
+        };
+        let report = pipeline::optimise(&quad.subject(), &quad.solved, &front(&quad, &settings), &mut hooks).unwrap();
+        (report, checkpoints, simulated)
+    };
+    let (whole, _, _) = refine(&[], None);
+    let (stopped, checkpoints, _) = refine(&[], Some(2));
+    let s = stopped.refinement.as_ref().unwrap();
+    assert_eq!((s.stop.as_str(), s.converged, s.rounds.len()), ("stopped", false, 2));
+    assert!(stopped.confirmation_stopped());
+    assert_eq!(s.rounds[0], whole.refinement.as_ref().unwrap().rounds[0], "round 1 intact");
+    assert_eq!(checkpoints.len(), 1, "a stopped round keeps no checkpoint");
+    // resumed from the checkpoint: round 1 is taken, not simulated; the rest is simulated afresh
+    let (resumed, _, simulated) = refine(&checkpoints, None);
+    let r = resumed.refinement.as_ref().unwrap();
+    assert_eq!(r.replayed_rounds, 1);
+    assert!(!simulated.contains(&Some(1)), "round 1 simulated again: {simulated:?}");
+    assert_eq!(r.rounds[0], whole.refinement.as_ref().unwrap().rounds[0]);
+    assert_eq!(
+        resumed.confirmation.as_ref().map(|c| c.confirmed_sector_mean_oaspl_db.to_bits()),
+        whole.confirmation.as_ref().map(|c| c.confirmed_sector_mean_oaspl_db.to_bits())
+    );
+    assert_eq!(r.rounds[1].phases_deg, whole.refinement.as_ref().unwrap().rounds[1].phases_deg, "the same proposal");
+    assert!(r.warnings.is_empty(), "{:?}", r.warnings);
 }

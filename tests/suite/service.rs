@@ -615,6 +615,68 @@ async fn full_confirm_matches_the_cli_and_cancels_between_revolutions() {
     server.kill();
 }
 
+/// A refined job (coarse confirm, 3 rounds) is the CLI's `optimise --refine` for the same seed and
+/// options: the same rounds, phases, predictions, full values and stop, bit for bit (wall times
+/// aside); its progress names the round; `refine` with the direct confirm is refused (422). Killed
+/// (SIGKILL) in round 2 and restarted, a job takes round 1 from the store without simulating it
+/// again and finishes with the same round 1 and the same proposal for round 2.
+#[tokio::test]
+async fn refined_job_matches_the_cli() {
+    let dir = workdir("refine");
+    let server = Server::start(&dir, &[], None);
+    let solution = server.quad_solution().await;
+    let confirm = json!({"revolutions": 3, "step_deg": 30.0, "sections": 6});
+    let job = server
+        .submit(json!({"solution_id": solution, "method": "random", "budget": 20, "seed": 5,
+            "confirm": confirm, "refine": {"rounds": 3}}))
+        .await;
+    let seen =
+        server.until(&format!("/v1/jobs/{job}"), |v| v["progress"]["confirm"]["round"].as_u64() >= Some(2)).await;
+    assert_eq!(seen["progress"]["phase"], "confirm", "{seen}");
+    server.until(&format!("/v1/jobs/{job}"), |v| v["state"] == "succeeded").await;
+    let (_, result) = server.get(&format!("/v1/jobs/{job}/result")).await;
+    let mut args = vec!["optimise", "quad_forward", "--grid", GRID, "--method", "random", "--budget", "20"];
+    args.extend(["--seed", "5", "--confirm", "--json", "--refine", "--refine-rounds", "3"]);
+    args.extend(["--confirm-revolutions", "3", "--confirm-step-deg", "30", "--confirm-sections", "6"]);
+    let cli = cli_json(&args);
+    let strip = |v: &Value| {
+        let mut v = v["refinement"].clone();
+        for round in v["rounds"].as_array_mut().unwrap() {
+            round.as_object_mut().unwrap().remove("wall_s");
+        }
+        v
+    };
+    let refinement = strip(&result);
+    assert_eq!(refinement["rounds"].as_array().map(Vec::len), Some(3), "{refinement}");
+    assert_eq!(refinement, strip(&cli));
+    assert_eq!(result["confirmation"], cli["confirmation"]);
+    assert!(result["refinement"]["rounds"][0]["wall_s"].as_f64() > Some(0.0), "{}", result["refinement"]);
+
+    let (status, _, problem) = Server::send(server.post("/v1/jobs").json(&json!({"solution_id": solution,
+        "confirm": {"model": "direct"}, "refine": true})))
+    .await;
+    assert_eq!(status, StatusCode::UNPROCESSABLE_ENTITY, "{problem}");
+
+    // SIGKILL in round 2: the restarted job takes round 1 from the store instead of simulating it
+    let again = server
+        .submit(json!({"solution_id": solution, "method": "random", "budget": 20, "seed": 5,
+            "confirm": confirm, "refine": {"rounds": 3}}))
+        .await;
+    server.until(&format!("/v1/jobs/{again}"), |v| v["progress"]["confirm"]["round"].as_u64() >= Some(2)).await;
+    server.kill();
+    let server = Server::start(&dir, &[], None);
+    let done = server.until(&format!("/v1/jobs/{again}"), |v| v["state"] == "succeeded").await;
+    assert_eq!(done["attempts"], 2, "{done}");
+    let (_, resumed) = server.get(&format!("/v1/jobs/{again}/result")).await;
+    let r = strip(&resumed);
+    assert!(r["replayed_rounds"].as_u64() >= Some(1), "{r}");
+    assert_eq!(r["rounds"][0], refinement["rounds"][0], "round 1 as recorded");
+    assert_eq!(r["rounds"][1]["phases_deg"], refinement["rounds"][1]["phases_deg"], "the same proposal");
+    assert_eq!(r["rounds"].as_array().map(Vec::len), Some(3), "{r}");
+    assert_eq!(resumed["confirmation"], result["confirmation"]);
+    server.kill();
+}
+
 /// With a token, every mutating route answers 401 without it or with a wrong one and changes
 /// nothing; reads stay public. Without a token a non-loopback address is refused at start.
 #[tokio::test]

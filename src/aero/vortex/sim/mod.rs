@@ -77,6 +77,9 @@ pub struct Simulation {
     monitor: Vec<Vec<f64>>,
     /// First step at which every wake had its full length since the last change of controls.
     wake_full_since: Option<usize>,
+    /// Step before which no revolution is monitored: after a change of controls the wake still
+    /// carries the old controls' vortices, so the monitor waits until half the longest wake is new.
+    monitor_from_step: usize,
     circulation_failures: usize,
     worst_circulation_change: f64,
     /// The far wake's vortex particles (`WakeModel::Particles`).
@@ -151,6 +154,7 @@ impl Simulation {
             revolution_thrust_n: Vec::new(),
             monitor: Vec::new(),
             wake_full_since: None,
+            monitor_from_step: 0,
             circulation_failures: 0,
             worst_circulation_change: 0.0,
             particles: Vec::new(),
@@ -240,6 +244,7 @@ impl Simulation {
         self.monitor.clear();
         self.records.clear();
         self.wake_full_since = None;
+        self.monitor_from_step = self.steps + self.lines.iter().map(|l| l.max_rows).max().unwrap_or(0) / 2;
         Ok(())
     }
 
@@ -271,7 +276,7 @@ impl Simulation {
             row.start = Some(std::mem::replace(&mut row.x, moved));
             row.u_prev = Some(u);
         }
-        let delta = self.core_growth();
+        let delta = self.core_growth_with(self.options.particle_core_growth_a1);
         for wp in &mut self.particles {
             let p = &mut wp.particle;
             let moved = match wp.u_prev {
@@ -446,7 +451,7 @@ impl Simulation {
             self.records.pop_front();
         }
         // every wake has reached its age limit (as filaments, or filaments and particles)
-        let full = self.lines.iter().all(|line| self.steps >= line.max_rows);
+        let full = self.lines.iter().all(|line| self.steps >= line.max_rows) && self.steps >= self.monitor_from_step;
         if full && self.wake_full_since.is_none() {
             self.wake_full_since = Some(self.steps);
         }

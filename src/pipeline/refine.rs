@@ -1,0 +1,419 @@
+//! Refinement with the full model in the loop: after the fast search, the full simulation at the
+//! best phases; from its loads a corrected fast model (every rotor's simulated loads, interaction
+//! included, through the same fields: because FW-H is linear it equals the full model exactly at
+//! the simulated phases, and nearby it carries the interaction's loads, shifted rigidly with each
+//! rotor's phase); the corrected model minimised within a trust region around the best full point;
+//! the full simulation again at the proposal, continued from the previous round's wake; and so on.
+//!
+//! The trust region keeps the loop honest where the loads depend on the phases: the corrected
+//! model is exact only at its own point, so a step is accepted only when the full model confirms
+//! it, and the region grows when the prediction held and halves when it did not (Alexandrov,
+//! Dennis, Lewis & Torczon 1998, a trust-region framework for managing approximation models,
+//! Struct. Optim. 15; zeroth-order consistent here, the loads correction being exact in value at
+//! the centre). Once the corrected model sees no gain, the full model itself is polled ±5° along
+//! each relative phase (a compass step, Kolda, Lewis & Torczon 2003, SIAM Rev. 45): a poll that
+//! improves hands back to the model, and a centre no poll improves is a local optimum of the full
+//! model at that step, the certificate the loop can give for the phases it returns.
+
+use super::confirm::{FullPoint, confirmation, corrected_model_of_loads, simulate_full};
+use super::*;
+use crate::aero::BladeLoads;
+use crate::aero::vortex::{self, Simulation, VortexOptions};
+use crate::optim::Objective;
+use crate::optim::local::nelder_mead;
+use crate::phasing::{self, SectorObjective};
+use crate::simulate;
+use rand::rngs::StdRng;
+use rand::{RngExt, SeedableRng};
+use serde::{Deserialize, Serialize};
+
+/// Rounds of full simulation (the first at the fast optimum) and the agreement that ends them.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct RefineSettings {
+    /// Most full simulations, the one at the fast optimum included [-].
+    pub rounds: usize,
+    /// The loop ends once the full model at a new point lies within this of the corrected model's
+    /// prediction there and improves on the best by less than [`MIN_IMPROVEMENT_DB`] [dB].
+    pub tolerance_db: f64,
+}
+
+impl Default for RefineSettings {
+    fn default() -> Self {
+        RefineSettings { rounds: DEFAULT_ROUNDS, tolerance_db: DEFAULT_TOLERANCE_DB }
+    }
+}
+
+/// Default of [`RefineSettings::rounds`].
+pub const DEFAULT_ROUNDS: usize = 4;
+/// Default of [`RefineSettings::tolerance_db`] [dB].
+pub const DEFAULT_TOLERANCE_DB: f64 = 0.5;
+/// Most rounds a request may ask for.
+pub const MAX_ROUNDS: usize = 20;
+/// A full-model improvement below this is no improvement (the full model's own repeatability at
+/// the defaults is of this order, docs/validation.md) [dB].
+pub const MIN_IMPROVEMENT_DB: f64 = 0.1;
+/// Largest half-width of the trust region, as a fraction of the phase period 360°/B: half the
+/// period reaches every phase. The region starts there: the first proposal is the corrected
+/// model's global optimum (the fast optimum may sit in another basin of the full model than its
+/// optimum), and every failed prediction halves it.
+const MAX_RADIUS: f64 = 0.5;
+/// Step of the full-model poll once the corrected model sees no gain: the centre is returned as a
+/// local optimum when neither +5° nor −5° on any relative phase improves the full model by
+/// [`MIN_IMPROVEMENT_DB`] [deg].
+const POLL_DEG: f64 = 5.0;
+
+impl RefineSettings {
+    /// Checks the ranges.
+    pub fn validate(&self) -> Result<(), InputError> {
+        if !(1..=MAX_ROUNDS).contains(&self.rounds) {
+            return Err(InputError::new("refine.rounds", format!("{}: expected 1 to {MAX_ROUNDS}", self.rounds)));
+        }
+        if !(self.tolerance_db.is_finite() && self.tolerance_db > 0.0 && self.tolerance_db <= 10.0) {
+            return Err(InputError::new(
+                "refine.tolerance_db",
+                format!("{}: expected more than 0 and at most 10 dB", self.tolerance_db),
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// One full simulation of the refinement.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
+pub struct RefinementRound {
+    /// 1-based; round 1 simulates the fast optimum [-].
+    pub round: usize,
+    /// The phases simulated, rotor 1 = 0, wrapped to [−180°/B, 180°/B) [deg].
+    pub phases_deg: Vec<f64>,
+    /// What the model that proposed these phases predicted for them: round 1 the fast model,
+    /// later the corrected model of the best round before [dB].
+    pub predicted_db: f64,
+    /// The full model's sector mean there [dB].
+    pub full_db: f64,
+    /// The full model's unsynchronised sector mean with the same loads [dB].
+    pub full_baseline_db: f64,
+    /// Whether these phases became the best of the full model so far (by more than 0.1 dB).
+    pub accepted: bool,
+    /// Half-width of the trust region the corrected model's proposal came from; null for round 1
+    /// and for the ±5° polls of the full model [deg].
+    pub trust_radius_deg: Option<f64>,
+    /// `periodic`, `budget` or `stopped`, as for the confirm.
+    pub termination: String,
+    /// Revolutions simulated in this round (after a restart: since the restart) [-].
+    pub revolutions: usize,
+    /// Wall time of the round, the corrected model's fields included; null where the caller kept
+    /// no clock [s].
+    pub wall_s: Option<f64>,
+}
+
+/// The refinement's rounds and the design it returns.
+#[derive(Debug, Clone, Serialize, utoipa::ToSchema)]
+pub struct Refinement {
+    /// How the design was found, in words.
+    pub model: String,
+    /// The settings used.
+    pub rounds_allowed: usize,
+    /// [`RefineSettings::tolerance_db`] [dB].
+    pub tolerance_db: f64,
+    /// Every full simulation, in order.
+    pub rounds: Vec<RefinementRound>,
+    /// Rounds taken from an interrupted run's checkpoints instead of simulated again [-].
+    pub replayed_rounds: usize,
+    /// Non-fatal findings (a checkpoint the resumed run did not propose again).
+    pub warnings: Vec<String>,
+    /// `agreement` (the full model held the corrected model's prediction within the tolerance and
+    /// did not improve on the best), `local_optimum` (the corrected model saw no gain and no poll
+    /// of ±5° on any relative phase improved the full model by 0.1 dB), `rounds` (the budget was
+    /// spent first) or `stopped` (a cancel).
+    pub stop: String,
+    /// Whether the loop ended on a convergence rule (`agreement` or `local_optimum`).
+    pub converged: bool,
+    /// The returned phases: the best of the full model, rotor 1 = 0, wrapped [deg].
+    pub phases_deg: Vec<f64>,
+    /// What the model that proposed the returned phases predicted for them, before they were
+    /// simulated (round 1: the fast model) [dB].
+    pub predicted_sector_mean_oaspl_db: f64,
+    /// The full model at the returned phases [dB].
+    pub full_sector_mean_oaspl_db: f64,
+    /// The full model's unsynchronised baseline with the returned round's loads [dB].
+    pub full_baseline_sector_mean_oaspl_db: f64,
+    /// Baseline minus value, both of the full model [dB].
+    pub confirmed_reduction_db: f64,
+    /// The full model at the returned phases minus the full model at the fast optimum (round 1):
+    /// what the refinement gained (≤ 0) [dB].
+    pub gain_over_fast_optimum_db: f64,
+}
+
+/// A finished round as a store keeps it: its record and the simulated loads, from which a resumed
+/// run rebuilds the corrected model instead of simulating again (round 1 also keeps the
+/// confirmation of the fast optimum).
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct RoundCheckpoint {
+    /// The round's record.
+    pub record: RefinementRound,
+    /// The simulated phases [rad], compared bit for bit with the resumed run's proposal (JSON keeps
+    /// them exactly: serde_json's `float_roundtrip`).
+    pub phases_rad: Vec<f64>,
+    /// Every rotor's simulated loads.
+    pub loads: Vec<BladeLoads>,
+    /// Round 1: the confirmation of the fast optimum.
+    pub confirmation: Option<Confirmation>,
+}
+
+/// The trust-region centre: the best point of the full model so far.
+struct Centre {
+    x: Vec<f64>,
+    point: FullPoint,
+    round: usize,
+}
+
+/// The full confirm at the fast optimum `best` (value `fast_db`), then up to `refine.rounds − 1`
+/// trust-region steps on the loads-corrected model (see the module), whose search starts from the
+/// fast search's points `history` (relative phases) besides its own. Returns the confirmation of
+/// the fast optimum (as the confirm step alone would) and the refinement. A round recorded in
+/// `hooks.replay_rounds` at the very phases proposed is taken from there instead of simulated; the
+/// next simulated round then starts impulsively (the wake is not kept).
+#[allow(clippy::too_many_arguments)]
+pub(super) fn refine(
+    subject: &Subject,
+    solved: &SolvedGrid,
+    indices: &[usize],
+    best: &[f64],
+    fast_db: f64,
+    confirm: &ConfirmSettings,
+    refine: &RefineSettings,
+    history: &[Vec<f64>],
+    seed: u64,
+    hooks: &mut Hooks,
+) -> Result<(Confirmation, Refinement), PipelineError> {
+    let options = confirm.vortex_options();
+    let blades = subject.config.blades();
+    let period = std::f64::consts::TAU / blades as f64;
+    let mut runner = Runner { subject, solved, indices, options, sim: None, replayed: 0, warnings: Vec::new() };
+    let first = runner.round(1, best, fast_db, None, fast_db, hooks)?;
+    let confirmed = first.confirmation.clone().ok_or(PipelineError::Hook("round 1 kept no confirmation".into()))?;
+    let mut stopped = first.stopped;
+    let mut rounds = vec![first.record];
+    let mut centre = Centre { x: best[1..].to_vec(), point: first.point, round: 1 };
+    let mut radius = MAX_RADIUS * period;
+    let mut stop = if stopped { "stopped" } else { "rounds" };
+    // the corrected model proposes while it sees a gain in the region; once it sees none (or the
+    // region has shrunk below the poll step) the full model is polled ±POLL_DEG along each
+    // relative phase, and a poll that improves hands back to the model
+    let poll = POLL_DEG.to_radians();
+    let mut polling: Option<usize> = None;
+    while !stopped && rounds.len() < refine.rounds {
+        let round = rounds.len() + 1;
+        let in_sector = centre.point.corrected.evaluator.restrict(indices);
+        let objective = SectorObjective { evaluator: &in_sector };
+        let full_at_centre = centre.point.sector_mean_db;
+        let (x, predicted, radius_used) = match polling {
+            None => {
+                let (x, predicted) =
+                    minimise_in_box(&objective, &centre.x, radius, history, seed.wrapping_add(round as u64))?;
+                if full_at_centre - predicted < MIN_IMPROVEMENT_DB || radius < poll {
+                    polling = Some(0);
+                    continue;
+                }
+                (x, predicted, Some(radius))
+            }
+            Some(i) => {
+                let mut x = centre.x.clone();
+                x[i / 2] += if i % 2 == 0 { poll } else { -poll };
+                let predicted = objective.evaluate(&x).map_err(|e| PipelineError::Hook(e.to_string()))?;
+                (x, predicted, None)
+            }
+        };
+        let phases = SectorObjective::phases(&x);
+        let done = runner.round(round, &phases, predicted, radius_used, full_at_centre, hooks)?;
+        stopped = done.stopped;
+        let (full, accepted) = (done.record.full_db, done.record.accepted);
+        rounds.push(done.record);
+        if stopped {
+            stop = "stopped";
+            break;
+        }
+        let step = x.iter().zip(&centre.x).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+        let held = (full - predicted).abs() <= refine.tolerance_db;
+        if accepted {
+            centre = Centre { x, point: done.point, round };
+        }
+        match polling {
+            Some(_) if accepted => polling = None,
+            Some(i) if i + 1 == 2 * centre.x.len() => {
+                stop = "local_optimum";
+                break;
+            }
+            Some(i) => polling = Some(i + 1),
+            None => {
+                let ratio = (full_at_centre - full) / (full_at_centre - predicted);
+                if ratio > 0.75 && step > 0.9 * radius {
+                    radius = (2.0 * radius).min(MAX_RADIUS * period);
+                } else if ratio < 0.25 {
+                    radius *= 0.5;
+                }
+                if held && !accepted {
+                    stop = "agreement";
+                    break;
+                }
+            }
+        }
+    }
+    let returned = &rounds[centre.round - 1];
+    let first_full = rounds[0].full_db;
+    let refinement = Refinement {
+        model: "loads-corrected fast model (every rotor's simulated loads through the same fields, exact at the \
+                simulated phases) minimised in a trust region around the best full simulation, then ±5° polls of \
+                the full model"
+            .into(),
+        rounds_allowed: refine.rounds,
+        tolerance_db: refine.tolerance_db,
+        stop: stop.into(),
+        converged: matches!(stop, "agreement" | "local_optimum"),
+        phases_deg: returned.phases_deg.clone(),
+        predicted_sector_mean_oaspl_db: returned.predicted_db,
+        full_sector_mean_oaspl_db: returned.full_db,
+        full_baseline_sector_mean_oaspl_db: returned.full_baseline_db,
+        confirmed_reduction_db: returned.full_baseline_db - returned.full_db,
+        gain_over_fast_optimum_db: returned.full_db - first_full,
+        replayed_rounds: runner.replayed,
+        warnings: runner.warnings,
+        rounds,
+    };
+    Ok((confirmed, refinement))
+}
+
+/// A round done: simulated or replayed.
+struct Done {
+    record: RefinementRound,
+    point: FullPoint,
+    confirmation: Option<Confirmation>,
+    stopped: bool,
+}
+
+/// The rounds' simulation, continued from round to round, and what replaying found.
+struct Runner<'a, 'b> {
+    subject: &'a Subject<'b>,
+    solved: &'a SolvedGrid,
+    indices: &'a [usize],
+    options: VortexOptions,
+    sim: Option<Simulation>,
+    replayed: usize,
+    warnings: Vec<String>,
+}
+
+impl Runner<'_, '_> {
+    /// Round `round` at `phases` (its prediction `predicted`, the trust radius it came from, the
+    /// best full value before it): replayed from `hooks.replay_rounds` when recorded at these very
+    /// phases, else simulated and checkpointed through `hooks.on_round`.
+    fn round(
+        &mut self,
+        round: usize,
+        phases: &[f64],
+        predicted: f64,
+        radius: Option<f64>,
+        best_before: f64,
+        hooks: &mut Hooks,
+    ) -> Result<Done, PipelineError> {
+        let (subject, solved, indices) = (self.subject, self.solved, self.indices);
+        let recorded = hooks.replay_rounds.iter().find(|c| c.record.round == round);
+        if let Some(c) = recorded {
+            if c.phases_rad == phases {
+                self.replayed += 1;
+                // the wake was not kept: the next simulated round starts impulsively
+                self.sim = None;
+                let corrected = corrected_model_of_loads(subject.config, solved, c.loads.clone())?;
+                return Ok(Done {
+                    record: c.record.clone(),
+                    point: FullPoint::at(corrected, indices, phases)?,
+                    confirmation: c.confirmation.clone(),
+                    stopped: false,
+                });
+            }
+            self.warnings.push(format!("recorded round {round} simulated other phases; simulated afresh"));
+        }
+        let started = hooks.clock.map(|c| c());
+        let before = match &mut self.sim {
+            Some(sim) => {
+                sim.set_controls(phases, &subject.trim.state.collective_rad).map_err(SimulateError::from)?;
+                sim.steps()
+            }
+            None => {
+                self.sim = Some(simulate::simulation(subject.case, subject.trim, phases, self.options)?);
+                0
+            }
+        };
+        let sim = self.sim.as_mut().expect("set above");
+        let outcome = simulate_full(sim, Some(round), hooks)?;
+        let revolutions = (sim.steps() - before) / self.options.steps_per_revolution();
+        let stopped = matches!(outcome.termination, vortex::SimulationEnd::Stopped { .. });
+        let point = FullPoint::of(subject, solved, indices, phases, &outcome)?;
+        let confirmation = if round == 1 {
+            Some(confirmation(subject, solved, indices, phases, predicted, self.options, &outcome, &point)?)
+        } else {
+            None
+        };
+        let record = RefinementRound {
+            round,
+            phases_deg: phasing::wrapped_deg(phases, subject.config.blades()),
+            predicted_db: predicted,
+            full_db: point.sector_mean_db,
+            full_baseline_db: point.baseline_db,
+            accepted: round == 1 || (!stopped && point.sector_mean_db < best_before - MIN_IMPROVEMENT_DB),
+            trust_radius_deg: radius.map(f64::to_degrees),
+            termination: outcome.termination.parts().0.into(),
+            revolutions,
+            wall_s: started.zip(hooks.clock.map(|c| c())).map(|(a, b)| b - a),
+        };
+        if !stopped {
+            let checkpoint = RoundCheckpoint {
+                record: record.clone(),
+                phases_rad: phases.to_vec(),
+                loads: outcome.loads(),
+                confirmation: confirmation.clone(),
+            };
+            (hooks.on_round)(&checkpoint).map_err(PipelineError::Hook)?;
+        }
+        Ok(Done { record, point, confirmation, stopped })
+    }
+}
+
+/// The least value of `objective` within the box of half-width `radius` around `centre` (the
+/// phases are periodic, so the box needs no wrapping): the centre, the `known` points inside the
+/// box and seeded random candidates, then Nelder–Mead from the best few with the box as a clamp.
+/// Microseconds per evaluation, so thousands are cheap beside a full simulation.
+fn minimise_in_box(
+    objective: &SectorObjective,
+    centre: &[f64],
+    radius: f64,
+    known: &[Vec<f64>],
+    seed: u64,
+) -> Result<(Vec<f64>, f64), PipelineError> {
+    let d = centre.len();
+    let period = std::f64::consts::TAU / objective.evaluator.blades() as f64;
+    // a known point's image nearest the centre, if it lies in the box
+    let near = |p: &Vec<f64>| -> Option<Vec<f64>> {
+        let image: Vec<f64> =
+            p.iter().zip(centre).map(|(v, c)| c + (v - c - period * ((v - c) / period).round())).collect();
+        image.iter().zip(centre).all(|(v, c)| (v - c).abs() <= radius).then_some(image)
+    };
+    let mut rng = StdRng::seed_from_u64(seed);
+    let mut points = vec![centre.to_vec()];
+    points.extend(known.iter().filter_map(near));
+    points.extend((0..256 * d).map(|_| centre.iter().map(|c| c + radius * rng.random_range(-1.0..=1.0)).collect()));
+    let values = objective.evaluate_batch(&points);
+    let mut ranked: Vec<(f64, Vec<f64>)> =
+        values.into_iter().zip(points).filter_map(|(v, p)| v.ok().map(|v| (v, p))).collect();
+    ranked.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let clamp =
+        |x: &[f64]| -> Vec<f64> { x.iter().zip(centre).map(|(v, c)| v.clamp(c - radius, c + radius)).collect() };
+    let mut best = ranked.first().cloned().ok_or(PipelineError::NoResult(crate::optim::Termination::Exhausted))?;
+    for (_, start) in ranked.iter().take(4) {
+        let mut f = |x: &[f64]| objective.evaluate(&clamp(x)).unwrap_or(f64::INFINITY);
+        let local = nelder_mead(&mut f, start, &vec![0.1 * radius; d], 200 * d, 1e-6);
+        if local.value < best.0 {
+            best = (local.value, clamp(&local.x));
+        }
+    }
+    Ok((best.1, best.0))
+}
