@@ -166,7 +166,6 @@ pub fn corrected_model(
     solved: &SolvedGrid,
     outcome: &SimulationOutcome,
 ) -> Result<SolvedGrid, PipelineError> {
-    simulate::full_configuration(config, outcome)?;
     corrected_model_of_loads(config, solved, outcome.loads())
 }
 
