@@ -121,9 +121,15 @@ pub enum AeroWarning {
     NotPeriodic {
         /// Revolutions simulated [-].
         revolutions: usize,
-        /// Last relative change of the revolution-mean thrust (NaN if never measured) [-].
+        /// Last relative change of the revolution-mean thrust (NaN if never measured; JSON null) [-].
+        #[serde(deserialize_with = "nan_if_null")]
         change: f64,
     },
+}
+
+/// JSON writes a NaN as null: read a null back as NaN (a stored checkpoint's warnings).
+fn nan_if_null<'de, D: serde::Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+    Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
 }
 
 impl std::fmt::Display for AeroWarning {
