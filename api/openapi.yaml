@@ -1896,13 +1896,17 @@ components:
       - replayed_rounds
       - warnings
       - stop
+      - fixed_point
       - converged
       - phases_deg
       - predicted_sector_mean_oaspl_db
       - full_sector_mean_oaspl_db
       - full_baseline_sector_mean_oaspl_db
       - confirmed_reduction_db
+      - fast_optimum_full_db
       - gain_over_fast_optimum_db
+      - gain_over_better_start_db
+      - final_model_checks
       properties:
         model:
           type: string
@@ -1936,9 +1940,15 @@ components:
             did not improve on the best), `local_optimum` (the corrected model saw no gain and no poll
             of ±5° on any relative phase improved the full model by 0.1 dB), `rounds` (the budget was
             spent first) or `stopped` (a cancel).
+        fixed_point:
+          type: boolean
+          description: |-
+            Whether the returned phases are a fixed point of the loop: the corrected model built from
+            their own simulation sees no gain of 0.1 dB anywhere in its trust region, so it predicts its
+            minimum at them, exactly the full model's value there.
         converged:
           type: boolean
-          description: Whether the loop ended on a convergence rule (`agreement` or `local_optimum`).
+          description: 'Whether the loop converged: `agreement`, `local_optimum` or a fixed point.'
         phases_deg:
           type: array
           items:
@@ -1950,7 +1960,7 @@ components:
           format: double
           description: |-
             What the model that proposed the returned phases predicted for them, before they were
-            simulated (round 1: the fast model) [dB].
+            simulated (round 1: the fast model; round 2: the isolated free-wake rotors) [dB].
         full_sector_mean_oaspl_db:
           type: number
           format: double
@@ -1963,12 +1973,71 @@ components:
           type: number
           format: double
           description: Baseline minus value, both of the full model [dB].
+        fast_optimum_full_db:
+          type: number
+          format: double
+          description: The full model at the fast optimum (round 1) [dB].
+        free_wake_optimum_full_db:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: |-
+            The full model at the isolated free-wake rotors' optimum (round 2); null when the fast
+            model already was they, or the run stopped first [dB].
         gain_over_fast_optimum_db:
           type: number
           format: double
           description: |-
-            The full model at the returned phases minus the full model at the fast optimum (round 1):
-            what the refinement gained (≤ 0) [dB].
+            The full model at the returned phases minus at the fast optimum (round 1): what the
+            refinement gained (≤ 0) [dB].
+        gain_over_better_start_db:
+          type: number
+          format: double
+          description: |-
+            The full model at the returned phases minus the better of the two fast models' optima
+            (rounds 1 and 2): ≤ 0 by construction [dB].
+        final_model_checks:
+          type: integer
+          description: |-
+            The final model, the corrected model built at the returned phases: the full simulations it
+            predicted (its proposals and the ±5° polls) [-].
+          minimum: 0
+        final_model_max_error_db:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: The largest |full − predicted| over those checks; null without any [dB].
+        final_model_gain_left_db:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: |-
+            The gain the final model still predicts within its trust region (0: none): the returned
+            value minus its minimum there; null after a stop [dB].
+        cross_prediction_db:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: |-
+            The returned phases predicted without their own simulation: by the corrected model of the
+            nearest other round (its loads alone), a leave-one-out check of the model at the design;
+            null with no other finished round [dB].
+        cross_prediction_round:
+          type:
+          - integer
+          - 'null'
+          description: That round [-].
+          minimum: 0
+        cross_prediction_distance_deg:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: Its distance from the returned phases, the largest relative-phase difference [deg].
     RefinementRound:
       type: object
       description: One full simulation of the refinement.
@@ -1986,6 +2055,19 @@ components:
           type: integer
           description: 1-based; round 1 simulates the fast optimum [-].
           minimum: 0
+        proposed_by:
+          type: string
+          description: |-
+            Who proposed the phases: `fast_optimum` (round 1), `free_wake_optimum` (round 2: the search
+            on the isolated free-wake rotors), `corrected_model` or `poll` (see [`proposer`]).
+        model_round:
+          type:
+          - integer
+          - 'null'
+          description: |-
+            The round whose loads-corrected model predicted this one; null for the fast models'
+            optima [-].
+          minimum: 0
         phases_deg:
           type: array
           items:
@@ -1996,8 +2078,9 @@ components:
           type: number
           format: double
           description: |-
-            What the model that proposed these phases predicted for them: round 1 the fast model,
-            later the corrected model of the best round before [dB].
+            What the model that proposed these phases predicted for them before they were simulated:
+            the fast model (round 1), the isolated free-wake rotors (round 2), else the corrected model
+            of round `model_round` [dB].
         full_db:
           type: number
           format: double
@@ -2008,15 +2091,17 @@ components:
           description: The full model's unsynchronised sector mean with the same loads [dB].
         accepted:
           type: boolean
-          description: Whether these phases became the best of the full model so far (by more than 0.1 dB).
+          description: |-
+            Whether these phases became the best of the full model so far (round 2: lower than round 1;
+            later rounds: lower by more than 0.1 dB).
         trust_radius_deg:
           type:
           - number
           - 'null'
           format: double
           description: |-
-            Half-width of the trust region the corrected model's proposal came from; null for round 1
-            and for the ±5° polls of the full model [deg].
+            Half-width of the trust region the corrected model's proposal came from; null for the
+            fast models' optima and for the ±5° polls of the full model [deg].
         termination:
           type: string
           description: '`periodic`, `budget` or `stopped`, as for the confirm.'

@@ -270,22 +270,45 @@ pub fn run(args: OptimiseArgs) -> Result<(), Failure> {
     }
     if let Some(f) = &r.refinement {
         lines.push(format!(
-            "refinement             {} rounds, stop {} ({}): full model {:.2} dB at {:?}° (fast optimum {:+.2} dB), \
-             predicted {:.2} dB, full unsynchronised {:.2} dB (reduction {:.2} dB)",
+            "refinement             {} rounds, stop {} ({}{}): full model {:.2} dB at {:?}°, \
+             full unsynchronised {:.2} dB (reduction {:.2} dB)",
             f.rounds.len(),
             f.stop,
             if f.converged { "converged" } else { "not converged" },
+            if f.fixed_point { ", a fixed point" } else { "" },
             f.full_sector_mean_oaspl_db,
             f.phases_deg.iter().map(|p| (p * 100.0).round() / 100.0).collect::<Vec<_>>(),
-            f.gain_over_fast_optimum_db,
-            f.predicted_sector_mean_oaspl_db,
             f.full_baseline_sector_mean_oaspl_db,
             f.confirmed_reduction_db
         ));
+        lines.push(format!(
+            "  against the starts   full at the fast optimum {:.2} dB, at the free-wake optimum {}: gain {:+.2} dB on the better",
+            f.fast_optimum_full_db,
+            f.free_wake_optimum_full_db.map_or("-".into(), |v| format!("{v:.2} dB")),
+            f.gain_over_better_start_db
+        ));
+        lines.push(format!(
+            "  predictions          {:.2} dB before the returned phases were simulated ({:+.2} dB off); the final \
+             model (built there) predicted {} full simulations, largest error {}, gain left {}",
+            f.predicted_sector_mean_oaspl_db,
+            f.predicted_sector_mean_oaspl_db - f.full_sector_mean_oaspl_db,
+            f.final_model_checks,
+            f.final_model_max_error_db.map_or("-".into(), |e| format!("{e:.2} dB")),
+            f.final_model_gain_left_db.map_or("-".into(), |g| format!("{g:.2} dB"))
+        ));
+        if let (Some(v), Some(round), Some(d)) =
+            (f.cross_prediction_db, f.cross_prediction_round, f.cross_prediction_distance_deg)
+        {
+            lines.push(format!(
+                "  leave-one-out        {v:.2} dB ({:+.2} dB off) from the loads of round {round}, {d:.1}° away",
+                v - f.full_sector_mean_oaspl_db
+            ));
+        }
         for q in &f.rounds {
             lines.push(format!(
-                "  round {:<2} predicted {:.2} dB, full {:.2} dB{}, trust radius {}, {} revolutions{}",
+                "  round {:<2} {:<17} predicted {:.2} dB, full {:.2} dB{}, trust radius {}, {} revolutions{}",
                 q.round,
+                q.proposed_by,
                 q.predicted_db,
                 q.full_db,
                 if q.accepted { " (best)" } else { "" },

@@ -135,7 +135,21 @@ pub(super) fn confirm_full(
     let mut sim = simulate::simulation(subject.case, subject.trim, phases_rad, options)?;
     let outcome = simulate_full(&mut sim, None, hooks)?;
     let point = FullPoint::of(subject, solved, indices, phases_rad, &outcome)?;
-    confirmation(subject, solved, indices, phases_rad, fast_db, options, &outcome, &point)
+    let stopped = matches!(outcome.termination, vortex::SimulationEnd::Stopped { .. });
+    let isolated = if stopped { None } else { isolated_rotors(subject, options)? };
+    confirmation(solved, indices, phases_rad, fast_db, options, &outcome, &point, isolated.as_ref())
+}
+
+/// The isolated free-wake rotors simulated with `options` (the confirm's), each at its trim state:
+/// `None` when the fast model's loads already are they (`Subject::fast_vortex`).
+pub(super) fn isolated_rotors(
+    subject: &Subject,
+    options: VortexOptions,
+) -> Result<Option<Configuration>, PipelineError> {
+    if subject.fast_vortex == Some(options) {
+        return Ok(None);
+    }
+    Ok(Some(simulate::isolated_configuration(subject.case, subject.config, subject.trim, options)?))
 }
 
 /// Runs `sim` (from its impulsive start, or on from a restart) until periodic or its budget;
@@ -221,10 +235,11 @@ impl FullPoint {
 }
 
 /// The confirmation of the fast value `fast_db` at `phases_rad` by the full simulation `outcome`
-/// (its levels `point`), with the isolated free-wake rotors superposed beside it.
+/// (its levels `point`), with the isolated free-wake rotors superposed beside it: `isolated`
+/// ([`isolated_rotors`]; `None` with a fast model that is they, then `fast_db` is their value), none
+/// after a stopped simulation.
 #[allow(clippy::too_many_arguments)]
 pub(super) fn confirmation(
-    subject: &Subject,
     solved: &SolvedGrid,
     indices: &[usize],
     phases_rad: &[f64],
@@ -232,19 +247,19 @@ pub(super) fn confirmation(
     options: VortexOptions,
     outcome: &SimulationOutcome,
     point: &FullPoint,
+    isolated: Option<&Configuration>,
 ) -> Result<Confirmation, PipelineError> {
     let full_db = point.sector_mean_db;
     let fast_map = solved.evaluator.levels_db(phases_rad, Weighting::Flat)?;
     let difference: Vec<f64> = point.map_db.iter().zip(&fast_map).map(|(a, b)| a - b).collect();
     let in_sector: Vec<f64> = indices.iter().map(|&i| difference[i]).collect();
     let stopped = matches!(outcome.termination, vortex::SimulationEnd::Stopped { .. });
-    let isolated = if stopped {
-        None
-    } else if subject.fast_vortex == Some(options) {
-        Some(fast_db)
-    } else {
-        let isolated = simulate::isolated_configuration(subject.case, subject.config, subject.trim, options)?;
-        Some(simulate::levels(&isolated, &solved.grid, indices, phases_rad, solved.options)?.sector_mean_db)
+    let isolated = match isolated {
+        _ if stopped => None,
+        None => Some(fast_db),
+        Some(isolated) => {
+            Some(simulate::levels(isolated, &solved.grid, indices, phases_rad, solved.options)?.sector_mean_db)
+        }
     };
     let (reason, revolutions, change) = outcome.termination.parts();
     Ok(Confirmation {

@@ -213,7 +213,7 @@ pub fn optimise(
                 None => confirm_full(subject, solved, &indices, &best_full, value, &c, hooks).map(|c| (c, None)),
                 Some(r) => {
                     let history: Vec<Vec<f64>> = outcome.history.iter().map(|t| t.point.clone()).collect();
-                    refine(subject, solved, &indices, &best_full, value, &c, &r, &history, settings.seed, hooks)
+                    refine(subject, solved, &indices, &best_full, value, settings, &c, &r, &history, hooks)
                         .map(|(c, r)| (c, Some(r)))
                 }
             };

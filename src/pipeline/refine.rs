@@ -15,12 +15,12 @@
 //! improves hands back to the model, and a centre no poll improves is a local optimum of the full
 //! model at that step, the certificate the loop can give for the phases it returns.
 
-use super::confirm::{FullPoint, confirmation, corrected_model_of_loads, simulate_full};
+use super::confirm::{FullPoint, confirmation, corrected_model_of_loads, isolated_rotors, simulate_full};
 use super::*;
 use crate::aero::BladeLoads;
 use crate::aero::vortex::{self, Simulation, VortexOptions};
-use crate::optim::Objective;
 use crate::optim::local::nelder_mead;
+use crate::optim::{Driver, Objective, StopRules, Termination};
 use crate::phasing::{self, SectorObjective};
 use crate::simulate;
 use rand::rngs::StdRng;
@@ -78,24 +78,51 @@ impl RefineSettings {
     }
 }
 
+/// Who proposed a round's phases.
+pub mod proposer {
+    /// Round 1: the fast search's optimum.
+    pub const FAST_OPTIMUM: &str = "fast_optimum";
+    /// Round 2: the same search on the isolated free-wake rotors (the thesis' fast model), whose
+    /// optimum may lie in another basin of the full model.
+    pub const FREE_WAKE_OPTIMUM: &str = "free_wake_optimum";
+    /// A minimum of the loads-corrected model of the best round so far.
+    pub const CORRECTED_MODEL: &str = "corrected_model";
+    /// A ±5° poll of the full model around the best round so far.
+    pub const POLL: &str = "poll";
+}
+
+fn default_proposer() -> String {
+    proposer::CORRECTED_MODEL.into()
+}
+
 /// One full simulation of the refinement.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 pub struct RefinementRound {
     /// 1-based; round 1 simulates the fast optimum [-].
     pub round: usize,
+    /// Who proposed the phases: `fast_optimum` (round 1), `free_wake_optimum` (round 2: the search
+    /// on the isolated free-wake rotors), `corrected_model` or `poll` (see [`proposer`]).
+    #[serde(default = "default_proposer")]
+    pub proposed_by: String,
+    /// The round whose loads-corrected model predicted this one; null for the fast models'
+    /// optima [-].
+    #[serde(default)]
+    pub model_round: Option<usize>,
     /// The phases simulated, rotor 1 = 0, wrapped to [−180°/B, 180°/B) [deg].
     pub phases_deg: Vec<f64>,
-    /// What the model that proposed these phases predicted for them: round 1 the fast model,
-    /// later the corrected model of the best round before [dB].
+    /// What the model that proposed these phases predicted for them before they were simulated:
+    /// the fast model (round 1), the isolated free-wake rotors (round 2), else the corrected model
+    /// of round `model_round` [dB].
     pub predicted_db: f64,
     /// The full model's sector mean there [dB].
     pub full_db: f64,
     /// The full model's unsynchronised sector mean with the same loads [dB].
     pub full_baseline_db: f64,
-    /// Whether these phases became the best of the full model so far (by more than 0.1 dB).
+    /// Whether these phases became the best of the full model so far (round 2: lower than round 1;
+    /// later rounds: lower by more than 0.1 dB).
     pub accepted: bool,
-    /// Half-width of the trust region the corrected model's proposal came from; null for round 1
-    /// and for the ±5° polls of the full model [deg].
+    /// Half-width of the trust region the corrected model's proposal came from; null for the
+    /// fast models' optima and for the ±5° polls of the full model [deg].
     pub trust_radius_deg: Option<f64>,
     /// `periodic`, `budget` or `stopped`, as for the confirm.
     pub termination: String,
@@ -126,12 +153,16 @@ pub struct Refinement {
     /// of ±5° on any relative phase improved the full model by 0.1 dB), `rounds` (the budget was
     /// spent first) or `stopped` (a cancel).
     pub stop: String,
-    /// Whether the loop ended on a convergence rule (`agreement` or `local_optimum`).
+    /// Whether the returned phases are a fixed point of the loop: the corrected model built from
+    /// their own simulation sees no gain of 0.1 dB anywhere in its trust region, so it predicts its
+    /// minimum at them, exactly the full model's value there.
+    pub fixed_point: bool,
+    /// Whether the loop converged: `agreement`, `local_optimum` or a fixed point.
     pub converged: bool,
     /// The returned phases: the best of the full model, rotor 1 = 0, wrapped [deg].
     pub phases_deg: Vec<f64>,
     /// What the model that proposed the returned phases predicted for them, before they were
-    /// simulated (round 1: the fast model) [dB].
+    /// simulated (round 1: the fast model; round 2: the isolated free-wake rotors) [dB].
     pub predicted_sector_mean_oaspl_db: f64,
     /// The full model at the returned phases [dB].
     pub full_sector_mean_oaspl_db: f64,
@@ -139,14 +170,38 @@ pub struct Refinement {
     pub full_baseline_sector_mean_oaspl_db: f64,
     /// Baseline minus value, both of the full model [dB].
     pub confirmed_reduction_db: f64,
-    /// The full model at the returned phases minus the full model at the fast optimum (round 1):
-    /// what the refinement gained (≤ 0) [dB].
+    /// The full model at the fast optimum (round 1) [dB].
+    pub fast_optimum_full_db: f64,
+    /// The full model at the isolated free-wake rotors' optimum (round 2); null when the fast
+    /// model already was they, or the run stopped first [dB].
+    pub free_wake_optimum_full_db: Option<f64>,
+    /// The full model at the returned phases minus at the fast optimum (round 1): what the
+    /// refinement gained (≤ 0) [dB].
     pub gain_over_fast_optimum_db: f64,
+    /// The full model at the returned phases minus the better of the two fast models' optima
+    /// (rounds 1 and 2): ≤ 0 by construction [dB].
+    pub gain_over_better_start_db: f64,
+    /// The final model, the corrected model built at the returned phases: the full simulations it
+    /// predicted (its proposals and the ±5° polls) [-].
+    pub final_model_checks: usize,
+    /// The largest |full − predicted| over those checks; null without any [dB].
+    pub final_model_max_error_db: Option<f64>,
+    /// The gain the final model still predicts within its trust region (0: none): the returned
+    /// value minus its minimum there; null after a stop [dB].
+    pub final_model_gain_left_db: Option<f64>,
+    /// The returned phases predicted without their own simulation: by the corrected model of the
+    /// nearest other round (its loads alone), a leave-one-out check of the model at the design;
+    /// null with no other finished round [dB].
+    pub cross_prediction_db: Option<f64>,
+    /// That round [-].
+    pub cross_prediction_round: Option<usize>,
+    /// Its distance from the returned phases, the largest relative-phase difference [deg].
+    pub cross_prediction_distance_deg: Option<f64>,
 }
 
 /// A finished round as a store keeps it: its record and the simulated loads, from which a resumed
 /// run rebuilds the corrected model instead of simulating again (round 1 also keeps the
-/// confirmation of the fast optimum).
+/// confirmation of the fast optimum and the isolated free-wake rotors' loads).
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct RoundCheckpoint {
     /// The round's record.
@@ -158,6 +213,10 @@ pub struct RoundCheckpoint {
     pub loads: Vec<BladeLoads>,
     /// Round 1: the confirmation of the fast optimum.
     pub confirmation: Option<Confirmation>,
+    /// Round 1: every rotor simulated alone (absent: the fast model was they, or a checkpoint of a
+    /// version before the free-wake start, then simulated again).
+    #[serde(default)]
+    pub isolated_loads: Option<Vec<BladeLoads>>,
 }
 
 /// The trust-region centre: the best point of the full model so far.
@@ -167,10 +226,31 @@ struct Centre {
     round: usize,
 }
 
-/// The full confirm at the fast optimum `best` (value `fast_db`), then up to `refine.rounds − 1`
-/// trust-region steps on the loads-corrected model (see the module), whose search starts from the
-/// fast search's points `history` (relative phases) besides its own. Returns the confirmation of
-/// the fast optimum (as the confirm step alone would) and the refinement. A round recorded in
+/// A finished round's relative phases and its corrected model, for the leave-one-out prediction.
+struct Seen {
+    round: usize,
+    x: Vec<f64>,
+    model: SolvedGrid,
+}
+
+/// What a round simulates and where it came from.
+struct Proposal {
+    round: usize,
+    phases: Vec<f64>,
+    predicted: f64,
+    radius: Option<f64>,
+    proposed_by: &'static str,
+    model_round: Option<usize>,
+    /// Accepted when the full model lies below this [dB].
+    accept_below: f64,
+}
+
+/// The full confirm at the fast optimum `best` (value `fast_db`); the same search (`settings`) on
+/// the isolated free-wake rotors, simulated with the confirm's options, and the full simulation
+/// at its optimum; then trust-region steps on the loads-corrected model of the better (see the
+/// module), whose search starts from both searches' points (`history`: the fast search's relative
+/// phases) besides its own, until `refine.rounds` simulations. Returns the confirmation of the
+/// fast optimum (as the confirm step alone would) and the refinement. A round recorded in
 /// `hooks.replay_rounds` at the very phases proposed is taken from there instead of simulated; the
 /// next simulated round then starts impulsively (the wake is not kept).
 #[allow(clippy::too_many_arguments)]
@@ -180,28 +260,76 @@ pub(super) fn refine(
     indices: &[usize],
     best: &[f64],
     fast_db: f64,
+    settings: &OptimiseSettings,
     confirm: &ConfirmSettings,
     refine: &RefineSettings,
     history: &[Vec<f64>],
-    seed: u64,
     hooks: &mut Hooks,
 ) -> Result<(Confirmation, Refinement), PipelineError> {
     let options = confirm.vortex_options();
     let blades = subject.config.blades();
     let period = std::f64::consts::TAU / blades as f64;
+    let seed = settings.seed;
     let mut runner = Runner { subject, solved, indices, options, sim: None, replayed: 0, warnings: Vec::new() };
-    let first = runner.round(1, best, fast_db, None, fast_db, hooks)?;
+    let start = Proposal {
+        round: 1,
+        phases: best.to_vec(),
+        predicted: fast_db,
+        radius: None,
+        proposed_by: proposer::FAST_OPTIMUM,
+        model_round: None,
+        accept_below: f64::INFINITY,
+    };
+    let first = runner.round(start, hooks)?;
     let confirmed = first.confirmation.clone().ok_or(PipelineError::Hook("round 1 kept no confirmation".into()))?;
     let mut stopped = first.stopped;
+    let mut seen = Vec::new();
+    if !stopped {
+        seen.push(Seen { round: 1, x: best[1..].to_vec(), model: first.point.corrected.clone() });
+    }
     let mut rounds = vec![first.record];
     let mut centre = Centre { x: best[1..].to_vec(), point: first.point, round: 1 };
+    let mut history = history.to_vec();
+    let mut free_wake_full = None;
+    // the second start: the thesis' fast model searched alike, simulated impulsively so that its
+    // full value is the `--rotor-model vortex --confirm` one exactly and the returned design is
+    // never worse than either fast model's optimum
+    if let (false, true, Some(isolated)) = (stopped, rounds.len() < refine.rounds, first.isolated) {
+        let model = corrected_model_of_loads(subject.config, solved, isolated)?;
+        match free_wake_search(&model, indices, settings, hooks.cancel)? {
+            None => stopped = true,
+            Some(Searched { x, value, points }) => {
+                let proposal = Proposal {
+                    round: 2,
+                    phases: SectorObjective::phases(&x),
+                    predicted: value,
+                    radius: None,
+                    proposed_by: proposer::FREE_WAKE_OPTIMUM,
+                    model_round: None,
+                    accept_below: centre.point.sector_mean_db,
+                };
+                let done = runner.round(proposal, hooks)?;
+                stopped = done.stopped;
+                if !stopped {
+                    free_wake_full = Some(done.record.full_db);
+                    seen.push(Seen { round: 2, x: x.clone(), model: done.point.corrected.clone() });
+                }
+                if done.record.accepted {
+                    centre = Centre { x, point: done.point, round: 2 };
+                }
+                rounds.push(done.record);
+                history.extend(points);
+            }
+        }
+    }
     let mut radius = MAX_RADIUS * period;
     let mut stop = if stopped { "stopped" } else { "rounds" };
-    // the corrected model proposes while it sees a gain in the region; once it sees none (or the
-    // region has shrunk below the poll step) the full model is polled ±POLL_DEG along each
-    // relative phase, and a poll that improves hands back to the model
+    // the corrected model proposes while it sees a gain in the region; once it sees none (a fixed
+    // point: `fixed_at`) or the region has shrunk below the poll step, the full model is polled
+    // ±POLL_DEG along each relative phase, and a poll that improves hands back to the model
     let poll = POLL_DEG.to_radians();
     let mut polling: Option<usize> = None;
+    let mut fixed_at: Option<usize> = None;
     while !stopped && rounds.len() < refine.rounds {
         let round = rounds.len() + 1;
         let in_sector = centre.point.corrected.evaluator.restrict(indices);
@@ -210,8 +338,12 @@ pub(super) fn refine(
         let (x, predicted, radius_used) = match polling {
             None => {
                 let (x, predicted) =
-                    minimise_in_box(&objective, &centre.x, radius, history, seed.wrapping_add(round as u64))?;
-                if full_at_centre - predicted < MIN_IMPROVEMENT_DB || radius < poll {
+                    minimise_in_box(&objective, &centre.x, radius, &history, seed.wrapping_add(round as u64))?;
+                let no_gain = full_at_centre - predicted < MIN_IMPROVEMENT_DB;
+                if no_gain || radius < poll {
+                    if no_gain {
+                        fixed_at = Some(centre.round);
+                    }
                     polling = Some(0);
                     continue;
                 }
@@ -224,8 +356,16 @@ pub(super) fn refine(
                 (x, predicted, None)
             }
         };
-        let phases = SectorObjective::phases(&x);
-        let done = runner.round(round, &phases, predicted, radius_used, full_at_centre, hooks)?;
+        let proposal = Proposal {
+            round,
+            phases: SectorObjective::phases(&x),
+            predicted,
+            radius: radius_used,
+            proposed_by: if polling.is_some() { proposer::POLL } else { proposer::CORRECTED_MODEL },
+            model_round: Some(centre.round),
+            accept_below: full_at_centre - MIN_IMPROVEMENT_DB,
+        };
+        let done = runner.round(proposal, hooks)?;
         stopped = done.stopped;
         let (full, accepted) = (done.record.full_db, done.record.accepted);
         rounds.push(done.record);
@@ -233,6 +373,7 @@ pub(super) fn refine(
             stop = "stopped";
             break;
         }
+        seen.push(Seen { round, x: x.clone(), model: done.point.corrected.clone() });
         let step = x.iter().zip(&centre.x).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
         let held = (full - predicted).abs() <= refine.tolerance_db;
         if accepted {
@@ -259,23 +400,70 @@ pub(super) fn refine(
             }
         }
     }
+    // what the final model (built at the returned phases) still sees: a minimisation of
+    // microseconds per evaluation, no simulation
+    let gain_left = if stopped {
+        None
+    } else {
+        let in_sector = centre.point.corrected.evaluator.restrict(indices);
+        let objective = SectorObjective { evaluator: &in_sector };
+        let (_, least) = minimise_in_box(&objective, &centre.x, radius, &history, seed.wrapping_add(u64::MAX / 2))?;
+        let gain = (centre.point.sector_mean_db - least).max(0.0);
+        if gain < MIN_IMPROVEMENT_DB {
+            fixed_at = Some(centre.round);
+        }
+        Some(gain)
+    };
+    let fixed_point = fixed_at == Some(centre.round);
+    let distance = |x: &[f64]| {
+        x.iter().zip(&centre.x).map(|(a, b)| (a - b - period * ((a - b) / period).round()).abs()).fold(0.0, f64::max)
+    };
+    let nearest =
+        seen.iter().filter(|s| s.round != centre.round).map(|s| (distance(&s.x), s)).min_by(|a, b| a.0.total_cmp(&b.0));
+    let cross = match nearest {
+        None => None,
+        Some((d, s)) => {
+            let in_sector = s.model.evaluator.restrict(indices);
+            let value = SectorObjective { evaluator: &in_sector }
+                .evaluate(&centre.x)
+                .map_err(|e| PipelineError::Hook(e.to_string()))?;
+            Some((value, s.round, d.to_degrees()))
+        }
+    };
+    let checks: Vec<f64> = rounds
+        .iter()
+        .filter(|q| q.model_round == Some(centre.round) && q.termination != "stopped")
+        .map(|q| (q.full_db - q.predicted_db).abs())
+        .collect();
     let returned = &rounds[centre.round - 1];
     let first_full = rounds[0].full_db;
+    let better_start = free_wake_full.map_or(first_full, |f: f64| f.min(first_full));
     let refinement = Refinement {
-        model: "loads-corrected fast model (every rotor's simulated loads through the same fields, exact at the \
-                simulated phases) minimised in a trust region around the best full simulation, then ±5° polls of \
-                the full model"
+        model: "the full model at the fast optimum and at the isolated free-wake rotors' optimum; then the \
+                loads-corrected fast model of the better (every rotor's simulated loads through the same fields, \
+                exact at the simulated phases) minimised in a trust region around the best full simulation, then \
+                ±5° polls of the full model"
             .into(),
         rounds_allowed: refine.rounds,
         tolerance_db: refine.tolerance_db,
         stop: stop.into(),
-        converged: matches!(stop, "agreement" | "local_optimum"),
+        fixed_point,
+        converged: matches!(stop, "agreement" | "local_optimum") || fixed_point,
         phases_deg: returned.phases_deg.clone(),
         predicted_sector_mean_oaspl_db: returned.predicted_db,
         full_sector_mean_oaspl_db: returned.full_db,
         full_baseline_sector_mean_oaspl_db: returned.full_baseline_db,
         confirmed_reduction_db: returned.full_baseline_db - returned.full_db,
+        fast_optimum_full_db: first_full,
+        free_wake_optimum_full_db: free_wake_full,
         gain_over_fast_optimum_db: returned.full_db - first_full,
+        gain_over_better_start_db: returned.full_db - better_start,
+        final_model_checks: checks.len(),
+        final_model_max_error_db: checks.iter().copied().reduce(f64::max),
+        final_model_gain_left_db: gain_left,
+        cross_prediction_db: cross.map(|c| c.0),
+        cross_prediction_round: cross.map(|c| c.1),
+        cross_prediction_distance_deg: cross.map(|c| c.2),
         replayed_rounds: runner.replayed,
         warnings: runner.warnings,
         rounds,
@@ -283,11 +471,46 @@ pub(super) fn refine(
     Ok((confirmed, refinement))
 }
 
+/// A search's optimum (relative phases [rad]), its value [dB] and every point it tried.
+struct Searched {
+    x: Vec<f64>,
+    value: f64,
+    points: Vec<Vec<f64>>,
+}
+
+/// The fast search of the run (`settings`: method, budget, seed, batch) on `model` over the sector
+/// `indices`; `None` after a cancel. Not recorded as trials: it is deterministic and takes seconds.
+fn free_wake_search(
+    model: &SolvedGrid,
+    indices: &[usize],
+    settings: &OptimiseSettings,
+    cancel: Option<&std::sync::atomic::AtomicBool>,
+) -> Result<Option<Searched>, PipelineError> {
+    let in_sector = model.evaluator.restrict(indices);
+    let objective = SectorObjective { evaluator: &in_sector };
+    let space = objective.space()?;
+    let budget = settings.budget_for(space.dim());
+    let mut optimizer = settings.method.optimizer(&space, settings.seed, settings.batch, Some(WARP_DB))?;
+    let mut driver = Driver::new(space, StopRules::budget(budget));
+    driver.cancel = cancel;
+    let outcome = driver.run(&objective, optimizer.as_mut(), &mut |_| {})?;
+    if outcome.termination == Termination::Cancelled {
+        return Ok(None);
+    }
+    let points = outcome.history.iter().map(|t| t.point.clone()).collect();
+    match (outcome.best_point, outcome.best_value) {
+        (Some(x), Some(value)) => Ok(Some(Searched { x, value, points })),
+        _ => Err(PipelineError::NoResult(outcome.termination)),
+    }
+}
+
 /// A round done: simulated or replayed.
 struct Done {
     record: RefinementRound,
     point: FullPoint,
     confirmation: Option<Confirmation>,
+    /// Round 1: the isolated free-wake rotors (none when the fast model is they).
+    isolated: Option<Vec<BladeLoads>>,
     stopped: bool,
 }
 
@@ -303,36 +526,55 @@ struct Runner<'a, 'b> {
 }
 
 impl Runner<'_, '_> {
-    /// Round `round` at `phases` (its prediction `predicted`, the trust radius it came from, the
-    /// best full value before it): replayed from `hooks.replay_rounds` when recorded at these very
-    /// phases, else simulated and checkpointed through `hooks.on_round`.
-    fn round(
-        &mut self,
-        round: usize,
-        phases: &[f64],
-        predicted: f64,
-        radius: Option<f64>,
-        best_before: f64,
-        hooks: &mut Hooks,
-    ) -> Result<Done, PipelineError> {
+    /// The round `p`: replayed from `hooks.replay_rounds` when recorded at these very phases, else
+    /// simulated (continued from the last simulated round, except the free-wake start) and
+    /// checkpointed through `hooks.on_round`.
+    fn round(&mut self, p: Proposal, hooks: &mut Hooks) -> Result<Done, PipelineError> {
         let (subject, solved, indices) = (self.subject, self.solved, self.indices);
+        let Proposal { round, ref phases, predicted, radius, proposed_by, model_round, accept_below } = p;
+        let record = |point: &FullPoint, termination: &str, revolutions: usize, wall_s: Option<f64>| {
+            let stopped = termination == "stopped";
+            RefinementRound {
+                round,
+                proposed_by: proposed_by.into(),
+                model_round,
+                phases_deg: phasing::wrapped_deg(phases, subject.config.blades()),
+                predicted_db: predicted,
+                full_db: point.sector_mean_db,
+                full_baseline_db: point.baseline_db,
+                accepted: round == 1 || (!stopped && point.sector_mean_db < accept_below),
+                trust_radius_deg: radius.map(f64::to_degrees),
+                termination: termination.into(),
+                revolutions,
+                wall_s,
+            }
+        };
         let recorded = hooks.replay_rounds.iter().find(|c| c.record.round == round);
         if let Some(c) = recorded {
-            if c.phases_rad == phases {
+            if &c.phases_rad == phases {
                 self.replayed += 1;
                 // the wake was not kept: the next simulated round starts impulsively
                 self.sim = None;
                 let corrected = corrected_model_of_loads(subject.config, solved, c.loads.clone())?;
+                let isolated = match (&c.isolated_loads, round) {
+                    (Some(loads), _) => Some(loads.clone()),
+                    (None, 1) => isolated_rotors(subject, self.options)?.map(|c| c.loads),
+                    (None, _) => None,
+                };
                 return Ok(Done {
                     record: c.record.clone(),
                     point: FullPoint::at(corrected, indices, phases)?,
                     confirmation: c.confirmation.clone(),
+                    isolated,
                     stopped: false,
                 });
             }
             self.warnings.push(format!("recorded round {round} simulated other phases; simulated afresh"));
         }
         let started = hooks.clock.map(|c| c());
+        if proposed_by == proposer::FREE_WAKE_OPTIMUM {
+            self.sim = None;
+        }
         let before = match &mut self.sim {
             Some(sim) => {
                 sim.set_controls(phases, &subject.trim.state.collective_rad).map_err(SimulateError::from)?;
@@ -348,33 +590,28 @@ impl Runner<'_, '_> {
         let revolutions = (sim.steps() - before) / self.options.steps_per_revolution();
         let stopped = matches!(outcome.termination, vortex::SimulationEnd::Stopped { .. });
         let point = FullPoint::of(subject, solved, indices, phases, &outcome)?;
-        let confirmation = if round == 1 {
-            Some(confirmation(subject, solved, indices, phases, predicted, self.options, &outcome, &point)?)
+        let (isolated, confirmation) = if round == 1 {
+            let isolated = if stopped { None } else { isolated_rotors(subject, self.options)? };
+            let c =
+                confirmation(solved, indices, phases, predicted, self.options, &outcome, &point, isolated.as_ref())?;
+            (isolated.map(|c| c.loads), Some(c))
         } else {
-            None
+            (None, None)
         };
-        let record = RefinementRound {
-            round,
-            phases_deg: phasing::wrapped_deg(phases, subject.config.blades()),
-            predicted_db: predicted,
-            full_db: point.sector_mean_db,
-            full_baseline_db: point.baseline_db,
-            accepted: round == 1 || (!stopped && point.sector_mean_db < best_before - MIN_IMPROVEMENT_DB),
-            trust_radius_deg: radius.map(f64::to_degrees),
-            termination: outcome.termination.parts().0.into(),
-            revolutions,
-            wall_s: started.zip(hooks.clock.map(|c| c())).map(|(a, b)| b - a),
-        };
+        let record = record(&point, outcome.termination.parts().0, revolutions, {
+            started.zip(hooks.clock.map(|c| c())).map(|(a, b)| b - a)
+        });
         if !stopped {
             let checkpoint = RoundCheckpoint {
                 record: record.clone(),
                 phases_rad: phases.to_vec(),
                 loads: outcome.loads(),
                 confirmation: confirmation.clone(),
+                isolated_loads: isolated.clone(),
             };
             (hooks.on_round)(&checkpoint).map_err(PipelineError::Hook)?;
         }
-        Ok(Done { record, point, confirmation, stopped })
+        Ok(Done { record, point, confirmation, isolated, stopped })
     }
 }
 

@@ -369,10 +369,13 @@ fn corrected_model_equals_the_full_model_at_its_phases() {
 }
 
 /// The loop ends on its rules: with a generous budget on `agreement` or `local_optimum` (then
-/// every relative phase was polled ±5° from the returned phases without a gain of 0.1 dB), never
-/// returning worse than the fast optimum's full value, the returned round the best accepted one;
-/// a cancel during round 2 ends it `stopped` with round 1 intact and checkpointed, and the run
-/// resumed from that checkpoint takes round 1 without simulating it and proposes the same round 2.
+/// every relative phase was polled ±5° from the returned phases without a gain of 0.1 dB), the
+/// returned round the best accepted one. Round 2 is the thesis procedure at the same settings,
+/// bit for bit: the same search on the isolated free-wake rotors and the full confirm at its
+/// optimum (`--rotor-model vortex --confirm`); the returned design is never worse than either
+/// start. A cancel during round 2 ends it `stopped` with round 1 intact and checkpointed, and the
+/// run resumed from that checkpoint takes round 1 without simulating it and simulates the same
+/// round 2 (an impulsive start either way: equal to the bit).
 #[test]
 fn refinement_terminates_on_its_rules() {
     let quad = quad(50.0);
@@ -390,6 +393,33 @@ fn refinement_terminates_on_its_rules() {
     let best = r.rounds.iter().filter(|q| q.accepted).map(|q| q.full_db).fold(f64::INFINITY, f64::min);
     assert_eq!(r.full_sector_mean_oaspl_db, best);
     assert_eq!(r.gain_over_fast_optimum_db, r.full_sector_mean_oaspl_db - first);
+    let options = quick_confirm(ConfirmModel::Full).vortex_options();
+    let thesis = confirmed(&quad_on(FastRotorModel::Vortex, options, 50.0), quick_confirm(ConfirmModel::Full));
+    let second = &r.rounds[1];
+    assert_eq!((second.proposed_by.as_str(), second.model_round), ("free_wake_optimum", None));
+    assert_eq!(second.phases_deg, thesis.best_phases_deg);
+    assert_eq!(second.predicted_db.to_bits(), thesis.sector_mean_oaspl_db.to_bits());
+    let thesis_full = thesis.confirmation.as_ref().unwrap().confirmed_sector_mean_oaspl_db;
+    assert_eq!(second.full_db.to_bits(), thesis_full.to_bits());
+    assert_eq!(r.free_wake_optimum_full_db, Some(thesis_full));
+    let better = first.min(thesis_full);
+    assert!(
+        r.full_sector_mean_oaspl_db <= better,
+        "{} worse than the better start {better}",
+        r.full_sector_mean_oaspl_db
+    );
+    assert_eq!(r.gain_over_better_start_db, r.full_sector_mean_oaspl_db - better);
+    let returned = r.rounds.iter().position(|q| q.phases_deg == r.phases_deg).unwrap() + 1;
+    let checks: Vec<_> = r.rounds.iter().filter(|q| q.model_round == Some(returned)).collect();
+    assert_eq!(r.final_model_checks, checks.len());
+    let largest = checks.iter().map(|q| (q.full_db - q.predicted_db).abs()).reduce(f64::max);
+    assert_eq!(r.final_model_max_error_db, largest);
+    assert!(r.final_model_gain_left_db.is_some_and(|g| g >= 0.0));
+    // the leave-one-out prediction comes from the nearest other round's loads
+    let cross = r.cross_prediction_round.expect("another finished round");
+    assert_ne!(cross, returned);
+    assert!(r.cross_prediction_db.is_some_and(f64::is_finite));
+    assert!(r.cross_prediction_distance_deg.is_some_and(|d| d > 0.0 && d <= 90.0));
     if r.stop == "local_optimum" {
         let returned = r.rounds.iter().position(|q| q.phases_deg == r.phases_deg).unwrap();
         let polls: Vec<_> = r.rounds[returned + 1..].iter().filter(|q| q.trust_radius_deg.is_none()).collect();
@@ -446,5 +476,6 @@ fn refinement_terminates_on_its_rules() {
         whole.confirmation.as_ref().map(|c| c.confirmed_sector_mean_oaspl_db.to_bits())
     );
     assert_eq!(r.rounds[1].phases_deg, whole.refinement.as_ref().unwrap().rounds[1].phases_deg, "the same proposal");
+    assert_eq!(r.rounds[1].full_db.to_bits(), whole.refinement.as_ref().unwrap().rounds[1].full_db.to_bits());
     assert!(r.warnings.is_empty(), "{:?}", r.warnings);
 }

@@ -619,7 +619,7 @@ async fn full_confirm_matches_the_cli_and_cancels_between_revolutions() {
 /// options: the same rounds, phases, predictions, full values and stop, bit for bit (wall times
 /// aside); its progress names the round; `refine` with the direct confirm is refused (422). Killed
 /// (SIGKILL) in round 2 and restarted, a job takes round 1 from the store without simulating it
-/// again and finishes with the same round 1 and the same proposal for round 2.
+/// again and finishes with the same round 1 and the same round 2 (the free-wake start, impulsive).
 #[tokio::test]
 async fn refined_job_matches_the_cli() {
     let dir = workdir("refine");
@@ -672,6 +672,7 @@ async fn refined_job_matches_the_cli() {
     assert!(r["replayed_rounds"].as_u64() >= Some(1), "{r}");
     assert_eq!(r["rounds"][0], refinement["rounds"][0], "round 1 as recorded");
     assert_eq!(r["rounds"][1]["phases_deg"], refinement["rounds"][1]["phases_deg"], "the same proposal");
+    assert_eq!(r["rounds"][1]["full_db"], refinement["rounds"][1]["full_db"], "round 2 starts impulsively either way");
     assert_eq!(r["rounds"].as_array().map(Vec::len), Some(3), "{r}");
     assert_eq!(resumed["confirmation"], result["confirmation"]);
     server.kill();
