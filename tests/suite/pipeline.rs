@@ -323,6 +323,30 @@ fn refined(quad: &Quad, rounds: usize, tolerance_db: f64) -> OptimiseReport {
     run(quad, &settings, &[], None).0
 }
 
+/// [`refined`] on another sector.
+fn refined_on(quad: &Quad, sector: &str, rounds: usize, tolerance_db: f64) -> OptimiseReport {
+    let settings = OptimiseSettings {
+        refine: Some(RefineSettings { rounds, tolerance_db }),
+        ..search_then(quick_confirm(ConfirmModel::Full))
+    };
+    let request = ValidOptimise {
+        sector_name: sector.into(),
+        sector: pipeline::parse_sector(sector).unwrap(),
+        ..front(quad, &settings)
+    };
+    let mut hooks = Hooks {
+        replay: &[],
+        cancel: None,
+        on_trials: &mut |_| Ok(()),
+        on_progress: &mut |_| {},
+        on_confirm: &mut |_| {},
+        replay_rounds: &[],
+        on_round: &mut |_| Ok(()),
+        clock: None,
+    };
+    pipeline::optimise(&quad.subject(), &quad.solved, &request, &mut hooks).unwrap()
+}
+
 /// The loads-corrected model is the full model at the phases it was built from: built from an
 /// independent simulation at the fast optimum, its sector mean there equals the full model's
 /// (`simulate::levels` of the simulated loads) and the refinement's first round to 1e-6 dB (the
@@ -368,9 +392,10 @@ fn corrected_model_equals_the_full_model_at_its_phases() {
     );
 }
 
-/// The loop ends on its rules: with a generous budget on `agreement` or `local_optimum` (then
-/// every relative phase was polled ±5° from the returned phases without a gain of 0.1 dB), the
-/// returned round the best accepted one. Round 2 is the thesis procedure at the same settings,
+/// The loop ends on each of its rules: with a generous budget on `local_optimum` (every relative
+/// phase polled ±5° from the returned phases without a gain of 0.1 dB; front sector) and on
+/// `agreement` (port sector, a tolerance every prediction meets), after one round on `rounds`
+/// (the test above), and on `stopped`; the returned round the best accepted one. Round 2 is the thesis procedure at the same settings,
 /// bit for bit: the same search on the isolated free-wake rotors and the full confirm at its
 /// optimum (`--rotor-model vortex --confirm`); the returned design is never worse than either
 /// start. A cancel during round 2 ends it `stopped` with round 1 intact and checkpointed, and the
@@ -381,12 +406,7 @@ fn refinement_terminates_on_its_rules() {
     let quad = quad(50.0);
     let report = refined(&quad, 12, 0.5);
     let r = report.refinement.as_ref().unwrap();
-    assert!(
-        r.converged && matches!(r.stop.as_str(), "agreement" | "local_optimum"),
-        "{} after {}",
-        r.stop,
-        r.rounds.len()
-    );
+    assert!(r.converged && r.stop == "local_optimum", "{} after {}", r.stop, r.rounds.len());
     assert!(r.rounds.len() <= 12);
     let first = r.rounds[0].full_db;
     assert!(r.full_sector_mean_oaspl_db <= first, "{} worse than {first}", r.full_sector_mean_oaspl_db);
@@ -420,12 +440,17 @@ fn refinement_terminates_on_its_rules() {
     assert_ne!(cross, returned);
     assert!(r.cross_prediction_db.is_some_and(f64::is_finite));
     assert!(r.cross_prediction_distance_deg.is_some_and(|d| d > 0.0 && d <= 90.0));
-    if r.stop == "local_optimum" {
-        let returned = r.rounds.iter().position(|q| q.phases_deg == r.phases_deg).unwrap();
-        let polls: Vec<_> = r.rounds[returned + 1..].iter().filter(|q| q.trust_radius_deg.is_none()).collect();
-        assert!(polls.len() >= 6, "{} polls after the returned round", polls.len());
-        assert!(polls.iter().all(|q| q.full_db > r.full_sector_mean_oaspl_db - 0.1));
-    }
+    let polls: Vec<_> = checks.iter().filter(|q| q.proposed_by == "poll").collect();
+    assert!(polls.len() >= 6, "{} polls of the returned round", polls.len());
+    assert!(polls.iter().all(|q| q.full_db > r.full_sector_mean_oaspl_db - 0.1));
+
+    // the other rule: a tolerance every prediction meets ends the loop on the first corrected-model
+    // proposal that does not improve (on the port sector, where the model proposes before it polls)
+    let port = refined_on(&quad, "port", 12, 10.0);
+    let p = port.refinement.as_ref().unwrap();
+    assert_eq!((p.stop.as_str(), p.converged), ("agreement", true), "after {} rounds", p.rounds.len());
+    let last = p.rounds.last().unwrap();
+    assert_eq!((last.proposed_by.as_str(), last.accepted), ("corrected_model", false));
 
     let settings = OptimiseSettings {
         refine: Some(RefineSettings { rounds: 3, tolerance_db: 0.5 }),
