@@ -1,5 +1,7 @@
 //! Refinement with the full model in the loop: after the fast search, the full simulation at the
-//! best phases; from its loads a corrected fast model (every rotor's simulated loads, interaction
+//! best phases, and at the optimum of the same search on the isolated free-wake rotors (the two
+//! fast models' optima may lie in different basins of the full model; the better one is the
+//! start, so the design is never worse than either); from its loads a corrected fast model (every rotor's simulated loads, interaction
 //! included, through the same fields: because FW-H is linear it equals the full model exactly at
 //! the simulated phases, and nearby it carries the interaction's loads, shifted rigidly with each
 //! rotor's phase); the corrected model minimised within a trust region around the best full point;
