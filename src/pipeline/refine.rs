@@ -221,18 +221,13 @@ pub struct RoundCheckpoint {
     pub isolated_loads: Option<Vec<BladeLoads>>,
 }
 
-/// The trust-region centre: the best point of the full model so far.
-struct Centre {
-    x: Vec<f64>,
-    point: FullPoint,
-    round: usize,
-}
-
-/// A finished round's relative phases and its corrected model, for the leave-one-out prediction.
+/// A finished round: its relative phases and the full model there (its corrected model). The
+/// trust-region centre is one of them, the best so far; the others serve the leave-one-out
+/// prediction.
 struct Seen {
     round: usize,
     x: Vec<f64>,
-    model: SolvedGrid,
+    point: FullPoint,
 }
 
 /// What a round simulates and where it came from.
@@ -285,12 +280,10 @@ pub(super) fn refine(
     let first = runner.round(start, hooks)?;
     let confirmed = first.confirmation.clone().ok_or(PipelineError::Hook("round 1 kept no confirmation".into()))?;
     let mut stopped = first.stopped;
-    let mut seen = Vec::new();
-    if !stopped {
-        seen.push(Seen { round: 1, x: best[1..].to_vec(), model: first.point.corrected.clone() });
-    }
     let mut rounds = vec![first.record];
-    let mut centre = Centre { x: best[1..].to_vec(), point: first.point, round: 1 };
+    // round 1 is the first centre even when stopped (nothing else is simulated then)
+    let mut seen = vec![Seen { round: 1, x: best[1..].to_vec(), point: first.point }];
+    let mut centre = 0;
     let mut history = history.to_vec();
     let mut free_wake_full = None;
     // the second start: the thesis' fast model searched alike, simulated impulsively so that its
@@ -308,16 +301,16 @@ pub(super) fn refine(
                     radius: None,
                     proposed_by: proposer::FREE_WAKE_OPTIMUM,
                     model_round: None,
-                    accept_below: centre.point.sector_mean_db,
+                    accept_below: seen[centre].point.sector_mean_db,
                 };
                 let done = runner.round(proposal, hooks)?;
                 stopped = done.stopped;
                 if !stopped {
                     free_wake_full = Some(done.record.full_db);
-                    seen.push(Seen { round: 2, x: x.clone(), model: done.point.corrected.clone() });
-                }
-                if done.record.accepted {
-                    centre = Centre { x, point: done.point, round: 2 };
+                    if done.record.accepted {
+                        centre = seen.len();
+                    }
+                    seen.push(Seen { round: 2, x, point: done.point });
                 }
                 rounds.push(done.record);
                 history.extend(points);
@@ -334,17 +327,18 @@ pub(super) fn refine(
     let mut fixed_at: Option<usize> = None;
     while !stopped && rounds.len() < refine.rounds {
         let round = rounds.len() + 1;
-        let in_sector = centre.point.corrected.evaluator.restrict(indices);
+        let c = &seen[centre];
+        let in_sector = c.point.corrected.evaluator.restrict(indices);
         let objective = SectorObjective { evaluator: &in_sector };
-        let full_at_centre = centre.point.sector_mean_db;
+        let full_at_centre = c.point.sector_mean_db;
         let (x, predicted, radius_used) = match polling {
             None => {
                 let (x, predicted) =
-                    minimise_in_box(&objective, &centre.x, radius, &history, seed.wrapping_add(round as u64))?;
+                    minimise_in_box(&objective, &c.x, radius, &history, seed.wrapping_add(round as u64))?;
                 let no_gain = full_at_centre - predicted < MIN_IMPROVEMENT_DB;
                 if no_gain || radius < poll {
                     if no_gain {
-                        fixed_at = Some(centre.round);
+                        fixed_at = Some(c.round);
                     }
                     polling = Some(0);
                     continue;
@@ -352,7 +346,7 @@ pub(super) fn refine(
                 (x, predicted, Some(radius))
             }
             Some(i) => {
-                let mut x = centre.x.clone();
+                let mut x = c.x.clone();
                 x[i / 2] += if i % 2 == 0 { poll } else { -poll };
                 let predicted = objective.evaluate(&x).map_err(|e| PipelineError::Hook(e.to_string()))?;
                 (x, predicted, None)
@@ -364,7 +358,7 @@ pub(super) fn refine(
             predicted,
             radius: radius_used,
             proposed_by: if polling.is_some() { proposer::POLL } else { proposer::CORRECTED_MODEL },
-            model_round: Some(centre.round),
+            model_round: Some(c.round),
             accept_below: full_at_centre - MIN_IMPROVEMENT_DB,
         };
         let done = runner.round(proposal, hooks)?;
@@ -375,15 +369,15 @@ pub(super) fn refine(
             stop = "stopped";
             break;
         }
-        seen.push(Seen { round, x: x.clone(), model: done.point.corrected.clone() });
-        let step = x.iter().zip(&centre.x).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+        let step = x.iter().zip(&seen[centre].x).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
         let held = (full - predicted).abs() <= refine.tolerance_db;
         if accepted {
-            centre = Centre { x, point: done.point, round };
+            centre = seen.len();
         }
+        seen.push(Seen { round, x, point: done.point });
         match polling {
             Some(_) if accepted => polling = None,
-            Some(i) if i + 1 == 2 * centre.x.len() => {
+            Some(i) if i + 1 == 2 * seen[centre].x.len() => {
                 stop = "local_optimum";
                 break;
             }
@@ -404,40 +398,40 @@ pub(super) fn refine(
     }
     // what the final model (built at the returned phases) still sees: a minimisation of
     // microseconds per evaluation, no simulation
+    let c = &seen[centre];
     let gain_left = if stopped {
         None
     } else {
-        let in_sector = centre.point.corrected.evaluator.restrict(indices);
+        let in_sector = c.point.corrected.evaluator.restrict(indices);
         let objective = SectorObjective { evaluator: &in_sector };
-        let (_, least) = minimise_in_box(&objective, &centre.x, radius, &history, seed.wrapping_add(u64::MAX / 2))?;
-        let gain = (centre.point.sector_mean_db - least).max(0.0);
+        let (_, least) = minimise_in_box(&objective, &c.x, radius, &history, seed.wrapping_add(u64::MAX / 2))?;
+        let gain = (c.point.sector_mean_db - least).max(0.0);
         if gain < MIN_IMPROVEMENT_DB {
-            fixed_at = Some(centre.round);
+            fixed_at = Some(c.round);
         }
         Some(gain)
     };
-    let fixed_point = fixed_at == Some(centre.round);
-    let distance = |x: &[f64]| {
-        x.iter().zip(&centre.x).map(|(a, b)| (a - b - period * ((a - b) / period).round()).abs()).fold(0.0, f64::max)
-    };
+    let fixed_point = fixed_at == Some(c.round);
+    let distance =
+        |x: &[f64]| x.iter().zip(&c.x).map(|(a, b)| (image_near(*a, *b, period) - b).abs()).fold(0.0, f64::max);
     let nearest =
-        seen.iter().filter(|s| s.round != centre.round).map(|s| (distance(&s.x), s)).min_by(|a, b| a.0.total_cmp(&b.0));
+        seen.iter().filter(|s| s.round != c.round).map(|s| (distance(&s.x), s)).min_by(|a, b| a.0.total_cmp(&b.0));
     let cross = match nearest {
         None => None,
         Some((d, s)) => {
-            let in_sector = s.model.evaluator.restrict(indices);
+            let in_sector = s.point.corrected.evaluator.restrict(indices);
             let value = SectorObjective { evaluator: &in_sector }
-                .evaluate(&centre.x)
+                .evaluate(&c.x)
                 .map_err(|e| PipelineError::Hook(e.to_string()))?;
             Some((value, s.round, d.to_degrees()))
         }
     };
     let checks: Vec<f64> = rounds
         .iter()
-        .filter(|q| q.model_round == Some(centre.round) && q.termination != "stopped")
+        .filter(|q| q.model_round == Some(c.round) && q.termination != "stopped")
         .map(|q| (q.full_db - q.predicted_db).abs())
         .collect();
-    let returned = &rounds[centre.round - 1];
+    let returned = &rounds[c.round - 1];
     let first_full = rounds[0].full_db;
     let better_start = free_wake_full.map_or(first_full, |f: f64| f.min(first_full));
     let refinement = Refinement {
@@ -617,6 +611,11 @@ impl Runner<'_, '_> {
     }
 }
 
+/// The image of the phase `v` nearest `c` on the circle of `period` [rad].
+fn image_near(v: f64, c: f64, period: f64) -> f64 {
+    c + (v - c - period * ((v - c) / period).round())
+}
+
 /// The least value of `objective` within the box of half-width `radius` around `centre` (the
 /// phases are periodic, so the box needs no wrapping): the centre, the `known` points inside the
 /// box and seeded random candidates, then Nelder–Mead from the best few with the box as a clamp.
@@ -632,8 +631,7 @@ fn minimise_in_box(
     let period = std::f64::consts::TAU / objective.evaluator.blades() as f64;
     // a known point's image nearest the centre, if it lies in the box
     let near = |p: &Vec<f64>| -> Option<Vec<f64>> {
-        let image: Vec<f64> =
-            p.iter().zip(centre).map(|(v, c)| c + (v - c - period * ((v - c) / period).round())).collect();
+        let image: Vec<f64> = p.iter().zip(centre).map(|(v, c)| image_near(*v, *c, period)).collect();
         image.iter().zip(centre).all(|(v, c)| (v - c).abs() <= radius).then_some(image)
     };
     let mut rng = StdRng::seed_from_u64(seed);
