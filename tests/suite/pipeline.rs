@@ -58,14 +58,30 @@ fn quad_on(model: FastRotorModel, options: VortexOptions, spacing_m: f64) -> Qua
 
 /// The front sector of the quad's grid with `settings`, as validation would give them.
 fn front(quad: &Quad, settings: &OptimiseSettings) -> ValidOptimise {
-    let sector = pipeline::parse_sector("front").unwrap();
-    ValidOptimise { grid: quad.solved.spec, sector_name: "front".into(), sector, settings: settings.clone() }
+    on_sector(quad, "front", settings)
+}
+
+/// The sector `name` of the quad's grid with `settings`.
+fn on_sector(quad: &Quad, name: &str, settings: &OptimiseSettings) -> ValidOptimise {
+    let sector = pipeline::parse_sector(name).unwrap();
+    ValidOptimise { grid: quad.solved.spec, sector_name: name.into(), sector, settings: settings.clone() }
 }
 
 /// Runs with `replay`, cancelling once `stop_after` trials are recorded; the report and the new
 /// trials it reported.
 fn run(
     quad: &Quad,
+    settings: &OptimiseSettings,
+    replay: &[Trial],
+    stop_after: Option<usize>,
+) -> (OptimiseReport, Vec<Trial>) {
+    run_on(quad, "front", settings, replay, stop_after)
+}
+
+/// [`run`] on the sector `sector`.
+fn run_on(
+    quad: &Quad,
+    sector: &str,
     settings: &OptimiseSettings,
     replay: &[Trial],
     stop_after: Option<usize>,
@@ -90,7 +106,8 @@ fn run(
         on_round: &mut |_| Ok(()),
         clock: None,
     };
-    let report = pipeline::optimise(&quad.subject(), &quad.solved, &front(quad, settings), &mut hooks).unwrap();
+    let report =
+        pipeline::optimise(&quad.subject(), &quad.solved, &on_sector(quad, sector, settings), &mut hooks).unwrap();
     (report, recorded)
 }
 
@@ -316,11 +333,7 @@ fn bad_confirm_options_are_bad_input() {
 
 /// A refinement after the quick full confirm, `rounds` full simulations at most.
 fn refined(quad: &Quad, rounds: usize, tolerance_db: f64) -> OptimiseReport {
-    let settings = OptimiseSettings {
-        refine: Some(RefineSettings { rounds, tolerance_db }),
-        ..search_then(quick_confirm(ConfirmModel::Full))
-    };
-    run(quad, &settings, &[], None).0
+    refined_on(quad, "front", rounds, tolerance_db)
 }
 
 /// [`refined`] on another sector.
@@ -329,22 +342,7 @@ fn refined_on(quad: &Quad, sector: &str, rounds: usize, tolerance_db: f64) -> Op
         refine: Some(RefineSettings { rounds, tolerance_db }),
         ..search_then(quick_confirm(ConfirmModel::Full))
     };
-    let request = ValidOptimise {
-        sector_name: sector.into(),
-        sector: pipeline::parse_sector(sector).unwrap(),
-        ..front(quad, &settings)
-    };
-    let mut hooks = Hooks {
-        replay: &[],
-        cancel: None,
-        on_trials: &mut |_| Ok(()),
-        on_progress: &mut |_| {},
-        on_confirm: &mut |_| {},
-        replay_rounds: &[],
-        on_round: &mut |_| Ok(()),
-        clock: None,
-    };
-    pipeline::optimise(&quad.subject(), &quad.solved, &request, &mut hooks).unwrap()
+    run_on(quad, sector, &settings, &[], None).0
 }
 
 /// The loads-corrected model is the full model at the phases it was built from: built from an
