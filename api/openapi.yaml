@@ -1907,6 +1907,9 @@ components:
       - gain_over_fast_optimum_db
       - gain_over_better_start_db
       - final_model_checks
+      - final_model
+      - final_model_reason
+      - model_comparison_points
       properties:
         model:
           type: string
@@ -2038,6 +2041,44 @@ components:
           - 'null'
           format: double
           description: Its distance from the returned phases, the largest relative-phase difference [deg].
+        final_model:
+          type: string
+          description: |-
+            The model the loop would propose from the returned phases with: `corrected_model`, or
+            `discrepancy_model` (the corrected model plus the discrepancy fitted to every full
+            simulation) once a prediction of the loop missed by more than the tolerance and the
+            discrepancy predicts the job's other simulations better.
+        final_model_reason:
+          type: string
+          description: Why, with the measured figures.
+        discrepancy_engaged_round:
+          type:
+          - integer
+          - 'null'
+          description: |-
+            The first round of the loop whose full model missed its prediction by more than the
+            tolerance; null when every one held [-].
+          minimum: 0
+        model_comparison_points:
+          type: integer
+          description: |-
+            Full simulations the final model's two forms are compared on: every finished round but the
+            returned one [-].
+          minimum: 0
+        corrected_model_rms_error_db:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: RMS of full − corrected model of the returned round over them; null without any [dB].
+        discrepancy_model_rms_error_db:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: |-
+            RMS of full − (corrected model + the discrepancy fitted without that simulation) over them,
+            leave-one-out; null without any [dB].
     RefinementRound:
       type: object
       description: One full simulation of the refinement.
@@ -2059,7 +2100,8 @@ components:
           type: string
           description: |-
             Who proposed the phases: `fast_optimum` (round 1), `free_wake_optimum` (round 2: the search
-            on the isolated free-wake rotors), `corrected_model` or `poll` (see [`proposer`]).
+            on the isolated free-wake rotors), `corrected_model`, `discrepancy_model` or `poll` (see
+            [`proposer`]).
         model_round:
           type:
           - integer
@@ -2080,7 +2122,15 @@ components:
           description: |-
             What the model that proposed these phases predicted for them before they were simulated:
             the fast model (round 1), the isolated free-wake rotors (round 2), else the corrected model
-            of round `model_round` [dB].
+            of round `model_round`, plus `discrepancy_db` [dB].
+        discrepancy_db:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: |-
+            The discrepancy included in `predicted_db`; null where the corrected model predicted alone
+            [dB].
         full_db:
           type: number
           format: double

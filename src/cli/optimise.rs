@@ -304,12 +304,14 @@ pub fn run(args: OptimiseArgs) -> Result<(), Failure> {
                 v - f.full_sector_mean_oaspl_db
             ));
         }
+        lines.push(format!("  final model          {}: {}", f.final_model, f.final_model_reason));
         for q in &f.rounds {
             lines.push(format!(
-                "  round {:<2} {:<17} predicted {:.2} dB, full {:.2} dB{}, trust radius {}, {} revolutions{}",
+                "  round {:<2} {:<17} predicted {:.2} dB{}, full {:.2} dB{}, trust radius {}, {} revolutions{}",
                 q.round,
                 q.proposed_by,
                 q.predicted_db,
+                q.discrepancy_db.map_or(String::new(), |d| format!(" (discrepancy {d:+.2} dB)")),
                 q.full_db,
                 if q.accepted { " (best)" } else { "" },
                 q.trust_radius_deg.map_or("-".into(), |d| format!("{d:.1}°")),

@@ -9,6 +9,7 @@ use crate::simulate::SimulateError;
 use crate::trim::TrimError;
 
 mod confirm;
+mod discrepancy;
 mod evaluate;
 mod grid;
 mod model;

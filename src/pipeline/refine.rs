@@ -18,6 +18,7 @@
 //! model at that step, the certificate the loop can give for the phases it returns.
 
 use super::confirm::{FullPoint, confirmation, corrected_model_of_loads, isolated_rotors, simulate_full};
+use super::discrepancy::{self, Comparison, Discrepancy};
 use super::*;
 use crate::aero::BladeLoads;
 use crate::aero::vortex::{self, Simulation, VortexOptions};
@@ -89,6 +90,10 @@ pub mod proposer {
     pub const FREE_WAKE_OPTIMUM: &str = "free_wake_optimum";
     /// A minimum of the loads-corrected model of the best round so far.
     pub const CORRECTED_MODEL: &str = "corrected_model";
+    /// A minimum of the loads-corrected model plus the discrepancy fitted to every full simulation
+    /// (`pipeline::discrepancy`), once a prediction of the loop has missed by more than the
+    /// tolerance and the discrepancy predicts the job's other simulations better.
+    pub const DISCREPANCY_MODEL: &str = "discrepancy_model";
     /// A ±5° poll of the full model around the best round so far.
     pub const POLL: &str = "poll";
 }
@@ -103,7 +108,8 @@ pub struct RefinementRound {
     /// 1-based; round 1 simulates the fast optimum [-].
     pub round: usize,
     /// Who proposed the phases: `fast_optimum` (round 1), `free_wake_optimum` (round 2: the search
-    /// on the isolated free-wake rotors), `corrected_model` or `poll` (see [`proposer`]).
+    /// on the isolated free-wake rotors), `corrected_model`, `discrepancy_model` or `poll` (see
+    /// [`proposer`]).
     #[serde(default = "default_proposer")]
     pub proposed_by: String,
     /// The round whose loads-corrected model predicted this one; null for the fast models'
@@ -114,8 +120,12 @@ pub struct RefinementRound {
     pub phases_deg: Vec<f64>,
     /// What the model that proposed these phases predicted for them before they were simulated:
     /// the fast model (round 1), the isolated free-wake rotors (round 2), else the corrected model
-    /// of round `model_round` [dB].
+    /// of round `model_round`, plus `discrepancy_db` [dB].
     pub predicted_db: f64,
+    /// The discrepancy included in `predicted_db`; null where the corrected model predicted alone
+    /// [dB].
+    #[serde(default)]
+    pub discrepancy_db: Option<f64>,
     /// The full model's sector mean there [dB].
     pub full_db: f64,
     /// The full model's unsynchronised sector mean with the same loads [dB].
@@ -199,6 +209,24 @@ pub struct Refinement {
     pub cross_prediction_round: Option<usize>,
     /// Its distance from the returned phases, the largest relative-phase difference [deg].
     pub cross_prediction_distance_deg: Option<f64>,
+    /// The model the loop would propose from the returned phases with: `corrected_model`, or
+    /// `discrepancy_model` (the corrected model plus the discrepancy fitted to every full
+    /// simulation) once a prediction of the loop missed by more than the tolerance and the
+    /// discrepancy predicts the job's other simulations better.
+    pub final_model: String,
+    /// Why, with the measured figures.
+    pub final_model_reason: String,
+    /// The first round of the loop whose full model missed its prediction by more than the
+    /// tolerance; null when every one held [-].
+    pub discrepancy_engaged_round: Option<usize>,
+    /// Full simulations the final model's two forms are compared on: every finished round but the
+    /// returned one [-].
+    pub model_comparison_points: usize,
+    /// RMS of full − corrected model of the returned round over them; null without any [dB].
+    pub corrected_model_rms_error_db: Option<f64>,
+    /// RMS of full − (corrected model + the discrepancy fitted without that simulation) over them,
+    /// leave-one-out; null without any [dB].
+    pub discrepancy_model_rms_error_db: Option<f64>,
 }
 
 /// A finished round as a store keeps it: its record and the simulated loads, from which a resumed
@@ -238,6 +266,7 @@ struct Proposal {
     radius: Option<f64>,
     proposed_by: &'static str,
     model_round: Option<usize>,
+    discrepancy: Option<f64>,
     /// Accepted when the full model lies below this [dB].
     accept_below: f64,
 }
@@ -275,6 +304,7 @@ pub(super) fn refine(
         radius: None,
         proposed_by: proposer::FAST_OPTIMUM,
         model_round: None,
+        discrepancy: None,
         accept_below: f64::INFINITY,
     };
     let first = runner.round(start, hooks)?;
@@ -301,6 +331,7 @@ pub(super) fn refine(
                     radius: None,
                     proposed_by: proposer::FREE_WAKE_OPTIMUM,
                     model_round: None,
+                    discrepancy: None,
                     accept_below: seen[centre].point.sector_mean_db,
                 };
                 let done = runner.round(proposal, hooks)?;
@@ -325,16 +356,24 @@ pub(super) fn refine(
     let poll = POLL_DEG.to_radians();
     let mut polling: Option<usize> = None;
     let mut fixed_at: Option<usize> = None;
+    // the first round of the loop whose prediction missed by more than the tolerance: from then on
+    // the discrepancy is fitted every round and added where it predicts the other rounds better
+    let mut missed: Option<usize> = None;
     while !stopped && rounds.len() < refine.rounds {
         let round = rounds.len() + 1;
         let c = &seen[centre];
         let in_sector = c.point.corrected.evaluator.restrict(indices);
         let objective = SectorObjective { evaluator: &in_sector };
         let full_at_centre = c.point.sector_mean_db;
+        let residuals = match missed {
+            Some(_) => Some(residual_model(&objective, &seen, centre, seed.wrapping_add(round as u64))?),
+            None => None,
+        };
+        let delta = residuals.as_ref().and_then(ResidualModel::chosen);
         let (x, predicted, radius_used) = match polling {
             None => {
                 let (x, predicted) =
-                    minimise_in_box(&objective, &c.x, radius, &history, seed.wrapping_add(round as u64))?;
+                    minimise_in_box(&objective, delta, &c.x, radius, &history, seed.wrapping_add(round as u64))?;
                 let no_gain = full_at_centre - predicted < MIN_IMPROVEMENT_DB;
                 if no_gain || radius < poll {
                     if no_gain {
@@ -348,7 +387,8 @@ pub(super) fn refine(
             Some(i) => {
                 let mut x = c.x.clone();
                 x[i / 2] += if i % 2 == 0 { poll } else { -poll };
-                let predicted = objective.evaluate(&x).map_err(|e| PipelineError::Hook(e.to_string()))?;
+                let predicted = objective.evaluate(&x).map_err(|e| PipelineError::Hook(e.to_string()))?
+                    + delta.map_or(0.0, |d| d.mean(&x));
                 (x, predicted, None)
             }
         };
@@ -357,8 +397,13 @@ pub(super) fn refine(
             phases: SectorObjective::phases(&x),
             predicted,
             radius: radius_used,
-            proposed_by: if polling.is_some() { proposer::POLL } else { proposer::CORRECTED_MODEL },
+            proposed_by: match (polling, delta) {
+                (Some(_), _) => proposer::POLL,
+                (None, Some(_)) => proposer::DISCREPANCY_MODEL,
+                (None, None) => proposer::CORRECTED_MODEL,
+            },
             model_round: Some(c.round),
+            discrepancy: delta.map(|d| d.mean(&x)),
             accept_below: full_at_centre - MIN_IMPROVEMENT_DB,
         };
         let done = runner.round(proposal, hooks)?;
@@ -371,6 +416,9 @@ pub(super) fn refine(
         }
         let step = x.iter().zip(&seen[centre].x).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
         let held = (full - predicted).abs() <= refine.tolerance_db;
+        if !held && missed.is_none() {
+            missed = Some(round);
+        }
         if accepted {
             centre = seen.len();
         }
@@ -399,12 +447,14 @@ pub(super) fn refine(
     // what the final model (built at the returned phases) still sees: a minimisation of
     // microseconds per evaluation, no simulation
     let c = &seen[centre];
+    let in_sector = c.point.corrected.evaluator.restrict(indices);
+    let objective = SectorObjective { evaluator: &in_sector };
+    let final_model = residual_model(&objective, &seen, centre, seed.wrapping_add(u64::MAX / 2))?;
+    let delta = if missed.is_some() { final_model.chosen() } else { None };
     let gain_left = if stopped {
         None
     } else {
-        let in_sector = c.point.corrected.evaluator.restrict(indices);
-        let objective = SectorObjective { evaluator: &in_sector };
-        let (_, least) = minimise_in_box(&objective, &c.x, radius, &history, seed.wrapping_add(u64::MAX / 2))?;
+        let (_, least) = minimise_in_box(&objective, delta, &c.x, radius, &history, seed.wrapping_add(u64::MAX / 2))?;
         let gain = (c.point.sector_mean_db - least).max(0.0);
         if gain < MIN_IMPROVEMENT_DB {
             fixed_at = Some(c.round);
@@ -432,13 +482,16 @@ pub(super) fn refine(
         .map(|q| (q.full_db - q.predicted_db).abs())
         .collect();
     let returned = &rounds[c.round - 1];
+    let (final_name, final_reason) = final_model.explain(missed.map(|r| &rounds[r - 1]), refine.tolerance_db);
+    let comparison = final_model.comparison;
     let first_full = rounds[0].full_db;
     let better_start = free_wake_full.map_or(first_full, |f: f64| f.min(first_full));
     let refinement = Refinement {
         model: "the full model at the fast optimum and at the isolated free-wake rotors' optimum; then the \
                 loads-corrected fast model of the better (every rotor's simulated loads through the same fields, \
-                exact at the simulated phases) minimised in a trust region around the best full simulation, then \
-                ±5° polls of the full model"
+                exact at the simulated phases) minimised in a trust region around the best full simulation, once a \
+                prediction misses by more than the tolerance plus the discrepancy fitted to every full simulation \
+                where that predicts the others better, then ±5° polls of the full model"
             .into(),
         rounds_allowed: refine.rounds,
         tolerance_db: refine.tolerance_db,
@@ -460,6 +513,12 @@ pub(super) fn refine(
         cross_prediction_db: cross.map(|c| c.0),
         cross_prediction_round: cross.map(|c| c.1),
         cross_prediction_distance_deg: cross.map(|c| c.2),
+        final_model: final_name.into(),
+        final_model_reason: final_reason,
+        discrepancy_engaged_round: missed,
+        model_comparison_points: comparison.map_or(0, |c| c.points),
+        corrected_model_rms_error_db: comparison.map(|c| c.corrected_rms_db),
+        discrepancy_model_rms_error_db: comparison.map(|c| c.discrepancy_rms_db),
         replayed_rounds: runner.replayed,
         warnings: runner.warnings,
         rounds,
@@ -527,7 +586,7 @@ impl Runner<'_, '_> {
     /// checkpointed through `hooks.on_round`.
     fn round(&mut self, p: Proposal, hooks: &mut Hooks) -> Result<Done, PipelineError> {
         let (subject, solved, indices) = (self.subject, self.solved, self.indices);
-        let Proposal { round, ref phases, predicted, radius, proposed_by, model_round, accept_below } = p;
+        let Proposal { round, ref phases, predicted, radius, proposed_by, model_round, discrepancy, accept_below } = p;
         let record = |point: &FullPoint, termination: &str, revolutions: usize, wall_s: Option<f64>| {
             let stopped = termination == "stopped";
             RefinementRound {
@@ -536,6 +595,7 @@ impl Runner<'_, '_> {
                 model_round,
                 phases_deg: phasing::wrapped_deg(phases, subject.config.blades()),
                 predicted_db: predicted,
+                discrepancy_db: discrepancy,
                 full_db: point.sector_mean_db,
                 full_baseline_db: point.baseline_db,
                 accepted: round == 1 || (!stopped && point.sector_mean_db < accept_below),
@@ -611,17 +671,87 @@ impl Runner<'_, '_> {
     }
 }
 
+/// The residuals full − corrected model of one round at every finished round, the discrepancy
+/// fitted to them all and how the two forms predict the other rounds.
+struct ResidualModel {
+    delta: Discrepancy,
+    comparison: Option<Comparison>,
+}
+
+/// The residual model of the corrected model `objective` (that of `seen[centre]`), seeded by `seed`.
+fn residual_model(
+    objective: &SectorObjective,
+    seen: &[Seen],
+    centre: usize,
+    seed: u64,
+) -> Result<ResidualModel, PipelineError> {
+    let space = objective.space()?;
+    let x: Vec<Vec<f64>> = seen.iter().map(|s| s.x.clone()).collect();
+    let r = seen
+        .iter()
+        .map(|s| Ok(s.point.sector_mean_db - objective.evaluate(&s.x)?))
+        .collect::<Result<Vec<f64>, crate::optim::ObjectiveError>>()
+        .map_err(|e| PipelineError::Hook(e.to_string()))?;
+    Ok(ResidualModel {
+        delta: Discrepancy::fit(&space, &x, &r, seed)?,
+        comparison: discrepancy::compare(&space, &x, &r, centre, seed)?,
+    })
+}
+
+impl ResidualModel {
+    /// The discrepancy where it predicts the other rounds better than the corrected model alone.
+    fn chosen(&self) -> Option<&Discrepancy> {
+        self.comparison.is_some_and(|c| c.prefers_discrepancy()).then_some(&self.delta)
+    }
+
+    /// The final model's name and why, `missed` the round that engaged the discrepancy.
+    fn explain(&self, missed: Option<&RefinementRound>, tolerance_db: f64) -> (&'static str, String) {
+        let measured = self.comparison.map_or_else(
+            || "no other full simulation to compare on".to_string(),
+            |c| {
+                format!(
+                    "over the job's {} other full simulations the corrected model alone predicts with an RMS error of \
+                     {:.2} dB, plus the discrepancy (leave-one-out) with {:.2} dB",
+                    c.points, c.corrected_rms_db, c.discrepancy_rms_db
+                )
+            },
+        );
+        match missed {
+            None => (
+                proposer::CORRECTED_MODEL,
+                format!(
+                    "every prediction of the loop held within {tolerance_db} dB, so no discrepancy was added; {measured}"
+                ),
+            ),
+            Some(q) => {
+                let miss = format!(
+                    "round {} missed its prediction by {:.2} dB (> {tolerance_db} dB)",
+                    q.round,
+                    q.full_db - q.predicted_db
+                );
+                if self.comparison.is_some_and(|c| c.prefers_discrepancy()) {
+                    (proposer::DISCREPANCY_MODEL, format!("{miss}; {measured}, so the discrepancy is added"))
+                } else {
+                    (proposer::CORRECTED_MODEL, format!("{miss}; {measured}, so the corrected model stays alone"))
+                }
+            }
+        }
+    }
+}
+
 /// The image of the phase `v` nearest `c` on the circle of `period` [rad].
 fn image_near(v: f64, c: f64, period: f64) -> f64 {
     c + (v - c - period * ((v - c) / period).round())
 }
 
-/// The least value of `objective` within the box of half-width `radius` around `centre` (the
-/// phases are periodic, so the box needs no wrapping): the centre, the `known` points inside the
-/// box and seeded random candidates, then Nelder–Mead from the best few with the box as a clamp.
-/// Microseconds per evaluation, so thousands are cheap beside a full simulation.
+/// The least value of `objective` (plus `delta` where given) within the box of half-width
+/// `radius` around `centre` (the phases are periodic, so the box needs no wrapping): the centre,
+/// the `known` points inside the box and seeded random candidates, then Nelder–Mead from the best
+/// few with the box as a clamp. Microseconds per evaluation, so thousands are cheap beside a full
+/// simulation.
 fn minimise_in_box(
     objective: &SectorObjective,
+    delta: Option<&Discrepancy>,
     centre: &[f64],
     radius: f64,
     known: &[Vec<f64>],
@@ -639,14 +769,18 @@ fn minimise_in_box(
     points.extend(known.iter().filter_map(near));
     points.extend((0..256 * d).map(|_| centre.iter().map(|c| c + radius * rng.random_range(-1.0..=1.0)).collect()));
     let values = objective.evaluate_batch(&points);
+    let with_delta = |v: f64, p: &[f64]| delta.map_or(v, |d| v + d.mean(p));
     let mut ranked: Vec<(f64, Vec<f64>)> =
-        values.into_iter().zip(points).filter_map(|(v, p)| v.ok().map(|v| (v, p))).collect();
+        values.into_iter().zip(points).filter_map(|(v, p)| v.ok().map(|v| (with_delta(v, &p), p))).collect();
     ranked.sort_by(|a, b| a.0.total_cmp(&b.0));
     let clamp =
         |x: &[f64]| -> Vec<f64> { x.iter().zip(centre).map(|(v, c)| v.clamp(c - radius, c + radius)).collect() };
     let mut best = ranked.first().cloned().ok_or(PipelineError::NoResult(crate::optim::Termination::Exhausted))?;
     for (_, start) in ranked.iter().take(4) {
-        let mut f = |x: &[f64]| objective.evaluate(&clamp(x)).unwrap_or(f64::INFINITY);
+        let mut f = |x: &[f64]| {
+            let x = clamp(x);
+            objective.evaluate(&x).map_or(f64::INFINITY, |v| with_delta(v, &x))
+        };
         let local = nelder_mead(&mut f, start, &vec![0.1 * radius; d], 200 * d, 1e-6);
         if local.value < best.0 {
             best = (local.value, clamp(&local.x));

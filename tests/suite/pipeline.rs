@@ -390,6 +390,32 @@ fn corrected_model_equals_the_full_model_at_its_phases() {
     );
 }
 
+/// The discrepancy fields agree with the rounds: it is engaged by the loop's first prediction
+/// (round 3 on) off by more than the tolerance and carried by no round before; a model proposal
+/// after it is a `discrepancy_model` one exactly when it carries a discrepancy; the final model is
+/// the discrepancy one exactly when engaged and its leave-one-out error is the smaller; every
+/// finished round but the returned one is compared on.
+fn discrepancy_as_documented(r: &rotorphase::pipeline::Refinement) {
+    let missed = r.rounds.iter().skip(2).find(|q| (q.full_db - q.predicted_db).abs() > r.tolerance_db);
+    assert_eq!(r.discrepancy_engaged_round, missed.map(|q| q.round));
+    let engaged = r.discrepancy_engaged_round.unwrap_or(usize::MAX);
+    for q in &r.rounds {
+        if q.round <= engaged {
+            assert_eq!(q.discrepancy_db, None, "round {}", q.round);
+        }
+        if q.proposed_by != "poll" {
+            assert_eq!(q.proposed_by == "discrepancy_model", q.discrepancy_db.is_some(), "round {}", q.round);
+        }
+    }
+    let finished = r.rounds.iter().filter(|q| q.termination != "stopped").count();
+    assert_eq!(r.model_comparison_points, finished - 1);
+    let (c, d) = (r.corrected_model_rms_error_db.unwrap(), r.discrepancy_model_rms_error_db.unwrap());
+    assert!(c.is_finite() && d.is_finite() && c >= 0.0 && d >= 0.0, "{c} {d}");
+    let expected = if r.discrepancy_engaged_round.is_some() && d < c { "discrepancy_model" } else { "corrected_model" };
+    assert_eq!(r.final_model, expected, "{}", r.final_model_reason);
+    assert!(r.final_model_reason.contains(&format!("{c:.2} dB")), "{}", r.final_model_reason);
+}
+
 /// The loop ends on each of its rules: with a generous budget on `local_optimum` (every relative
 /// phase polled ±5° from the returned phases without a gain of 0.1 dB; front sector) and on
 /// `agreement` (port sector, a tolerance every prediction meets), after one round on `rounds`
@@ -441,6 +467,7 @@ fn refinement_terminates_on_its_rules() {
     let polls: Vec<_> = checks.iter().filter(|q| q.proposed_by == "poll").collect();
     assert!(polls.len() >= 6, "{} polls of the returned round", polls.len());
     assert!(polls.iter().all(|q| q.full_db > r.full_sector_mean_oaspl_db - 0.1));
+    discrepancy_as_documented(r);
 
     // the other rule: a tolerance every prediction meets ends the loop on the first corrected-model
     // proposal that does not improve (on the port sector, where the model proposes before it polls)
@@ -449,6 +476,16 @@ fn refinement_terminates_on_its_rules() {
     assert_eq!((p.stop.as_str(), p.converged), ("agreement", true), "after {} rounds", p.rounds.len());
     let last = p.rounds.last().unwrap();
     assert_eq!((last.proposed_by.as_str(), last.accepted), ("corrected_model", false));
+    discrepancy_as_documented(p);
+    assert_eq!((p.discrepancy_engaged_round, p.final_model.as_str()), (None, "corrected_model"));
+
+    // a tolerance no prediction meets engages the discrepancy at the loop's first round, and from
+    // then on every model proposal carries it where it predicts the other rounds better
+    let strict = refined_on(&quad, "port", 5, 0.01);
+    let q = strict.refinement.as_ref().unwrap();
+    discrepancy_as_documented(q);
+    assert_eq!(q.discrepancy_engaged_round, Some(3), "{:?}", q.rounds);
+    assert_eq!(q.model_comparison_points, q.rounds.len() - 1);
 
     let settings = OptimiseSettings {
         refine: Some(RefineSettings { rounds: 3, tolerance_db: 0.5 }),
