@@ -369,6 +369,9 @@ pub(super) fn refine(
             Some(_) => Some(residual_model(&objective, &seen, centre, seed.wrapping_add(round as u64))?),
             None => None,
         };
+        if let Some(f) = residuals.as_ref().and_then(|m| m.failure.as_ref()) {
+            runner.warnings.push(format!("round {round}: no discrepancy fitted ({f}); the corrected model alone"));
+        }
         let delta = residuals.as_ref().and_then(ResidualModel::chosen);
         let (x, predicted, radius_used) = match polling {
             None => {
@@ -674,8 +677,10 @@ impl Runner<'_, '_> {
 /// The residuals full − corrected model of one round at every finished round, the discrepancy
 /// fitted to them all and how the two forms predict the other rounds.
 struct ResidualModel {
-    delta: Discrepancy,
+    delta: Option<Discrepancy>,
     comparison: Option<Comparison>,
+    /// Why no discrepancy could be fitted (the corrected model then predicts alone).
+    failure: Option<String>,
 }
 
 /// The residual model of the corrected model `objective` (that of `seen[centre]`), seeded by `seed`.
@@ -692,22 +697,27 @@ fn residual_model(
         .map(|s| Ok(s.point.sector_mean_db - objective.evaluate(&s.x)?))
         .collect::<Result<Vec<f64>, crate::optim::ObjectiveError>>()
         .map_err(|e| PipelineError::Hook(e.to_string()))?;
-    Ok(ResidualModel {
-        delta: Discrepancy::fit(&space, &x, &r, seed)?,
-        comparison: discrepancy::compare(&space, &x, &r, centre, seed)?,
+    let fitted = Discrepancy::fit(&space, &x, &r, seed)
+        .and_then(|delta| Ok((delta, discrepancy::compare(&space, &x, &r, centre, seed)?)));
+    Ok(match fitted {
+        Ok((delta, comparison)) => ResidualModel { delta: Some(delta), comparison, failure: None },
+        Err(e) => ResidualModel { delta: None, comparison: None, failure: Some(e.to_string()) },
     })
 }
 
 impl ResidualModel {
     /// The discrepancy where it predicts the other rounds better than the corrected model alone.
     fn chosen(&self) -> Option<&Discrepancy> {
-        self.comparison.is_some_and(|c| c.prefers_discrepancy()).then_some(&self.delta)
+        self.delta.as_ref().filter(|_| self.comparison.is_some_and(|c| c.prefers_discrepancy()))
     }
 
     /// The final model's name and why, `missed` the round that engaged the discrepancy.
     fn explain(&self, missed: Option<&RefinementRound>, tolerance_db: f64) -> (&'static str, String) {
         let measured = self.comparison.map_or_else(
-            || "no other full simulation to compare on".to_string(),
+            || match &self.failure {
+                Some(f) => format!("the discrepancy could not be fitted ({f})"),
+                None => "no other full simulation to compare on".to_string(),
+            },
             |c| {
                 format!(
                     "over the job's {} other full simulations the corrected model alone predicts with an RMS error of \
