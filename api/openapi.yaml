@@ -796,6 +796,51 @@ paths:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
+  /v1/solutions/{id}/grids/{grid}:
+    get:
+      tags:
+      - solutions
+      summary: |-
+        Observer positions of one of a solution's grids, and the named sectors on it (the maps of
+        evaluations and results are in this order).
+      operationId: get_grid
+      parameters:
+      - name: id
+        in: path
+        description: Solution id
+        required: true
+        schema:
+          type: string
+      - name: grid
+        in: path
+        description: '`ground` or `hemisphere`'
+        required: true
+        schema:
+          type: string
+      responses:
+        '200':
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/GridView'
+        '400':
+          description: Malformed path
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '404':
+          description: No such solution, or it has no such grid
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '409':
+          description: The solution is being built or failed
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
 components:
   schemas:
     CaseDetail:
@@ -1230,6 +1275,45 @@ components:
             enum:
             - hemisphere
       description: An observer grid moving with the vehicle, by kind and resolution.
+    GridView:
+      type: object
+      description: 'A solution''s observer grid: every observer''s position and the named sectors on it.'
+      required:
+      - solution_id
+      - grid
+      - spec
+      - observers
+      - positions_m
+      - sectors
+      properties:
+        solution_id:
+          type: string
+          description: The solution's id.
+        grid:
+          type: string
+          description: '`ground` or `hemisphere`.'
+        spec:
+          $ref: '#/components/schemas/GridSpec'
+          description: Its kind and resolution.
+        observers:
+          type: integer
+          description: Observers [-].
+          minimum: 0
+        positions_m:
+          type: array
+          items:
+            type: array
+            items:
+              type: number
+              format: double
+          description: |-
+            Position of every observer relative to the vehicle centre, local horizontal frame (x ahead,
+            y to port, z up), in the order of every map and `spectra_at` index [m].
+        sectors:
+          type: array
+          items:
+            $ref: '#/components/schemas/SectorView'
+          description: The named sectors, with the observers of this grid inside each.
     Health:
       type: object
       required:
@@ -2204,6 +2288,37 @@ components:
           type: number
           format: double
           description: 90th percentile of the sector mean over the same uniform samples [dB].
+    SectorView:
+      type: object
+      description: A circular sector on the ground, centred below the vehicle.
+      required:
+      - name
+      - centre_deg
+      - half_width_deg
+      - radius_m
+      - observers
+      properties:
+        name:
+          type: string
+          description: '`front`, `port` or `starboard`.'
+        centre_deg:
+          type: number
+          format: double
+          description: Azimuth of the centre line, 0 ahead, positive to port [deg].
+        half_width_deg:
+          type: number
+          format: double
+          description: Half the opening angle [deg].
+        radius_m:
+          type: number
+          format: double
+          description: Ground radius [m].
+        observers:
+          type: array
+          items:
+            type: integer
+            minimum: 0
+          description: Indices of this grid's observers inside it (the sector mean's observers) [-].
     SolutionList:
       type: object
       required:

@@ -8,6 +8,7 @@ pub mod error;
 pub mod jobs;
 pub mod solutions;
 pub mod store;
+pub mod ui;
 
 use axum::Router;
 use axum::extract::{DefaultBodyLimit, MatchedPath, Request, State};
@@ -247,6 +248,7 @@ pub fn app(state: AppState) -> Router {
             async move { ([(header::CONTENT_TYPE, HeaderValue::from_static("application/json"))], body) }
         }),
     )
+    .merge(ui::router())
     .method_not_allowed_fallback(|| async {
         error::AppError::new(error::ErrorClass::MethodNotAllowed, "method not allowed on this route")
     })
@@ -292,7 +294,7 @@ async fn record_metrics(request: Request, next: Next) -> Response {
 /// Whether `request` needs the bearer token: every mutating route, and the reads when protected.
 /// Evaluations are POSTs that change nothing and count as reads.
 fn needs_token(method: &Method, path: &str, protect_reads: bool) -> bool {
-    let open = matches!(path, "/healthz" | "/readyz" | "/metrics" | "/openapi.json");
+    let open = matches!(path, "/healthz" | "/readyz" | "/metrics" | "/openapi.json") || ui::is_ui_path(path);
     if open {
         return false;
     }

@@ -723,6 +723,121 @@ async fn bearer_token_guards_mutations() {
     assert!(!dir.join("open.db").exists(), "refused before touching the database");
 }
 
+/// The dashboard: `/` and its assets are public under `--protect-reads` while the data are not;
+/// every response carries the strict policy (scripts, styles and connections from this origin
+/// only, no `unsafe-inline` or `unsafe-eval`), the page has no inline script or style, the module
+/// graph it loads is closed (every relative import is served), the versioned assets are cached for
+/// good and gzipped, another version's path is a 404 problem. The grid route gives one position per
+/// observer of the evaluation's map, in its order, and the sector's observers are those the
+/// sector mean averages.
+#[tokio::test(flavor = "multi_thread")]
+async fn dashboard_is_served_under_its_policy_with_the_grid_it_draws() {
+    let dir = workdir("dashboard");
+    let server = Server::start(&dir, &["--protect-reads"], Some(TOKEN));
+    let page = server.http.get(server.url("/")).send().await.unwrap();
+    assert_eq!(page.status(), StatusCode::OK);
+    let policy = page.headers()["content-security-policy"].to_str().unwrap().to_string();
+    assert!(policy.contains("script-src 'self'") && policy.contains("default-src 'none'"), "{policy}");
+    assert!(!policy.contains("unsafe"), "{policy}");
+    assert!(page.headers()["content-type"].to_str().unwrap().starts_with("text/html"));
+    let html = page.text().await.unwrap();
+    let version = env!("CARGO_PKG_VERSION");
+    assert!(html.contains(&format!("src=\"/ui/{version}/app.js\"")), "{html}");
+    assert!(!html.contains("style=") && !html.contains("<style"), "inline style");
+    for (i, _) in html.match_indices("<script") {
+        assert!(html[i..].split('>').next().unwrap().contains(" src="), "inline script at {i}");
+    }
+    let (status, _) = server.get("/v1/cases").await;
+    assert_eq!(status, StatusCode::UNAUTHORIZED, "data behind the token");
+
+    // the module graph from app.js, every relative import fetched
+    let mut pending = vec!["app.js".to_string(), "style.css".to_string()];
+    let mut served = std::collections::BTreeSet::new();
+    while let Some(name) = pending.pop() {
+        if !served.insert(name.clone()) {
+            continue;
+        }
+        let r = server
+            .http
+            .get(server.url(&format!("/ui/{version}/{name}")))
+            .header("accept-encoding", "gzip")
+            .send()
+            .await
+            .unwrap();
+        assert_eq!(r.status(), StatusCode::OK, "{name}");
+        assert!(r.headers()["cache-control"].to_str().unwrap().contains("immutable"), "{name}");
+        assert!(r.headers().contains_key("content-security-policy"), "{name}");
+        if name.ends_with(".js") {
+            assert!(r.headers()["content-type"].to_str().unwrap().starts_with("text/javascript"), "{name}");
+            assert_eq!(r.headers()["content-encoding"], "gzip", "{name}");
+            let bytes = r.bytes().await.unwrap();
+            let text = String::from_utf8(decompress(&bytes)).unwrap();
+            if name.starts_with("vendor/") {
+                continue;
+            }
+            let base = name.rsplit_once('/').map_or("", |(d, _)| d);
+            for part in text.split("from \"./").skip(1) {
+                let import = part.split('"').next().unwrap();
+                pending.push(if base.is_empty() { import.to_string() } else { format!("{base}/{import}") });
+            }
+        }
+    }
+    assert!(served.contains("vendor/echarts.js") && served.contains("views.js"), "{served:?}");
+    for notice in ["vendor/ECHARTS-LICENSE", "vendor/ECHARTS-NOTICE"] {
+        let r = server.http.get(server.url(&format!("/ui/{version}/{notice}"))).send().await.unwrap();
+        assert_eq!(r.status(), StatusCode::OK, "{notice}");
+        assert!(r.text().await.unwrap().contains("Apache"), "{notice}");
+    }
+    let stale = server.http.get(server.url("/ui/0.0.0-old/app.js")).send().await.unwrap();
+    let (status, headers) = (stale.status(), stale.headers().clone());
+    let problem: Value = stale.json().await.unwrap();
+    assert_eq!(status, StatusCode::NOT_FOUND);
+    is_problem(&headers, &problem, status);
+
+    // the grid the explorer draws (the same store, reads open)
+    server.kill();
+    let server = Server::start(&dir, &[], Some(TOKEN));
+    let id = server.quad_solution().await;
+    let read = |path: String| server.http.get(server.url(&path)).bearer_auth(TOKEN);
+    let (status, _, grid) = Server::send(read(format!("/v1/solutions/{id}/grids/ground"))).await;
+    assert_eq!(status, StatusCode::OK, "{grid}");
+    let positions = grid["positions_m"].as_array().unwrap();
+    assert_eq!(grid["observers"].as_u64().unwrap() as usize, positions.len());
+    assert!(positions.iter().all(|p| p[2].as_f64() == Some(-150.0)), "the ground is 150 m below");
+    let body = json!({"grid": "ground", "sector": "port", "phases_deg": [THESIS_FRONT], "map": true});
+    let (status, _, evaluation) =
+        Server::send(server.post(&format!("/v1/solutions/{id}/evaluations")).json(&body)).await;
+    assert_eq!(status, StatusCode::OK, "{evaluation}");
+    let map = evaluation["results"][0]["oaspl_map_db"].as_array().unwrap();
+    assert_eq!(map.len(), positions.len());
+    let port = grid["sectors"].as_array().unwrap().iter().find(|s| s["name"] == "port").unwrap();
+    let inside: Vec<usize> =
+        port["observers"].as_array().unwrap().iter().map(|v| v.as_u64().unwrap() as usize).collect();
+    assert_eq!(inside.len() as u64, evaluation["sector_observers"].as_u64().unwrap());
+    // the objective is the mean of the observers' levels in dB; the map and the sector's
+    // evaluator sum the same mean squares in single precision, hence 1e-3 dB (another observer
+    // set moves the mean by tenths of a dB or more)
+    let mean: f64 = inside.iter().map(|&i| map[i].as_f64().unwrap()).sum::<f64>() / inside.len() as f64;
+    let reported = evaluation["results"][0]["sector_mean_oaspl_db"].as_f64().unwrap();
+    assert!((mean - reported).abs() <= 1e-3, "the sector's observers average to {mean} dB, reported {reported}");
+    for (path, expected) in [
+        (format!("/v1/solutions/{id}/grids/hemisphere"), StatusCode::NOT_FOUND),
+        ("/v1/solutions/0123/grids/ground".to_string(), StatusCode::NOT_FOUND),
+    ] {
+        let (status, headers, problem) = Server::send(read(path.clone())).await;
+        assert_eq!(status, expected, "{path}: {problem}");
+        is_problem(&headers, &problem, status);
+    }
+}
+
+/// A gzip body's bytes.
+fn decompress(bytes: &[u8]) -> Vec<u8> {
+    use std::io::Read;
+    let mut out = Vec::new();
+    flate2::read::GzDecoder::new(bytes).read_to_end(&mut out).unwrap();
+    out
+}
+
 /// `api/openapi.yaml` is the description the code generates (regenerate with
 /// `cargo run --release -- openapi > api/openapi.yaml`), and every error response of every
 /// operation is documented as problem+json.
@@ -749,5 +864,5 @@ fn openapi_file_is_current_and_documents_problems() {
             }
         }
     }
-    assert_eq!(operations, 18);
+    assert_eq!(operations, 19);
 }

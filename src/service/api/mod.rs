@@ -79,6 +79,7 @@ pub fn router(timeout: Duration) -> OpenApiRouter<AppState> {
         .routes(routes!(get_case))
         .routes(routes!(create_solution, list_solutions))
         .routes(routes!(get_solution, delete_solution))
+        .routes(routes!(get_grid))
         .routes(routes!(evaluate))
         .routes(routes!(create_job, list_jobs))
         .routes(routes!(get_job, delete_job))

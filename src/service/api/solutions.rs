@@ -163,3 +163,84 @@ pub(super) async fn delete_solution(
     state.solutions.delete(&id).await.map_err(solution_error)?;
     Ok(StatusCode::NO_CONTENT)
 }
+
+/// A solution's observer grid: every observer's position and the named sectors on it.
+#[derive(Debug, Serialize, ToSchema)]
+pub struct GridView {
+    /// The solution's id.
+    pub solution_id: String,
+    /// `ground` or `hemisphere`.
+    pub grid: String,
+    /// Its kind and resolution.
+    pub spec: pipeline::GridSpec,
+    /// Observers [-].
+    pub observers: usize,
+    /// Position of every observer relative to the vehicle centre, local horizontal frame (x ahead,
+    /// y to port, z up), in the order of every map and `spectra_at` index [m].
+    pub positions_m: Vec<[f64; 3]>,
+    /// The named sectors, with the observers of this grid inside each.
+    pub sectors: Vec<SectorView>,
+}
+
+/// A circular sector on the ground, centred below the vehicle.
+#[derive(Debug, Serialize, ToSchema)]
+pub struct SectorView {
+    /// `front`, `port` or `starboard`.
+    pub name: String,
+    /// Azimuth of the centre line, 0 ahead, positive to port [deg].
+    pub centre_deg: f64,
+    /// Half the opening angle [deg].
+    pub half_width_deg: f64,
+    /// Ground radius [m].
+    pub radius_m: f64,
+    /// Indices of this grid's observers inside it (the sector mean's observers) [-].
+    pub observers: Vec<usize>,
+}
+
+/// Observer positions of one of a solution's grids, and the named sectors on it (the maps of
+/// evaluations and results are in this order).
+#[utoipa::path(get, path = "/v1/solutions/{id}/grids/{grid}", tag = "solutions",
+    params(
+        ("id" = String, Path, description = "Solution id"),
+        ("grid" = String, Path, description = "`ground` or `hemisphere`"),
+    ),
+    responses(
+        (status = 200, body = GridView),
+        (status = 404, description = "No such solution, or it has no such grid"),
+        (status = 409, description = "The solution is being built or failed"),
+    ))]
+pub(super) async fn get_grid(
+    State(state): State<AppState>,
+    Path((id, grid)): Path<(String, String)>,
+) -> Result<Json<GridView>, AppError> {
+    let solution = state.solutions.get(&id).await.map_err(solution_error)?;
+    let solved = solution.grid(&grid).ok_or_else(|| {
+        AppError::not_found(format!("grid `{grid}` of solution {id} (it has: {})", grid_names(&solution)))
+    })?;
+    let positions_m = solved.grid.points_m.iter().map(|p| [p.x, p.y, p.z]).collect();
+    let sectors = ["front", "port", "starboard"]
+        .into_iter()
+        .map(|name| {
+            let s = crate::acoustics::Sector::named(name).expect("a named sector");
+            SectorView {
+                name: name.into(),
+                centre_deg: s.centre_deg,
+                half_width_deg: s.half_width_deg,
+                radius_m: s.radius_m,
+                observers: s.select(&solved.grid),
+            }
+        })
+        .collect();
+    Ok(Json(GridView {
+        solution_id: solution.id.clone(),
+        grid: solved.spec.name().into(),
+        spec: solved.spec,
+        observers: solved.grid.len(),
+        positions_m,
+        sectors,
+    }))
+}
+
+fn grid_names(solution: &crate::service::solutions::Solution) -> String {
+    solution.grids.iter().map(|g| g.spec.name()).collect::<Vec<_>>().join(", ")
+}
