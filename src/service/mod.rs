@@ -294,11 +294,12 @@ async fn record_metrics(request: Request, next: Next) -> Response {
 /// Whether `request` needs the bearer token: every mutating route, and the reads when protected.
 /// Evaluations are POSTs that change nothing and count as reads.
 fn needs_token(method: &Method, path: &str, protect_reads: bool) -> bool {
-    let open = matches!(path, "/healthz" | "/readyz" | "/metrics" | "/openapi.json") || ui::is_ui_path(path);
+    let read = matches!(*method, Method::GET | Method::HEAD | Method::OPTIONS);
+    // the dashboard's page and assets are public; its data come through the routes below
+    let open = matches!(path, "/healthz" | "/readyz" | "/metrics" | "/openapi.json") || (read && ui::is_ui_path(path));
     if open {
         return false;
     }
-    let read = matches!(*method, Method::GET | Method::HEAD | Method::OPTIONS);
     let evaluation = path.starts_with("/v1/solutions/") && path.ends_with("/evaluations");
     let mutating = !(read || evaluation);
     mutating || protect_reads
@@ -398,6 +399,10 @@ mod tests {
             (Method::GET, "/v1/jobs", false, false),
             (Method::GET, "/v1/jobs", true, true),
             (Method::GET, "/healthz", true, false),
+            (Method::GET, "/", true, false),
+            (Method::GET, "/ui/0.1.0/app.js", true, false),
+            (Method::GET, "/v1/solutions/ab/grids/ground", true, true),
+            (Method::POST, "/ui/0.1.0/app.js", false, true),
         ];
         for (method, path, protect, expected) in cases {
             assert_eq!(needs_token(&method, path, protect), expected, "{method} {path}");
