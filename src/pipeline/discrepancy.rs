@@ -83,9 +83,7 @@ pub(super) fn compare(
 ) -> Result<Option<Comparison>, OptimError> {
     let (mut corrected, mut discrepancy, mut points) = (0.0, 0.0, 0);
     for i in (0..r.len()).filter(|&i| i != own) {
-        let keep = |v: &[f64]| v.iter().enumerate().filter(|&(k, _)| k != i).map(|(_, v)| *v).collect::<Vec<f64>>();
-        let xs: Vec<Vec<f64>> = x.iter().enumerate().filter(|&(k, _)| k != i).map(|(_, p)| p.clone()).collect();
-        let without = Discrepancy::fit(space, &xs, &keep(r), seed)?;
+        let without = Discrepancy::fit(space, &all_but(x, i), &all_but(r, i), seed)?;
         corrected += r[i] * r[i];
         discrepancy += (r[i] - without.mean(&x[i])).powi(2);
         points += 1;
@@ -95,6 +93,11 @@ pub(super) fn compare(
         corrected_rms_db: (corrected / points as f64).sqrt(),
         discrepancy_rms_db: (discrepancy / points as f64).sqrt(),
     }))
+}
+
+/// `v` without its element `i`.
+fn all_but<T: Clone>(v: &[T], i: usize) -> Vec<T> {
+    v.iter().enumerate().filter(|&(k, _)| k != i).map(|(_, e)| e.clone()).collect()
 }
 
 #[cfg(test)]
