@@ -1103,6 +1103,16 @@ components:
           - 'null'
           format: double
           description: Unsynchronised sound power, with grid metrics on a closed grid (the hemisphere) [W].
+        baseline_oaspl_map_db:
+          type:
+          - array
+          - 'null'
+          items:
+            type: number
+            format: double
+          description: |-
+            Unsynchronised OASPL at every observer of the grid, when maps are asked for: the reference
+            of a map of reductions [dB].
         truncation_loss:
           type: number
           format: double

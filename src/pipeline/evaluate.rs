@@ -155,6 +155,10 @@ pub struct EvaluationReport {
     /// Unsynchronised sound power, with grid metrics on a closed grid (the hemisphere) [W].
     #[serde(skip_serializing_if = "Option::is_none")]
     pub baseline_sound_power_w: Option<f64>,
+    /// Unsynchronised OASPL at every observer of the grid, when maps are asked for: the reference
+    /// of a map of reductions [dB].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub baseline_oaspl_map_db: Option<Vec<f64>>,
     /// Largest share of any rotor's mean square outside the kept harmonics [-].
     pub truncation_loss: f64,
     /// One per phase vector, in request order.
@@ -186,6 +190,10 @@ pub fn evaluate_request(
         sector_observers: in_sector.observers(),
         baseline_sector_mean_oaspl_db: in_sector.baseline_mean_level_db(),
         baseline_sound_power_w,
+        baseline_oaspl_map_db: request
+            .detail
+            .map
+            .then(|| solved.evaluator.baseline_mean_square().iter().map(|&m| phasing::level_db(m)).collect()),
         truncation_loss: solved.evaluator.truncation_loss(),
         results,
     })

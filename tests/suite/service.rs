@@ -11,28 +11,28 @@ use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
 const BIN: &str = env!("CARGO_BIN_EXE_rotorphase");
-const TOKEN: &str = "test-token-0123456789abcdef";
+pub(crate) const TOKEN: &str = "test-token-0123456789abcdef";
 const GRID: &str = "ground:20";
 /// The quad's rotor phases of thesis table 5.2 (front sector) [deg].
 const THESIS_FRONT: [f64; 4] = [0.0, 90.0, -45.0, -45.0];
 
 /// A fresh working directory for one test's server(s).
-fn workdir(name: &str) -> PathBuf {
+pub(crate) fn workdir(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("rotorphase-service-{}-{name}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
     dir
 }
 
-struct Server {
+pub(crate) struct Server {
     child: Child,
-    base: String,
-    http: reqwest::Client,
+    pub(crate) base: String,
+    pub(crate) http: reqwest::Client,
 }
 
 impl Server {
     /// `rotorphase serve` on 127.0.0.1:0 with its database and cache in `dir`.
-    fn start(dir: &Path, extra: &[&str], token: Option<&str>) -> Server {
+    pub(crate) fn start(dir: &Path, extra: &[&str], token: Option<&str>) -> Server {
         let db = format!("sqlite://{}", dir.join("service.db").display());
         let cache = dir.join("cache");
         let mut command = Command::new(BIN);
@@ -55,21 +55,21 @@ impl Server {
         Server { child, base, http: reqwest::Client::new() }
     }
 
-    fn url(&self, path: &str) -> String {
+    pub(crate) fn url(&self, path: &str) -> String {
         format!("{}{path}", self.base)
     }
 
-    async fn get(&self, path: &str) -> (StatusCode, Value) {
+    pub(crate) async fn get(&self, path: &str) -> (StatusCode, Value) {
         let r = self.http.get(self.url(path)).send().await.unwrap();
         let status = r.status();
         (status, r.json().await.unwrap_or(Value::Null))
     }
 
-    fn post(&self, path: &str) -> reqwest::RequestBuilder {
+    pub(crate) fn post(&self, path: &str) -> reqwest::RequestBuilder {
         self.http.post(self.url(path)).bearer_auth(TOKEN)
     }
 
-    async fn send(request: reqwest::RequestBuilder) -> (StatusCode, reqwest::header::HeaderMap, Value) {
+    pub(crate) async fn send(request: reqwest::RequestBuilder) -> (StatusCode, reqwest::header::HeaderMap, Value) {
         let r = request.send().await.unwrap();
         let (status, headers) = (r.status(), r.headers().clone());
         (status, headers, r.json().await.unwrap_or(Value::Null))
@@ -85,7 +85,7 @@ impl Server {
         id
     }
 
-    async fn submit(&self, body: Value) -> String {
+    pub(crate) async fn submit(&self, body: Value) -> String {
         let (status, headers, view) = Server::send(self.post("/v1/jobs").json(&body)).await;
         assert_eq!(status, StatusCode::ACCEPTED, "{view}");
         let id = view["id"].as_str().unwrap().to_string();
@@ -95,7 +95,7 @@ impl Server {
     }
 
     /// Polls `path` until `done` holds (bounded wait, not a timing assertion).
-    async fn until(&self, path: &str, done: impl Fn(&Value) -> bool) -> Value {
+    pub(crate) async fn until(&self, path: &str, done: impl Fn(&Value) -> bool) -> Value {
         let deadline = Instant::now() + Duration::from_secs(180);
         loop {
             let (status, v) = self.get(path).await;
@@ -820,6 +820,12 @@ async fn dashboard_is_served_under_its_policy_with_the_grid_it_draws() {
     let mean: f64 = inside.iter().map(|&i| map[i].as_f64().unwrap()).sum::<f64>() / inside.len() as f64;
     let reported = evaluation["results"][0]["sector_mean_oaspl_db"].as_f64().unwrap();
     assert!((mean - reported).abs() <= 1e-3, "the sector's observers average to {mean} dB, reported {reported}");
+    // the unsynchronised map beside it (the reference of the dashboard's map of reductions)
+    let baseline = evaluation["baseline_oaspl_map_db"].as_array().unwrap();
+    assert_eq!(baseline.len(), positions.len());
+    let mean: f64 = inside.iter().map(|&i| baseline[i].as_f64().unwrap()).sum::<f64>() / inside.len() as f64;
+    let reported = evaluation["baseline_sector_mean_oaspl_db"].as_f64().unwrap();
+    assert!((mean - reported).abs() <= 1e-3, "the baseline map averages to {mean} dB, reported {reported}");
     for (path, expected) in [
         (format!("/v1/solutions/{id}/grids/hemisphere"), StatusCode::NOT_FOUND),
         ("/v1/solutions/0123/grids/ground".to_string(), StatusCode::NOT_FOUND),
