@@ -1,5 +1,5 @@
 // The dashboard's router: every view has a URL of its own (#/cases, #/cases/NAME, #/solutions,
-// #/solutions/ID, #/explore/ID?sector=…&phases=…, #/jobs?state=…, #/jobs/ID).
+// #/solutions/ID, #/explore/ID?sector=…&phases=…, #/jobs?state=…, #/jobs/ID, #/jobs/ID/result).
 import { setToken, token } from "./api.js";
 import * as views from "./views.js";
 
@@ -9,6 +9,7 @@ const routes = [
   [/^#\/solutions\/([0-9a-f]+)$/, (m) => [views.solution, { id: m[1] }]],
   [/^#\/solutions$/, () => [views.solutions]],
   [/^#\/explore\/([0-9a-f]+)$/, (m) => [views.explore, { id: m[1] }]],
+  [/^#\/jobs\/([\w-]+)\/result$/, (m) => [views.result, { id: m[1] }]],
   [/^#\/jobs\/([\w-]+)$/, (m) => [views.job, { id: m[1] }]],
   [/^#\/jobs$/, () => [views.jobs]],
 ];

@@ -1,7 +1,7 @@
 // The dashboard's views. Each renders into `main` from the API alone and stops its timers when
 // `signal` aborts (the route changed). DOM is built with `h`, never from HTML strings.
 import { get, post, del } from "./api.js";
-import { GroundMap, spectrumChart, trialsChart, VIRIDIS, CIVIDIS } from "./charts.js";
+import { GroundMap, HemispherePolar, spectrumChart, trialsChart, parallelChart, painted, VIRIDIS, CIVIDIS, DIVERGING } from "./charts.js";
 
 export function h(tag, attrs = {}, ...children) {
   const el = document.createElement(tag);
@@ -28,6 +28,18 @@ function csvLink(name, head, rows) {
   const text = [head.join(","), ...rows.map((r) => r.join(","))].join("\n");
   const url = URL.createObjectURL(new Blob([text], { type: "text/csv" }));
   return h("a", { href: url, download: name }, `Download ${name}`);
+}
+
+// A CSV built when it is asked for (a map of thousands of rows is not worth building per redraw).
+function lazyCsvLink(name, head, rows) {
+  const a = h("a", { href: "#", download: name }, `Download ${name}`);
+  a.addEventListener("click", () => {
+    const text = [head.join(","), ...rows().map((r) => r.join(","))].join("\n");
+    if (a.dataset.url) URL.revokeObjectURL(a.dataset.url);
+    a.dataset.url = URL.createObjectURL(new Blob([text], { type: "text/csv" }));
+    a.href = a.dataset.url;
+  });
+  return a;
 }
 
 function jsonLink(name, value) {
@@ -141,6 +153,7 @@ export async function explore(main, { id }, query) {
   const s = await get(`/v1/solutions/${id}`);
   if (s.status !== "ready") throw new Error(`solution ${id} is ${s.status}`);
   const grid = await get(`/v1/solutions/${id}/grids/ground`);
+  const hemisphere = s.summary.grids.some((g) => g.name === "hemisphere") ? await get(`/v1/solutions/${id}/grids/hemisphere`) : null;
   const rotors = s.summary.rotors;
   const blades = rotors[0].blades;
   const period = 360 / blades;
@@ -148,6 +161,7 @@ export async function explore(main, { id }, query) {
   while (phases.length < rotors.length) phases.push(0);
   let sector = query.get("sector") || "front";
   let observer = null;
+  let movedAt = null; // the first input not yet drawn [ms]
 
   main.append(h("h1", { text: `Phase explorer: ${s.case}` }));
   const figures = h("div", { class: "figures", role: "status", "aria-live": "polite" });
@@ -162,7 +176,11 @@ export async function explore(main, { id }, query) {
       value: String(phases[k]), "aria-label": `rotor ${k + 1} phase [deg]` });
     const number = h("input", { type: "number", id: `x-phase-${k + 1}-value`, min: String(-period / 2), max: String(period / 2), step: "0.5",
       value: String(phases[k]), "aria-label": `rotor ${k + 1} phase value [deg]` });
-    const set = (v) => { phases[k] = Number(v); slider.value = String(v); number.value = String(v); schedule(); };
+    const set = (v) => {
+      phases[k] = Number(v); slider.value = String(v); number.value = String(v);
+      if (movedAt == null) movedAt = performance.now();
+      schedule();
+    };
     slider.addEventListener("input", () => set(slider.value));
     number.addEventListener("change", () => set(number.value));
     controls.append(h("div", { class: "slider" }, h("label", { for: `x-phase-${k + 1}` }, `rotor ${k + 1}`), slider, number));
@@ -170,9 +188,11 @@ export async function explore(main, { id }, query) {
   });
   const mapEl = h("div", { class: "chart", id: "x-map", role: "img", "aria-label": "ground map of OASPL" });
   const spectrumEl = h("div", { class: "chart small", id: "x-spectrum", role: "img", "aria-label": "spectrum at the clicked observer" });
+  const hemisphereEl = hemisphere && h("div", { class: "chart", id: "x-hemisphere", role: "img", "aria-label": "hemisphere polar of OASPL" });
   const downloads = h("p");
   main.append(h("div", { class: "explorer" }, controls, h("div", {}, figures, mapEl,
-    h("p", { class: "hint" }, "Click an observer for its spectrum."), spectrumEl, downloads)));
+    h("p", { class: "hint" }, "Click an observer for its spectrum."), spectrumEl, hemisphereEl, downloads)));
+  const polar = hemisphere && new HemispherePolar(hemisphereEl, hemisphere, { title: "OASPL on the hemisphere, seen from below" });
 
   let map = new GroundMap(mapEl, grid, { title: "OASPL on the ground, 150 m below" });
   const spectrum = spectrumChart(spectrumEl);
@@ -181,7 +201,7 @@ export async function explore(main, { id }, query) {
   map.onClick((i) => { observer = i; schedule(); });
   sectorSelect.addEventListener("change", () => { sector = sectorSelect.value; setSector(); schedule(); });
   paletteSelect.addEventListener("change", () => {
-    map.chart.dispose();
+    map.dispose();
     map = new GroundMap(mapEl, grid, { title: "OASPL on the ground, 150 m below", palette: paletteSelect.value === "cividis" ? CIVIDIS : VIRIDIS });
     map.onClick((i) => { observer = i; schedule(); });
     setSector();
@@ -201,6 +221,16 @@ export async function explore(main, { id }, query) {
       const m = r.results[0];
       map.update(m.oaspl_map_db);
       if (m.spectra && m.spectra.length) spectrum.update(m.spectra[0]);
+      await painted();
+      const since = movedAt ?? t0;
+      movedAt = null;
+      figures.dataset.redrawMs = String(performance.now() - since);
+      let hemisphereLevels = null;
+      if (polar) {
+        const hm = await post(`/v1/solutions/${id}/evaluations`, { grid: "hemisphere", sector, phases_deg: [vector], map: true });
+        hemisphereLevels = hm.results[0].oaspl_map_db;
+        polar.update(hemisphereLevels);
+      }
       const reduction = r.baseline_sector_mean_oaspl_db - m.sector_mean_oaspl_db;
       figures.replaceChildren(
         figure("sector mean", `${fmt(m.sector_mean_oaspl_db)} dB`, "x-mean"),
@@ -210,9 +240,14 @@ export async function explore(main, { id }, query) {
         figure("observers in the sector", String(r.sector_observers), "x-observers"));
       figures.dataset.sectorMeanDb = String(m.sector_mean_oaspl_db);
       figures.dataset.phases = vector.join(",");
-      figures.dataset.redrawMs = String(performance.now() - t0);
-      downloads.replaceChildren(csvLink("map.csv", ["observer", "x_m", "y_m", "z_m", "oaspl_db"],
-        m.oaspl_map_db.map((v, i) => [i, ...grid.positions_m[i], v])));
+      const levels = m.oaspl_map_db;
+      const spectrumAt = m.spectra && m.spectra.length ? m.spectra[0] : null;
+      downloads.replaceChildren(...[lazyCsvLink("map.csv", ["observer", "x_m", "y_m", "z_m", "oaspl_db"],
+        () => levels.map((v, i) => [i, ...grid.positions_m[i], v])),
+        spectrumAt ? " · " : null, spectrumAt ? lazyCsvLink(`spectrum-observer-${spectrumAt.observer}.csv`, ["frequency_hz", "spl_db"],
+          () => spectrumAt.frequency_hz.map((f, n) => [f, spectrumAt.spl_db[n]])) : null,
+        hemisphereLevels ? " · " : null, hemisphereLevels ? lazyCsvLink("hemisphere.csv", ["observer", "x_m", "y_m", "z_m", "oaspl_db"],
+          () => hemisphereLevels.map((v, i) => [i, ...hemisphere.positions_m[i], v])) : null].filter((x) => x != null));
       history.replaceState(null, "", `#/explore/${id}?sector=${sector}&phases=${vector.join(",")}`);
     } catch (e) {
       figures.replaceChildren(h("p", { class: "error", role: "alert" }, e.message));
@@ -291,64 +326,145 @@ function jobActions(j, refresh) {
 
 export async function job(main, { id }, _query, signal) {
   main.append(h("h1", { text: `Job ${id.slice(0, 12)}` }));
-  const status = h("div", { role: "status", "aria-live": "polite" });
+  const j0 = await get(`/v1/jobs/${id}`);
+  const solution = await get(`/v1/solutions/${j0.solution_id}`);
+  const rotors = solution.summary ? solution.summary.rotors.length : 0;
+  const period = solution.summary ? 360 / solution.summary.rotors[0].blades : 360;
+  const status = h("div", { role: "status", "aria-live": "polite", id: "job-status" });
   const interval = h("input", { id: "job-interval", type: "number", min: "0.2", step: "0.1", value: "1" });
-  const pause = h("button", { type: "button", "aria-pressed": "false" }, "Pause refresh");
+  const pause = h("button", { type: "button", "aria-pressed": "false", id: "job-pause" }, "Pause refresh");
   let paused = false;
   pause.addEventListener("click", () => { paused = !paused; pause.setAttribute("aria-pressed", String(paused)); pause.textContent = paused ? "Resume refresh" : "Pause refresh"; });
   const cancel = h("button", { type: "button", class: "danger", id: "job-cancel" }, "Cancel job");
-  cancel.addEventListener("click", async () => { await post(`/v1/jobs/${id}/cancel`); });
-  const chartEl = h("div", { class: "chart", role: "img", "aria-label": "trial values and best so far against evaluation" });
-  const trialsEl = h("div");
-  const result = h("div", { id: "job-result" });
+  cancel.addEventListener("click", async () => { cancel.disabled = true; await post(`/v1/jobs/${id}/cancel`); });
+  const chartEl = h("div", { class: "chart", id: "job-trials-chart", role: "img", "aria-label": "trial values and best so far against evaluation" });
+  const parallelEl = h("div", { class: "chart", id: "job-parallel", role: "img", "aria-label": "parallel coordinates of the trial phases coloured by level" });
+  const trialsEl = h("div", { id: "job-trials" });
+  const resultLink = h("p", { id: "job-result" });
   main.append(status, h("div", { class: "row" }, h("label", { for: "job-interval" }, "refresh every [s]"), interval, pause, cancel),
-    chartEl, trialsEl, result);
+    resultLink, chartEl, rotors > 1 ? parallelEl : null, trialsEl);
   const chart = trialsChart(chartEl);
+  const parallel = rotors > 1 ? parallelChart(parallelEl, rotors, period) : null;
   const trials = [];
-  let after = 0, done = false;
+  let after = 0, shownPage = 0;
+  const PAGE = 25;
+  const drawTable = () => {
+    const pages = Math.max(1, Math.ceil(trials.length / PAGE));
+    shownPage = Math.min(shownPage, pages - 1);
+    const newest = trials.length - shownPage * PAGE;
+    const shown = trials.slice(Math.max(0, newest - PAGE), newest).reverse();
+    const nav = h("div", { class: "row" },
+      h("button", { type: "button", disabled: shownPage === 0, onclick: () => { shownPage -= 1; drawTable(); } }, "Newer"),
+      h("span", {}, `page ${shownPage + 1} of ${pages}, ${trials.length} trials`),
+      h("button", { type: "button", disabled: shownPage >= pages - 1, onclick: () => { shownPage += 1; drawTable(); } }, "Older"));
+    trialsEl.replaceChildren(table("Trials, newest first", ["evaluation", "iteration", "phases [deg]", "sector mean [dB]"],
+      shown.map((t) => [t.evaluation, t.iteration, t.phases_deg.map((p) => fmt(p, 1)).join(", "), t.value_db == null ? t.error : fmt(t.value_db)]), [0, 1, 3]),
+      nav, h("p", {}, lazyCsvLink("trials.csv", ["evaluation", "iteration", "value_db", ...trials[0] ? trials[0].phases_deg.map((_, k) => `phase_${k + 1}_deg`) : []],
+        () => trials.map((t) => [t.evaluation, t.iteration, t.value_db ?? "", ...t.phases_deg]))));
+  };
   every(() => Math.max(200, 1000 * Number(interval.value || 1)), signal, async () => {
     if (paused) return true;
+    const t0 = performance.now();
     const j = await get(`/v1/jobs/${id}`);
+    let fresh = 0;
     for (;;) {
       const p = await get(`/v1/jobs/${id}/trials?after=${after}&limit=10000`);
       trials.push(...p.trials);
+      fresh += p.trials.length;
       if (!p.trials.length || p.next_after === after) break;
       after = p.next_after;
       if (p.trials.length < 10000) break;
     }
     const c = j.progress.confirm;
     status.replaceChildren(h("p", {}, "state ", h("strong", { class: `status-${j.state}`, id: "job-state" }, j.state), ` · ${j.progress.phase} · `,
-      h("progress", { max: String(j.progress.budget), value: String(j.progress.evaluations), "aria-label": "evaluations" }),
+      h("progress", { id: "job-progress", max: String(j.progress.budget), value: String(j.progress.evaluations), "aria-label": "evaluations" }),
       ` ${j.progress.evaluations} / ${j.progress.budget} evaluations`,
       c ? ` · full simulation${c.round ? ` round ${c.round}` : ""}: revolution ${c.revolution} / ${c.revolutions}` : "",
-      j.best ? ` · best ${fmt(j.best.sector_mean_oaspl_db)} dB at [${j.best.phases_deg.map((p) => fmt(p, 1)).join(", ")}]°` : ""));
+      j.best ? ` · best ${fmt(j.best.sector_mean_oaspl_db)} dB at [${j.best.phases_deg.map((p) => fmt(p, 1)).join(", ")}]°` : ""),
+      h("p", { class: "hint" }, `${j.method} on ${j.sector} sector of solution `, h("a", { href: `#/solutions/${j.solution_id}` }, j.solution_id.slice(0, 12))));
     cancel.hidden = !["queued", "running"].includes(j.state);
-    chart.update(trials);
-    const shown = trials.slice(-20).reverse();
-    trialsEl.replaceChildren(table("Latest trials", ["evaluation", "iteration", "phases [deg]", "sector mean [dB]"],
-      shown.map((t) => [t.evaluation, t.iteration, t.phases_deg.map((p) => fmt(p, 1)).join(", "), t.value_db == null ? t.error : fmt(t.value_db)]), [0, 1, 3]),
-      csvLink("trials.csv", ["evaluation", "iteration", "value_db", ...trials[0] ? trials[0].phases_deg.map((_, k) => `phase_${k + 1}_deg`) : []],
-        trials.map((t) => [t.evaluation, t.iteration, t.value_db ?? "", ...t.phases_deg])));
-    if (["succeeded", "cancelled"].includes(j.state) && !done) {
-      done = true;
-      try { renderResult(result, await get(`/v1/jobs/${id}/result`)); } catch (e) { failure(result, e); }
+    if (fresh) {
+      chart.update(trials);
+      if (parallel) parallel.update(trials);
+      drawTable();
     }
-    if (j.state === "failed" && !done) { done = true; result.replaceChildren(h("p", { class: "error" }, j.error || "failed")); }
-    return !["succeeded", "failed", "cancelled"].includes(j.state);
+    const final = ["succeeded", "failed", "cancelled"].includes(j.state);
+    if (final && !resultLink.childNodes.length) {
+      resultLink.append(j.state === "failed" ? h("span", { class: "error" }, j.error || "failed")
+        : h("a", { href: `#/jobs/${id}/result`, id: "job-result-link" }, "Open the result"));
+    }
+    await painted();
+    main.dataset.updateMs = String(performance.now() - t0);
+    main.dataset.trials = String(trials.length);
+    return !final;
   });
+}
+
+// Result -----------------------------------------------------------------------------------------
+
+export async function result(main, { id }) {
+  main.append(h("h1", { text: `Result of job ${id.slice(0, 12)}` }), h("p", {}, h("a", { href: `#/jobs/${id}` }, "Back to the job")));
+  const [j, r] = await Promise.all([get(`/v1/jobs/${id}`), get(`/v1/jobs/${id}/result`)]);
+  const grid = await get(`/v1/solutions/${j.solution_id}/grids/${r.grid}`);
+  const design = r.refinement ? r.refinement.phases_deg : r.best_phases_deg;
+  const e = await post(`/v1/solutions/${j.solution_id}/evaluations`, { grid: r.grid, sector: r.sector, phases_deg: [design], map: true, grid_metrics: true });
+  const levels = e.results[0].oaspl_map_db;
+  const change = levels.map((v, i) => v - e.baseline_oaspl_map_db[i]);
+  renderResult(main, r);
+  const sector = grid.sectors.find((x) => x.name === r.sector);
+  const mapEl = h("div", { class: "chart", id: "r-map", role: "img", "aria-label": "OASPL at the returned phases on the grid" });
+  const diffEl = h("div", { class: "chart", id: "r-difference", role: "img", "aria-label": "OASPL change from the unsynchronised baseline" });
+  main.append(h("h2", { text: "Maps" }),
+    h("p", { class: "hint" }, `At the ${r.refinement ? "refined" : "best"} phases [${design.map((p) => fmt(p, 1)).join(", ")}]°, fast model; the change is from the unsynchronised baseline, blue quieter.`),
+    mapEl, diffEl);
+  if (r.grid === "ground") {
+    const map = new GroundMap(mapEl, grid, { title: "OASPL at the returned phases [dB]" });
+    map.setSector(sector);
+    map.update(levels);
+    const diff = new GroundMap(diffEl, grid, { title: "Change from the unsynchronised baseline [dB]", palette: DIVERGING, symmetric: true });
+    diff.setSector(sector);
+    diff.update(change);
+  } else {
+    new HemispherePolar(mapEl, grid, { title: "OASPL at the returned phases [dB]" }).update(levels);
+    new HemispherePolar(diffEl, grid, { title: "Change from the unsynchronised baseline [dB]", palette: DIVERGING }).update(change);
+  }
+  const full = r.confirmation && r.confirmation.full;
+  const head = ["observer", "x_m", "y_m", "z_m", "oaspl_db", "baseline_oaspl_db", "change_db"];
+  if (full) head.push("full_minus_fast_db");
+  const rows = levels.map((v, i) => [i, ...grid.positions_m[i], v, e.baseline_oaspl_map_db[i], change[i], ...full ? [full.difference_map_db[i]] : []]);
+  if (full && r.grid === "ground") {
+    const fullEl = h("div", { class: "chart", id: "r-full-difference", role: "img", "aria-label": "full minus fast model OASPL at the best phases" });
+    main.append(h("p", { class: "hint" }, "Full minus fast model at the best phases: where the interaction of rotors and wakes moves the level."), fullEl);
+    const fm = new GroundMap(fullEl, grid, { title: "Full − fast model at the best phases [dB]", palette: DIVERGING, symmetric: true });
+    fm.setSector(sector);
+    fm.update(full.difference_map_db);
+  }
+  main.append(h("p", {}, jsonLink("result.json", r), " · ", csvLink("maps.csv", head, rows), " · ",
+    csvLink("trials.csv", ["evaluation", "value_db", ...r.best_phases_deg.map((_, k) => `phase_${k + 1}_deg`)],
+      r.history.map((t) => [t.evaluation, t.value_db ?? "", ...t.phases_deg]))));
+  await painted();
+  main.dataset.drawn = "true";
 }
 
 function renderResult(el, r) {
   const rows = [
-    ["best phases [deg]", r.best_phases_deg.map((p) => fmt(p, 2)).join(", ")],
+    ["best phases, fast model [deg]", r.best_phases_deg.map((p) => fmt(p, 2)).join(", ")],
     ["sector mean, fast model [dB]", fmt(r.sector_mean_oaspl_db)],
     ["unsynchronised baseline, fast model [dB]", fmt(r.baseline_sector_mean_oaspl_db)],
-    ["reduction, fast model [dB]", fmt(r.baseline_sector_mean_oaspl_db - r.sector_mean_oaspl_db)],
+    ["reduction, fast model [dB]", fmt(r.reduction_db)],
+    ["evaluations, stop", `${r.evaluations} of ${r.budget}, ${r.termination}`],
   ];
   const c = r.confirmation;
   if (c) {
-    rows.push(["confirmed sector mean (full model) [dB]", fmt(c.confirmed_sector_mean_oaspl_db)]);
-    rows.push(["full − fast at the best phases [dB]", fmt(c.confirmed_sector_mean_oaspl_db - r.sector_mean_oaspl_db)]);
+    rows.push([`sector mean, ${c.model} model at the best phases [dB]`, fmt(c.confirmed_sector_mean_oaspl_db)]);
+    rows.push([`${c.model} − fast at the best phases [dB]`, fmt(c.difference_db)]);
+    if (c.full) {
+      rows.push(["full model: unsynchronised baseline [dB]", fmt(c.full.baseline_sector_mean_oaspl_db)]);
+      rows.push(["full model: reduction [dB]", fmt(c.full.reduction_db)]);
+      rows.push(["interaction (full − isolated rotors) [dB]", fmt(c.full.interaction_db)]);
+      rows.push(["full − fast over the sector: min, mean, max [dB]",
+        [c.full.sector_difference_min_db, c.full.sector_difference_mean_db, c.full.sector_difference_max_db].map((v) => fmt(v)).join(", ")]);
+    }
   }
   const f = r.refinement;
   if (f) {
@@ -357,5 +473,10 @@ function renderResult(el, r) {
     rows.push(["refined: confirmed reduction [dB]", fmt(f.confirmed_reduction_db)]);
     rows.push(["refinement", `${f.rounds.length} rounds, stop ${f.stop}${f.converged ? ", converged" : ", not converged"}; final model ${f.final_model}`]);
   }
-  el.replaceChildren(h("h2", { text: "Result" }), table("Result", ["", "value"], rows), jsonLink("result.json", r));
+  const warnings = [...r.warnings, ...(c && c.full ? c.full.warnings : [])];
+  el.append(table("Result", ["", "value"], rows));
+  if (c && Math.abs(c.difference_db) > 0.5) {
+    el.append(h("p", { class: "error", role: "note" }, `The ${c.model} model disagrees with the fast model by ${fmt(c.difference_db)} dB at the best phases: read the ${c.model} value.`));
+  }
+  if (warnings.length) el.append(h("ul", { "aria-label": "warnings" }, warnings.map((w) => h("li", { text: w }))));
 }
