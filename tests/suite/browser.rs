@@ -206,7 +206,11 @@ async fn dashboard_flow_accessibility_and_keyboard_in_a_real_browser() {
     b.screenshot("cases").await;
 
     b.css("a[href='#/cases/quad_forward']").await.click().await.unwrap();
-    b.until("document.querySelector('main pre') && document.querySelector('main pre').textContent.includes('[vehicle]')", "the case file").await;
+    b.until(
+        "document.querySelector('main pre') && document.querySelector('main pre').textContent.includes('[vehicle]')",
+        "the case file",
+    )
+    .await;
     b.accessible("case").await;
     b.screenshot("case").await;
 
@@ -217,13 +221,22 @@ async fn dashboard_flow_accessibility_and_keyboard_in_a_real_browser() {
     spacing.send_keys("20").await.unwrap();
     b.css("main form button[type=submit]").await.click().await.unwrap();
     let solution = id_in_hash(&b, "#/solutions/").await;
-    b.until("[...document.querySelectorAll('caption')].some((c) => c.textContent.startsWith('Rotors'))", "the trim and rotor tables").await;
-    let rotor_rows = b.js("return [...document.querySelectorAll('table')][1].querySelectorAll('tbody tr').length").await;
+    b.until(
+        "[...document.querySelectorAll('caption')].some((c) => c.textContent.startsWith('Rotors'))",
+        "the trim and rotor tables",
+    )
+    .await;
+    let rotor_rows =
+        b.js("return [...document.querySelectorAll('table')][1].querySelectorAll('tbody tr').length").await;
     assert_eq!(rotor_rows, json!(4), "one row per rotor");
     b.accessible("solution").await;
     b.screenshot("solution").await;
     b.hash("#/solutions").await;
-    b.until("[...document.querySelectorAll('caption')].some((c) => c.textContent.startsWith('Solutions'))", "the solutions list").await;
+    b.until(
+        "[...document.querySelectorAll('caption')].some((c) => c.textContent.startsWith('Solutions'))",
+        "the solutions list",
+    )
+    .await;
     b.accessible("solutions").await;
     b.screenshot("solutions").await;
 
@@ -251,12 +264,16 @@ async fn dashboard_flow_accessibility_and_keyboard_in_a_real_browser() {
     }
     let position = |id: &str| stops.iter().position(|s| s == id);
     assert!(position("x-phase-2").is_some(), "rotor 2's slider reached by Tab: {stops:?}");
-    assert!(position("token") < position("x-sector") && position("x-sector") < position("x-phase-1"), "tab order {stops:?}");
+    assert!(
+        position("token") < position("x-sector") && position("x-sector") < position("x-phase-1"),
+        "tab order {stops:?}"
+    );
     for _ in 0..10 {
         b.d().action_chain().send_keys(Key::Right).perform().await.unwrap();
     }
     b.until("document.querySelector('.figures').dataset.phases === '0,5,0,0'", "the vector the keys set").await;
-    let shown: f64 = b.js("return Number(document.querySelector('.figures').dataset.sectorMeanDb)").await.as_f64().unwrap();
+    let shown: f64 =
+        b.js("return Number(document.querySelector('.figures').dataset.sectorMeanDb)").await.as_f64().unwrap();
     let text = b.id("x-mean").await.text().await.unwrap();
     let body = json!({"grid": "ground", "sector": "front", "phases_deg": [[0.0, 5.0, 0.0, 0.0]]});
     let (status, _, api) =
@@ -266,6 +283,12 @@ async fn dashboard_flow_accessibility_and_keyboard_in_a_real_browser() {
     // the page shows what the API answers for the vector it sent (tolerance: the acceptance's 0.01 dB)
     assert!((shown - expected).abs() <= 0.01, "page {shown} dB, API {expected} dB");
     assert_eq!(text, format!("{expected:.2} dB"));
+    // the spectrum of a clicked observer, with its numbers beside it
+    b.id("x-map").await.click().await.unwrap();
+    let clicked =
+        b.until("document.getElementById('x-spectrum').dataset.observer", "the clicked observer's spectrum").await;
+    let link = format!("a[download='spectrum-observer-{}.csv']", clicked.as_str().unwrap());
+    b.until(&format!("document.querySelector({})", json!(link)), "the spectrum's CSV").await;
     b.accessible("explorer").await;
     b.screenshot("explorer").await;
 
@@ -313,12 +336,18 @@ async fn dashboard_flow_accessibility_and_keyboard_in_a_real_browser() {
     b.js("document.getElementById('j-method').value = 'random'; return null").await;
     b.id("j-budget").await.send_keys("1000000").await.unwrap();
     b.css("main form button[type=submit]").await.click().await.unwrap();
-    b.until(&format!("location.hash.startsWith('#/jobs/') && location.hash !== '#/jobs/{job}'"), "the second job").await;
+    b.until(&format!("location.hash.startsWith('#/jobs/') && location.hash !== '#/jobs/{job}'"), "the second job")
+        .await;
     let second = id_in_hash(&b, "#/jobs/").await;
-    b.until("document.getElementById('job-state') && document.getElementById('job-state').textContent === 'running'", "the second job running").await;
+    b.until(
+        "document.getElementById('job-state') && document.getElementById('job-state').textContent === 'running'",
+        "the second job running",
+    )
+    .await;
     b.id("job-cancel").await.click().await.unwrap();
     b.until("document.getElementById('job-state').textContent === 'cancelled'", "the cancel shown").await;
-    let (_, _, view) = Server::send(server.http.get(server.url(&format!("/v1/jobs/{second}"))).bearer_auth(TOKEN)).await;
+    let (_, _, view) =
+        Server::send(server.http.get(server.url(&format!("/v1/jobs/{second}"))).bearer_auth(TOKEN)).await;
     assert_eq!(view["state"], "cancelled", "{view}");
     assert!(view["progress"]["evaluations"].as_i64().unwrap() < 1_000_000, "{view}");
     b.hash("#/jobs").await;
@@ -328,7 +357,8 @@ async fn dashboard_flow_accessibility_and_keyboard_in_a_real_browser() {
     b.screenshot("jobs").await;
     b.css(&delete).await.click().await.unwrap();
     b.until(&format!("!document.querySelector({})", json!(delete)), "the deleted job gone").await;
-    let (status, _, _) = Server::send(server.http.get(server.url(&format!("/v1/jobs/{second}"))).bearer_auth(TOKEN)).await;
+    let (status, _, _) =
+        Server::send(server.http.get(server.url(&format!("/v1/jobs/{second}"))).bearer_auth(TOKEN)).await;
     assert_eq!(status, reqwest::StatusCode::NOT_FOUND);
 }
 
@@ -357,7 +387,8 @@ async fn dashboard_speed_on_the_thesis_grid_and_ten_thousand_trials() {
         let key = if k % 2 == 0 { Key::Left } else { Key::Right };
         b.d().action_chain().send_keys(key).perform().await.unwrap();
         b.until(&format!("document.querySelector('.figures').dataset.phases !== {before}"), "the redraw").await;
-        redraws.push(b.js("return Number(document.querySelector('.figures').dataset.redrawMs)").await.as_f64().unwrap());
+        redraws
+            .push(b.js("return Number(document.querySelector('.figures').dataset.redrawMs)").await.as_f64().unwrap());
     }
     eprintln!(
         "measured: slider move to repainted 5 m map (5551 observers), median {:.1} ms, max {:.1} ms over {}",
@@ -389,7 +420,9 @@ async fn dashboard_speed_on_the_thesis_grid_and_ten_thousand_trials() {
         .json()
         .as_f64()
         .unwrap();
-    assert!(b.js("return document.querySelector('#job-trials').textContent.includes('page 2 of 400')").await == json!(true));
+    assert!(
+        b.js("return document.querySelector('#job-trials').textContent.includes('page 2 of 400')").await == json!(true)
+    );
     eprintln!("measured: job page with 10 000 trials: loaded and drawn in {load:.0} ms, a table page in {page:.1} ms");
     b.screenshot("job-10000-trials").await;
 }

@@ -2,6 +2,7 @@
 
 mod aero;
 mod anopp2;
+mod browser;
 mod cases;
 mod cli;
 mod closed_forms;
