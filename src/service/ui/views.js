@@ -186,24 +186,29 @@ export async function explore(main, { id }, query) {
     controls.append(h("div", { class: "slider" }, h("label", { for: `x-phase-${k + 1}` }, `rotor ${k + 1}`), slider, number));
     return { slider, number };
   });
+  const observerInput = h("input", { id: "x-observer", type: "number", min: "0", max: String(grid.observers - 1), step: "1" });
+  observerInput.addEventListener("change", () => {
+    const i = Number(observerInput.value);
+    if (Number.isInteger(i) && i >= 0 && i < grid.observers) { observer = i; schedule(); }
+  });
   const mapEl = h("div", { class: "chart", id: "x-map", role: "img", "aria-label": "ground map of OASPL" });
   const spectrumEl = h("div", { class: "chart small", id: "x-spectrum", role: "img", "aria-label": "spectrum at the clicked observer" });
   const hemisphereEl = hemisphere && h("div", { class: "chart", id: "x-hemisphere", role: "img", "aria-label": "hemisphere polar of OASPL" });
   const downloads = h("p");
   main.append(h("div", { class: "explorer" }, controls, h("div", {}, figures, mapEl,
-    h("p", { class: "hint" }, "Click an observer for its spectrum."), spectrumEl, hemisphereEl, downloads)));
+    h("div", { class: "row" }, h("label", { for: "x-observer" }, "spectrum at observer (or click the map)"), observerInput), spectrumEl, hemisphereEl, downloads)));
   const polar = hemisphere && new HemispherePolar(hemisphereEl, hemisphere, { title: "OASPL on the hemisphere, seen from below" });
 
   let map = new GroundMap(mapEl, grid, { title: "OASPL on the ground, 150 m below" });
   const spectrum = spectrumChart(spectrumEl);
   const setSector = () => map.setSector(grid.sectors.find((x) => x.name === sector));
   setSector();
-  map.onClick((i) => { observer = i; schedule(); });
+  map.onClick((i) => { observer = i; observerInput.value = String(i); schedule(); });
   sectorSelect.addEventListener("change", () => { sector = sectorSelect.value; setSector(); schedule(); });
   paletteSelect.addEventListener("change", () => {
     map.dispose();
     map = new GroundMap(mapEl, grid, { title: "OASPL on the ground, 150 m below", palette: paletteSelect.value === "cividis" ? CIVIDIS : VIRIDIS });
-    map.onClick((i) => { observer = i; schedule(); });
+    map.onClick((i) => { observer = i; observerInput.value = String(i); schedule(); });
     setSector();
     schedule();
   });
