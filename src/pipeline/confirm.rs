@@ -77,7 +77,7 @@ impl ConfirmSettings {
 }
 
 /// Where the full confirm is.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, utoipa::ToSchema)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 pub struct ConfirmProgress {
     /// Revolutions simulated [-].
     pub revolution: usize,
@@ -86,9 +86,15 @@ pub struct ConfirmProgress {
     /// Relative change of the revolution-mean thrust over the last revolution (NaN, serialised
     /// null, until the wake has reached its full length) [-].
     #[schema(value_type = Option<f64>)]
+    #[serde(deserialize_with = "nan_when_null")]
     pub change: f64,
     /// Refinement round of the simulation (1: at the fast optimum); null without refinement [-].
     pub round: Option<usize>,
+}
+
+/// A number written as null when NaN (serde_json's way) read back as NaN.
+fn nan_when_null<'de, D: serde::Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+    Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
 }
 
 /// The direct time-domain FW-H of the assembled configuration, all rotors phased together, at the

@@ -27,6 +27,10 @@ pub enum StoreError {
     /// insert.
     #[error("stored row is malformed: {0}")]
     Malformed(String),
+    /// A worker's write named an attempt that is no longer the job's: its lease expired and
+    /// another worker claimed the job (or a shutdown released it). Nothing was written.
+    #[error("job {0}: the lease is lost (another attempt holds the job)")]
+    LeaseLost(String),
 }
 
 /// What every [`Store`] method returns: a boxed future of its value or a [`StoreError`], boxed so
@@ -38,16 +42,17 @@ spelled_enum! {
 #[derive(utoipa::ToSchema)]
 pub enum JobState {
     /// Stored and waiting for a worker slot: [`Store::claim_next`] moves the oldest to `running`;
-    /// a cancel moves it straight to `cancelled`. Jobs a stop or a crash interrupted come back
-    /// here ([`Store::requeue_interrupted`]).
+    /// a cancel moves it straight to `cancelled`. A job a shutdown interrupted comes back here
+    /// ([`Store::release`]).
     Queued,
-    /// Claimed by a worker, which commits its trials batch by batch. Leaves for `succeeded` or
-    /// `failed` when the run ends, for `cancelling` on a cancel, and back to `queued` on a
-    /// shutdown or, after a crash, at the next start-up (then resumed from its trials).
+    /// Claimed by a worker under a lease it renews ([`Store::heartbeat`]); the worker commits its
+    /// trials batch by batch. Leaves for `succeeded` or `failed` when the run ends, for
+    /// `cancelling` on a cancel, back to `queued` on a shutdown; when its worker dies the lease
+    /// expires and another worker claims it (then resumed from its trials).
     Running,
     /// Cancelled while running: the worker stops after its current batch (or confirm revolution)
-    /// and stores `cancelled` (`failed` if the run errs first). Left `cancelling` by a server that
-    /// died, it is queued again with `cancel_requested` kept and cancelled once claimed.
+    /// and stores `cancelled` (`failed` if the run errs first). Left `cancelling` by a worker that
+    /// died, it is claimed again once the lease expires and cancelled at once.
     Cancelling,
     /// Final: the search, and the confirm when asked for, ran to the end; `result` holds the
     /// report. Only [`Store::delete_job`] removes it.
@@ -166,8 +171,16 @@ pub struct JobRow {
     pub result: Option<String>,
     /// Why the job failed; set with `failed` by [`Store::finish`].
     pub error: Option<String>,
-    /// How many times a worker has started the job (> 1 after a resume).
+    /// How many times a worker has started the job (> 1 after a resume); the fencing token of
+    /// the current attempt's writes ([`Lease::attempt`]).
     pub attempts: i64,
+    /// The worker holding the job's lease ([`Lease::owner`]), kept when the job ends (the worker
+    /// that finished it); `None` before the first claim and after a release.
+    pub lease_owner: Option<String>,
+    /// When that lease runs out unless renewed, Unix time [ms].
+    pub lease_expires_at_ms: Option<i64>,
+    /// The running full confirm's progress as its worker last reported it (JSON), else `None`.
+    pub confirm_progress: Option<String>,
     /// Grows with every change; the ETag.
     pub version: i64,
     /// When the job was submitted, Unix time [ms].
@@ -244,6 +257,31 @@ pub struct Finish {
     pub error: Option<String>,
 }
 
+/// A worker's hold on a claimed job: every write of the run names it, and lands only while the
+/// job's `attempts` still equals `attempt` (a stalled worker whose job was claimed again writes
+/// nothing).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Lease {
+    /// The job.
+    pub job_id: String,
+    /// The claiming worker's name (host, process and a random part).
+    pub owner: String,
+    /// The attempt number the claim set.
+    pub attempt: i64,
+}
+
+/// What a heartbeat found.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Beat {
+    /// The lease is renewed; `cancel` when a user asked to cancel the job.
+    Held {
+        /// A user asked to cancel the job.
+        cancel: bool,
+    },
+    /// The job is another attempt's (or no longer exists): stop without writing.
+    Lost,
+}
+
 /// What the service keeps. Methods commit before they resolve.
 pub trait Store: Send + Sync + 'static {
     /// Reachable and migrated.
@@ -284,24 +322,34 @@ pub trait Store: Send + Sync + 'static {
     fn count_jobs(&self, states: &[JobState]) -> StoreResult<'_, i64>;
     /// Jobs using a solution that are not final.
     fn live_jobs_of(&self, solution_id: &str) -> StoreResult<'_, i64>;
-    /// The oldest queued job, now running (attempts + 1).
-    fn claim_next(&self) -> StoreResult<'_, Option<JobRow>>;
+    /// Claims the oldest job that is queued, or live with an expired lease (its worker died or
+    /// stalled), for `owner`: `running` (a `cancelling` one stays so, to be cancelled at once),
+    /// the next attempt number, a lease of `lease_ms`.
+    fn claim_next(&self, owner: &str, lease_ms: i64) -> StoreResult<'_, Option<JobRow>>;
+    /// Renews `lease` for `lease_ms` and stores the confirm's progress; tells whether a cancel
+    /// was asked for, or that the lease is lost.
+    fn heartbeat(&self, lease: &Lease, lease_ms: i64, confirm_progress: Option<String>) -> StoreResult<'_, Beat>;
+    /// Gives a job back to the queue at once (a shutdown): `queued`, `cancel_requested` kept (set
+    /// when it was `cancelling`), no lease; false when the lease was lost already.
+    fn release(&self, lease: &Lease) -> StoreResult<'_, bool>;
     /// Moves a job from one of `from` to `to`; false when it was in none of them.
     fn transition(&self, id: &str, from: &[JobState], to: JobState, cancel: bool) -> StoreResult<'_, bool>;
-    /// Records trials (replacing any of the same evaluation) and the progress, in one transaction.
-    fn record(&self, id: &str, trials: Vec<TrialRow>, progress: Progress) -> StoreResult<'_, ()>;
-    /// Sets the state, result and error of a running or cancelling job.
-    fn finish(&self, id: &str, finish: Finish) -> StoreResult<'_, ()>;
+    /// Records trials (replacing any of the same evaluation) and the progress, in one transaction,
+    /// if `lease` is still the job's ([`StoreError::LeaseLost`] and nothing written otherwise).
+    fn record(&self, lease: &Lease, trials: Vec<TrialRow>, progress: Progress) -> StoreResult<'_, ()>;
+    /// Sets the state, result and error of a running or cancelling job and ends its lease (the
+    /// owner stays, as the worker that finished it), if
+    /// `lease` is still the job's ([`StoreError::LeaseLost`] otherwise).
+    fn finish(&self, lease: &Lease, finish: Finish) -> StoreResult<'_, ()>;
     /// At most `limit` trials of job `id` numbered above `after`, in order.
     fn trials(&self, id: &str, after: i64, limit: i64) -> StoreResult<'_, Vec<TrialRow>>;
-    /// Keeps a finished refinement round's checkpoint (JSON), replacing one of the same round.
-    fn record_round(&self, id: &str, round: i64, checkpoint: String) -> StoreResult<'_, ()>;
+    /// Keeps a finished refinement round's checkpoint (JSON), replacing one of the same round, if
+    /// `lease` is still the job's.
+    fn record_round(&self, lease: &Lease, round: i64, checkpoint: String) -> StoreResult<'_, ()>;
     /// The job's refinement checkpoints, in round order.
     fn rounds(&self, id: &str) -> StoreResult<'_, Vec<String>>;
     /// Deletes a final job and its trials; false when it is not final or does not exist.
     fn delete_job(&self, id: &str) -> StoreResult<'_, bool>;
-    /// At start-up: jobs left running or cancelling by a stopped server are queued again.
-    fn requeue_interrupted(&self) -> StoreResult<'_, u64>;
 }
 
 /// The current Unix time [ms] (0 for a clock before 1970): the stamp of every row.
@@ -313,6 +361,8 @@ pub fn now_ms() -> i64 {
 #[derive(Debug, Clone)]
 pub struct SqlStore {
     pool: AnyPool,
+    /// PostgreSQL (row locks with `SKIP LOCKED`) rather than SQLite (one writer at a time).
+    postgres: bool,
 }
 
 static MIGRATOR: sqlx::migrate::Migrator = sqlx::migrate!("./migrations");
@@ -335,6 +385,11 @@ impl SqlStore {
                         sqlx::query("PRAGMA journal_mode = WAL").execute(&mut *conn).await?;
                         sqlx::query("PRAGMA busy_timeout = 10000").execute(&mut *conn).await?;
                         sqlx::query("PRAGMA synchronous = FULL").execute(&mut *conn).await?;
+                    } else {
+                        // a worker stopped inside a transaction (SIGSTOP, a stalled VM) would hold
+                        // its job's row lock past the lease, and claims skip locked rows: the
+                        // server ends such a session, its locks with it, after 5 s
+                        sqlx::query("SET idle_in_transaction_session_timeout = '5s'").execute(&mut *conn).await?;
                     }
                     Ok(())
                 })
@@ -342,13 +397,14 @@ impl SqlStore {
             .connect(&url)
             .await?;
         MIGRATOR.run(&pool).await?;
-        Ok(SqlStore { pool })
+        Ok(SqlStore { pool, postgres: !sqlite })
     }
 }
 
 const SOLUTION_COLUMNS: &str = "id, seq, case_name, request, status, summary, error, created_at, updated_at";
 const JOB_COLUMNS: &str = "id, seq, idempotency_key, request_hash, request, solution_id, state, cancel_requested, \
-     evaluations, budget, best_value_db, best_phases_deg, result, error, attempts, version, created_at, updated_at";
+     evaluations, budget, best_value_db, best_phases_deg, result, error, attempts, version, created_at, updated_at, \
+     lease_owner, lease_expires_at, confirm_progress";
 
 fn solution_row(row: &AnyRow) -> Result<SolutionRow, StoreError> {
     Ok(SolutionRow {
@@ -382,6 +438,9 @@ fn job_row(row: &AnyRow) -> Result<JobRow, StoreError> {
         result: row.try_get("result")?,
         error: row.try_get("error")?,
         attempts: row.try_get("attempts")?,
+        lease_owner: row.try_get("lease_owner")?,
+        lease_expires_at_ms: row.try_get("lease_expires_at")?,
+        confirm_progress: row.try_get("confirm_progress")?,
         version: row.try_get("version")?,
         created_at_ms: row.try_get("created_at")?,
         updated_at_ms: row.try_get("updated_at")?,
@@ -574,27 +633,64 @@ impl Store for SqlStore {
         Box::pin(async move { Ok(sqlx::query_scalar(q).bind(id).fetch_one(&self.pool).await?) })
     }
 
-    fn claim_next(&self) -> StoreResult<'_, Option<JobRow>> {
+    fn claim_next(&self, owner: &str, lease_ms: i64) -> StoreResult<'_, Option<JobRow>> {
+        // one statement: the oldest job that is queued or whose lease ran out, taken with a new
+        // attempt number and lease. PostgreSQL skips rows another worker is claiming; SQLite
+        // runs one writer at a time, which serialises claims by itself.
+        let lock = if self.postgres { " FOR UPDATE SKIP LOCKED" } else { "" };
+        let q = sql(format!(
+            "UPDATE jobs SET state = CASE WHEN state = 'cancelling' THEN 'cancelling' ELSE 'running' END, \
+             cancel_requested = CASE WHEN state = 'cancelling' THEN 1 ELSE cancel_requested END, \
+             attempts = attempts + 1, lease_owner = $1, lease_expires_at = $2, confirm_progress = NULL, \
+             version = version + 1, updated_at = $3 \
+             WHERE id = (SELECT id FROM jobs WHERE state = 'queued' \
+                 OR (state IN ('running', 'cancelling') AND COALESCE(lease_expires_at, 0) < $3) \
+                 ORDER BY seq LIMIT 1{lock}) \
+             RETURNING {JOB_COLUMNS}"
+        ));
+        let owner = owner.to_string();
         Box::pin(async move {
-            loop {
-                let next: Option<String> =
-                    sqlx::query_scalar("SELECT id FROM jobs WHERE state = 'queued' ORDER BY seq LIMIT 1")
-                        .fetch_optional(&self.pool)
-                        .await?;
-                let Some(id) = next else { return Ok(None) };
-                let claimed = sqlx::query(
-                    "UPDATE jobs SET state = 'running', attempts = attempts + 1, version = version + 1, \
-                     updated_at = $1 WHERE id = $2 AND state = 'queued'",
-                )
-                .bind(now_ms())
-                .bind(&id)
-                .execute(&self.pool)
-                .await?;
-                // another worker (or a cancel) may have taken it between the two statements
-                if claimed.rows_affected() == 1 {
-                    return self.job(&id).await;
-                }
-            }
+            let now = now_ms();
+            let row = sqlx::query(q).bind(owner).bind(now + lease_ms).bind(now).fetch_optional(&self.pool).await?;
+            row.as_ref().map(job_row).transpose()
+        })
+    }
+
+    fn heartbeat(&self, lease: &Lease, lease_ms: i64, confirm_progress: Option<String>) -> StoreResult<'_, Beat> {
+        let lease = lease.clone();
+        Box::pin(async move {
+            let row = sqlx::query(
+                "UPDATE jobs SET lease_expires_at = $1, confirm_progress = $2 \
+                 WHERE id = $3 AND attempts = $4 AND state IN ('running', 'cancelling') RETURNING cancel_requested",
+            )
+            .bind(now_ms() + lease_ms)
+            .bind(confirm_progress)
+            .bind(&lease.job_id)
+            .bind(lease.attempt)
+            .fetch_optional(&self.pool)
+            .await?;
+            Ok(match row {
+                Some(r) => Beat::Held { cancel: r.try_get::<i64, _>("cancel_requested")? != 0 },
+                None => Beat::Lost,
+            })
+        })
+    }
+
+    fn release(&self, lease: &Lease) -> StoreResult<'_, bool> {
+        let lease = lease.clone();
+        Box::pin(async move {
+            let n = sqlx::query(
+                "UPDATE jobs SET cancel_requested = CASE WHEN state = 'cancelling' THEN 1 ELSE cancel_requested END, \
+                 state = 'queued', lease_owner = NULL, lease_expires_at = NULL, confirm_progress = NULL, \
+                 version = version + 1, updated_at = $1 \
+                 WHERE id = $2 AND attempts = $3 AND state IN ('running', 'cancelling')",
+            )
+            .bind(now_ms())
+            .bind(&lease.job_id)
+            .bind(lease.attempt)
+            .execute(&self.pool)
+            .await?;
+            Ok(n.rows_affected() == 1)
         })
     }
 
@@ -617,10 +713,27 @@ impl Store for SqlStore {
         })
     }
 
-    fn record(&self, id: &str, trials: Vec<TrialRow>, progress: Progress) -> StoreResult<'_, ()> {
-        let id = id.to_string();
+    fn record(&self, lease: &Lease, trials: Vec<TrialRow>, progress: Progress) -> StoreResult<'_, ()> {
+        let lease = lease.clone();
         Box::pin(async move {
             let mut tx = self.pool.begin().await?;
+            // the fence first: it takes the row's lock, so a claim waits for this batch or wins
+            let fenced = sqlx::query(
+                "UPDATE jobs SET evaluations = $1, best_value_db = $2, best_phases_deg = $3, version = version + 1, \
+                 updated_at = $4 WHERE id = $5 AND attempts = $6",
+            )
+            .bind(progress.evaluations)
+            .bind(progress.best_value_db)
+            .bind(progress.best_phases_deg)
+            .bind(now_ms())
+            .bind(&lease.job_id)
+            .bind(lease.attempt)
+            .execute(&mut *tx)
+            .await?;
+            if fenced.rows_affected() != 1 {
+                tx.rollback().await?;
+                return Err(StoreError::LeaseLost(lease.job_id));
+            }
             for t in &trials {
                 sqlx::query(
                     "INSERT INTO trials (job_id, evaluation, iteration, point, phases_deg, value_db, error) \
@@ -628,7 +741,7 @@ impl Store for SqlStore {
                      iteration = excluded.iteration, point = excluded.point, phases_deg = excluded.phases_deg, \
                      value_db = excluded.value_db, error = excluded.error",
                 )
-                .bind(&id)
+                .bind(&lease.job_id)
                 .bind(t.evaluation)
                 .bind(t.iteration)
                 .bind(&t.point)
@@ -638,36 +751,29 @@ impl Store for SqlStore {
                 .execute(&mut *tx)
                 .await?;
             }
-            sqlx::query(
-                "UPDATE jobs SET evaluations = $1, best_value_db = $2, best_phases_deg = $3, version = version + 1, \
-                 updated_at = $4 WHERE id = $5",
-            )
-            .bind(progress.evaluations)
-            .bind(progress.best_value_db)
-            .bind(progress.best_phases_deg)
-            .bind(now_ms())
-            .bind(&id)
-            .execute(&mut *tx)
-            .await?;
             tx.commit().await?;
             Ok(())
         })
     }
 
-    fn finish(&self, id: &str, finish: Finish) -> StoreResult<'_, ()> {
-        let id = id.to_string();
+    fn finish(&self, lease: &Lease, finish: Finish) -> StoreResult<'_, ()> {
+        let lease = lease.clone();
         Box::pin(async move {
-            sqlx::query(
-                "UPDATE jobs SET state = $1, result = $2, error = $3, version = version + 1, updated_at = $4 \
-                 WHERE id = $5",
+            let n = sqlx::query(
+                "UPDATE jobs SET state = $1, result = $2, error = $3, lease_expires_at = NULL, \
+                 confirm_progress = NULL, version = version + 1, updated_at = $4 WHERE id = $5 AND attempts = $6",
             )
             .bind(finish.state.as_str())
             .bind(finish.result)
             .bind(finish.error)
             .bind(now_ms())
-            .bind(id)
+            .bind(&lease.job_id)
+            .bind(lease.attempt)
             .execute(&self.pool)
             .await?;
+            if n.rows_affected() != 1 {
+                return Err(StoreError::LeaseLost(lease.job_id));
+            }
             Ok(())
         })
     }
@@ -688,18 +794,29 @@ impl Store for SqlStore {
         })
     }
 
-    fn record_round(&self, id: &str, round: i64, checkpoint: String) -> StoreResult<'_, ()> {
-        let id = id.to_string();
+    fn record_round(&self, lease: &Lease, round: i64, checkpoint: String) -> StoreResult<'_, ()> {
+        let lease = lease.clone();
         Box::pin(async move {
+            let mut tx = self.pool.begin().await?;
+            let fenced = sqlx::query("UPDATE jobs SET version = version + 1 WHERE id = $1 AND attempts = $2")
+                .bind(&lease.job_id)
+                .bind(lease.attempt)
+                .execute(&mut *tx)
+                .await?;
+            if fenced.rows_affected() != 1 {
+                tx.rollback().await?;
+                return Err(StoreError::LeaseLost(lease.job_id));
+            }
             sqlx::query(
                 "INSERT INTO job_rounds (job_id, round, checkpoint) VALUES ($1, $2, $3) \
                  ON CONFLICT (job_id, round) DO UPDATE SET checkpoint = excluded.checkpoint",
             )
-            .bind(&id)
+            .bind(&lease.job_id)
             .bind(round)
             .bind(checkpoint)
-            .execute(&self.pool)
+            .execute(&mut *tx)
             .await?;
+            tx.commit().await?;
             Ok(())
         })
     }
@@ -730,19 +847,6 @@ impl Store for SqlStore {
             }
             tx.commit().await?;
             Ok(n == 1)
-        })
-    }
-
-    fn requeue_interrupted(&self) -> StoreResult<'_, u64> {
-        Box::pin(async move {
-            let n = sqlx::query(
-                "UPDATE jobs SET cancel_requested = CASE WHEN state = 'cancelling' THEN 1 ELSE cancel_requested END, \
-                 state = 'queued', version = version + 1, updated_at = $1 WHERE state IN ('running', 'cancelling')",
-            )
-            .bind(now_ms())
-            .execute(&self.pool)
-            .await?;
-            Ok(n.rows_affected())
         })
     }
 }
