@@ -1659,6 +1659,13 @@ components:
           type: integer
           format: int64
           description: Starts by a worker; above 1 after a resume.
+        worker:
+          type:
+          - string
+          - 'null'
+          description: |-
+            The worker process holding the job (host, process id, random part), or the one that
+            finished it; null while queued.
         created_at_ms:
           type: integer
           format: int64

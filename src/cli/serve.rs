@@ -3,7 +3,7 @@
 
 use super::Failure;
 use anyhow::Context;
-use rotorphase::service::{self, Config, Limits};
+use rotorphase::service::{self, Config, Limits, Role};
 use std::net::SocketAddr;
 use std::path::PathBuf;
 use std::time::Duration;
@@ -29,6 +29,17 @@ pub struct ServeArgs {
     /// Jobs running at once
     #[arg(long, default_value_t = Limits::default().job_workers)]
     pub job_workers: usize,
+    /// What this process does: all (API and job workers), api (stores jobs for workers) or worker
+    /// (claims jobs from the database; shares it with other processes)
+    #[arg(long, default_value = "all", value_parser = role_value)]
+    pub role: Role,
+    /// How long a claim holds a job without a heartbeat [s]: a dead worker's job is claimed again
+    /// this long after its last heartbeat
+    #[arg(long, default_value_t = Limits::default().lease.as_secs_f64())]
+    pub lease_s: f64,
+    /// How often a worker renews its leases and hears cancels [s]
+    #[arg(long, default_value_t = Limits::default().heartbeat.as_secs_f64())]
+    pub heartbeat_s: f64,
     /// Jobs waiting in the queue before submissions get 429
     #[arg(long, default_value_t = Limits::default().max_queued_jobs)]
     pub max_queued_jobs: usize,
@@ -41,6 +52,21 @@ pub struct ServeArgs {
     /// Time allowed for one request [s]
     #[arg(long, default_value_t = Limits::default().request_timeout.as_secs())]
     pub request_timeout_s: u64,
+}
+
+fn role_value(text: &str) -> Result<Role, String> {
+    text.parse().map_err(|_| {
+        let names: Vec<String> = <Role as strum::VariantArray>::VARIANTS.iter().map(|r| r.to_string()).collect();
+        format!("expected one of {}", names.join(", "))
+    })
+}
+
+fn seconds(name: &str, value: f64) -> Result<Duration, Failure> {
+    if value.is_finite() && value > 0.0 && value <= 86_400.0 {
+        Ok(Duration::from_secs_f64(value))
+    } else {
+        Err(Failure::bad_input(format!("--{name} {value}: expected a time above 0 s and at most a day")))
+    }
 }
 
 fn token(args: &ServeArgs) -> Result<Option<String>, Failure> {
@@ -85,9 +111,18 @@ pub fn run(args: ServeArgs) -> Result<(), Failure> {
             max_body_bytes: args.max_body_bytes,
             cache_bytes: args.cache_mib << 20,
             request_timeout: Duration::from_secs(args.request_timeout_s.max(1)),
+            lease: seconds("lease-s", args.lease_s)?,
+            heartbeat: seconds("heartbeat-s", args.heartbeat_s)?,
             ..Limits::default()
         },
+        role: args.role,
     };
+    if config.limits.heartbeat >= config.limits.lease {
+        return Err(Failure::bad_input(format!(
+            "--heartbeat-s {} must be shorter than --lease-s {}: a lease must outlive its renewals",
+            args.heartbeat_s, args.lease_s
+        )));
+    }
     if config.token.is_none() && !config.addr.ip().is_loopback() {
         return Err(Failure::bad_input(format!(
             "refusing to listen on {} without a bearer token: set ROTORPHASE_TOKEN or --token-file, or bind to loopback",

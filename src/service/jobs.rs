@@ -1,12 +1,16 @@
 //! The optimisation job runner. Jobs are persisted queued before they are acknowledged; a
-//! dispatcher claims the oldest queued job whenever one of `workers` slots is free and runs it on
-//! a blocking thread through [`pipeline::optimise`]. Every batch of trials is committed with the
-//! job's progress before the optimiser hears its values, so a job interrupted by a crash or a stop
-//! is queued again at start-up and resumed by replaying its recorded trials (the optimisers are
-//! deterministic for a seed): no trial is lost or evaluated twice.
+//! dispatcher claims the oldest queued job (or one whose lease ran out) whenever one of `workers`
+//! slots is free and runs it on a blocking thread through [`pipeline::optimise`]. Any number of
+//! processes may run dispatchers on one database: a claim takes a lease that a heartbeat renews,
+//! and every write of the run names its attempt (the fencing token), so a worker that stalls past
+//! its lease writes nothing once another has claimed the job. Every batch of trials is committed
+//! with the job's progress before the optimiser hears its values, so a job whose worker died is
+//! claimed again when the lease expires, and one a shutdown stopped is released at once; both are
+//! resumed by replaying the recorded trials (the optimisers are deterministic for a seed): no
+//! trial is lost or evaluated twice.
 
 use super::solutions::{SolutionError, Solutions};
-use super::store::{Finish, JobRow, JobState, Progress, Store, TrialRow};
+use super::store::{Beat, Finish, JobRow, JobState, Lease, Progress, Store, StoreError, TrialRow};
 use crate::aero::vortex::VortexOptions;
 use crate::optim::Termination;
 use crate::phasing;
@@ -102,13 +106,44 @@ impl JobSpec {
 #[derive(Debug, Clone)]
 pub struct Changed(pub String);
 
+/// How a dispatcher holds the jobs it claims.
+#[derive(Debug, Clone)]
+pub struct LeaseSettings {
+    /// This process's name in `lease_owner`: host, process id and a random part.
+    pub owner: String,
+    /// How long a claim holds a job without a heartbeat.
+    pub lease: Duration,
+    /// How often a running job's lease is renewed (and a cancel from another process heard).
+    pub heartbeat: Duration,
+}
+
+impl LeaseSettings {
+    /// A lease of `lease` renewed every `heartbeat`, owned by this process.
+    pub fn new(lease: Duration, heartbeat: Duration) -> LeaseSettings {
+        let host = std::fs::read_to_string("/proc/sys/kernel/hostname")
+            .ok()
+            .or_else(|| std::env::var("HOSTNAME").ok())
+            .map(|h| h.trim().to_string())
+            .filter(|h| !h.is_empty())
+            .unwrap_or_else(|| "host".into());
+        let tag: u32 = rand::random();
+        LeaseSettings { owner: format!("{host}-{}-{tag:08x}", std::process::id()), lease, heartbeat }
+    }
+
+    fn lease_ms(&self) -> i64 {
+        i64::try_from(self.lease.as_millis()).unwrap_or(i64::MAX)
+    }
+}
+
 /// Flags of a running job.
 #[derive(Debug, Default)]
 struct Running {
-    /// Stops the driver after the current batch (cancel or shutdown).
+    /// Stops the driver after the current batch (cancel, shutdown or a lost lease).
     stop: AtomicBool,
     /// The stop is a user's cancel (else a shutdown: the job is queued again).
     cancelled: AtomicBool,
+    /// The lease is lost (another attempt holds the job): stop and write nothing.
+    lost: AtomicBool,
     /// The full confirm's progress, while it runs (not stored: a resumed job confirms afresh).
     confirm: Mutex<Option<ConfirmProgress>>,
 }
@@ -120,6 +155,7 @@ pub struct Jobs {
     solutions: Arc<Solutions>,
     workers: Arc<Semaphore>,
     worker_count: usize,
+    leases: LeaseSettings,
     wake: Notify,
     running: Mutex<HashMap<String, Arc<Running>>>,
     shutdown: watch::Sender<bool>,
@@ -127,14 +163,15 @@ pub struct Jobs {
 }
 
 impl Jobs {
-    /// A runner on `store` and `solutions` running at most `workers` jobs at once; nothing is
-    /// claimed before [`Jobs::start`].
-    pub fn new(store: Arc<dyn Store>, solutions: Arc<Solutions>, workers: usize) -> Arc<Jobs> {
+    /// A runner on `store` and `solutions` running at most `workers` jobs at once under
+    /// `leases`; nothing is claimed before [`Jobs::start`].
+    pub fn new(store: Arc<dyn Store>, solutions: Arc<Solutions>, workers: usize, leases: LeaseSettings) -> Arc<Jobs> {
         Arc::new(Jobs {
             store,
             solutions,
             workers: Arc::new(Semaphore::new(workers)),
             worker_count: workers,
+            leases,
             wake: Notify::new(),
             running: Mutex::default(),
             shutdown: watch::channel(false).0,
@@ -171,10 +208,18 @@ impl Jobs {
         self.changed(id);
     }
 
-    /// Where the full confirm of a running job is.
-    pub fn confirm_progress(&self, id: &str) -> Option<ConfirmProgress> {
-        let running = self.running.lock().expect("running lock");
-        *running.get(id)?.confirm.lock().expect("confirm lock")
+    /// Where the full confirm of a running job is: this process's own when it runs the job,
+    /// else as the job's worker last stored it.
+    pub fn confirm_progress(&self, row: &JobRow) -> Option<ConfirmProgress> {
+        let local = {
+            let running = self.running.lock().expect("running lock");
+            running.get(&row.id).map(|r| *r.confirm.lock().expect("confirm lock"))
+        };
+        match local {
+            Some(p) => p,
+            None if !row.state.is_final() => row.confirm_progress.as_deref().and_then(|t| serde_json::from_str(t).ok()),
+            None => None,
+        }
     }
 
     /// Tells subscribers that job `id` changed outside the runner, e.g. it was deleted.
@@ -195,7 +240,7 @@ impl Jobs {
                     p = this.workers.clone().acquire_owned() => p.expect("semaphore is never closed"),
                     _ = shutdown.changed() => break,
                 };
-                let claimed = match this.store.claim_next().await {
+                let claimed = match this.store.claim_next(&this.leases.owner, this.leases.lease_ms()).await {
                     Ok(c) => c,
                     Err(e) => {
                         tracing::error!(error = %e, "claiming a job");
@@ -226,7 +271,7 @@ impl Jobs {
     }
 
     /// Stops claiming, raises every running job's stop and waits (at most `grace`) for them to
-    /// checkpoint and return to the queue.
+    /// checkpoint and release their leases (back to the queue, for any worker).
     pub async fn shutdown(&self, grace: Duration) {
         let _ = self.shutdown.send(true);
         for r in self.running.lock().expect("running lock").values() {
@@ -240,6 +285,7 @@ impl Jobs {
 
     async fn run(self: &Arc<Self>, job: JobRow) {
         let id = job.id.clone();
+        let lease = Lease { job_id: id.clone(), owner: self.leases.owner.clone(), attempt: job.attempts };
         let flags = Arc::new(Running::default());
         if job.cancel_requested {
             flags.cancelled.store(true, Ordering::Relaxed);
@@ -256,27 +302,69 @@ impl Jobs {
             flags.cancelled.store(true, Ordering::Relaxed);
             flags.stop.store(true, Ordering::Relaxed);
         }
-        let finish = match self.execute(&job, &flags).await {
+        let beating = self.heartbeat(lease.clone(), flags.clone());
+        let finish = match self.execute(&job, &lease, &flags).await {
             Ok(finish) => finish,
             Err(e) => Some(Finish { state: JobState::Failed, result: None, error: Some(e) }),
         };
+        beating.abort();
         let outcome = match finish {
+            _ if flags.lost.load(Ordering::Relaxed) => Err(StoreError::LeaseLost(id.clone())),
             Some(f) => {
                 let state = f.state;
-                tracing::info!(job = %id, state = state.as_str(), "job finished");
-                metrics::counter!("rotorphase_jobs_finished_total", "state" => state.as_str()).increment(1);
-                self.store.finish(&id, f).await
+                let finished = self.store.finish(&lease, f).await;
+                if finished.is_ok() {
+                    tracing::info!(job = %id, state = state.as_str(), "job finished");
+                    metrics::counter!("rotorphase_jobs_finished_total", "state" => state.as_str()).increment(1);
+                }
+                finished
             }
-            // interrupted by a shutdown: back to the queue, resumed from its trials
-            None => self.store.transition(&id, &[JobState::Running], JobState::Queued, false).await.map(|_| ()),
+            // interrupted by a shutdown: back to the queue at once, resumed from its trials
+            None => self.store.release(&lease).await.map(|_| ()),
         };
-        if let Err(e) = outcome {
-            tracing::error!(job = %id, error = %e, "recording the end of a job");
+        match outcome {
+            Err(StoreError::LeaseLost(_)) => {
+                tracing::warn!(job = %id, attempt = lease.attempt, "lease lost: another attempt holds the job; nothing written")
+            }
+            Err(e) => tracing::error!(job = %id, error = %e, "recording the end of a job"),
+            Ok(()) => {}
         }
     }
 
+    /// Renews the lease of a running job every heartbeat until `done`, stores its confirm
+    /// progress, and raises the stop on a cancel asked of another process or a lost lease.
+    fn heartbeat(self: &Arc<Self>, lease: Lease, flags: Arc<Running>) -> tokio::task::JoinHandle<()> {
+        let this = self.clone();
+        tokio::spawn(async move {
+            loop {
+                tokio::time::sleep(this.leases.heartbeat).await;
+                let confirm = *flags.confirm.lock().expect("confirm lock");
+                let confirm = confirm.and_then(|p| serde_json::to_string(&p).ok());
+                match this.store.heartbeat(&lease, this.leases.lease_ms(), confirm).await {
+                    Ok(Beat::Held { cancel: true }) => {
+                        flags.cancelled.store(true, Ordering::Relaxed);
+                        flags.stop.store(true, Ordering::Relaxed);
+                    }
+                    Ok(Beat::Held { cancel: false }) => {}
+                    Ok(Beat::Lost) => {
+                        tracing::warn!(job = %lease.job_id, attempt = lease.attempt, "lease lost; stopping");
+                        flags.lost.store(true, Ordering::Relaxed);
+                        flags.stop.store(true, Ordering::Relaxed);
+                        return;
+                    }
+                    Err(e) => tracing::warn!(job = %lease.job_id, error = %e, "renewing the lease"),
+                }
+            }
+        })
+    }
+
     /// Runs one job; `None` when a shutdown interrupted it.
-    async fn execute(self: &Arc<Self>, job: &JobRow, flags: &Arc<Running>) -> Result<Option<Finish>, String> {
+    async fn execute(
+        self: &Arc<Self>,
+        job: &JobRow,
+        lease: &Lease,
+        flags: &Arc<Running>,
+    ) -> Result<Option<Finish>, String> {
         let spec: JobSpec = serde_json::from_str(&job.request).map_err(|e| format!("stored request: {e}"))?;
         let solution = match self.solutions.wait(&spec.solution_id).await {
             Ok(s) => s,
@@ -298,6 +386,7 @@ impl Jobs {
             .map_err(|e| format!("stored request: {e}"))?;
         let handle = tokio::runtime::Handle::current();
         let (store, id, flags_run) = (self.store.clone(), job.id.clone(), flags.clone());
+        let lease = lease.clone();
         let this = self.clone();
         let blades = solution.config.blades();
         let mut best: (Option<f64>, Option<String>) = (job.best_value_db, job.best_phases_deg.clone());
@@ -321,7 +410,7 @@ impl Jobs {
                 }
                 let evaluations = trials.last().map_or(0, |t| t.evaluation) as i64;
                 let progress = Progress { evaluations, best_value_db: best.0, best_phases_deg: best.1.clone() };
-                handle.block_on(store.record(&id, rows, progress)).map_err(|e| e.to_string())?;
+                handle.block_on(store.record(&lease, rows, progress)).map_err(|e| e.to_string())?;
                 metrics::counter!("rotorphase_trials_total").increment(trials.len() as u64);
                 this.changed(&id);
                 Ok(())
@@ -331,11 +420,11 @@ impl Jobs {
                 *flags_run.confirm.lock().expect("confirm lock") = Some(*p);
                 this.changed(&id);
             };
-            let (round_store, round_id) = (store.clone(), id.clone());
+            let (round_store, round_lease) = (store.clone(), lease.clone());
             let mut on_round = |c: &RoundCheckpoint| -> Result<(), String> {
                 let text = serde_json::to_string(c).map_err(|e| e.to_string())?;
                 handle
-                    .block_on(round_store.record_round(&round_id, c.record.round as i64, text))
+                    .block_on(round_store.record_round(&round_lease, c.record.round as i64, text))
                     .map_err(|e| e.to_string())
             };
             let started = std::time::Instant::now();

@@ -75,6 +75,12 @@ pub struct Limits {
     pub cache_bytes: usize,
     /// Time allowed for one request (default 60 s; event streams are exempt): 408 after it.
     pub request_timeout: Duration,
+    /// How long a worker's claim holds a job without a heartbeat (default 30 s): a job whose
+    /// worker died is claimed by another this long after its last heartbeat.
+    pub lease: Duration,
+    /// How often a worker renews the leases of its running jobs and hears cancels asked of other
+    /// processes (default 5 s).
+    pub heartbeat: Duration,
 }
 
 impl Limits {
@@ -99,6 +105,8 @@ impl Default for Limits {
             build_tasks: std::thread::available_parallelism().map_or(1, |n| (n.get() / 2).max(1)),
             cache_bytes: 512 << 20,
             request_timeout: Duration::from_secs(60),
+            lease: Duration::from_secs(30),
+            heartbeat: Duration::from_secs(5),
         }
     }
 }
@@ -118,6 +126,22 @@ pub struct Config {
     pub protect_reads: bool,
     /// Sizes, counts and times the service allows.
     pub limits: Limits,
+    /// What this process does: the API, the job workers, or both.
+    pub role: Role,
+}
+
+/// What a `serve` process does on a database it may share with others.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, strum::EnumString, strum::Display, strum::VariantArray)]
+#[strum(serialize_all = "snake_case")]
+pub enum Role {
+    /// The API and the job workers in one process (the default).
+    #[default]
+    All,
+    /// The API only: jobs are stored for worker processes to run.
+    Api,
+    /// Job workers claiming from the database; the HTTP routes answer too (probes, metrics and
+    /// the API on the same store).
+    Worker,
 }
 
 /// The two pools of a solution store: long builds, short cache loads.
@@ -173,6 +197,8 @@ pub struct AppState {
     pub protect_reads: bool,
     /// Handle of the process-wide Prometheus recorder, rendered by `/metrics`.
     pub metrics: PrometheusHandle,
+    /// What this process does ([`Config::role`]).
+    pub role: Role,
 }
 
 /// The process-wide Prometheus recorder (installed once; several servers in one process share it).
@@ -194,8 +220,10 @@ fn prometheus() -> PrometheusHandle {
 }
 
 impl AppState {
-    /// Connects the store, applies migrations, queues interrupted jobs again and resumes
-    /// interrupted solution builds; the job dispatcher is started by [`AppState::start`].
+    /// Connects the store and applies migrations; the job dispatcher and the interrupted solution
+    /// builds are started by [`AppState::start`]. Jobs left running by a process that died are not
+    /// queued here (another process may be running them): their leases expire and a dispatcher
+    /// claims them.
     pub async fn open(config: &Config) -> Result<AppState, ServiceError> {
         std::fs::create_dir_all(&config.cache_dir)
             .map_err(|source| ServiceError::Io { what: format!("{}", config.cache_dir.display()), source })?;
@@ -204,11 +232,9 @@ impl AppState {
         let pools = Pools { builds: Cpu::new(config.limits.build_tasks), loads: cpu.clone() };
         let solutions =
             Arc::new(Solutions::new(store.clone(), config.cache_dir.clone(), pools, config.limits.cache_bytes));
-        let jobs = Jobs::new(store.clone(), solutions.clone(), config.limits.job_workers.max(1));
-        let requeued = store.requeue_interrupted().await?;
-        if requeued > 0 {
-            tracing::info!(jobs = requeued, "interrupted jobs queued again; they resume from their trials");
-        }
+        let leases = jobs::LeaseSettings::new(config.limits.lease, config.limits.heartbeat);
+        tracing::info!(owner = %leases.owner, role = %config.role, "worker identity");
+        let jobs = Jobs::new(store.clone(), solutions.clone(), config.limits.job_workers.max(1), leases);
         Ok(AppState {
             store,
             solutions,
@@ -218,16 +244,19 @@ impl AppState {
             token: config.token.as_deref().map(Arc::from),
             protect_reads: config.protect_reads,
             metrics: prometheus(),
+            role: config.role,
         })
     }
 
-    /// Starts the job dispatcher and the interrupted solution builds.
+    /// Starts the job dispatcher (not in the `api` role) and the interrupted solution builds.
     pub async fn start(&self) -> Result<(), ServiceError> {
         let resumed = self.solutions.resume_builds().await.map_err(|e| ServiceError::Start(e.to_string()))?;
         if resumed > 0 {
             tracing::info!(solutions = resumed, "interrupted solution builds restarted");
         }
-        self.jobs.start();
+        if self.role != Role::Api {
+            self.jobs.start();
+        }
         Ok(())
     }
 }

@@ -92,6 +92,9 @@ pub struct JobView {
     pub error: Option<String>,
     /// Starts by a worker; above 1 after a resume.
     pub attempts: i64,
+    /// The worker process holding the job (host, process id, random part), or the one that
+    /// finished it; null while queued.
+    pub worker: Option<String>,
     pub created_at_ms: i64,
     pub updated_at_ms: i64,
 }
@@ -119,13 +122,14 @@ impl JobView {
             confirm: spec.confirm,
             confirm_model,
             progress: {
-                let confirm = jobs.confirm_progress(&row.id);
+                let confirm = jobs.confirm_progress(row);
                 let phase = if confirm.is_some() { "confirm" } else { "search" };
                 JobProgress { evaluations: row.evaluations, budget: row.budget, phase, confirm }
             },
             best,
             error: row.error.clone(),
             attempts: row.attempts,
+            worker: row.lease_owner.clone(),
             created_at_ms: row.created_at_ms,
             updated_at_ms: row.updated_at_ms,
         })
@@ -456,26 +460,38 @@ pub(super) async fn job_events(State(state): State<AppState>, Path(id): Path<Str
     let stopped = async move {
         let _ = shutdown.wait_for(|s| *s).await;
     };
-    // the current state first, then one event per change of this job
+    // the current state first, then one event per change of this job: heard from this
+    // process's runner at once, and from workers in other processes by a look every second
     let wanted = id.clone();
-    let ticks = futures_util::stream::once(async {}).chain(changes.filter_map(move |c| {
+    let local = changes.filter_map(move |c| {
         let hit = matches!(&c, Ok(c) if c.0 == wanted) || c.is_err();
         async move { hit.then_some(()) }
-    }));
-    let stream =
-        futures_util::stream::unfold((ticks.boxed(), state, id, false), |(mut ticks, state, id, done)| async move {
+    });
+    let polls = tokio_stream::wrappers::IntervalStream::new(tokio::time::interval(Duration::from_secs(1))).map(|_| ());
+    let ticks = futures_util::stream::once(async {}).chain(futures_util::stream::select(local, polls));
+    let stream = futures_util::stream::unfold(
+        (ticks.boxed(), state, id, false, String::new()),
+        |(mut ticks, state, id, done, mut sent)| async move {
             if done {
                 return None;
             }
-            ticks.next().await?;
-            let row = state.store.job(&id).await.ok().flatten()?;
-            let last = row.state.is_final();
-            let event = match JobView::of(&row, &state.jobs) {
-                Ok(view) => Event::default().event("job").json_data(&view).ok()?,
-                Err(_) => return None,
-            };
-            Some((Ok::<_, Infallible>(event), (ticks, state, id, last)))
-        })
-        .take_until(stopped);
+            loop {
+                ticks.next().await?;
+                let row = state.store.job(&id).await.ok().flatten()?;
+                let tag = etag(&row, &state.jobs);
+                if tag == sent {
+                    continue;
+                }
+                sent = tag;
+                let last = row.state.is_final();
+                let event = match JobView::of(&row, &state.jobs) {
+                    Ok(view) => Event::default().event("job").json_data(&view).ok()?,
+                    Err(_) => return None,
+                };
+                return Some((Ok::<_, Infallible>(event), (ticks, state, id, last, sent)));
+            }
+        },
+    )
+    .take_until(stopped);
     Ok(Sse::new(stream).keep_alive(KeepAlive::default()).into_response())
 }

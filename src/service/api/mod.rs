@@ -278,9 +278,9 @@ pub(super) async fn job_row(state: &AppState, id: &str) -> Result<JobRow, AppErr
     state.store.job(id).await?.ok_or_else(|| AppError::not_found(format!("job {id}")))
 }
 
-/// Changes with the stored row and with each revolution of a running full confirm (not stored).
+/// Changes with the stored row and with each revolution of a running full confirm.
 fn etag(row: &JobRow, jobs: &Jobs) -> String {
-    match jobs.confirm_progress(&row.id) {
+    match jobs.confirm_progress(row) {
         Some(p) => format!("\"{}-{}-r{}\"", row.id, row.version, p.revolution),
         None => format!("\"{}-{}\"", row.id, row.version),
     }

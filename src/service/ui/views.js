@@ -386,7 +386,8 @@ export async function job(main, { id }, _query, signal) {
       ` ${j.progress.evaluations} / ${j.progress.budget} evaluations`,
       c ? ` · full simulation${c.round ? ` round ${c.round}` : ""}: revolution ${c.revolution} / ${c.revolutions}` : "",
       j.best ? ` · best ${fmt(j.best.sector_mean_oaspl_db)} dB at [${j.best.phases_deg.map((p) => fmt(p, 1)).join(", ")}]°` : ""),
-      h("p", { class: "hint" }, `${j.method} on ${j.sector} sector of solution `, h("a", { href: `#/solutions/${j.solution_id}` }, j.solution_id.slice(0, 12))));
+      h("p", { class: "hint" }, `${j.method} on ${j.sector} sector of solution `, h("a", { href: `#/solutions/${j.solution_id}` }, j.solution_id.slice(0, 12)),
+        ` · attempt ${j.attempts}`, j.worker ? ` · worker ${j.worker}` : ""));
     cancel.hidden = !["queued", "running"].includes(j.state);
     if (fresh) {
       chart.update(trials);
