@@ -12,7 +12,7 @@ use std::time::{Duration, Instant};
 
 const BIN: &str = env!("CARGO_BIN_EXE_rotorphase");
 pub(crate) const TOKEN: &str = "test-token-0123456789abcdef";
-const GRID: &str = "ground:20";
+pub(crate) const GRID: &str = "ground:20";
 /// The quad's rotor phases of thesis table 5.2 (front sector) [deg].
 const THESIS_FRONT: [f64; 4] = [0.0, 90.0, -45.0, -45.0];
 
@@ -21,6 +21,7 @@ pub(crate) fn workdir(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("rotorphase-service-{}-{name}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
+    super::postgres::fresh_database_of(&dir);
     dir
 }
 
@@ -31,14 +32,18 @@ pub(crate) struct Server {
 }
 
 impl Server {
-    /// `rotorphase serve` on 127.0.0.1:0 with its database and cache in `dir`.
+    /// `rotorphase serve` on 127.0.0.1:0 with its database and cache in `dir` (the database in
+    /// the test PostgreSQL instead when `ROTORPHASE_TEST_STORE=postgres`).
     pub(crate) fn start(dir: &Path, extra: &[&str], token: Option<&str>) -> Server {
-        let db = format!("sqlite://{}", dir.join("service.db").display());
-        let cache = dir.join("cache");
+        Server::launch(&super::postgres::database_of(dir), &dir.join("cache"), extra, token)
+    }
+
+    /// `rotorphase serve` on 127.0.0.1:0 on the database `db` with the cache `cache`.
+    pub(crate) fn launch(db: &str, cache: &Path, extra: &[&str], token: Option<&str>) -> Server {
         let mut command = Command::new(BIN);
         command
-            .args(["serve", "--addr", "127.0.0.1:0", "--database", &db, "--cache-dir"])
-            .arg(&cache)
+            .args(["serve", "--addr", "127.0.0.1:0", "--database", db, "--cache-dir"])
+            .arg(cache)
             .args(extra)
             .env("ROTORPHASE_LOG", "warn")
             .env_remove("ROTORPHASE_TOKEN")
@@ -53,6 +58,11 @@ impl Server {
         let base =
             line.trim().strip_prefix("listening on ").unwrap_or_else(|| panic!("server said `{line}`")).to_string();
         Server { child, base, http: reqwest::Client::new() }
+    }
+
+    /// The server's process id.
+    pub(crate) fn pid(&self) -> u32 {
+        self.child.id()
     }
 
     pub(crate) fn url(&self, path: &str) -> String {
@@ -76,7 +86,7 @@ impl Server {
     }
 
     /// A ready solution of the quad on the coarse ground grid.
-    async fn quad_solution(&self) -> String {
+    pub(crate) async fn quad_solution(&self) -> String {
         let body = json!({"case": "quad_forward", "grids": [{"kind": "ground", "spacing_m": 20.0}]});
         let (status, _, view) = Server::send(self.post("/v1/solutions").json(&body)).await;
         assert!(status == StatusCode::ACCEPTED || status == StatusCode::OK, "{status} {view}");
@@ -109,19 +119,19 @@ impl Server {
         }
     }
 
-    async fn trials(&self, job: &str) -> Vec<Value> {
+    pub(crate) async fn trials(&self, job: &str) -> Vec<Value> {
         let (status, page) = self.get(&format!("/v1/jobs/{job}/trials?after=0&limit=10000")).await;
         assert_eq!(status, StatusCode::OK);
         page["trials"].as_array().unwrap().clone()
     }
 
-    fn kill(mut self) {
+    pub(crate) fn kill(mut self) {
         self.child.kill().unwrap();
         self.child.wait().unwrap();
     }
 
     /// SIGTERM, then the exit status.
-    fn terminate(mut self) -> std::process::ExitStatus {
+    pub(crate) fn terminate(mut self) -> std::process::ExitStatus {
         let pid = self.child.id().to_string();
         assert!(Command::new("kill").args(["-TERM", &pid]).status().unwrap().success());
         self.child.wait().unwrap()
@@ -135,7 +145,7 @@ impl Drop for Server {
     }
 }
 
-fn cli_json(args: &[&str]) -> Value {
+pub(crate) fn cli_json(args: &[&str]) -> Value {
     let out = Command::new(BIN).args(args).output().unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     serde_json::from_slice(&out.stdout).unwrap()
@@ -299,7 +309,9 @@ async fn a_diverging_confirm_fails_the_job_with_its_reason() {
 #[tokio::test]
 async fn durability_across_kill_and_restart() {
     let dir = workdir("durability");
-    let server = Server::start(&dir, &[], None);
+    // a killed server's job waits for its lease to expire: short leases keep the test short
+    let leases = ["--lease-s", "2", "--heartbeat-s", "0.5"];
+    let server = Server::start(&dir, &leases, None);
     let solution = server.quad_solution().await;
     let earlier = server.submit(json!({"solution_id": solution, "method": "random", "budget": 40, "seed": 1})).await;
     server.until(&format!("/v1/jobs/{earlier}"), |v| v["state"] == "succeeded").await;
@@ -312,7 +324,7 @@ async fn durability_across_kill_and_restart() {
     let before = server.trials(&job).await;
     server.kill();
 
-    let server = Server::start(&dir, &[], None);
+    let server = Server::start(&dir, &leases, None);
     let (_, resumed) = server.get(&format!("/v1/jobs/{job}")).await;
     assert!(resumed["progress"]["evaluations"].as_i64().unwrap() >= before.len() as i64, "{resumed}");
     server
@@ -337,7 +349,7 @@ async fn durability_across_kill_and_restart() {
     }
     assert!(text.contains("event: job") && text.contains("\"state\":\"running\""), "{text}");
 
-    let server = Server::start(&dir, &[], None);
+    let server = Server::start(&dir, &leases, None);
     let done = server.until(&format!("/v1/jobs/{job}"), |v| v["state"] == "succeeded").await;
     assert_eq!(done["attempts"], 3, "{done}");
     let after = server.trials(&job).await;
@@ -623,7 +635,9 @@ async fn full_confirm_matches_the_cli_and_cancels_between_revolutions() {
 #[tokio::test]
 async fn refined_job_matches_the_cli() {
     let dir = workdir("refine");
-    let server = Server::start(&dir, &[], None);
+    // the killed server's job waits for its lease to expire: short leases keep the test short
+    let leases = ["--lease-s", "2", "--heartbeat-s", "0.5"];
+    let server = Server::start(&dir, &leases, None);
     let solution = server.quad_solution().await;
     let confirm = json!({"revolutions": 3, "step_deg": 30.0, "sections": 6});
     let job = server
@@ -664,7 +678,7 @@ async fn refined_job_matches_the_cli() {
         .await;
     server.until(&format!("/v1/jobs/{again}"), |v| v["progress"]["confirm"]["round"].as_u64() >= Some(2)).await;
     server.kill();
-    let server = Server::start(&dir, &[], None);
+    let server = Server::start(&dir, &leases, None);
     let done = server.until(&format!("/v1/jobs/{again}"), |v| v["state"] == "succeeded").await;
     assert_eq!(done["attempts"], 2, "{done}");
     let (_, resumed) = server.get(&format!("/v1/jobs/{again}/result")).await;
