@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
-const BIN: &str = env!("CARGO_BIN_EXE_rotorphase");
+pub(crate) const BIN: &str = env!("CARGO_BIN_EXE_rotorphase");
 pub(crate) const TOKEN: &str = "test-token-0123456789abcdef";
 pub(crate) const GRID: &str = "ground:20";
 /// The quad's rotor phases of thesis table 5.2 (front sector) [deg].
@@ -40,11 +40,18 @@ impl Server {
 
     /// `rotorphase serve` on 127.0.0.1:0 on the database `db` with the cache `cache`.
     pub(crate) fn launch(db: &str, cache: &Path, extra: &[&str], token: Option<&str>) -> Server {
+        let mut args: Vec<String> =
+            ["serve", "--addr", "127.0.0.1:0", "--database", db, "--cache-dir"].iter().map(|a| a.to_string()).collect();
+        args.push(cache.display().to_string());
+        args.extend(extra.iter().map(|a| a.to_string()));
+        Server::run(&args, token)
+    }
+
+    /// The binary with `args` (a `serve` that prints the address it listens on).
+    pub(crate) fn run(args: &[String], token: Option<&str>) -> Server {
         let mut command = Command::new(BIN);
         command
-            .args(["serve", "--addr", "127.0.0.1:0", "--database", db, "--cache-dir"])
-            .arg(cache)
-            .args(extra)
+            .args(args)
             .env("ROTORPHASE_LOG", "warn")
             .env_remove("ROTORPHASE_TOKEN")
             .stdout(Stdio::piped())
