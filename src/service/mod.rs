@@ -227,7 +227,8 @@ impl AppState {
     pub async fn open(config: &Config) -> Result<AppState, ServiceError> {
         std::fs::create_dir_all(&config.cache_dir)
             .map_err(|source| ServiceError::Io { what: format!("{}", config.cache_dir.display()), source })?;
-        let store: Arc<dyn Store> = Arc::new(SqlStore::connect(&config.database_url).await?);
+        let sql = Arc::new(SqlStore::connect(&config.database_url).await?);
+        let store: Arc<dyn Store> = sql.clone();
         let cpu = Cpu::new(config.limits.cpu_tasks);
         let pools = Pools { builds: Cpu::new(config.limits.build_tasks), loads: cpu.clone() };
         let solutions =
@@ -235,6 +236,14 @@ impl AppState {
         let leases = jobs::LeaseSettings::new(config.limits.lease, config.limits.heartbeat);
         tracing::info!(owner = %leases.owner, role = %config.role, "worker identity");
         let jobs = Jobs::new(store.clone(), solutions.clone(), config.limits.job_workers.max(1), leases);
+        if config.role != Role::Api {
+            let jobs = Arc::downgrade(&jobs);
+            sql.listen_for_jobs(move || {
+                if let Some(j) = jobs.upgrade() {
+                    j.wake();
+                }
+            });
+        }
         Ok(AppState {
             store,
             solutions,

@@ -361,9 +361,15 @@ pub fn now_ms() -> i64 {
 #[derive(Debug, Clone)]
 pub struct SqlStore {
     pool: AnyPool,
-    /// PostgreSQL (row locks with `SKIP LOCKED`) rather than SQLite (one writer at a time).
+    /// PostgreSQL (row locks with `SKIP LOCKED`, `LISTEN`/`NOTIFY`) rather than SQLite (one
+    /// writer at a time, polled).
     postgres: bool,
+    /// The URL connected to (a listener opens a connection of its own).
+    url: String,
 }
+
+/// The channel on which PostgreSQL tells idle workers that a job can be claimed.
+const JOBS_CHANNEL: &str = "rotorphase_jobs";
 
 static MIGRATOR: sqlx::migrate::Migrator = sqlx::migrate!("./migrations");
 
@@ -397,7 +403,44 @@ impl SqlStore {
             .connect(&url)
             .await?;
         MIGRATOR.run(&pool).await?;
-        Ok(SqlStore { pool, postgres: !sqlite })
+        Ok(SqlStore { pool, postgres: !sqlite, url })
+    }
+
+    /// Tells workers in every process that a job became claimable (PostgreSQL `NOTIFY`; nothing on
+    /// SQLite, whose workers poll).
+    async fn notify_workers(&self) -> Result<(), StoreError> {
+        if self.postgres {
+            sqlx::query(sql(format!("SELECT pg_notify('{JOBS_CHANNEL}', '')"))).execute(&self.pool).await?;
+        }
+        Ok(())
+    }
+
+    /// On PostgreSQL, runs `wake` whenever any process queues or releases a job (`LISTEN`), so
+    /// that idle workers claim it at once rather than at their next poll; reconnects after a
+    /// lost connection. `None` on SQLite.
+    pub fn listen_for_jobs(&self, wake: impl Fn() + Send + Sync + 'static) -> Option<tokio::task::JoinHandle<()>> {
+        if !self.postgres {
+            return None;
+        }
+        let url = self.url.clone();
+        Some(tokio::spawn(async move {
+            loop {
+                match sqlx::postgres::PgListener::connect(&url).await {
+                    Ok(mut listener) => match listener.listen(JOBS_CHANNEL).await {
+                        Ok(()) => {
+                            // a job queued while no one listened is found by the next poll
+                            wake();
+                            while listener.recv().await.is_ok() {
+                                wake();
+                            }
+                        }
+                        Err(e) => tracing::warn!(error = %e, "listening for queued jobs"),
+                    },
+                    Err(e) => tracing::warn!(error = %e, "connecting the job listener"),
+                }
+                tokio::time::sleep(std::time::Duration::from_secs(1)).await;
+            }
+        }))
     }
 }
 
@@ -557,29 +600,43 @@ impl Store for SqlStore {
     fn insert_job(&self, job: NewJob) -> StoreResult<'_, Inserted> {
         Box::pin(async move {
             let now = now_ms();
-            let result = sqlx::query(
-                "INSERT INTO jobs (id, seq, idempotency_key, request_hash, request, solution_id, state, \
-                 cancel_requested, evaluations, budget, attempts, version, created_at, updated_at) \
-                 SELECT $1, COALESCE(MAX(seq), 0) + 1, $2, $3, $4, $5, 'queued', 0, 0, $6, 0, 1, $7, $7 FROM jobs",
-            )
-            .bind(&job.id)
-            .bind(&job.idempotency_key)
-            .bind(&job.request_hash)
-            .bind(&job.request)
-            .bind(&job.solution_id)
-            .bind(job.budget)
-            .bind(now)
-            .execute(&self.pool)
-            .await;
-            match result {
-                Ok(_) => {}
-                Err(sqlx::Error::Database(e)) if e.is_unique_violation() && job.idempotency_key.is_some() => {
-                    let q = sql(format!("SELECT {JOB_COLUMNS} FROM jobs WHERE idempotency_key = $1"));
-                    let row = sqlx::query(q).bind(&job.idempotency_key).fetch_one(&self.pool).await?;
-                    return Ok(Inserted::Existing(job_row(&row)?));
+            // two API processes may take the same next `seq` at once: the loser inserts again
+            let mut tries = 0;
+            loop {
+                let result = sqlx::query(
+                    "INSERT INTO jobs (id, seq, idempotency_key, request_hash, request, solution_id, state, \
+                     cancel_requested, evaluations, budget, attempts, version, created_at, updated_at) \
+                     SELECT $1, COALESCE(MAX(seq), 0) + 1, $2, $3, $4, $5, 'queued', 0, 0, $6, 0, 1, $7, $7 FROM jobs",
+                )
+                .bind(&job.id)
+                .bind(&job.idempotency_key)
+                .bind(&job.request_hash)
+                .bind(&job.request)
+                .bind(&job.solution_id)
+                .bind(job.budget)
+                .bind(now)
+                .execute(&self.pool)
+                .await;
+                match result {
+                    Ok(_) => break,
+                    Err(sqlx::Error::Database(e)) if e.is_unique_violation() => {
+                        if job.idempotency_key.is_some() {
+                            let q = sql(format!("SELECT {JOB_COLUMNS} FROM jobs WHERE idempotency_key = $1"));
+                            if let Some(row) =
+                                sqlx::query(q).bind(&job.idempotency_key).fetch_optional(&self.pool).await?
+                            {
+                                return Ok(Inserted::Existing(job_row(&row)?));
+                            }
+                        }
+                        tries += 1;
+                        if tries == 8 {
+                            return Err(sqlx::Error::Database(e).into());
+                        }
+                    }
+                    Err(e) => return Err(e.into()),
                 }
-                Err(e) => return Err(e.into()),
             }
+            self.notify_workers().await?;
             let row = self.job(&job.id).await?.ok_or_else(|| StoreError::Malformed("inserted job vanished".into()))?;
             Ok(Inserted::New(row))
         })
@@ -690,6 +747,9 @@ impl Store for SqlStore {
             .bind(lease.attempt)
             .execute(&self.pool)
             .await?;
+            if n.rows_affected() == 1 {
+                self.notify_workers().await?;
+            }
             Ok(n.rows_affected() == 1)
         })
     }

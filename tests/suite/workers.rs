@@ -210,3 +210,65 @@ async fn a_terminated_worker_hands_its_job_over_at_once() {
     contiguous(&api.trials(&job).await, budget);
     same_result(&api.get(&format!("/v1/jobs/{job}/result")).await.1, &uninterrupted(budget, 5));
 }
+
+/// Claim latency (a job submitted to idle workers, until a worker holds it: LISTEN/NOTIFY, not
+/// the one-second poll) and the queue's throughput with trivial jobs (one evaluation each) for 1
+/// and 4 workers; printed, not asserted (shared 2-core machines).
+#[tokio::test(flavor = "multi_thread")]
+async fn queue_claim_latency_and_throughput_are_measured() {
+    let Some(pg) = postgres::server() else { return };
+    let db = postgres::fresh_database(&pg, "rp_workers_queue");
+    let dir = workdir("workers-queue");
+    let cache = dir.join("solutions");
+    let api = Server::launch(&db, &cache, &["--role", "api", "--max-queued-jobs", "1000"], None);
+    let quad = solution(&api, "quad_forward").await;
+    let trivial = json!({"solution_id": quad, "sector": "front", "method": "random", "budget": 1, "seed": 0});
+    for count in [1, 4] {
+        let workers: Vec<Server> =
+            (0..count).map(|_| Server::launch(&db, &cache, &["--role", "worker"], None)).collect();
+        // every worker's solution in memory first
+        let warm: Vec<String> = submit_many(&api, &trivial, 2 * count).await;
+        for job in &warm {
+            api.until(&format!("/v1/jobs/{job}"), |v| v["state"] == "succeeded").await;
+        }
+        let mut latencies = Vec::new();
+        for _ in 0..10 {
+            tokio::time::sleep(Duration::from_millis(200)).await;
+            let submitted = Instant::now();
+            let job = api.submit(trivial.clone()).await;
+            loop {
+                let (_, v) = api.get(&format!("/v1/jobs/{job}")).await;
+                if v["state"] != "queued" {
+                    break;
+                }
+                tokio::time::sleep(Duration::from_millis(2)).await;
+            }
+            latencies.push(submitted.elapsed().as_secs_f64() * 1e3);
+            api.until(&format!("/v1/jobs/{job}"), |v| v["state"] == "succeeded").await;
+        }
+        latencies.sort_by(f64::total_cmp);
+        let jobs = 100;
+        let started = Instant::now();
+        let ids = submit_many(&api, &trivial, jobs).await;
+        for job in &ids {
+            api.until(&format!("/v1/jobs/{job}"), |v| v["state"] == "succeeded").await;
+        }
+        let rate = jobs as f64 / started.elapsed().as_secs_f64();
+        eprintln!(
+            "measured: {count} worker(s): claim latency median {:.1} ms (max {:.1} ms, 10 jobs, submit to held); \
+             {rate:.1} trivial jobs/s over {jobs}",
+            latencies[latencies.len() / 2],
+            latencies[latencies.len() - 1]
+        );
+        drop(workers);
+    }
+}
+
+/// Submits `n` copies of `body` one after another; their ids.
+async fn submit_many(api: &Server, body: &Value, n: usize) -> Vec<String> {
+    let mut ids = Vec::with_capacity(n);
+    for _ in 0..n {
+        ids.push(api.submit(body.clone()).await);
+    }
+    ids
+}
