@@ -366,9 +366,15 @@ impl Jobs {
         flags: &Arc<Running>,
     ) -> Result<Option<Finish>, String> {
         let spec: JobSpec = serde_json::from_str(&job.request).map_err(|e| format!("stored request: {e}"))?;
-        let solution = match self.solutions.wait(&spec.solution_id).await {
+        let stop = flags.clone();
+        let solution = match self.solutions.wait(&spec.solution_id, || stop.stop.load(Ordering::Relaxed)).await {
             Ok(s) => s,
             Err(SolutionError::Failed { error, .. }) => return Err(format!("the solution failed: {error}")),
+            // stopped while another process builds the solution: cancelled, or back to the queue
+            Err(SolutionError::Building(_)) if flags.cancelled.load(Ordering::Relaxed) => {
+                return Ok(Some(Finish { state: JobState::Cancelled, result: None, error: None }));
+            }
+            Err(SolutionError::Building(_)) => return Ok(None),
             Err(e) => return Err(e.to_string()),
         };
         let replay = self.replay(&job.id).await?;

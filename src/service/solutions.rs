@@ -590,13 +590,22 @@ impl Solutions {
         Ok(solution)
     }
 
-    /// Waits for a build in progress, then [`Solutions::get`].
-    pub async fn wait(&self, id: &str) -> Result<Arc<Solution>, SolutionError> {
-        let rx = self.building.lock().expect("building lock").get(id).cloned();
-        if let Some(mut rx) = rx {
-            let _ = rx.wait_for(|s| s.is_some()).await;
+    /// Waits for a build in progress, then [`Solutions::get`]. A build in another process (an
+    /// `api` process building for the job a worker claimed) is followed in the store every half
+    /// second until it ends or `give_up` says so (the job was stopped).
+    pub async fn wait(&self, id: &str, give_up: impl Fn() -> bool) -> Result<Arc<Solution>, SolutionError> {
+        loop {
+            let rx = self.building.lock().expect("building lock").get(id).cloned();
+            if let Some(mut rx) = rx {
+                let _ = rx.wait_for(|s| s.is_some()).await;
+            }
+            match self.get(id).await {
+                Err(SolutionError::Building(_)) if !give_up() => {
+                    tokio::time::sleep(std::time::Duration::from_millis(500)).await;
+                }
+                other => return other,
+            }
         }
-        self.get(id).await
     }
 
     /// Removes metadata, cache file and memory copy.

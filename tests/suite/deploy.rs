@@ -68,6 +68,13 @@ async fn the_compose_topology_runs_as_local_processes() {
         ran.push(worker);
     }
     assert_eq!(std::fs::read_dir(&cache).unwrap().count(), 1, "one solution file in the shared volume");
+    // a job naming a case: the api builds its solution while a worker has claimed the job and
+    // waits for the build
+    let job = api
+        .submit(json!({"case": "hexa_forward", "grids": [{"kind": "ground", "spacing_m": 20.0}], "sector": "port"}))
+        .await;
+    let done = api.until(&format!("/v1/jobs/{job}"), |v| v["state"] == "succeeded").await;
+    assert_eq!(done["attempts"], 1, "{done}");
     eprintln!("compose topology: api + {replicas} workers; jobs run by worker processes {ran:?}");
 }
 
