@@ -841,6 +841,157 @@ paths:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
+  /v1/studies:
+    post:
+      tags:
+      - studies
+      summary: |-
+        Submits a study: every point validated as `POST /v1/jobs` validates a job (a point that fails
+        refuses the whole study, naming it), then one job per point; 202 with the study.
+      operationId: create_study
+      requestBody:
+        content:
+          application/json:
+            schema:
+              $ref: '#/components/schemas/StudyRequest'
+        required: true
+      responses:
+        '202':
+          description: Every point queued as a job
+          headers:
+            Location:
+              schema:
+                type: string
+              description: The study
+            Retry-After:
+              schema:
+                type: integer
+                format: int64
+                minimum: 0
+              description: Seconds
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/StudyView'
+          links:
+            GetStudy:
+              operationId: get_study
+              parameters:
+                id: $response.body#/id
+            StudyResults:
+              operationId: study_results
+              parameters:
+                id: $response.body#/id
+        '400':
+          description: Malformed JSON
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '401':
+          description: Missing or wrong bearer token
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '413':
+          description: Body too large
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '415':
+          description: Not JSON
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '422':
+          description: No points, too many, or a point that is not a valid job (named)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '429':
+          description: The queue has no room for every point
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+                format: int64
+                minimum: 0
+              description: Seconds
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+      security:
+      - bearer: []
+  /v1/studies/{id}:
+    get:
+      tags:
+      - studies
+      summary: 'A study: its points, the state of each job and, once finished, each job''s figures.'
+      operationId: get_study
+      parameters:
+      - name: id
+        in: path
+        description: Study id
+        required: true
+        schema:
+          type: string
+      responses:
+        '200':
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/StudyView'
+        '400':
+          description: Malformed path
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '404':
+          description: No such study
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+  /v1/studies/{id}/results.csv:
+    get:
+      tags:
+      - studies
+      summary: |-
+        The study as a table: one row per point, its fields' columns (every key any point has), the
+        job and its figures (dB), the best phases joined by `;` (deg).
+      operationId: study_results
+      parameters:
+      - name: id
+        in: path
+        description: Study id
+        required: true
+        schema:
+          type: string
+      responses:
+        '200':
+          description: The table
+          content:
+            text/csv:
+              schema:
+                type: string
+        '400':
+          description: Malformed path
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '404':
+          description: No such study
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
 components:
   schemas:
     CaseDetail:
@@ -2513,6 +2664,129 @@ components:
             type: number
             format: double
           description: 20·log10(|2P_n|/√2 / 20 µPa) per kept order [dB].
+    StudyPoint:
+      type: object
+      description: 'One point of a study: its own fields, its job and the job''s result figures.'
+      required:
+      - index
+      - fields
+      - job_id
+      properties:
+        index:
+          type: integer
+          description: Position in the study, from 0 [-].
+          minimum: 0
+        fields:
+          type: object
+          description: The point's own fields (its axis values, or the fields given for it).
+        job_id:
+          type: string
+        state:
+          oneOf:
+          - $ref: '#/components/schemas/JobState'
+            description: The job's state; null when the job was deleted.
+          - type: 'null'
+        sector_mean_oaspl_db:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: Fast model at the best phases [dB].
+        baseline_sector_mean_oaspl_db:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: Unsynchronised, fast model [dB].
+        reduction_db:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: Baseline minus best, fast model [dB].
+        best_phases_deg:
+          type:
+          - array
+          - 'null'
+          items:
+            type: number
+            format: double
+          description: One per rotor [deg].
+        confirmed_sector_mean_oaspl_db:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: The confirming model at the best phases, with a confirm [dB].
+        refined_sector_mean_oaspl_db:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: The full model at the refined phases, with a refinement [dB].
+        error:
+          type:
+          - string
+          - 'null'
+          description: Why the job failed.
+    StudyRequest:
+      type: object
+      description: |-
+        A study: `points` and the product of `axes`, each over `base`. A point is any set of fields
+        of `POST /v1/jobs`; an axis or point key `case.SECTION.KEY` (e.g. `case.flight.speed_m_s`,
+        `case.vehicle.adjacent_hub_distance_m`) sets that value in the point's case file instead (the
+        point's `case` or `case_toml`), so speeds and geometries are axes too.
+      properties:
+        name:
+          type: string
+          description: A label, kept with the study.
+        base:
+          type: object
+          description: Fields every point shares.
+        points:
+          type: array
+          items:
+            type: object
+          description: Points given one by one, each an object of fields over `base`.
+        axes:
+          type: object
+          description: |-
+            A product: each key a field, each value the list of its values; every combination is a
+            point (after `points`), the axes in the order given, the last varying fastest.
+    StudyView:
+      type: object
+      description: A study and where its jobs stand.
+      required:
+      - id
+      - name
+      - points
+      - states
+      - finished
+      - rows
+      - created_at_ms
+      properties:
+        id:
+          type: string
+        name:
+          type: string
+        points:
+          type: integer
+          description: Points (one job each) [-].
+          minimum: 0
+        states:
+          type: object
+          description: Jobs per state (a deleted job counts as `deleted`).
+        finished:
+          type: boolean
+          description: Every job has reached a final state (or was deleted).
+        rows:
+          type: array
+          items:
+            $ref: '#/components/schemas/StudyPoint'
+          description: One row per point, in order.
+        created_at_ms:
+          type: integer
+          format: int64
     TrialPage:
       type: object
       required:
@@ -2573,5 +2847,7 @@ tags:
   description: Cached isolated-rotor solutions and their rotor fields
 - name: jobs
   description: Phase optimisation jobs
+- name: studies
+  description: Lists and products of jobs, fanned out one job per point
 - name: operations
   description: Health, readiness, metrics

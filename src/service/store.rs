@@ -257,6 +257,23 @@ pub struct Finish {
     pub error: Option<String>,
 }
 
+/// A row of the `studies` table: a fan-out of jobs, one per point.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StudyRow {
+    /// Fresh random id (32 hex digits).
+    pub id: String,
+    /// The study's label, as submitted (may be empty).
+    pub name: String,
+    /// The submitted study request (JSON).
+    pub request: String,
+    /// Each point's own fields (JSON array of objects), in order.
+    pub points: String,
+    /// The job of each point (JSON array of ids), in the points' order.
+    pub job_ids: String,
+    /// When the study was submitted, Unix time [ms].
+    pub created_at_ms: i64,
+}
+
 /// A worker's hold on a claimed job: every write of the run names it, and lands only while the
 /// job's `attempts` still equals `attempt` (a stalled worker whose job was claimed again writes
 /// nothing).
@@ -350,6 +367,10 @@ pub trait Store: Send + Sync + 'static {
     fn rounds(&self, id: &str) -> StoreResult<'_, Vec<String>>;
     /// Deletes a final job and its trials; false when it is not final or does not exist.
     fn delete_job(&self, id: &str) -> StoreResult<'_, bool>;
+    /// Stores a study whose jobs were inserted (`created_at_ms` and the sequence set here).
+    fn insert_study(&self, study: StudyRow) -> StoreResult<'_, StudyRow>;
+    /// The study `id`; `None` when there is none.
+    fn study(&self, id: &str) -> StoreResult<'_, Option<StudyRow>>;
 }
 
 /// The current Unix time [ms] (0 for a clock before 1970): the stamp of every row.
@@ -907,6 +928,54 @@ impl Store for SqlStore {
             }
             tx.commit().await?;
             Ok(n == 1)
+        })
+    }
+
+    fn insert_study(&self, study: StudyRow) -> StoreResult<'_, StudyRow> {
+        Box::pin(async move {
+            let now = now_ms();
+            for _ in 0..8 {
+                let inserted = sqlx::query(
+                    "INSERT INTO studies (id, seq, name, request, points, job_ids, created_at) \
+                     SELECT $1, COALESCE(MAX(seq), 0) + 1, $2, $3, $4, $5, $6 FROM studies",
+                )
+                .bind(&study.id)
+                .bind(&study.name)
+                .bind(&study.request)
+                .bind(&study.points)
+                .bind(&study.job_ids)
+                .bind(now)
+                .execute(&self.pool)
+                .await;
+                match inserted {
+                    Ok(_) => return Ok(StudyRow { created_at_ms: now, ..study }),
+                    // another API process took the same sequence number: again
+                    Err(sqlx::Error::Database(e)) if e.is_unique_violation() => continue,
+                    Err(e) => return Err(e.into()),
+                }
+            }
+            Err(StoreError::Malformed("no free study sequence number after 8 tries".into()))
+        })
+    }
+
+    fn study(&self, id: &str) -> StoreResult<'_, Option<StudyRow>> {
+        let id = id.to_string();
+        Box::pin(async move {
+            let row = sqlx::query("SELECT id, name, request, points, job_ids, created_at FROM studies WHERE id = $1")
+                .bind(id)
+                .fetch_optional(&self.pool)
+                .await?;
+            row.map(|r| -> Result<StudyRow, StoreError> {
+                Ok(StudyRow {
+                    id: r.try_get("id")?,
+                    name: r.try_get("name")?,
+                    request: r.try_get("request")?,
+                    points: r.try_get("points")?,
+                    job_ids: r.try_get("job_ids")?,
+                    created_at_ms: r.try_get("created_at")?,
+                })
+            })
+            .transpose()
         })
     }
 }

@@ -187,7 +187,7 @@ fn trial_view(row: TrialRow) -> Result<TrialView, AppError> {
     })
 }
 
-fn bad(detail: String) -> AppError {
+pub(super) fn bad(detail: String) -> AppError {
     AppError::validation(detail)
 }
 
@@ -229,7 +229,7 @@ pub(super) async fn job_spec(state: &AppState, request: &JobRequest) -> Result<(
     Ok((JobSpec::new(solution_id, &valid), budget))
 }
 
-fn random_id() -> String {
+pub(super) fn random_id() -> String {
     let bytes: [u8; 16] = rand::random();
     bytes.iter().map(|b| format!("{b:02x}")).collect()
 }

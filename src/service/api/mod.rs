@@ -29,12 +29,14 @@ mod evaluations;
 mod jobs;
 mod operations;
 mod solutions;
+mod studies;
 
 use cases::*;
 use evaluations::*;
 use jobs::*;
 use operations::*;
 use solutions::*;
+use studies::*;
 
 /// Seconds a client should wait before polling a job or a solution being built.
 const RETRY_AFTER_S: u64 = 1;
@@ -52,6 +54,7 @@ const RETRY_AFTER_S: u64 = 1;
         (name = "cases", description = "The shipped case files"),
         (name = "solutions", description = "Cached isolated-rotor solutions and their rotor fields"),
         (name = "jobs", description = "Phase optimisation jobs"),
+        (name = "studies", description = "Lists and products of jobs, fanned out one job per point"),
         (name = "operations", description = "Health, readiness, metrics")
     )
 )]
@@ -86,6 +89,9 @@ pub fn router(timeout: Duration) -> OpenApiRouter<AppState> {
         .routes(routes!(job_trials))
         .routes(routes!(job_result))
         .routes(routes!(cancel_job))
+        .routes(routes!(create_study))
+        .routes(routes!(get_study))
+        .routes(routes!(study_results))
         .layer(timeout_layer(timeout));
     bounded.merge(OpenApiRouter::new().routes(routes!(job_events)))
 }
