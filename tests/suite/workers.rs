@@ -122,6 +122,44 @@ async fn one_api_and_three_workers_run_six_jobs_once_each() {
         assert_eq!(result["history"], expected["history"], "the same trials in the same order");
     }
     assert_eq!(ran.len(), 3, "every worker ran a job: {ran:?}");
+
+    // the same six as one study (a product of cases and sectors): its table equals the six jobs
+    let study = json!({"name": "thesis six", "base": {"grids": [{"kind": "ground", "spacing_m": 20.0}], "seed": 11},
+        "axes": {"case": ["quad_forward", "hexa_forward"], "sector": ["front", "port", "starboard"]}});
+    let (status, headers, view) = Server::send(api.post("/v1/studies").json(&study)).await;
+    assert_eq!(status, reqwest::StatusCode::ACCEPTED, "{view}");
+    let id = view["id"].as_str().unwrap();
+    assert_eq!(headers["location"], format!("/v1/studies/{id}").as_str());
+    assert_eq!(view["points"], 6);
+    let done = api.until(&format!("/v1/studies/{id}"), |v| v["finished"] == true).await;
+    assert_eq!(done["states"], json!({"succeeded": 6}), "{done}");
+    let csv = api.http.get(api.url(&format!("/v1/studies/{id}/results.csv"))).send().await.unwrap();
+    assert!(csv.headers()["content-type"].to_str().unwrap().starts_with("text/csv"));
+    let csv = csv.text().await.unwrap();
+    let mut lines = csv.lines();
+    let head: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let column = |name: &str| head.iter().position(|h| *h == name).unwrap_or_else(|| panic!("{name} in {head:?}"));
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len(), 6, "{csv}");
+    let mut study_workers = BTreeSet::new();
+    for (row, ((case, sector), expected)) in rows.iter().zip(SIX.iter().zip(&reference)) {
+        assert_eq!((row[column("case")], row[column("sector")]), (*case, *sector), "product order: {csv}");
+        assert_eq!(row[column("state")], "succeeded");
+        let value: f64 = row[column("sector_mean_oaspl_db")].parse().unwrap();
+        let single = expected["sector_mean_oaspl_db"].as_f64().unwrap();
+        assert!((value - single).abs() <= 1e-12, "{case} {sector}: study {value} dB, single job {single} dB");
+        let phases: Vec<f64> = row[column("best_phases_deg")].split(';').map(|p| p.parse().unwrap()).collect();
+        assert_eq!(json!(phases), expected["best_phases_deg"], "{case} {sector}");
+        let (_, job) = api.get(&format!("/v1/jobs/{}", row[column("job_id")])).await;
+        study_workers.insert(workers.iter().position(|w| held_by(&job, w.pid())).expect("a worker of ours"));
+    }
+    eprintln!("the study's six jobs ran on workers {study_workers:?}");
+    let (status, _, problem) =
+        Server::send(api.post("/v1/studies").json(&json!({"axes": {"sector": ["front", "aft"]},
+        "base": {"solution_id": "0123"}})))
+        .await;
+    assert_eq!(status, reqwest::StatusCode::UNPROCESSABLE_ENTITY, "{problem}");
+    assert!(problem["detail"].as_str().unwrap().starts_with("point 0: "), "the point is named: {problem}");
 }
 
 #[tokio::test(flavor = "multi_thread")]
