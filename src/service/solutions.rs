@@ -528,7 +528,9 @@ impl Solutions {
             .run(move || -> Result<Solution, String> {
                 let mut solution = build(&id_owned, &spec).map_err(|e| e.to_string())?;
                 let bytes = encode(&solution);
-                write_atomically(&path, &bytes).map_err(|e| format!("writing the cache file: {e}"))?;
+                // a solution is content-addressed and its build deterministic: a file another
+                // process wrote first holds the same payload
+                write_once(&path, &bytes).map_err(|e| format!("writing the cache file: {e}"))?;
                 for g in &mut solution.grids {
                     g.fields.clear();
                 }
@@ -567,14 +569,28 @@ impl Solutions {
                     f.read_to_end(&mut bytes).map(|_| bytes)
                 });
                 let (_, case) = spec.validate().map_err(|e| format!("stored request: {e}"))?;
-                let decoded = cached.map_err(|e| e.to_string()).and_then(|b| decode(&b, case));
+                let present = cached.is_ok();
+                let decoded = cached.map_err(|e| e.to_string()).and_then(|b| decode(&b, case.clone()));
                 let mut solution = match decoded {
                     Ok(s) => s,
                     Err(why) => {
                         tracing::warn!(solution = %id_owned, why, "cache file unusable; rebuilding");
+                        if present {
+                            match std::fs::remove_file(&path) {
+                                Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
+                                    return Err(format!("removing the unusable cache file: {e}"));
+                                }
+                                _ => {}
+                            }
+                        }
                         let s = build(&id_owned, &spec).map_err(|e| e.to_string())?;
-                        write_atomically(&path, &encode(&s)).map_err(|e| format!("writing the cache file: {e}"))?;
-                        s
+                        let written =
+                            write_once(&path, &encode(&s)).map_err(|e| format!("writing the cache file: {e}"))?;
+                        // another process rebuilt it at the same time and wrote first: use that
+                        // payload, so every process serves the one stored
+                        let theirs =
+                            (!written).then(|| std::fs::read(&path).ok()).flatten().and_then(|b| decode(&b, case).ok());
+                        theirs.unwrap_or(s)
                     }
                 };
                 for g in &mut solution.grids {
@@ -626,12 +642,41 @@ impl Solutions {
     }
 }
 
-fn write_atomically(path: &std::path::Path, bytes: &[u8]) -> std::io::Result<()> {
-    let tmp = path.with_extension("tmp");
+/// Writes `bytes` to `path` unless a file is there already (create-if-absent: the first writer
+/// wins, on a directory several processes share): the bytes go to a temporary file of this
+/// process, which is then hard-linked into place, an operation that fails when the name exists.
+/// True when this call wrote the file. A file system without hard links gets a rename (the
+/// last writer wins, with the same content-addressed bytes).
+fn write_once(path: &std::path::Path, bytes: &[u8]) -> std::io::Result<bool> {
+    let tag: u32 = rand::random();
+    let tmp = path.with_extension(format!("tmp.{}.{tag:08x}", std::process::id()));
     {
         let mut f = std::fs::File::create(&tmp)?;
         f.write_all(bytes)?;
         f.sync_all()?;
     }
-    std::fs::rename(&tmp, path)
+    let placed = match std::fs::hard_link(&tmp, path) {
+        Ok(()) => Ok(true),
+        Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => Ok(false),
+        Err(_) => std::fs::rename(&tmp, path).map(|()| true),
+    };
+    let _ = std::fs::remove_file(&tmp);
+    placed
+}
+
+#[cfg(test)]
+mod tests {
+    /// The first writer wins, later ones leave its bytes, and no temporary file stays behind.
+    #[test]
+    fn cache_files_are_written_once() {
+        let dir = std::env::temp_dir().join(format!("rotorphase-write-once-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("abc.sol");
+        assert!(super::write_once(&path, b"first").unwrap());
+        assert!(!super::write_once(&path, b"second").unwrap());
+        assert_eq!(std::fs::read(&path).unwrap(), b"first");
+        assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 1, "only the payload");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 }

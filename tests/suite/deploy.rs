@@ -76,6 +76,33 @@ async fn the_compose_topology_runs_as_local_processes() {
     let done = api.until(&format!("/v1/jobs/{job}"), |v| v["state"] == "succeeded").await;
     assert_eq!(done["attempts"], 1, "{done}");
     eprintln!("compose topology: api + {replicas} workers; jobs run by worker processes {ran:?}");
+
+    // the payload lost from the shared volume and two fresh workers (nothing in memory), one job
+    // each at once: both rebuild it, the first file written is kept and both run on it
+    drop(workers);
+    std::fs::remove_file(cache.join(format!("{solution}.sol"))).unwrap();
+    let workers: Vec<Server> =
+        (0..2).map(|_| Server::run(&local_command(&services["worker"], &db, &cache), Some(TOKEN))).collect();
+    let jobs: Vec<String> = vec![
+        api.submit(json!({"solution_id": solution, "sector": "port", "seed": 7})).await,
+        api.submit(json!({"solution_id": solution, "sector": "port", "seed": 7})).await,
+    ];
+    let mut values = Vec::new();
+    let mut holders = std::collections::BTreeSet::new();
+    for job in &jobs {
+        let done = api.until(&format!("/v1/jobs/{job}"), |v| v["state"] == "succeeded").await;
+        holders.insert(done["worker"].as_str().unwrap().to_string());
+        values.push(api.get(&format!("/v1/jobs/{job}/result")).await.1["sector_mean_oaspl_db"].clone());
+    }
+    assert_eq!(holders.len(), 2, "each worker ran one: {holders:?}");
+    assert_eq!(values[0], values[1], "the same payload, the same result");
+    drop(workers);
+    let files: Vec<String> = std::fs::read_dir(&cache)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.starts_with(&solution))
+        .collect();
+    assert_eq!(files, [format!("{solution}.sol")], "one payload, no temporary file left");
 }
 
 #[tokio::test(flavor = "multi_thread")]

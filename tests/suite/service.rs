@@ -891,5 +891,5 @@ fn openapi_file_is_current_and_documents_problems() {
             }
         }
     }
-    assert_eq!(operations, 19);
+    assert_eq!(operations, 22);
 }
