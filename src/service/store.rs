@@ -527,6 +527,11 @@ fn state_list(states: &[JobState]) -> String {
     states.iter().map(|s| format!("'{}'", s.as_str())).collect::<Vec<_>>().join(", ")
 }
 
+/// A fenced write touched the job's row (`rows` is 1), else [`StoreError::LeaseLost`].
+fn held(rows: u64, lease: &Lease) -> Result<(), StoreError> {
+    if rows == 1 { Ok(()) } else { Err(StoreError::LeaseLost(lease.job_id.clone())) }
+}
+
 fn sql(text: String) -> sqlx::AssertSqlSafe<String> {
     sqlx::AssertSqlSafe(text)
 }
@@ -811,10 +816,8 @@ impl Store for SqlStore {
             .bind(lease.attempt)
             .execute(&mut *tx)
             .await?;
-            if fenced.rows_affected() != 1 {
-                tx.rollback().await?;
-                return Err(StoreError::LeaseLost(lease.job_id));
-            }
+            // a lost lease: the transaction is dropped, and with it rolled back
+            held(fenced.rows_affected(), &lease)?;
             for t in &trials {
                 sqlx::query(
                     "INSERT INTO trials (job_id, evaluation, iteration, point, phases_deg, value_db, error) \
@@ -852,10 +855,7 @@ impl Store for SqlStore {
             .bind(lease.attempt)
             .execute(&self.pool)
             .await?;
-            if n.rows_affected() != 1 {
-                return Err(StoreError::LeaseLost(lease.job_id));
-            }
-            Ok(())
+            held(n.rows_affected(), &lease)
         })
     }
 
@@ -884,10 +884,8 @@ impl Store for SqlStore {
                 .bind(lease.attempt)
                 .execute(&mut *tx)
                 .await?;
-            if fenced.rows_affected() != 1 {
-                tx.rollback().await?;
-                return Err(StoreError::LeaseLost(lease.job_id));
-            }
+            // a lost lease: the transaction is dropped, and with it rolled back
+            held(fenced.rows_affected(), &lease)?;
             sqlx::query(
                 "INSERT INTO job_rounds (job_id, round, checkpoint) VALUES ($1, $2, $3) \
                  ON CONFLICT (job_id, round) DO UPDATE SET checkpoint = excluded.checkpoint",

@@ -120,8 +120,13 @@ impl Browser {
 
     /// axe-core's serious and critical violations of the page as it stands; none allowed.
     async fn accessible(&self, view: &str) {
-        let source = std::fs::read_to_string(data("axe/axe-4.14.1.min.js")).unwrap();
-        self.d().execute(format!("{source}\nwindow.axe = axe; return null;"), vec![]).await.unwrap();
+        // read once for every view of every test (650 kB)
+        static SCRIPT: std::sync::OnceLock<String> = std::sync::OnceLock::new();
+        let script = SCRIPT.get_or_init(|| {
+            let source = std::fs::read_to_string(data("axe/axe-4.14.1.min.js")).unwrap();
+            format!("{source}\nwindow.axe = axe; return null;")
+        });
+        self.d().execute(script.as_str(), vec![]).await.unwrap();
         let found = self
             .d()
             .execute_async(

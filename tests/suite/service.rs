@@ -12,7 +12,7 @@ use std::time::{Duration, Instant};
 
 pub(crate) const BIN: &str = env!("CARGO_BIN_EXE_rotorphase");
 pub(crate) const TOKEN: &str = "test-token-0123456789abcdef";
-pub(crate) const GRID: &str = "ground:20";
+const GRID: &str = "ground:20";
 /// The quad's rotor phases of thesis table 5.2 (front sector) [deg].
 const THESIS_FRONT: [f64; 4] = [0.0, 90.0, -45.0, -45.0];
 
@@ -150,6 +150,26 @@ impl Drop for Server {
         let _ = self.child.kill();
         let _ = self.child.wait();
     }
+}
+
+/// The command line's uninterrupted random search on the quad's front sector (the coarse grid).
+pub(crate) fn uninterrupted(budget: usize, seed: u64) -> Value {
+    let (budget, seed) = (budget.to_string(), seed.to_string());
+    cli_json(&[
+        "optimise",
+        "quad_forward",
+        "--sector",
+        "front",
+        "--grid",
+        GRID,
+        "--method",
+        "random",
+        "--budget",
+        &budget,
+        "--seed",
+        &seed,
+        "--json",
+    ])
 }
 
 pub(crate) fn cli_json(args: &[&str]) -> Value {
@@ -366,21 +386,7 @@ async fn durability_across_kill_and_restart() {
     }
     assert_eq!(&after[..before.len()], &before[..], "recorded trials are kept as they were");
     let (_, result) = server.get(&format!("/v1/jobs/{job}/result")).await;
-    let cli = cli_json(&[
-        "optimise",
-        "quad_forward",
-        "--sector",
-        "front",
-        "--grid",
-        GRID,
-        "--method",
-        "random",
-        "--budget",
-        "1500",
-        "--seed",
-        "7",
-        "--json",
-    ]);
+    let cli = uninterrupted(budget, 7);
     let (ours, theirs) =
         (result["sector_mean_oaspl_db"].as_f64().unwrap(), cli["sector_mean_oaspl_db"].as_f64().unwrap());
     assert!((ours - theirs).abs() <= 1e-12, "resumed {ours} dB, uninterrupted {theirs} dB");

@@ -4,7 +4,7 @@
 //! and the command line, with the same seeds.
 
 use super::postgres;
-use super::service::{GRID, Server, cli_json, workdir};
+use super::service::{Server, uninterrupted, workdir};
 use serde_json::{Value, json};
 use std::collections::BTreeSet;
 use std::process::Command;
@@ -43,26 +43,6 @@ fn contiguous(trials: &[Value], budget: usize) {
     for (i, t) in trials.iter().enumerate() {
         assert_eq!(t["evaluation"], i + 1, "trials contiguous");
     }
-}
-
-/// The command line's uninterrupted run of a random search on the quad's front sector.
-fn uninterrupted(budget: usize, seed: u64) -> Value {
-    let (budget, seed) = (budget.to_string(), seed.to_string());
-    cli_json(&[
-        "optimise",
-        "quad_forward",
-        "--sector",
-        "front",
-        "--grid",
-        GRID,
-        "--method",
-        "random",
-        "--budget",
-        &budget,
-        "--seed",
-        &seed,
-        "--json",
-    ])
 }
 
 fn same_result(ours: &Value, reference: &Value) {
