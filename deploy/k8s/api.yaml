@@ -36,8 +36,8 @@ spec:
             - 0.0.0.0:8080
             - --database
             - $(DATABASE_URL)
-            - --cache-dir
-            - /var/lib/rotorphase/cache
+            - --solutions-url
+            - $(SOLUTIONS_URL)
           envFrom:
             - configMapRef:
                 name: rotorphase
@@ -70,12 +70,6 @@ spec:
             readOnlyRootFilesystem: true
             capabilities:
               drop: ["ALL"]
-          volumeMounts:
-            - name: cache
-              mountPath: /var/lib/rotorphase/cache
-      volumes:
-        - name: cache
-          emptyDir: {}
 ---
 apiVersion: v1
 kind: Service

@@ -37,8 +37,8 @@ spec:
             - 0.0.0.0:8080
             - --database
             - $(DATABASE_URL)
-            - --cache-dir
-            - /var/lib/rotorphase/cache
+            - --solutions-url
+            - $(SOLUTIONS_URL)
             - --lease-s
             - $(LEASE_S)
             - --heartbeat-s
@@ -77,9 +77,3 @@ spec:
             readOnlyRootFilesystem: true
             capabilities:
               drop: ["ALL"]
-          volumeMounts:
-            - name: cache
-              mountPath: /var/lib/rotorphase/cache
-      volumes:
-        - name: cache
-          emptyDir: {}

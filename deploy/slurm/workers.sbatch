@@ -18,12 +18,19 @@ set -euo pipefail
 
 : "${ROTORPHASE_DATABASE:?set ROTORPHASE_DATABASE to the shared postgres:// URL}"
 binary="${ROTORPHASE_BIN:-rotorphase}"
-# a solution cache per node, shared by the node's tasks (a missing file is rebuilt from the store)
-cache="${ROTORPHASE_CACHE:-${TMPDIR:-/tmp}/rotorphase-cache-${USER:-worker}}"
-mkdir -p "$cache"
+# solution payloads in a bucket every node reaches (ROTORPHASE_SOLUTIONS_URL=s3://BUCKET/PREFIX
+# with the AWS_* variables), else a directory per node shared by the node's tasks (a missing
+# payload is rebuilt from the stored request)
+if [ -n "${ROTORPHASE_SOLUTIONS_URL:-}" ]; then
+    payloads=(--solutions-url "$ROTORPHASE_SOLUTIONS_URL")
+else
+    cache="${ROTORPHASE_CACHE:-${TMPDIR:-/tmp}/rotorphase-cache-${USER:-worker}}"
+    mkdir -p "$cache"
+    payloads=(--cache-dir "$cache")
+fi
 
 # the HTTP routes of a worker (probes, metrics) on a free loopback port
-"$binary" serve --role worker --addr 127.0.0.1:0 --database "$ROTORPHASE_DATABASE" --cache-dir "$cache" \
+"$binary" serve --role worker --addr 127.0.0.1:0 --database "$ROTORPHASE_DATABASE" "${payloads[@]}" \
     --lease-s "${ROTORPHASE_LEASE_S:-30}" --heartbeat-s "${ROTORPHASE_HEARTBEAT_S:-5}" &
 worker=$!
 # the batch shell gets Slurm's signal (B:): hand it to the worker and wait for its release

@@ -3,7 +3,7 @@
 
 use super::Failure;
 use anyhow::Context;
-use rotorphase::service::{self, Config, Limits, Role};
+use rotorphase::service::{self, Config, Limits, PayloadLocation, Role};
 use std::net::SocketAddr;
 use std::path::PathBuf;
 use std::time::Duration;
@@ -16,10 +16,14 @@ pub struct ServeArgs {
     /// sqlite://PATH (created when missing) or postgres://USER@HOST/DB
     #[arg(long, default_value = "sqlite://rotorphase.db")]
     pub database: String,
-    /// Directory of the solution cache files [default: rotorphase-cache beside an SQLite database,
+    /// Directory of the solution payloads [default: rotorphase-cache beside an SQLite database,
     /// else in the working directory]
     #[arg(long)]
     pub cache_dir: Option<PathBuf>,
+    /// Solution payloads shared by every process instead: s3://BUCKET/PREFIX (credentials,
+    /// region and endpoint from the AWS_* variables) or file:///DIR
+    #[arg(long, conflicts_with = "cache_dir")]
+    pub solutions_url: Option<String>,
     /// File holding the bearer token of the mutating routes (else the ROTORPHASE_TOKEN variable)
     #[arg(long)]
     pub token_file: Option<PathBuf>,
@@ -92,17 +96,21 @@ pub fn run(args: ServeArgs) -> Result<(), Failure> {
         .with_writer(std::io::stderr)
         .with_ansi(std::io::IsTerminal::is_terminal(&std::io::stderr()))
         .init();
-    let cache_dir = args.cache_dir.clone().unwrap_or_else(|| {
-        let db = args.database.strip_prefix("sqlite://").map(PathBuf::from);
-        match db.as_ref().and_then(|p| p.parent()) {
-            Some(dir) if !dir.as_os_str().is_empty() => dir.join("rotorphase-cache"),
-            _ => PathBuf::from("rotorphase-cache"),
+    let payloads = match (&args.solutions_url, &args.cache_dir) {
+        (Some(url), _) => PayloadLocation::Url(url.clone()),
+        (None, Some(dir)) => PayloadLocation::Directory(dir.clone()),
+        (None, None) => {
+            let db = args.database.strip_prefix("sqlite://").map(PathBuf::from);
+            PayloadLocation::Directory(match db.as_ref().and_then(|p| p.parent()) {
+                Some(dir) if !dir.as_os_str().is_empty() => dir.join("rotorphase-cache"),
+                _ => PathBuf::from("rotorphase-cache"),
+            })
         }
-    });
+    };
     let config = Config {
         addr: args.addr,
         database_url: args.database.clone(),
-        cache_dir,
+        payloads,
         token: token(&args)?,
         protect_reads: args.protect_reads,
         limits: Limits {

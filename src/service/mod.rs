@@ -6,6 +6,7 @@
 pub mod api;
 pub mod error;
 pub mod jobs;
+pub mod payloads;
 pub mod solutions;
 pub mod store;
 pub mod ui;
@@ -38,13 +39,16 @@ pub enum ServiceError {
     /// Connecting, migrating or requeueing interrupted jobs in the store failed at start-up.
     #[error(transparent)]
     Store(#[from] StoreError),
+    /// The solution payload store cannot be opened.
+    #[error(transparent)]
+    Payloads(#[from] payloads::PayloadError),
     /// The configuration is refused: listening beyond loopback without a bearer token.
     #[error("{0}")]
     Config(String),
-    /// An I/O step failed: creating the cache directory, binding the address or serving.
+    /// An I/O step failed: binding the address or serving.
     #[error("{what}: {source}")]
     Io {
-        /// The step, e.g. `binding 0.0.0.0:8080`, or the cache directory's path.
+        /// The step, e.g. `binding 0.0.0.0:8080`.
         what: String,
         /// The operating system's error.
         source: std::io::Error,
@@ -118,8 +122,8 @@ pub struct Config {
     pub addr: SocketAddr,
     /// `sqlite://PATH` or `postgres://…`.
     pub database_url: String,
-    /// Where solution payloads are cached.
-    pub cache_dir: PathBuf,
+    /// Where solution payloads are stored.
+    pub payloads: PayloadLocation,
     /// Bearer token of the mutating routes; required unless bound to a loopback address.
     pub token: Option<String>,
     /// Whether the read routes also need the token.
@@ -128,6 +132,16 @@ pub struct Config {
     pub limits: Limits,
     /// What this process does: the API, the job workers, or both.
     pub role: Role,
+}
+
+/// Where a process stores solution payloads ([`payloads::Payloads`]).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum PayloadLocation {
+    /// A local directory (created when missing): one process, or several on one file system.
+    Directory(PathBuf),
+    /// `file:///DIR` or `s3://BUCKET/PREFIX` (credentials and endpoint from the `AWS_*`
+    /// variables): shared by every process of a deployment.
+    Url(String),
 }
 
 /// What a `serve` process does on a database it may share with others.
@@ -225,14 +239,16 @@ impl AppState {
     /// queued here (another process may be running them): their leases expire and a dispatcher
     /// claims them.
     pub async fn open(config: &Config) -> Result<AppState, ServiceError> {
-        std::fs::create_dir_all(&config.cache_dir)
-            .map_err(|source| ServiceError::Io { what: format!("{}", config.cache_dir.display()), source })?;
+        let payloads = match &config.payloads {
+            PayloadLocation::Directory(dir) => payloads::Payloads::directory(dir)?,
+            PayloadLocation::Url(url) => payloads::Payloads::from_url(url)?,
+        };
+        tracing::info!(location = payloads.location(), "solution payloads");
         let sql = Arc::new(SqlStore::connect(&config.database_url).await?);
         let store: Arc<dyn Store> = sql.clone();
         let cpu = Cpu::new(config.limits.cpu_tasks);
         let pools = Pools { builds: Cpu::new(config.limits.build_tasks), loads: cpu.clone() };
-        let solutions =
-            Arc::new(Solutions::new(store.clone(), config.cache_dir.clone(), pools, config.limits.cache_bytes));
+        let solutions = Arc::new(Solutions::new(store.clone(), payloads, pools, config.limits.cache_bytes));
         let leases = jobs::LeaseSettings::new(config.limits.lease, config.limits.heartbeat);
         tracing::info!(owner = %leases.owner, role = %config.role, "worker identity");
         let jobs = Jobs::new(store.clone(), solutions.clone(), config.limits.job_workers.max(1), leases);

@@ -1,8 +1,10 @@
 //! Cached solutions: trimmed isolated-rotor solutions and their rotor fields on the requested
-//! grids, built once per content hash on the CPU pool, kept in an on-disk cache (one file per
-//! solution) with an in-memory LRU bounded in bytes in front of it.
+//! grids, built once per content hash on the CPU pool, stored as one payload per solution
+//! ([`super::payloads`]: a directory or an S3 bucket) with an in-memory LRU bounded in bytes in
+//! front of it.
 
 use super::Pools;
+use super::payloads::Payloads;
 use super::store::{SolutionRow, SolutionStatus, Store, StoreError};
 use crate::acoustics::{Medium, ObserverGrid, Sector};
 use crate::aero::BladeLoads;
@@ -15,13 +17,11 @@ use crate::trim::TrimResult;
 use rustfft::num_complex::Complex64;
 use serde::{Deserialize, Serialize};
 use std::collections::HashMap;
-use std::io::{Read, Write};
 use std::num::NonZeroUsize;
-use std::path::PathBuf;
 use std::sync::{Arc, Mutex};
 
 /// What a solution is built from: the case (its TOML text), the grids, the kept harmonics and the
-/// single-rotor model. Stored with the solution, so a lost cache file can be rebuilt.
+/// single-rotor model. Stored with the solution, so a lost payload can be rebuilt.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SolutionSpec {
     /// Name of the case: the shipped case's, or the `name` in the inline TOML.
@@ -212,7 +212,7 @@ fn build(id: &str, spec: &SolutionSpec) -> Result<Solution, PipelineError> {
     })
 }
 
-// ---- on-disk cache -----------------------------------------------------------------------------
+// ---- stored payload -----------------------------------------------------------------------------
 
 const MAGIC: &[u8; 8] = b"RPSOL01\n";
 
@@ -386,7 +386,7 @@ pub enum SolutionError {
     /// The store failed (500).
     #[error(transparent)]
     Store(#[from] StoreError),
-    /// Anything else (500): a stored spec that no longer reads or validates, a cache file that
+    /// Anything else (500): a stored spec that no longer reads or validates, a payload that
     /// cannot be written or removed, a rebuild that failed, a CPU task that panicked.
     #[error("{0}")]
     Internal(String),
@@ -425,10 +425,11 @@ impl Lru {
 /// Resolves to the outcome of a build once it ends.
 type BuildDone = tokio::sync::watch::Receiver<Option<Result<(), String>>>;
 
-/// The solutions the service knows: metadata in the store, payloads on disk and in memory.
+/// The solutions the service knows: metadata in the store, payloads in a directory or a bucket,
+/// built ones in memory.
 pub struct Solutions {
     store: Arc<dyn Store>,
-    dir: PathBuf,
+    payloads: Payloads,
     pools: Pools,
     lru: Mutex<Lru>,
     /// Builds in progress, to wait on.
@@ -436,13 +437,12 @@ pub struct Solutions {
 }
 
 impl Solutions {
-    /// The registry on `store`, caching solution files in `dir` (which must exist) and keeping
-    /// about `capacity_bytes` [bytes] of solutions in memory (one solution larger than that alone
-    /// is still kept).
-    pub fn new(store: Arc<dyn Store>, dir: PathBuf, pools: Pools, capacity_bytes: usize) -> Solutions {
+    /// The registry on `store`, with the payloads in `payloads` and about `capacity_bytes`
+    /// [bytes] of solutions in memory (one solution larger than that alone is still kept).
+    pub fn new(store: Arc<dyn Store>, payloads: Payloads, pools: Pools, capacity_bytes: usize) -> Solutions {
         Solutions {
             store,
-            dir,
+            payloads,
             pools,
             lru: Mutex::new(Lru {
                 entries: lru::LruCache::new(NonZeroUsize::new(4096).expect("non-zero")),
@@ -451,10 +451,6 @@ impl Solutions {
             }),
             building: Mutex::default(),
         }
-    }
-
-    fn path(&self, id: &str) -> PathBuf {
-        self.dir.join(format!("{id}.sol"))
     }
 
     /// Registers `spec` and starts its build unless it exists: (row, created).
@@ -520,30 +516,54 @@ impl Solutions {
 
     async fn build_and_save(&self, id: &str, spec: &SolutionSpec) -> Result<Arc<Solution>, String> {
         let started = std::time::Instant::now();
-        let (id_owned, spec) = (id.to_string(), spec.clone());
-        let path = self.path(id);
-        let solution = self
-            .pools
-            .builds
-            .run(move || -> Result<Solution, String> {
-                let mut solution = build(&id_owned, &spec).map_err(|e| e.to_string())?;
-                let bytes = encode(&solution);
-                // a solution is content-addressed and its build deterministic: a file another
-                // process wrote first holds the same payload
-                write_once(&path, &bytes).map_err(|e| format!("writing the cache file: {e}"))?;
-                for g in &mut solution.grids {
-                    g.fields.clear();
-                }
-                Ok(solution)
-            })
-            .await
-            .map_err(|e| e.to_string())??;
+        let solution = self.build_first_wins(id, spec).await?;
         metrics::histogram!("rotorphase_solution_build_seconds").record(started.elapsed().as_secs_f64());
         Ok(Arc::new(solution))
     }
 
-    /// The built solution `id`: from memory, else from the disk cache, else rebuilt from its
-    /// stored spec when the cache file is gone.
+    /// Builds solution `id` and stores its payload unless another process stored one first, in
+    /// which case that payload is the one used (a solution is content-addressed and its build
+    /// deterministic, so the bytes agree; reading them back keeps every process on one copy).
+    async fn build_first_wins(&self, id: &str, spec: &SolutionSpec) -> Result<Solution, String> {
+        let (id_owned, spec_owned) = (id.to_string(), spec.clone());
+        let (solution, bytes) = self
+            .pools
+            .builds
+            .run(move || -> Result<(Solution, Vec<u8>), String> {
+                let solution = build(&id_owned, &spec_owned).map_err(|e| e.to_string())?;
+                let bytes = encode(&solution);
+                Ok((solution, bytes))
+            })
+            .await
+            .map_err(|e| e.to_string())??;
+        let written = self.payloads.put_once(id, bytes).await.map_err(|e| e.to_string())?;
+        let solution = if written {
+            solution
+        } else {
+            tracing::info!(solution = %id, "another process stored this payload first; using its copy");
+            match self.payloads.get(id).await.map_err(|e| e.to_string())? {
+                Some(theirs) => self.decode(spec, theirs).await.unwrap_or(solution),
+                None => solution,
+            }
+        };
+        Ok(without_fields(solution))
+    }
+
+    /// Decodes a stored payload of `spec` on the load pool.
+    async fn decode(&self, spec: &SolutionSpec, bytes: Vec<u8>) -> Result<Solution, String> {
+        let spec = spec.clone();
+        self.pools
+            .loads
+            .run(move || {
+                let (_, case) = spec.validate().map_err(|e| format!("stored request: {e}"))?;
+                decode(&bytes, case)
+            })
+            .await
+            .map_err(|e| e.to_string())?
+    }
+
+    /// The built solution `id`: from memory, else from its stored payload, else rebuilt from its
+    /// stored spec when the payload is gone or unusable.
     pub async fn get(&self, id: &str) -> Result<Arc<Solution>, SolutionError> {
         if let Some(hit) = self.lru.lock().expect("lru lock").entries.get(id) {
             return Ok(hit.clone());
@@ -556,51 +576,25 @@ impl Solutions {
             }
             SolutionStatus::Ready => {}
         }
-        let path = self.path(id);
         let spec: SolutionSpec = serde_json::from_str(&row.request)
             .map_err(|e| SolutionError::Internal(format!("stored request of {id}: {e}")))?;
-        let id_owned = id.to_string();
-        let solution = self
-            .pools
-            .loads
-            .run(move || -> Result<Solution, String> {
-                let cached = std::fs::File::open(&path).and_then(|mut f| {
-                    let mut bytes = Vec::new();
-                    f.read_to_end(&mut bytes).map(|_| bytes)
-                });
-                let (_, case) = spec.validate().map_err(|e| format!("stored request: {e}"))?;
-                let present = cached.is_ok();
-                let decoded = cached.map_err(|e| e.to_string()).and_then(|b| decode(&b, case.clone()));
-                let mut solution = match decoded {
-                    Ok(s) => s,
-                    Err(why) => {
-                        tracing::warn!(solution = %id_owned, why, "cache file unusable; rebuilding");
-                        if present {
-                            match std::fs::remove_file(&path) {
-                                Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
-                                    return Err(format!("removing the unusable cache file: {e}"));
-                                }
-                                _ => {}
-                            }
-                        }
-                        let s = build(&id_owned, &spec).map_err(|e| e.to_string())?;
-                        let written =
-                            write_once(&path, &encode(&s)).map_err(|e| format!("writing the cache file: {e}"))?;
-                        // another process rebuilt it at the same time and wrote first: use that
-                        // payload, so every process serves the one stored
-                        let theirs =
-                            (!written).then(|| std::fs::read(&path).ok()).flatten().and_then(|b| decode(&b, case).ok());
-                        theirs.unwrap_or(s)
-                    }
-                };
-                for g in &mut solution.grids {
-                    g.fields.clear();
+        let internal = |e: String| SolutionError::Internal(e);
+        let stored = self.payloads.get(id).await.map_err(|e| internal(e.to_string()))?;
+        let present = stored.is_some();
+        let decoded = match stored {
+            Some(bytes) => self.decode(&spec, bytes).await,
+            None => Err("no stored payload".to_string()),
+        };
+        let solution = match decoded {
+            Ok(s) => without_fields(s),
+            Err(why) => {
+                tracing::warn!(solution = %id, why, "solution payload unusable; rebuilding");
+                if present {
+                    self.payloads.delete(id).await.map_err(|e| internal(e.to_string()))?;
                 }
-                Ok(solution)
-            })
-            .await
-            .map_err(|e| SolutionError::Internal(e.to_string()))?
-            .map_err(SolutionError::Internal)?;
+                self.build_first_wins(id, &spec).await.map_err(internal)?
+            }
+        };
         let solution = Arc::new(solution);
         self.lru.lock().expect("lru lock").insert(solution.clone());
         Ok(solution)
@@ -624,15 +618,11 @@ impl Solutions {
         }
     }
 
-    /// Removes metadata, cache file and memory copy.
+    /// Removes metadata, stored payload and memory copy.
     pub async fn delete(&self, id: &str) -> Result<bool, SolutionError> {
         let deleted = self.store.delete_solution(id).await?;
         self.lru.lock().expect("lru lock").remove(id);
-        match std::fs::remove_file(self.path(id)) {
-            Ok(()) => {}
-            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
-            Err(e) => return Err(SolutionError::Internal(format!("removing the cache file: {e}"))),
-        }
+        self.payloads.delete(id).await.map_err(|e| SolutionError::Internal(e.to_string()))?;
         Ok(deleted)
     }
 
@@ -642,41 +632,10 @@ impl Solutions {
     }
 }
 
-/// Writes `bytes` to `path` unless a file is there already (create-if-absent: the first writer
-/// wins, on a directory several processes share): the bytes go to a temporary file of this
-/// process, which is then hard-linked into place, an operation that fails when the name exists.
-/// True when this call wrote the file. A file system without hard links gets a rename (the
-/// last writer wins, with the same content-addressed bytes).
-fn write_once(path: &std::path::Path, bytes: &[u8]) -> std::io::Result<bool> {
-    let tag: u32 = rand::random();
-    let tmp = path.with_extension(format!("tmp.{}.{tag:08x}", std::process::id()));
-    {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(bytes)?;
-        f.sync_all()?;
+/// The solution as kept in memory: the per-grid rotor fields live in the payload only.
+fn without_fields(mut solution: Solution) -> Solution {
+    for g in &mut solution.grids {
+        g.fields.clear();
     }
-    let placed = match std::fs::hard_link(&tmp, path) {
-        Ok(()) => Ok(true),
-        Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => Ok(false),
-        Err(_) => std::fs::rename(&tmp, path).map(|()| true),
-    };
-    let _ = std::fs::remove_file(&tmp);
-    placed
-}
-
-#[cfg(test)]
-mod tests {
-    /// The first writer wins, later ones leave its bytes, and no temporary file stays behind.
-    #[test]
-    fn cache_files_are_written_once() {
-        let dir = std::env::temp_dir().join(format!("rotorphase-write-once-{}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&dir);
-        std::fs::create_dir_all(&dir).unwrap();
-        let path = dir.join("abc.sol");
-        assert!(super::write_once(&path, b"first").unwrap());
-        assert!(!super::write_once(&path, b"second").unwrap());
-        assert_eq!(std::fs::read(&path).unwrap(), b"first");
-        assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 1, "only the payload");
-        std::fs::remove_dir_all(&dir).unwrap();
-    }
+    solution
 }

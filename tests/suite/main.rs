@@ -10,6 +10,7 @@ mod commands;
 mod deploy;
 mod invariants;
 mod nasa;
+mod objects;
 mod optim;
 mod phasing;
 mod pipeline;

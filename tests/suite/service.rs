@@ -49,9 +49,15 @@ impl Server {
 
     /// The binary with `args` (a `serve` that prints the address it listens on).
     pub(crate) fn run(args: &[String], token: Option<&str>) -> Server {
+        Server::run_env(args, token, &[])
+    }
+
+    /// [`Server::run`] with extra environment variables.
+    pub(crate) fn run_env(args: &[String], token: Option<&str>, env: &[(String, String)]) -> Server {
         let mut command = Command::new(BIN);
         command
             .args(args)
+            .envs(env.iter().map(|(k, v)| (k, v)))
             .env("ROTORPHASE_LOG", "warn")
             .env_remove("ROTORPHASE_TOKEN")
             .stdout(Stdio::piped())
