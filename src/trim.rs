@@ -1,8 +1,10 @@
-//! Trim of a multirotor in steady level flight: 3 degrees of freedom (surge, heave, pitch) by
-//! Newton–Raphson with a finite-difference Jacobian, over any `RotorModel`.
+//! Trim of a multirotor in steady straight flight, level or climbing at a flight-path angle γ:
+//! 3 degrees of freedom (surge, heave, pitch) by Newton–Raphson with a finite-difference Jacobian,
+//! over any `RotorModel`.
 //!
 //! Residual y = [F_x, F_z, M_y] in the local horizontal frame at the centre of gravity: rotor hub
-//! loads (revolution averages), weight, fuselage and boom drag. Trim vector x = [x₁, x₂, x₃] maps to
+//! loads (revolution averages), weight, fuselage and boom drag (along the flight path, opposing
+//! the motion). Trim vector x = [x₁, x₂, x₃] maps to
 //! the controls by θ₀,k = x₂ − x₁·x_k/max_j|x_j| (x_k the hub's body x) and Θ = −x₃ (SPEC §4).
 //! M_y is right-handed about +y (left), i.e. positive nose down.
 //!
@@ -24,24 +26,45 @@ use nalgebra::{Matrix3, Vector3};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-/// Steady level flight along +x of the local horizontal frame.
+/// Steady straight flight in the x–z plane of the local horizontal frame: along +x when level,
+/// climbing (or descending) at the flight-path angle γ.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct FlightCondition {
     /// Still air at the flight altitude.
     pub air: Air,
-    /// True airspeed [m/s].
+    /// True airspeed along the flight path [m/s].
     pub speed_m_s: f64,
+    /// Flight-path angle γ above the horizontal, positive climbing, −90° to 90° (0: level; ±90°:
+    /// vertical climb or descent) [rad].
+    #[serde(default)]
+    pub flight_path_angle_rad: f64,
 }
 
 impl FlightCondition {
+    /// Level flight at `speed_m_s`.
+    pub fn level(air: Air, speed_m_s: f64) -> FlightCondition {
+        FlightCondition { air, speed_m_s, flight_path_angle_rad: 0.0 }
+    }
+
     /// Dynamic pressure ½ρV² [Pa].
     pub fn dynamic_pressure_pa(&self) -> f64 {
         0.5 * self.air.density_kg_m3 * self.speed_m_s * self.speed_m_s
     }
 
+    /// Velocity of the vehicle in the local horizontal frame, V·(cos γ, 0, sin γ) [m/s].
+    pub fn velocity_m_s(&self) -> Vector3<f64> {
+        let (s, c) = self.flight_path_angle_rad.sin_cos();
+        Vector3::new(self.speed_m_s * c, 0.0, self.speed_m_s * s)
+    }
+
+    /// Climb rate V·sin γ, negative descending [m/s].
+    pub fn climb_rate_m_s(&self) -> f64 {
+        self.velocity_m_s().z
+    }
+
     /// The operating point of every hub at pitch attitude `pitch_attitude_rad` (positive nose up).
     pub fn operating_point(&self, pitch_attitude_rad: f64) -> OperatingPoint {
-        OperatingPoint::level_flight(self.air, self.speed_m_s, pitch_attitude_rad)
+        OperatingPoint::straight_flight(self.air, self.speed_m_s, self.flight_path_angle_rad, pitch_attitude_rad)
     }
 }
 
@@ -305,10 +328,15 @@ pub fn residual(
         my += p.z * f.x - p.x * f.z + l.pitch_moment_nm;
     }
     let (fuselage_n, boom_n) = vehicle.drag.drag_n(flight.dynamic_pressure_pa());
-    let fx = fx_b * c - fz_b * s - fuselage_n - boom_n;
-    let fz = fx_b * s + fz_b * c - vehicle.weight_n();
-    // Drag is horizontal; its lever is the height of its point of action in the horizontal frame.
-    my += vehicle.drag.fuselage_cp_below_cg_m * c * fuselage_n - vehicle.rotor_plane_height_m * c * boom_n;
+    let (sg, cg) = flight.flight_path_angle_rad.sin_cos();
+    let drag = fuselage_n + boom_n;
+    let fx = fx_b * c - fz_b * s - drag * cg;
+    let fz = fx_b * s + fz_b * c - vehicle.weight_n() - drag * sg;
+    // Drag opposes the motion, along −(cos γ, sin γ); its points of action lie on the body z axis
+    // (fuselage below the centre of gravity, booms in the rotor plane), so its lever about y is
+    // that height times cos(Θ − γ).
+    let lever = (pitch_attitude_rad - flight.flight_path_angle_rad).cos();
+    my += (vehicle.drag.fuselage_cp_below_cg_m * fuselage_n - vehicle.rotor_plane_height_m * boom_n) * lever;
     [fx, fz, my]
 }
 
@@ -340,10 +368,14 @@ fn validate(opts: &TrimOptions, flight: &FlightCondition) -> Result<(), TrimErro
     if !(flight.speed_m_s.is_finite() && flight.speed_m_s >= 0.0) {
         return Err(TrimError::Flight { what: "speed [m/s]", value: flight.speed_m_s });
     }
+    let gamma = flight.flight_path_angle_rad;
+    if !(gamma.is_finite() && gamma.abs() <= std::f64::consts::FRAC_PI_2) {
+        return Err(TrimError::Flight { what: "flight-path angle [rad]", value: flight.flight_path_angle_rad });
+    }
     Ok(())
 }
 
-/// Trim `vehicle` with copies of `rotor` at its hubs in level flight `flight`, the rotors
+/// Trim `vehicle` with copies of `rotor` at its hubs in straight flight `flight`, the rotors
 /// interacting through `interference`, from a cold start (x = 0: zero collective, level attitude).
 ///
 /// Errors carry the last state: no convergence, a collective outside the admissible range, a
@@ -557,7 +589,7 @@ mod tests {
     }
 
     fn flight() -> FlightCondition {
-        FlightCondition { air: crate::atmosphere::isa(150.0, 8.0).unwrap(), speed_m_s: 28.33 }
+        FlightCondition::level(crate::atmosphere::isa(150.0, 8.0).unwrap(), 28.33)
     }
 
     /// SPEC §4 mapping: front hubs get x₂ − x₁, rear hubs x₂ + x₁ (quad hubs all at |x| = max).
@@ -581,6 +613,34 @@ mod tests {
         assert!((y[0] + q * 1.4).abs() < 1e-9);
         assert!((y[1] + 300.0 * crate::geometry::vehicle::GRAVITY_M_S2).abs() < 1e-9);
         assert!((y[2] - q * (0.8 * 1.0 - 0.5 * 0.4) * theta.cos()).abs() < 1e-9);
+    }
+
+    /// Climbing at γ with unloaded rotors: drag along −(cos γ, sin γ), F_x = −q·f·cos γ,
+    /// F_z = −m·g − q·f·sin γ, and the drag's lever about y scales with cos(Θ − γ) (hand algebra,
+    /// 1e-9); γ = 0 is the level residual.
+    #[test]
+    fn residual_of_airframe_in_a_climb() {
+        let v = quad();
+        let gamma: f64 = 0.1;
+        let f = FlightCondition { flight_path_angle_rad: gamma, ..flight() };
+        let theta: f64 = -0.2;
+        let y = residual(&v, &f, theta, &[HubLoads::default(); 4]);
+        let q = f.dynamic_pressure_pa();
+        assert!((y[0] + q * 1.4 * gamma.cos()).abs() < 1e-9);
+        assert!((y[1] + 300.0 * crate::geometry::vehicle::GRAVITY_M_S2 + q * 1.4 * gamma.sin()).abs() < 1e-9);
+        assert!((y[2] - q * (0.8 * 1.0 - 0.5 * 0.4) * (theta - gamma).cos()).abs() < 1e-9);
+        let level = residual(&v, &flight(), theta, &[HubLoads::default(); 4]);
+        let flat = residual(&v, &FlightCondition { flight_path_angle_rad: 0.0, ..f }, theta, &[HubLoads::default(); 4]);
+        assert_eq!(level, flat);
+        assert_eq!(f.climb_rate_m_s(), 28.33 * gamma.sin());
+    }
+
+    /// Beyond vertical is refused with the value named.
+    #[test]
+    fn flight_path_angle_is_checked() {
+        let f = FlightCondition { flight_path_angle_rad: 1.6, ..flight() };
+        let e = validate(&TrimOptions::default(), &f).unwrap_err();
+        assert!(matches!(e, TrimError::Flight { what: "flight-path angle [rad]", .. }), "{e}");
     }
 
     /// Equal thrusts T along the tilted rotor axis: F_x = −4T·sin Θ − drag, F_z = 4T·cos Θ − W, and

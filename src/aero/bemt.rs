@@ -326,6 +326,7 @@ pub fn solve(rotor: &Rotor, op: &OperatingPoint, opts: &BemtOptions) -> Result<B
         thrust_per_span_n_m: thrust_table,
         drag_per_span_n_m: drag_table,
         hub,
+        annulus_inflow_m_s: induced,
         warnings,
     })
 }

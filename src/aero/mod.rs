@@ -49,10 +49,17 @@ impl OperatingPoint {
     /// Level flight at `speed_m_s` along +x of the local horizontal frame with the body (and rotor
     /// axis) pitched by `pitch_attitude_rad` (positive nose up).
     pub fn level_flight(air: Air, speed_m_s: f64, pitch_attitude_rad: f64) -> Self {
-        let (s, c) = pitch_attitude_rad.sin_cos();
+        OperatingPoint::straight_flight(air, speed_m_s, 0.0, pitch_attitude_rad)
+    }
+
+    /// Straight flight at `speed_m_s` along the flight path, climbing at `flight_path_angle_rad`
+    /// γ above the horizontal +x (negative: descent), with the body pitched by
+    /// `pitch_attitude_rad` Θ: the hub moves at V·(cos(γ − Θ), 0, sin(γ − Θ)) in the hub frame.
+    pub fn straight_flight(air: Air, speed_m_s: f64, flight_path_angle_rad: f64, pitch_attitude_rad: f64) -> Self {
+        let (s, c) = (flight_path_angle_rad - pitch_attitude_rad).sin_cos();
         OperatingPoint {
             air,
-            hub_velocity_m_s: Vector3::new(speed_m_s * c, 0.0, -speed_m_s * s),
+            hub_velocity_m_s: Vector3::new(speed_m_s * c, 0.0, speed_m_s * s),
             interference_inflow_m_s: 0.0,
         }
     }
@@ -238,6 +245,11 @@ pub struct BladeLoads {
     pub drag_per_span_n_m: Vec<Vec<f64>>,
     /// Revolution-averaged hub loads of all blades together.
     pub hub: HubLoads,
+    /// Mean induced velocity through each section's annulus, positive down: the blade-element
+    /// model's momentum inflow v₀(r), without the skew harmonic (empty for a model that has no
+    /// such inflow, the free wake) [m/s].
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub annulus_inflow_m_s: Vec<f64>,
     /// Limits of the model the solve touched; the loads are valid within them.
     pub warnings: Vec<AeroWarning>,
 }
@@ -257,11 +269,44 @@ impl BladeLoads {
         }
     }
 
+    /// Area mean of the annulus inflow over the swept annulus, Σ v₀ r Δr / Σ r Δr (None without
+    /// an annulus inflow) [m/s].
+    pub fn mean_annulus_inflow_m_s(&self) -> Option<f64> {
+        if self.annulus_inflow_m_s.len() != self.section_radius_m.len() || self.annulus_inflow_m_s.is_empty() {
+            return None;
+        }
+        let weights = self.section_radius_m.iter().zip(&self.section_span_m).map(|(r, dr)| r * dr);
+        let (num, den) = weights.zip(&self.annulus_inflow_m_s).fold((0.0, 0.0), |(n, d), (w, v)| (n + w * v, d + w));
+        Some(num / den)
+    }
+
     /// Blade thrust (one blade, integrated over the span) at each azimuth step [N].
     pub fn blade_thrust_n(&self) -> Vec<f64> {
         self.thrust_per_span_n_m
             .iter()
             .map(|row| row.iter().zip(&self.section_span_m).map(|(t, s)| t * s).sum())
             .collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::OperatingPoint;
+
+    /// The hub frame's velocity for a flight-path angle γ and attitude Θ is V·(cos(γ − Θ), 0,
+    /// sin(γ − Θ)): level flight as before, a vertical climb axial along +z, a vertical descent
+    /// along −z (hand algebra, 1e-12).
+    #[test]
+    fn straight_flight_velocity_in_the_hub_frame() {
+        let air = crate::atmosphere::isa(0.0, 0.0).unwrap();
+        let level = OperatingPoint::level_flight(air, 20.0, -0.1);
+        let (s, c) = (-0.1f64).sin_cos();
+        assert!((level.hub_velocity_m_s - nalgebra::Vector3::new(20.0 * c, 0.0, -20.0 * s)).norm() < 1e-12);
+        let climb = OperatingPoint::straight_flight(air, 5.0, std::f64::consts::FRAC_PI_2, 0.0);
+        assert!((climb.hub_velocity_m_s - nalgebra::Vector3::new(0.0, 0.0, 5.0)).norm() < 1e-12);
+        let descent = OperatingPoint::straight_flight(air, 5.0, -std::f64::consts::FRAC_PI_2, 0.0);
+        assert!((descent.hub_velocity_m_s - nalgebra::Vector3::new(0.0, 0.0, -5.0)).norm() < 1e-12);
+        let glide = OperatingPoint::straight_flight(air, 30.0, -0.1, -0.1);
+        assert!((glide.hub_velocity_m_s - nalgebra::Vector3::new(30.0, 0.0, 0.0)).norm() < 1e-12);
     }
 }

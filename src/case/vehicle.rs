@@ -79,8 +79,10 @@ pub struct CaseFile {
     pub blade: BladeSection,
     /// `[rotor]`: size, blades, root cut-out, speed.
     pub rotor: RotorSection,
-    /// `[flight]`: level flight; vehicle cases only.
+    /// `[flight]`: straight flight; vehicle cases only.
     pub flight: Option<FlightSection>,
+    /// `[manoeuvre]`: climb or descent instead of level flight; vehicle cases only.
+    pub manoeuvre: Option<ManoeuvreSection>,
     /// `[vehicle]`: layout, mass, drag and wake interference.
     pub vehicle: Option<VehicleSection>,
     /// `[rig]`: fixed-pitch rotors in hover at given hubs.
@@ -147,12 +149,21 @@ pub struct RotorSection {
     pub speed_rpm: Option<f64>,
 }
 
-/// `[flight]`: steady level flight along +x.
+/// `[flight]`: steady straight flight, along +x when level.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct FlightSection {
-    /// True airspeed, 0 to half the tip speed [m/s].
+    /// True airspeed along the flight path, 0 to half the tip speed [m/s].
     pub speed_m_s: f64,
+}
+
+/// `[manoeuvre]`: how the steady flight departs from level.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ManoeuvreSection {
+    /// Flight-path angle γ above the horizontal, −90° to 90°: positive climbing, negative
+    /// descending, ±90° vertical (default 0, level) [deg].
+    pub flight_path_angle_deg: Option<f64>,
 }
 
 /// `[vehicle]`: a regular multirotor layout of SPEC §1/§3 and its airframe.
@@ -212,6 +223,11 @@ pub struct TrimSection {
     pub tolerance_moment_nm: Option<f64>,
     /// Newton iterations allowed, 1 to 100 [-].
     pub max_iterations: Option<usize>,
+    /// Lowest admissible collective, −20° to 40° (default 0°, thesis table 3.2) [deg].
+    pub collective_min_deg: Option<f64>,
+    /// Highest admissible collective, −20° to 40° and above the lowest (default 20°, thesis
+    /// table 3.2) [deg].
+    pub collective_max_deg: Option<f64>,
 }
 
 /// Fewest radial sections per blade `model.sections` may ask for [-].
@@ -267,7 +283,7 @@ pub struct Case {
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum CaseKind {
-    /// A multirotor in level flight, to be trimmed, its rotors interacting through their wakes.
+    /// A multirotor in steady straight flight (level, climbing or descending), to be trimmed, its rotors interacting through their wakes.
     Vehicle {
         /// Layout, mass and drag.
         vehicle: Vehicle,
@@ -421,12 +437,48 @@ impl TryFrom<CaseFile> for Case {
                     if !(1..=100).contains(&trim.max_iterations) {
                         return Err(invalid("trim.max_iterations", "must be 1 to 100"));
                     }
+                    for (key, value, bound) in [
+                        ("trim.collective_min_deg", t.collective_min_deg, &mut trim.collective_min_rad),
+                        ("trim.collective_max_deg", t.collective_max_deg, &mut trim.collective_max_rad),
+                    ] {
+                        if let Some(deg) = value {
+                            let deg = finite(key, deg)?;
+                            if !(-20.0..=40.0).contains(&deg) {
+                                return Err(invalid(key, format!("{deg}° is outside −20° to 40°")));
+                            }
+                            *bound = deg.to_radians();
+                        }
+                    }
+                    if trim.collective_min_rad >= trim.collective_max_rad {
+                        return Err(invalid(
+                            "trim.collective_max_deg",
+                            format!(
+                                "{:.2}° must be above the lowest collective {:.2}°",
+                                trim.collective_max_rad.to_degrees(),
+                                trim.collective_min_rad.to_degrees()
+                            ),
+                        ));
+                    }
                 }
-                CaseKind::Vehicle { vehicle, flight: FlightCondition { air, speed_m_s: speed }, interference, trim }
+                let gamma_deg = match file.manoeuvre.as_ref().and_then(|m| m.flight_path_angle_deg) {
+                    Some(g) => finite("manoeuvre.flight_path_angle_deg", g)?,
+                    None => 0.0,
+                };
+                if gamma_deg.abs() > 90.0 {
+                    return Err(invalid(
+                        "manoeuvre.flight_path_angle_deg",
+                        format!("{gamma_deg}° is outside −90° (vertical descent) to 90° (vertical climb)"),
+                    ));
+                }
+                let flight = FlightCondition { air, speed_m_s: speed, flight_path_angle_rad: gamma_deg.to_radians() };
+                CaseKind::Vehicle { vehicle, flight, interference, trim }
             }
             (None, Some(rig)) => {
                 if file.flight.is_some() {
                     return Err(invalid("flight", "a rig case is in hover; remove [flight]"));
+                }
+                if file.manoeuvre.is_some() {
+                    return Err(invalid("manoeuvre", "a rig case is in hover; remove [manoeuvre]"));
                 }
                 if rig.rotor.is_empty() {
                     return Err(invalid("rig.rotor", "needs at least one [[rig.rotor]]"));

@@ -69,9 +69,18 @@ pub fn run(args: TrimArgs) -> Result<(), Failure> {
 fn table(case: &Case, r: &TrimReport) -> String {
     use std::fmt::Write;
     let mut out = String::new();
-    let kind = match case.kind {
-        CaseKind::Vehicle { .. } => "trimmed level flight",
-        CaseKind::Rig { .. } => "fixed pitch, not trimmed",
+    let kind = match &case.kind {
+        CaseKind::Vehicle { flight, .. } if flight.flight_path_angle_rad == 0.0 => {
+            format!("trimmed level flight at {:.2} m/s", flight.speed_m_s)
+        }
+        CaseKind::Vehicle { flight, .. } => format!(
+            "trimmed {} at {:.2} m/s, flight-path angle {:.1} deg, {:.2} m/s vertical",
+            if flight.flight_path_angle_rad > 0.0 { "climb" } else { "descent" },
+            flight.speed_m_s,
+            flight.flight_path_angle_rad.to_degrees(),
+            flight.climb_rate_m_s().abs()
+        ),
+        CaseKind::Rig { .. } => "fixed pitch, not trimmed".to_string(),
     };
     let _ = writeln!(out, "{} — {} ({kind})", case.name, case.description);
     let _ = writeln!(out, "pitch attitude   {:>8.2} deg (positive nose up)", r.pitch_attitude_deg);

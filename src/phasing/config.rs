@@ -53,14 +53,9 @@ impl Configuration {
         if let Some(hit) = cache.get(key) {
             return Ok(hit);
         }
-        let rotor = place(
-            &self.loads[k],
-            &self.placement.hubs[k],
-            self.placement.pitch_attitude_rad,
-            self.placement.speed_m_s,
-            0.0,
-        );
-        let field = Arc::new(RotorField::compute(&rotor, grid, self.placement.speed_m_s, self.medium, options)?);
+        let velocity = self.placement.velocity_m_s();
+        let rotor = place(&self.loads[k], &self.placement.hubs[k], self.placement.pitch_attitude_rad, velocity, 0.0);
+        let field = Arc::new(RotorField::compute(&rotor, grid, velocity, self.medium, options)?);
         cache.insert(key, field.clone());
         Ok(field)
     }
@@ -107,6 +102,7 @@ impl Configuration {
             hub.position_m.z,
             self.placement.pitch_attitude_rad,
             self.placement.speed_m_s,
+            self.placement.flight_path_angle_rad,
             self.medium.density_kg_m3,
             self.medium.speed_of_sound_m_s,
         ] {
@@ -161,17 +157,18 @@ impl Configuration {
             return Err(PhasingError::Phases(format!("{} phases for {} rotors", phases_rad.len(), self.rotors())));
         }
         let p = &self.placement;
+        let velocity = p.velocity_m_s();
         let rotors = self
             .loads
             .iter()
             .zip(&p.hubs)
             .zip(phases_rad)
-            .map(|((l, hub), &phase)| place(l, hub, p.pitch_attitude_rad, p.speed_m_s, phase))
+            .map(|((l, hub), &phase)| place(l, hub, p.pitch_attitude_rad, velocity, phase))
             .collect();
         let problem = crate::acoustics::FwhProblem {
             medium: self.medium,
             rotors,
-            observers: super::field::observers(grid, p.speed_m_s),
+            observers: super::field::observers(grid, velocity),
             source_samples_per_revolution: options.samples_per_revolution,
             observer_time: None,
         };

@@ -19,8 +19,10 @@ pub struct Placement {
     pub hubs: Vec<Hub>,
     /// Θ, positive nose up [rad]; rotor axes are the body z axis.
     pub pitch_attitude_rad: f64,
-    /// Level-flight speed along +x of the local horizontal frame [m/s]; 0 in hover.
+    /// Flight speed along the flight path [m/s]; 0 in hover.
     pub speed_m_s: f64,
+    /// Flight-path angle γ above +x of the local horizontal frame, positive climbing [rad].
+    pub flight_path_angle_rad: f64,
 }
 
 /// Resolution of a field computation.
@@ -66,10 +68,16 @@ pub struct RotorField {
     pub truncation_loss: f64,
 }
 
-/// The compact rotor of `loads` placed at `hub` on a vehicle at attitude Θ flying at `speed_m_s`
-/// along +x, with phase ΔΨ: blade 1 starts at azimuth χ·ΔΨ (SPEC §1). Frames: local horizontal,
-/// origin at the vehicle centre.
-pub fn place(loads: &BladeLoads, hub: &Hub, pitch_attitude_rad: f64, speed_m_s: f64, phase_rad: f64) -> CompactRotor {
+/// The compact rotor of `loads` placed at `hub` on a vehicle at attitude Θ moving at
+/// `velocity_m_s`, with phase ΔΨ: blade 1 starts at azimuth χ·ΔΨ (SPEC §1). Frames: local
+/// horizontal, origin at the vehicle centre.
+pub fn place(
+    loads: &BladeLoads,
+    hub: &Hub,
+    pitch_attitude_rad: f64,
+    velocity_m_s: Vector3<f64>,
+    phase_rad: f64,
+) -> CompactRotor {
     let (s, c) = pitch_attitude_rad.sin_cos();
     let body_x = Vector3::new(c, 0.0, s);
     let body_z = Vector3::new(-s, 0.0, c);
@@ -83,7 +91,7 @@ pub fn place(loads: &BladeLoads, hub: &Hub, pitch_attitude_rad: f64, speed_m_s: 
             azimuth_zero: body_x,
             blade1_azimuth_rad: hub.rotation.sign() * phase_rad,
             hub_m: to_local(hub.position_m),
-            velocity_m_s: Vector3::new(speed_m_s, 0.0, 0.0),
+            velocity_m_s,
         },
         sections: BladeSections {
             radius_m: loads.section_radius_m.clone(),
@@ -98,10 +106,9 @@ pub fn place(loads: &BladeLoads, hub: &Hub, pitch_attitude_rad: f64, speed_m_s: 
     }
 }
 
-/// Observers of `grid` moving with the vehicle.
-pub fn observers(grid: &ObserverGrid, speed_m_s: f64) -> Vec<Observer> {
-    let velocity = Vector3::new(speed_m_s, 0.0, 0.0);
-    grid.points_m.iter().map(|&p| Observer { position_m: p, velocity_m_s: velocity }).collect()
+/// Observers of `grid` moving with the vehicle at `velocity_m_s`.
+pub fn observers(grid: &ObserverGrid, velocity_m_s: Vector3<f64>) -> Vec<Observer> {
+    grid.points_m.iter().map(|&p| Observer { position_m: p, velocity_m_s }).collect()
 }
 
 impl RotorField {
@@ -109,7 +116,7 @@ impl RotorField {
     pub fn compute(
         rotor: &CompactRotor,
         grid: &ObserverGrid,
-        speed_m_s: f64,
+        velocity_m_s: Vector3<f64>,
         medium: Medium,
         options: FieldOptions,
     ) -> Result<RotorField, PhasingError> {
@@ -126,7 +133,7 @@ impl RotorField {
         let problem = FwhProblem {
             medium,
             rotors: vec![rotor.clone()],
-            observers: observers(grid, speed_m_s),
+            observers: observers(grid, velocity_m_s),
             source_samples_per_revolution: options.samples_per_revolution,
             observer_time: None,
         };
@@ -165,8 +172,14 @@ pub fn kept_mean_square(harmonics: &Harmonics, orders: &[usize]) -> f64 {
 }
 
 impl Placement {
-    /// The rotors of a case as trimmed: vehicle hubs at the trimmed attitude and flight speed, or
-    /// rig hubs in hover.
+    /// Velocity of the vehicle in the local horizontal frame, V·(cos γ, 0, sin γ) [m/s].
+    pub fn velocity_m_s(&self) -> Vector3<f64> {
+        let (s, c) = self.flight_path_angle_rad.sin_cos();
+        Vector3::new(self.speed_m_s * c, 0.0, self.speed_m_s * s)
+    }
+
+    /// The rotors of a case as trimmed: vehicle hubs at the trimmed attitude and flight velocity,
+    /// or rig hubs in hover.
     pub fn for_case(case: &crate::case::vehicle::Case, trim: &crate::trim::TrimResult) -> Placement {
         use crate::case::vehicle::CaseKind;
         match &case.kind {
@@ -174,8 +187,11 @@ impl Placement {
                 hubs: vehicle.hubs.clone(),
                 pitch_attitude_rad: trim.state.pitch_attitude_rad,
                 speed_m_s: flight.speed_m_s,
+                flight_path_angle_rad: flight.flight_path_angle_rad,
             },
-            CaseKind::Rig { hubs, .. } => Placement { hubs: hubs.clone(), pitch_attitude_rad: 0.0, speed_m_s: 0.0 },
+            CaseKind::Rig { hubs, .. } => {
+                Placement { hubs: hubs.clone(), pitch_attitude_rad: 0.0, speed_m_s: 0.0, flight_path_angle_rad: 0.0 }
+            }
         }
     }
 }

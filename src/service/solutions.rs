@@ -225,6 +225,9 @@ struct Header {
     hubs: Vec<Hub>,
     pitch_attitude_rad: f64,
     speed_m_s: f64,
+    /// Absent in payloads written before climbs and descents: level flight.
+    #[serde(default)]
+    flight_path_angle_rad: f64,
     density_kg_m3: f64,
     speed_of_sound_m_s: f64,
     trim: TrimResult,
@@ -262,6 +265,7 @@ fn encode(solution: &Solution) -> Vec<u8> {
         hubs: c.placement.hubs.clone(),
         pitch_attitude_rad: c.placement.pitch_attitude_rad,
         speed_m_s: c.placement.speed_m_s,
+        flight_path_angle_rad: c.placement.flight_path_angle_rad,
         density_kg_m3: c.medium.density_kg_m3,
         speed_of_sound_m_s: c.medium.speed_of_sound_m_s,
         trim: solution.trim.clone(),
@@ -316,7 +320,12 @@ fn decode(bytes: &[u8], case: Case) -> Result<Solution, String> {
     }
     let config = Configuration {
         loads: h.loads,
-        placement: Placement { hubs: h.hubs, pitch_attitude_rad: h.pitch_attitude_rad, speed_m_s: h.speed_m_s },
+        placement: Placement {
+            hubs: h.hubs,
+            pitch_attitude_rad: h.pitch_attitude_rad,
+            speed_m_s: h.speed_m_s,
+            flight_path_angle_rad: h.flight_path_angle_rad,
+        },
         medium: Medium { density_kg_m3: h.density_kg_m3, speed_of_sound_m_s: h.speed_of_sound_m_s },
     };
     let options = FieldOptions { bpf_harmonics: h.bpf_harmonics, samples_per_revolution: h.samples_per_revolution };

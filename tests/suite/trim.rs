@@ -102,8 +102,7 @@ fn trim_state_carries_the_interference() {
     let dv = &h.state.interference_inflow_m_s;
     assert!(dv[0] == 0.0 && dv[5] == 0.0, "hexa {dv:?}");
     assert!(dv[2] > dv[1] && dv[1] > 0.0, "hexa {dv:?}");
-    let op =
-        rotorphase::trim::FlightCondition { air: hc.air, speed_m_s: 28.33 }.operating_point(h.state.pitch_attitude_rad);
+    let op = rotorphase::trim::FlightCondition::level(hc.air, 28.33).operating_point(h.state.pitch_attitude_rad);
     let own = mean_induced_velocity_m_s(
         h.state.rotor_loads[2].thrust_n,
         hc.air.density_kg_m3,

@@ -102,6 +102,7 @@ impl Simulation {
             thrust_per_span_n_m: grid(&sums[0])?,
             drag_per_span_n_m: grid(&sums[1])?,
             hub,
+            annulus_inflow_m_s: Vec::new(),
             warnings: warnings.clone(),
         };
         Ok((RotorResult { loads, induced_inflow_m_s: grid(&sums[2])? }, warnings))
