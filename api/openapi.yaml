@@ -1723,6 +1723,8 @@ components:
           - hexa_forward
           - octa_forward
           - quad_slow
+          - quad_climb
+          - quad_descent
         case_toml:
           type:
           - string
@@ -2577,6 +2579,8 @@ components:
           - hexa_forward
           - octa_forward
           - quad_slow
+          - quad_climb
+          - quad_descent
         case_toml:
           type:
           - string

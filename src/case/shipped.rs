@@ -4,7 +4,7 @@
 use super::vehicle::{Case, CaseError};
 
 /// (name, TOML text) of every shipped case.
-pub const CASES: [(&str, &str); 10] = [
+pub const CASES: [(&str, &str); 12] = [
     ("nasa_single", include_str!("../../cases/nasa_single.toml")),
     ("nasa_counter_0", include_str!("../../cases/nasa_counter_0.toml")),
     ("nasa_counter_90", include_str!("../../cases/nasa_counter_90.toml")),
@@ -15,6 +15,8 @@ pub const CASES: [(&str, &str); 10] = [
     ("hexa_forward", include_str!("../../cases/hexa_forward.toml")),
     ("octa_forward", include_str!("../../cases/octa_forward.toml")),
     ("quad_slow", include_str!("../../cases/quad_slow.toml")),
+    ("quad_climb", include_str!("../../cases/quad_climb.toml")),
+    ("quad_descent", include_str!("../../cases/quad_descent.toml")),
 ];
 
 /// The shipped case `name`, parsed and validated.

@@ -1,10 +1,10 @@
-//! Case files: the nine shipped cases, and clear errors for bad input (file, key, line).
+//! Case files: the twelve shipped cases, and clear errors for bad input (file, key, line).
 
 use crate::aero::case;
 use rotorphase::case::vehicle::{Case, CaseError, CaseKind, MAX_AZIMUTH_STEPS, MAX_RIG_ROTORS, MAX_SECTIONS};
 use std::process::Command;
 
-const ALL: [&str; 9] = [
+const ALL: [&str; 12] = [
     "nasa_single",
     "nasa_counter_0",
     "nasa_counter_90",
@@ -14,6 +14,9 @@ const ALL: [&str; 9] = [
     "quad_forward",
     "hexa_forward",
     "octa_forward",
+    "quad_slow",
+    "quad_climb",
+    "quad_descent",
 ];
 
 fn text(name: &str) -> String {
@@ -21,7 +24,7 @@ fn text(name: &str) -> String {
     std::fs::read_to_string(path).unwrap()
 }
 
-/// All nine cases load; they share one blade (table and calibration offset), so the rig
+/// All twelve cases load; they share one blade (table and calibration offset), so the rig
 /// calibration is the one the vehicles fly with.
 #[test]
 fn shipped_cases_load_with_one_blade() {
@@ -106,6 +109,20 @@ fn unusable_value() {
 }
 
 /// A wake far-downwash factor outside 0–4 (negative: an upwash from every wake) is rejected.
+/// A flight-path angle beyond vertical, and a manoeuvre on a hovering rig, are refused at their
+/// keys and lines.
+#[test]
+fn flight_path_angle_beyond_vertical() {
+    let src = text("quad_climb").replace("flight_path_angle_deg = 6.0", "flight_path_angle_deg = 95.0");
+    let (key, message, line) = parse_err(&src);
+    assert_eq!(key, "manoeuvre.flight_path_angle_deg");
+    assert!(message.contains("95") && message.contains("90°"), "{message}");
+    assert_eq!(line, line_of(&src, "flight_path_angle_deg ="));
+    let rig = format!("{}\n[manoeuvre]\nflight_path_angle_deg = 5.0\n", text("nasa_single"));
+    let (key, message, _) = parse_err(&rig);
+    assert_eq!(key, "manoeuvre", "{message}");
+}
+
 #[test]
 fn unusable_interference_factor() {
     let src = text("quad_forward").replace("wake_far_downwash_factor = 1.05", "wake_far_downwash_factor = -1.0");

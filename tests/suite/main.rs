@@ -9,6 +9,7 @@ mod closed_forms;
 mod commands;
 mod deploy;
 mod invariants;
+mod manoeuvres;
 mod nasa;
 mod objects;
 mod optim;
