@@ -1657,6 +1657,24 @@ components:
           description: Monte Carlo samples of the robustness block, 1 to 100 000 (default 2000).
           maximum: 100000
           minimum: 1
+        robust_sigma_deg:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: |-
+            Minimise the expected sector mean under a phase-controller error of this σ on every rotor,
+            above 0 to 180 [deg], instead of the nominal sector mean (the result gains `robust`).
+          maximum: 180
+          exclusiveMinimum: 0
+        robust_samples:
+          type:
+          - integer
+          - 'null'
+          format: int32
+          description: Error draws the robust objective averages, common to every point, 1 to 1000 (default 64).
+          maximum: 1000
+          minimum: 1
         confirm:
           oneOf:
           - $ref: '#/components/schemas/ConfirmRequest'
@@ -1968,6 +1986,14 @@ components:
               The sector mean under phase-controller error; present when the request gave
               `phase_error_deg`.
           - type: 'null'
+        robust:
+          oneOf:
+          - $ref: '#/components/schemas/RobustReport'
+            description: |-
+              The robust search: present when the request gave `robust_sigma_deg`. The history's values
+              are then the robust objective; `sector_mean_oaspl_db` stays the nominal level at the best
+              phases.
+          - type: 'null'
         confirmation:
           oneOf:
           - $ref: '#/components/schemas/Confirmation'
@@ -2042,6 +2068,24 @@ components:
           format: int32
           description: Monte Carlo samples of the robustness block, 1 to 100 000 (default 2000).
           maximum: 100000
+          minimum: 1
+        robust_sigma_deg:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: |-
+            Minimise the expected sector mean under a phase-controller error of this σ on every rotor,
+            above 0 to 180 [deg], instead of the nominal sector mean (the result gains `robust`).
+          maximum: 180
+          exclusiveMinimum: 0
+        robust_samples:
+          type:
+          - integer
+          - 'null'
+          format: int32
+          description: Error draws the robust objective averages, common to every point, 1 to 1000 (default 64).
+          maximum: 1000
           minimum: 1
         confirm:
           oneOf:
@@ -2421,6 +2465,41 @@ components:
           description: |-
             Wall time of the round, the corrected model's fields included; null where the caller kept
             no clock [s].
+    RobustReport:
+      type: object
+      description: What the robust search minimised and reached.
+      required:
+      - sigma_deg
+      - samples
+      - expected_db
+      - searched_db
+      - polish_evaluations
+      properties:
+        sigma_deg:
+          type: number
+          format: double
+          description: Standard deviation of each rotor's phase-controller error the search assumed [deg].
+        samples:
+          type: integer
+          description: Error draws averaged per evaluation, common to every point [-].
+          minimum: 0
+        expected_db:
+          type: number
+          format: double
+          description: |-
+            The robust objective at the returned phases: the sector mean averaged over the draws, an
+            estimate of the expected level (the robustness block's independent Monte Carlo is the
+            unbiased check) [dB].
+        searched_db:
+          type: number
+          format: double
+          description: The robust objective at the search's best point, before the polish [dB].
+        polish_evaluations:
+          type: integer
+          description: |-
+            Evaluations of the closing polish (Nelder–Mead from the search's best point, not in the
+            history; 0 after a cancelled search) [-].
+          minimum: 0
     Robustness:
       type: object
       description: Sector mean OASPL under controller error, seeded Monte Carlo (seed = the run's seed).

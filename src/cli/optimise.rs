@@ -49,6 +49,13 @@ pub struct OptimiseArgs {
     /// Monte Carlo samples of the robustness block, 1 to 100 000 (default 2000)
     #[arg(long)]
     pub samples: Option<u32>,
+    /// Minimise the expected sector mean under this phase-controller error σ on every rotor,
+    /// above 0 to 180 [deg], instead of the nominal sector mean
+    #[arg(long, allow_hyphen_values = true)]
+    pub robust_sigma_deg: Option<f64>,
+    /// Error draws the robust objective averages, common to every point, 1 to 1000 (default 64)
+    #[arg(long, requires = "robust_sigma_deg")]
+    pub robust_samples: Option<u32>,
     /// Re-evaluate the best phases with the confirm model (default the full simulation: minutes)
     #[arg(long)]
     pub confirm: bool,
@@ -114,6 +121,8 @@ impl OptimiseArgs {
             batch: self.batch,
             phase_error_deg: self.phase_error_deg,
             samples: self.samples,
+            robust_sigma_deg: self.robust_sigma_deg,
+            robust_samples: self.robust_samples,
             confirm,
             refine: if self.no_refine {
                 Some(RefineRequest::Enabled(false))
@@ -229,6 +238,12 @@ pub fn run(args: OptimiseArgs) -> Result<(), Failure> {
     ));
     lines.push(format!("evaluations            {} ({:?})", r.evaluations, r.termination));
     lines.extend(r.warnings.iter().map(|w| format!("warning: {w}")));
+    if let Some(b) = &r.robust {
+        lines.push(format!(
+            "robust search σ = {}°   expected {:.2} dB over {} error draws (the value searched)",
+            b.sigma_deg, b.expected_db, b.samples
+        ));
+    }
     if let Some(b) = &r.robustness {
         lines.push(format!(
             "phase error σ = {}°     optimum mean {:.2} dB, 90th percentile {:.2} dB ({} samples)",

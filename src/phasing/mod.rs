@@ -13,7 +13,7 @@ pub mod objective;
 pub use config::{Configuration, FieldCache};
 pub use evaluator::{PhaseEvaluator, Scratch, TimeSeries, Weighting, level_db};
 pub use field::{FieldOptions, Placement, RotorField, kept_mean_square, medium_of, place};
-pub use objective::{AllPhasesObjective, SectorObjective};
+pub use objective::{AllPhasesObjective, RobustObjective, SectorObjective};
 
 /// Why fields could not be computed, combined or evaluated.
 #[derive(Debug, thiserror::Error, PartialEq)]

@@ -97,3 +97,52 @@ impl Objective for AllPhasesObjective<'_> {
             .collect()
     }
 }
+
+/// The sector objective under phase-controller error: the mean over fixed error draws ε_s of the
+/// sector mean OASPL at ΔΨ + ε_s, every rotor (the reference too) off by an independent N(0, σ²)
+/// [dB]. The draws are common to every point (common random numbers), so the objective is a
+/// deterministic, smooth function a surrogate can model, an estimate of the expected level.
+#[derive(Debug, Clone)]
+pub struct RobustObjective<'a> {
+    /// Fields of the observers averaged over (an evaluator restricted to the sector's).
+    pub evaluator: &'a PhaseEvaluator,
+    /// The error draws, one N-vector each [rad].
+    pub draws: Vec<Vec<f64>>,
+}
+
+impl<'a> RobustObjective<'a> {
+    /// `samples` draws of N(0, `sigma_rad`²) per rotor from `seed`.
+    pub fn new(evaluator: &'a PhaseEvaluator, sigma_rad: f64, samples: usize, seed: u64) -> RobustObjective<'a> {
+        use rand::SeedableRng;
+        let mut rng = rand::rngs::StdRng::seed_from_u64(seed);
+        let draws = (0..samples)
+            .map(|_| (0..evaluator.rotors()).map(|_| sigma_rad * crate::optim::robust::gaussian(&mut rng)).collect())
+            .collect();
+        RobustObjective { evaluator, draws }
+    }
+
+    fn value(&self, x: &[f64], scratch: &mut Scratch) -> Result<f64, ObjectiveError> {
+        let phases = SectorObjective::phases(x);
+        let mut sum = 0.0;
+        for draw in &self.draws {
+            let perturbed: Vec<f64> = phases.iter().zip(draw).map(|(p, e)| p + e).collect();
+            sum += self.evaluator.mean_level_db(&perturbed, scratch).map_err(|e| ObjectiveError(e.to_string()))?;
+        }
+        Ok(sum / self.draws.len() as f64)
+    }
+}
+
+impl Objective for RobustObjective<'_> {
+    fn dim(&self) -> usize {
+        self.evaluator.rotors() - 1
+    }
+
+    fn evaluate(&self, x: &[f64]) -> Result<f64, ObjectiveError> {
+        self.value(x, &mut Scratch::default())
+    }
+
+    // each value depends on its point alone and the output keeps the input order
+    fn evaluate_batch(&self, points: &[Vec<f64>]) -> Vec<Result<f64, ObjectiveError>> {
+        points.par_iter().map_init(Scratch::default, |scratch, x| self.value(x, scratch)).collect()
+    }
+}

@@ -30,9 +30,9 @@ pub use confirm::{ConfirmModel, ConfirmProgress, ConfirmSettings, confirm_direct
 pub use evaluate::{EvaluationDetail, EvaluationReport, GridMetrics, Metrics, Spectrum, evaluate, evaluate_request};
 pub use grid::{GridSpec, SolvedGrid, parse_sector};
 pub use model::{FastRotorModel, fast_configuration, solve};
-pub use optimise::{Hooks, OptimiseSettings, Subject, Trial, optimise};
+pub use optimise::{Hooks, OptimiseSettings, RobustSettings, Subject, Trial, optimise};
 pub use refine::{RefineSettings, Refinement, RefinementRound, RoundCheckpoint};
-pub use report::{Confirmation, FullConfirmation, HistoryEntry, OptimiseReport, Robustness};
+pub use report::{Confirmation, FullConfirmation, HistoryEntry, OptimiseReport, RobustReport, Robustness};
 
 /// Version of the models behind a solution; part of every solution's content hash, so a change of
 /// the physics never serves a stale cached solution. The trailing revision counts changes of the

@@ -4,8 +4,9 @@
 use super::*;
 use crate::aero::vortex::VortexOptions;
 use crate::case::vehicle::Case;
-use crate::optim::{Driver, Event, Method, StopRules, Termination, robust};
-use crate::phasing::{self, AllPhasesObjective, Configuration, SectorObjective};
+use crate::optim::local::nelder_mead;
+use crate::optim::{Driver, Event, Method, Objective, StopRules, Termination, robust};
+use crate::phasing::{self, AllPhasesObjective, Configuration, RobustObjective, SectorObjective};
 use crate::trim::TrimResult;
 use serde::{Deserialize, Serialize};
 use std::cell::RefCell;
@@ -35,6 +36,32 @@ pub struct OptimiseSettings {
     /// the confirm alone).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub refine: Option<RefineSettings>,
+    /// Minimise the expected sector mean under phase-controller error instead of the nominal one
+    /// (`None`: nominal).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub robust: Option<RobustSettings>,
+}
+
+/// Most evaluations of the robust search's closing polish (Nelder–Mead on its objective) [-].
+const POLISH_EVALUATIONS: usize = 200;
+/// The polish stops once its simplex's values span less than this [dB].
+const POLISH_TOLERANCE_DB: f64 = 1e-4;
+
+/// The robust objective: the sector mean averaged over fixed draws of every rotor's phase error.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct RobustSettings {
+    /// Standard deviation of each rotor's phase-controller error [deg].
+    pub sigma_deg: f64,
+    /// Error draws averaged per evaluation (common to every point) [-].
+    pub samples: usize,
+}
+
+impl RobustSettings {
+    /// Seed of the draws: the run's seed on a stream of its own, so the robustness block's
+    /// Monte Carlo samples (which use the seed itself) are independent of the draws optimised over.
+    pub fn seed(run_seed: u64) -> u64 {
+        run_seed ^ 0x9e37_79b9_7f4a_7c15
+    }
 }
 
 impl OptimiseSettings {
@@ -138,8 +165,15 @@ pub fn optimise(
     }
     let indices = solved.sector_indices(sector_name, &request.sector)?;
     let in_sector = solved.evaluator.restrict(&indices);
-    let objective = SectorObjective { evaluator: &in_sector };
-    let space = objective.space()?;
+    let nominal = SectorObjective { evaluator: &in_sector };
+    let robust = settings.robust.map(|r| {
+        RobustObjective::new(&in_sector, r.sigma_deg.to_radians(), r.samples, RobustSettings::seed(settings.seed))
+    });
+    let objective: &dyn Objective = match &robust {
+        Some(r) => r,
+        None => &nominal,
+    };
+    let space = nominal.space()?;
     let budget = settings.budget_for(space.dim());
     let mut optimizer = settings.method.optimizer(&space, settings.seed, settings.batch, Some(WARP_DB))?;
     let stop = AtomicBool::new(hooks.cancel.is_some_and(|c| c.load(Ordering::Relaxed)) && hooks.replay.is_empty());
@@ -157,6 +191,7 @@ pub fn optimise(
             warnings: Vec::new(),
         }),
     };
+    let polish_space = space.clone();
     let mut driver = Driver::new(space, StopRules::budget(budget));
     driver.cancel = Some(&stop);
     let outcome = driver.run(&recording, optimizer.as_mut(), &mut *hooks.on_progress)?;
@@ -168,9 +203,52 @@ pub fn optimise(
     let blades = config.blades();
     let wrap = |phases: &[f64]| phasing::wrapped_deg(phases, blades);
     let baseline = in_sector.baseline_mean_level_db();
-    let (best_full, value) = match (&outcome.best_point, outcome.best_value) {
+    let (mut best_full, searched) = match (&outcome.best_point, outcome.best_value) {
         (Some(p), Some(v)) => (SectorObjective::phases(p), v),
         _ => return Err(PipelineError::NoResult(outcome.termination)),
+    };
+    // The robust search ends with a local polish of its objective from the best point: the
+    // expectation is flat near an optimum, finer than a surrogate's budget resolves. Its value is
+    // the expectation; the report's sector mean stays the nominal level at the returned phases.
+    let (value, robust_report) = match (settings.robust, &robust) {
+        (Some(r), Some(objective)) if outcome.termination != Termination::Cancelled => {
+            let step = vec![r.sigma_deg.to_radians(); polish_space.dim()];
+            let mut f = |x: &[f64]| {
+                let mut x = x.to_vec();
+                polish_space.wrap(&mut x);
+                objective.evaluate(&x).unwrap_or(f64::NAN)
+            };
+            let polished = nelder_mead(&mut f, &best_full[1..], &step, POLISH_EVALUATIONS, POLISH_TOLERANCE_DB);
+            let expected_db = if polished.value < searched {
+                let mut x = polished.x;
+                polish_space.wrap(&mut x);
+                best_full = SectorObjective::phases(&x);
+                polished.value
+            } else {
+                searched
+            };
+            let nominal_value = in_sector.mean_level_db(&best_full, &mut phasing::Scratch::default())?;
+            let report = RobustReport {
+                sigma_deg: r.sigma_deg,
+                samples: r.samples,
+                expected_db,
+                searched_db: searched,
+                polish_evaluations: polished.evaluations,
+            };
+            (nominal_value, Some(report))
+        }
+        (Some(r), _) => {
+            let nominal_value = in_sector.mean_level_db(&best_full, &mut phasing::Scratch::default())?;
+            let report = RobustReport {
+                sigma_deg: r.sigma_deg,
+                samples: r.samples,
+                expected_db: searched,
+                searched_db: searched,
+                polish_evaluations: 0,
+            };
+            (nominal_value, Some(report))
+        }
+        (None, _) => (searched, None),
     };
     let robustness = match settings.phase_error_deg {
         None => None,
@@ -256,6 +334,7 @@ pub fn optimise(
             .collect(),
         warnings,
         robustness,
+        robust: robust_report,
         confirmation,
         refinement,
     };

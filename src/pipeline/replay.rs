@@ -1,14 +1,14 @@
-//! The sector objective with a record of every evaluation and a replay of an earlier run's trials.
+//! The search's objective (the sector mean, or its robust expectation) with a record of every
+//! evaluation and a replay of an earlier run's trials.
 
 use super::*;
 use crate::optim::{Objective, ObjectiveError};
-use crate::phasing::SectorObjective;
 use std::cell::RefCell;
 use std::sync::atomic::{AtomicBool, Ordering};
 
-/// The sector objective with a record of every evaluation and a replay of an earlier run.
+/// The search's objective with a record of every evaluation and a replay of an earlier run.
 pub(super) struct Recording<'a, 'h> {
-    pub(super) inner: SectorObjective<'a>,
+    pub(super) inner: &'a dyn Objective,
     pub(super) replay: &'h [Trial],
     pub(super) cancel: Option<&'h AtomicBool>,
     /// Raised to stop the driver: by `cancel`, or when recording failed.

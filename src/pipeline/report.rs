@@ -47,6 +47,11 @@ pub struct OptimiseReport {
     /// `phase_error_deg`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub robustness: Option<Robustness>,
+    /// The robust search: present when the request gave `robust_sigma_deg`. The history's values
+    /// are then the robust objective; `sector_mean_oaspl_db` stays the nominal level at the best
+    /// phases.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub robust: Option<RobustReport>,
     /// The best phases re-evaluated by the confirm model; absent without a confirm step, after a
     /// cancelled search and in the report a failed full confirm kept.
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -164,4 +169,22 @@ impl Confirmation {
     pub fn stopped(&self) -> bool {
         self.full.as_ref().is_some_and(|f| f.termination == "stopped")
     }
+}
+
+/// What the robust search minimised and reached.
+#[derive(Debug, Clone, Copy, Serialize, utoipa::ToSchema)]
+pub struct RobustReport {
+    /// Standard deviation of each rotor's phase-controller error the search assumed [deg].
+    pub sigma_deg: f64,
+    /// Error draws averaged per evaluation, common to every point [-].
+    pub samples: usize,
+    /// The robust objective at the returned phases: the sector mean averaged over the draws, an
+    /// estimate of the expected level (the robustness block's independent Monte Carlo is the
+    /// unbiased check) [dB].
+    pub expected_db: f64,
+    /// The robust objective at the search's best point, before the polish [dB].
+    pub searched_db: f64,
+    /// Evaluations of the closing polish (Nelder–Mead from the search's best point, not in the
+    /// history; 0 after a cancelled search) [-].
+    pub polish_evaluations: usize,
 }

@@ -7,7 +7,7 @@
 
 use super::{
     ConfirmModel, ConfirmSettings, EvaluationDetail, FastRotorModel, GridSpec, OptimiseSettings, RefineSettings,
-    parse_sector,
+    RobustSettings, parse_sector,
 };
 use crate::acoustics::Sector;
 use crate::case::vehicle::{Case, CaseKind};
@@ -33,6 +33,10 @@ pub const DEFAULT_SEED: u64 = 0;
 pub const DEFAULT_BATCH: usize = 1;
 /// Most points per iteration [-]: a batch is evaluated and refitted as one.
 pub const MAX_BATCH: usize = 64;
+/// Error draws of the robust objective unless given [-].
+pub const DEFAULT_ROBUST_SAMPLES: usize = 64;
+/// Most error draws of the robust objective [-].
+pub const MAX_ROBUST_SAMPLES: usize = 1000;
 /// Monte Carlo samples of the robustness block unless given [-].
 pub const DEFAULT_SAMPLES: usize = 2000;
 /// Most Monte Carlo samples of the robustness block [-].
@@ -350,6 +354,15 @@ pub struct OptimiseRequest {
     #[serde(default, deserialize_with = "integer", skip_serializing_if = "Option::is_none")]
     #[schema(minimum = 1, maximum = 100000)]
     pub samples: Option<u32>,
+    /// Minimise the expected sector mean under a phase-controller error of this σ on every rotor,
+    /// above 0 to 180 [deg], instead of the nominal sector mean (the result gains `robust`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(exclusive_minimum = 0, maximum = 180)]
+    pub robust_sigma_deg: Option<f64>,
+    /// Error draws the robust objective averages, common to every point, 1 to 1000 (default 64).
+    #[serde(default, deserialize_with = "integer", skip_serializing_if = "Option::is_none")]
+    #[schema(minimum = 1, maximum = 1000)]
+    pub robust_samples: Option<u32>,
     /// Re-evaluate the best phases after the search: `true` (the full model with its defaults),
     /// `false` (default) or the options `{model, revolutions, step_deg, sections}`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -418,8 +431,35 @@ impl OptimiseRequest {
         if let Some(s) = self.phase_error_deg.filter(|s| !(s.is_finite() && (0.0..=MAX_PHASE_ERROR_DEG).contains(s))) {
             return Err(InputError::new("phase_error_deg", format!("{s}: expected 0 to {MAX_PHASE_ERROR_DEG}")));
         }
+        let robust = match (self.robust_sigma_deg, self.robust_samples) {
+            (None, None) => None,
+            (None, Some(_)) => {
+                return Err(InputError::new("robust_samples", "needs robust_sigma_deg"));
+            }
+            (Some(sigma), samples) => {
+                if !(sigma.is_finite() && sigma > 0.0 && sigma <= MAX_PHASE_ERROR_DEG) {
+                    return Err(InputError::new(
+                        "robust_sigma_deg",
+                        format!("{sigma}: expected above 0 to {MAX_PHASE_ERROR_DEG}"),
+                    ));
+                }
+                let samples = samples.map_or(DEFAULT_ROBUST_SAMPLES, |s| s as usize);
+                if !(1..=MAX_ROBUST_SAMPLES).contains(&samples) {
+                    return Err(InputError::new(
+                        "robust_samples",
+                        format!("{samples}: expected 1 to {MAX_ROBUST_SAMPLES}"),
+                    ));
+                }
+                Some(RobustSettings { sigma_deg: sigma, samples })
+            }
+        };
         let mut confirm = self.confirm_settings()?;
         let refine = match self.refine {
+            // the refinement searches the full model's nominal level: not with a robust objective
+            Some(RefineRequest::Enabled(true) | RefineRequest::Options(_)) if robust.is_some() => {
+                return Err(InputError::new("refine", "the refinement is not built for the robust objective"));
+            }
+            None if robust.is_some() => None,
             // a vehicle's full confirm refines unless asked not to (the fast model's optimum alone
             // overstates the benefit where rotors and wakes interact)
             None if layout.vehicle && confirm.is_some_and(|c| c.model == ConfirmModel::Full) => {
@@ -454,6 +494,7 @@ impl OptimiseRequest {
             samples,
             confirm,
             refine,
+            robust,
         };
         let budget = settings.budget_for(layout.rotors - 1);
         let cap = if method.is_surrogate() { limits.max_surrogate_budget } else { limits.max_budget };

@@ -187,6 +187,9 @@ fn optimise_rejects_bad_requests() {
         (vec!["optimise", "nasa_single"], "one rotor"),
         (vec!["optimise", "quad_forward", "--sector", "custom:7:1:0.001"], "no observer"),
         (vec!["optimise", "hexa_forward", "--method", "exhaustive"], "too large"),
+        (vec!["optimise", "quad_forward", "--robust-sigma-deg", "0"], "--robust-sigma-deg"),
+        (vec!["optimise", "quad_forward", "--robust-sigma-deg", "5", "--robust-samples", "0"], "--robust-samples"),
+        (vec!["optimise", "quad_forward", "--robust-sigma-deg", "5", "--confirm", "--refine"], "--refine"),
     ] {
         let args: Vec<&str> = args.into_iter().chain(hemisphere).collect();
         let (code, stdout, stderr) = run(&args);

@@ -124,6 +124,7 @@ fn replayed_trials_resume_a_run_exactly() {
             samples: 1,
             confirm: None,
             refine: None,
+            robust: None,
         };
         let budget = settings.budget.unwrap();
         let (whole, all) = run(&quad, &settings, &[], None);
@@ -153,6 +154,69 @@ fn replayed_trials_resume_a_run_exactly() {
 
 /// Coarse options of the full confirm for tests: 6 sections, 30° steps (12 per revolution, a
 /// multiple of the 2 blades), 3 revolutions.
+/// The robust search (issue 19): its reported expectation is the mean of the nominal sector mean
+/// over its error draws at the returned phases (recomputed here, 1e-9 dB), the closing polish
+/// never worsens the search's value, the reported sector mean is the nominal level there, and an
+/// interrupted robust run resumes to the same result bit for bit. The acceptance: at σ = 5° the
+/// robust optimum's expected level by the robustness block's independent Monte Carlo (2000
+/// samples, the same draws at both points) is below the nominal optimum's (on this 20 m grid the
+/// nominal optimum is a sharp notch; the printed figures are those of docs/validation.md).
+#[test]
+fn robust_search_minimises_the_expected_level() {
+    use rotorphase::phasing::{RobustObjective, Scratch};
+    use rotorphase::pipeline::RobustSettings;
+    let quad = quad(20.0);
+    let nominal = OptimiseSettings {
+        method: Method::Gp,
+        budget: Some(45),
+        seed: 0,
+        batch: 1,
+        phase_error_deg: Some(5.0),
+        samples: 2000,
+        confirm: None,
+        refine: None,
+        robust: None,
+    };
+    let robust = OptimiseSettings { robust: Some(RobustSettings { sigma_deg: 5.0, samples: 64 }), ..nominal.clone() };
+    let (n, _) = run(&quad, &nominal, &[], None);
+    let (r, all) = run(&quad, &robust, &[], None);
+    let block = r.robust.unwrap();
+    assert!(block.expected_db <= block.searched_db, "{block:?}");
+    assert!(block.polish_evaluations > 0 && block.polish_evaluations <= 200, "{block:?}");
+
+    let sector = pipeline::parse_sector("front").unwrap();
+    let in_sector = quad.solved.evaluator.restrict(&quad.solved.sector_indices("front", &sector).unwrap());
+    let phases: Vec<f64> = r.best_phases_deg.iter().map(|p| p.to_radians()).collect();
+    let nominal_there = in_sector.mean_level_db(&phases, &mut Scratch::default()).unwrap();
+    assert!((r.sector_mean_oaspl_db - nominal_there).abs() < 1e-9);
+    let draws = RobustObjective::new(&in_sector, 5f64.to_radians(), 64, RobustSettings::seed(0)).draws;
+    let by_hand = draws
+        .iter()
+        .map(|e| {
+            let p: Vec<f64> = phases.iter().zip(e).map(|(p, e)| p + e).collect();
+            in_sector.mean_level_db(&p, &mut Scratch::default()).unwrap()
+        })
+        .sum::<f64>()
+        / 64.0;
+    assert!((block.expected_db - by_hand).abs() < 1e-9, "{} vs {by_hand}", block.expected_db);
+
+    let (first, head) = run(&quad, &robust, &[], Some(20));
+    assert_eq!(first.termination, Termination::Cancelled);
+    let (resumed, _) = run(&quad, &robust, &head, None);
+    assert_eq!(resumed.best_phases_deg, r.best_phases_deg);
+    assert_eq!(resumed.robust.unwrap().expected_db, block.expected_db);
+    assert_eq!(all.len(), 45);
+
+    let (mc_robust, mc_nominal) = (r.robustness.unwrap().optimum_mean_db, n.robustness.unwrap().optimum_mean_db);
+    assert!(mc_robust < mc_nominal, "robust {mc_robust} dB, nominal {mc_nominal} dB");
+    eprintln!(
+        "robust search sigma 5 deg: expected {:.4} dB over its 64 draws (searched {:.4}, {} polish evaluations), \
+         nominal level {:.4} dB; Monte Carlo 2000: robust optimum {mc_robust:.4} dB, nominal optimum {mc_nominal:.4} dB \
+         (nominal level {:.4} dB)",
+        block.expected_db, block.searched_db, block.polish_evaluations, r.sector_mean_oaspl_db, n.sector_mean_oaspl_db
+    );
+}
+
 fn quick_confirm(model: ConfirmModel) -> ConfirmSettings {
     ConfirmSettings { model, revolutions: 3, step_deg: 30.0, sections: 6, ..ConfirmSettings::default() }
 }
@@ -168,6 +232,7 @@ fn search_then(confirm: ConfirmSettings) -> OptimiseSettings {
         samples: 1,
         confirm: Some(confirm),
         refine: None,
+        robust: None,
     }
 }
 
