@@ -1657,6 +1657,13 @@ components:
           description: Monte Carlo samples of the robustness block, 1 to 100 000 (default 2000).
           maximum: 100000
           minimum: 1
+        objective:
+          oneOf:
+          - $ref: '#/components/schemas/SectorMetric'
+            description: |-
+              What the search minimises over the sector: `mean` (default, the mean OASPL), `mean-a` (the
+              mean dB(A)), `bpf` (the mean BPF band level) or `max` (a soft maximum of the OASPL).
+          - type: 'null'
         robust_sigma_deg:
           type:
           - number
@@ -1906,6 +1913,9 @@ components:
       - seed
       - budget
       - best_phases_deg
+      - objective
+      - objective_db
+      - baseline_objective_db
       - sector_mean_oaspl_db
       - baseline_sector_mean_oaspl_db
       - reduction_db
@@ -1948,10 +1958,23 @@ components:
             type: number
             format: double
           description: One per rotor, rotor 1 = 0, wrapped to [−180°/B, 180°/B).
+        objective:
+          $ref: '#/components/schemas/SectorMetric'
+          description: What the search minimised (`mean`, `mean-a`, `bpf`, `max`).
+        objective_db:
+          type: number
+          format: double
+          description: The objective at the best phases, nominal (no phase error) [dB, dB(A) for `mean-a`].
+        baseline_objective_db:
+          type: number
+          format: double
+          description: The objective of the unsynchronised rotors (incoherent sums) [dB, dB(A) for `mean-a`].
         sector_mean_oaspl_db:
           type: number
           format: double
-          description: Mean OASPL over the sector's observers at the best phases, the optimiser's value [dB].
+          description: |-
+            Mean OASPL over the sector's observers at the best phases (the optimiser's value with the
+            `mean` objective and no robust search) [dB].
         baseline_sector_mean_oaspl_db:
           type: number
           format: double
@@ -2069,6 +2092,13 @@ components:
           description: Monte Carlo samples of the robustness block, 1 to 100 000 (default 2000).
           maximum: 100000
           minimum: 1
+        objective:
+          oneOf:
+          - $ref: '#/components/schemas/SectorMetric'
+            description: |-
+              What the search minimises over the sector: `mean` (default, the mean OASPL), `mean-a` (the
+              mean dB(A)), `bpf` (the mean BPF band level) or `max` (a soft maximum of the OASPL).
+          - type: 'null'
         robust_sigma_deg:
           type:
           - number
@@ -2537,6 +2567,14 @@ components:
           type: number
           format: double
           description: 90th percentile of the sector mean over the same uniform samples [dB].
+    SectorMetric:
+      type: string
+      description: What a search minimises over a sector's observers.
+      enum:
+      - mean
+      - mean-a
+      - bpf
+      - max
     SectorView:
       type: object
       description: A circular sector on the ground, centred below the vehicle.

@@ -7,7 +7,7 @@ use anyhow::Context;
 use rotorphase::acoustics::Sector;
 use rotorphase::aero::vortex::VortexOptions;
 use rotorphase::optim::{Event, Method};
-use rotorphase::phasing::{FieldCache, FieldOptions};
+use rotorphase::phasing::{FieldCache, FieldOptions, SectorMetric};
 use rotorphase::pipeline::request::{
     ConfirmOptions, ConfirmRequest, Layout, Limits, OptimiseRequest, RefineOptions, RefineRequest, SolutionOptions,
 };
@@ -49,6 +49,10 @@ pub struct OptimiseArgs {
     /// Monte Carlo samples of the robustness block, 1 to 100 000 (default 2000)
     #[arg(long)]
     pub samples: Option<u32>,
+    /// What the search minimises over the sector: mean (default, the mean OASPL), mean-a (mean
+    /// dB(A)), bpf (mean BPF band level) or max (a soft maximum of the OASPL, T = 0.5 dB)
+    #[arg(long, value_parser = common::enum_parser::<SectorMetric>())]
+    pub objective: Option<SectorMetric>,
     /// Minimise the expected sector mean under this phase-controller error σ on every rotor,
     /// above 0 to 180 [deg], instead of the nominal sector mean
     #[arg(long, allow_hyphen_values = true)]
@@ -121,6 +125,7 @@ impl OptimiseArgs {
             batch: self.batch,
             phase_error_deg: self.phase_error_deg,
             samples: self.samples,
+            objective: self.objective,
             robust_sigma_deg: self.robust_sigma_deg,
             robust_samples: self.robust_samples,
             confirm,
@@ -231,6 +236,15 @@ pub fn run(args: OptimiseArgs) -> Result<(), Failure> {
         format!("{:<8} {:>12}", "rotor", "phase [deg]"),
     ];
     lines.extend(r.best_phases_deg.iter().enumerate().map(|(k, p)| format!("{:<8} {p:>12.2}", k + 1)));
+    if r.objective != SectorMetric::Mean {
+        let unit = if r.objective == SectorMetric::MeanA { "dB(A)" } else { "dB" };
+        lines.push(format!(
+            "objective {:<12} {:.2} {unit} (unsynchronised {:.2} {unit})",
+            r.objective.to_string(),
+            r.objective_db,
+            r.baseline_objective_db
+        ));
+    }
     lines.push(format!("sector mean OASPL      {:.2} dB", r.sector_mean_oaspl_db));
     lines.push(format!(
         "unsynchronised         {:.2} dB (reduction {:.2} dB)",

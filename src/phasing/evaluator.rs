@@ -18,6 +18,71 @@ pub enum Weighting {
     BpfBand,
 }
 
+/// What a search minimises over a sector's observers.
+#[derive(
+    Debug,
+    Clone,
+    Copy,
+    PartialEq,
+    Eq,
+    Default,
+    serde::Serialize,
+    serde::Deserialize,
+    strum::EnumString,
+    strum::Display,
+    strum::VariantArray,
+    strum::VariantNames,
+    utoipa::ToSchema,
+)]
+#[serde(rename_all = "kebab-case")]
+#[strum(serialize_all = "kebab-case")]
+pub enum SectorMetric {
+    /// Mean over the observers of the OASPL [dB] (SPEC §6, the thesis' objective).
+    #[default]
+    Mean,
+    /// Mean over the observers of the A-weighted OASPL [dB(A)].
+    MeanA,
+    /// Mean over the observers of the BPF band level [dB].
+    Bpf,
+    /// Soft maximum over the observers of the OASPL, T·ln Σ_i exp(L_i/T) with T = 0.5 dB: above
+    /// the largest level by at most T·ln n, and by about 0.35 dB where one observer stands 1 dB
+    /// above the rest [dB].
+    Max,
+}
+
+/// Temperature of the soft maximum [dB].
+pub const SOFT_MAX_TEMPERATURE_DB: f64 = 0.5;
+
+impl SectorMetric {
+    /// The weighting of the levels the metric summarises.
+    pub fn weighting(self) -> Weighting {
+        match self {
+            SectorMetric::Mean | SectorMetric::Max => Weighting::Flat,
+            SectorMetric::MeanA => Weighting::A,
+            SectorMetric::Bpf => Weighting::BpfBand,
+        }
+    }
+
+    /// Whether the metric is a mean of levels, mean_i 10·log10(c_i) + const, whose components a
+    /// composite surrogate can model.
+    pub fn is_mean(self) -> bool {
+        self != SectorMetric::Max
+    }
+
+    /// The metric of per-observer mean squares [Pa²].
+    pub fn of_mean_squares(self, mean_square: &[f32]) -> f64 {
+        match self {
+            SectorMetric::Max => {
+                let levels: Vec<f64> = mean_square.iter().map(|&v| level_db(v as f64)).collect();
+                let top = levels.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+                let t = SOFT_MAX_TEMPERATURE_DB;
+                top + t * levels.iter().map(|l| ((l - top) / t).exp()).sum::<f64>().ln()
+            }
+            _ => mean_of_levels_db(mean_square),
+        }
+    }
+}
+
 /// Phase superposition over the rotor fields of one grid.
 #[derive(Debug, Clone)]
 pub struct PhaseEvaluator {
@@ -232,6 +297,54 @@ impl PhaseEvaluator {
         self.check(phases_rad)?;
         self.evaluate_into(phases_rad, Weighting::Flat, scratch);
         Ok(mean_of_levels_db(&scratch.mean_square))
+    }
+
+    /// `metric` over the observers at phases ΔΨ, with the weighted mean squares it summarises
+    /// ([dB], [Pa²] per observer).
+    pub fn metric_db_with_mean_squares(
+        &self,
+        phases_rad: &[f64],
+        metric: SectorMetric,
+        scratch: &mut Scratch,
+    ) -> Result<(f64, Vec<f64>), PhasingError> {
+        self.check(phases_rad)?;
+        self.evaluate_into(phases_rad, metric.weighting(), scratch);
+        let value = metric.of_mean_squares(&scratch.mean_square);
+        Ok((value, scratch.mean_square.iter().map(|&v| (v as f64).max(1e-30)).collect()))
+    }
+
+    /// `metric` over the observers at phases ΔΨ [dB].
+    pub fn metric_db(
+        &self,
+        phases_rad: &[f64],
+        metric: SectorMetric,
+        scratch: &mut Scratch,
+    ) -> Result<f64, PhasingError> {
+        self.check(phases_rad)?;
+        self.evaluate_into(phases_rad, metric.weighting(), scratch);
+        Ok(metric.of_mean_squares(&scratch.mean_square))
+    }
+
+    /// `metric` of the unsynchronised rotors: per observer the incoherent sum of every rotor's
+    /// weighted mean square [dB].
+    pub fn baseline_metric_db(&self, metric: SectorMetric) -> f64 {
+        let obs = self.observers;
+        let mut sum = vec![0.0f64; obs];
+        for m in 0..self.orders.len() {
+            let w = self.weight(m, metric.weighting()) as f64;
+            if w == 0.0 {
+                continue;
+            }
+            for k in 0..self.rotors {
+                let base = (m * self.rotors + k) * obs;
+                for (i, s) in sum.iter_mut().enumerate() {
+                    let (re, im) = (self.re[base + i] as f64, self.im[base + i] as f64);
+                    *s += w * (re * re + im * im);
+                }
+            }
+        }
+        let as_f32: Vec<f32> = sum.iter().map(|&v| v as f32).collect();
+        metric.of_mean_squares(&as_f32)
     }
 
     /// Mean over the observers of the unsynchronised OASPL [dB].

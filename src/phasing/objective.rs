@@ -1,7 +1,7 @@
 //! The sector objective as an `optim::Objective`: the variables are the N − 1 relative phases
 //! ΔΨ_2..ΔΨ_N [rad] (rotor 1 the reference at 0), each periodic with period 2π/B (SPEC §6).
 
-use super::{PhaseEvaluator, Scratch};
+use super::{PhaseEvaluator, Scratch, SectorMetric};
 use crate::optim::{Objective, ObjectiveError, OptimError, Space};
 use rayon::prelude::*;
 
@@ -98,27 +98,85 @@ impl Objective for AllPhasesObjective<'_> {
     }
 }
 
-/// The sector objective under phase-controller error: the mean over fixed error draws ε_s of the
-/// sector mean OASPL at ΔΨ + ε_s, every rotor (the reference too) off by an independent N(0, σ²)
+/// Any [`SectorMetric`] of the sector as an objective over the N − 1 relative phases; with
+/// `Mean` it is [`SectorObjective`] exactly. The means of levels hand out their weighted mean
+/// squares as components; the soft maximum has none.
+#[derive(Debug, Clone, Copy)]
+pub struct MetricObjective<'a> {
+    /// Fields of the observers summarised (an evaluator restricted to the sector's).
+    pub evaluator: &'a PhaseEvaluator,
+    /// What is minimised.
+    pub metric: SectorMetric,
+}
+
+impl Objective for MetricObjective<'_> {
+    fn dim(&self) -> usize {
+        self.evaluator.rotors() - 1
+    }
+
+    fn evaluate(&self, x: &[f64]) -> Result<f64, ObjectiveError> {
+        self.evaluator
+            .metric_db(&SectorObjective::phases(x), self.metric, &mut Scratch::default())
+            .map_err(|e| ObjectiveError(e.to_string()))
+    }
+
+    // each value depends on its point alone and the output keeps the input order
+    fn evaluate_batch(&self, points: &[Vec<f64>]) -> Vec<Result<f64, ObjectiveError>> {
+        points
+            .par_iter()
+            .map_init(Scratch::default, |scratch, x| {
+                self.evaluator
+                    .metric_db(&SectorObjective::phases(x), self.metric, scratch)
+                    .map_err(|e| ObjectiveError(e.to_string()))
+            })
+            .collect()
+    }
+
+    fn has_components(&self) -> bool {
+        self.metric.is_mean()
+    }
+
+    fn evaluate_batch_components(&self, points: &[Vec<f64>]) -> Vec<Result<(f64, Vec<f64>), ObjectiveError>> {
+        points
+            .par_iter()
+            .map_init(Scratch::default, |scratch, x| {
+                self.evaluator
+                    .metric_db_with_mean_squares(&SectorObjective::phases(x), self.metric, scratch)
+                    .map_err(|e| ObjectiveError(e.to_string()))
+            })
+            .collect()
+    }
+}
+
+/// A sector metric under phase-controller error: the mean over fixed error draws ε_s of the
+/// metric at ΔΨ + ε_s, every rotor (the reference too) off by an independent N(0, σ²)
 /// [dB]. The draws are common to every point (common random numbers), so the objective is a
 /// deterministic, smooth function a surrogate can model, an estimate of the expected level.
 #[derive(Debug, Clone)]
 pub struct RobustObjective<'a> {
     /// Fields of the observers averaged over (an evaluator restricted to the sector's).
     pub evaluator: &'a PhaseEvaluator,
+    /// What is averaged over the draws.
+    pub metric: SectorMetric,
     /// The error draws, one N-vector each [rad].
     pub draws: Vec<Vec<f64>>,
 }
 
 impl<'a> RobustObjective<'a> {
-    /// `samples` draws of N(0, `sigma_rad`²) per rotor from `seed`.
-    pub fn new(evaluator: &'a PhaseEvaluator, sigma_rad: f64, samples: usize, seed: u64) -> RobustObjective<'a> {
+    /// `samples` draws of N(0, `sigma_rad`²) per rotor from `seed`, averaging `metric`.
+    pub fn new(
+        evaluator: &'a PhaseEvaluator,
+        metric: SectorMetric,
+        sigma_rad: f64,
+        samples: usize,
+        seed: u64,
+    ) -> RobustObjective<'a> {
         use rand::SeedableRng;
         let mut rng = rand::rngs::StdRng::seed_from_u64(seed);
         let draws = (0..samples)
             .map(|_| (0..evaluator.rotors()).map(|_| sigma_rad * crate::optim::robust::gaussian(&mut rng)).collect())
             .collect();
-        RobustObjective { evaluator, draws }
+        RobustObjective { evaluator, metric, draws }
     }
 
     fn value(&self, x: &[f64], scratch: &mut Scratch) -> Result<f64, ObjectiveError> {
@@ -126,7 +184,10 @@ impl<'a> RobustObjective<'a> {
         let mut sum = 0.0;
         for draw in &self.draws {
             let perturbed: Vec<f64> = phases.iter().zip(draw).map(|(p, e)| p + e).collect();
-            sum += self.evaluator.mean_level_db(&perturbed, scratch).map_err(|e| ObjectiveError(e.to_string()))?;
+            sum += self
+                .evaluator
+                .metric_db(&perturbed, self.metric, scratch)
+                .map_err(|e| ObjectiveError(e.to_string()))?;
         }
         Ok(sum / self.draws.len() as f64)
     }

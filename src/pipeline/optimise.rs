@@ -6,7 +6,9 @@ use crate::aero::vortex::VortexOptions;
 use crate::case::vehicle::Case;
 use crate::optim::local::nelder_mead;
 use crate::optim::{Driver, Event, Method, Objective, StopRules, Termination, robust};
-use crate::phasing::{self, AllPhasesObjective, Configuration, RobustObjective, SectorObjective};
+use crate::phasing::{
+    self, AllPhasesObjective, Configuration, MetricObjective, RobustObjective, SectorMetric, SectorObjective,
+};
 use crate::trim::TrimResult;
 use serde::{Deserialize, Serialize};
 use std::cell::RefCell;
@@ -36,10 +38,18 @@ pub struct OptimiseSettings {
     /// the confirm alone).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub refine: Option<RefineSettings>,
-    /// Minimise the expected sector mean under phase-controller error instead of the nominal one
+    /// What the search minimises over the sector (default the mean OASPL; absent in settings
+    /// stored before the choice existed).
+    #[serde(default, skip_serializing_if = "is_mean")]
+    pub objective: SectorMetric,
+    /// Minimise the expected objective under phase-controller error instead of the nominal one
     /// (`None`: nominal).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub robust: Option<RobustSettings>,
+}
+
+fn is_mean(metric: &SectorMetric) -> bool {
+    *metric == SectorMetric::Mean
 }
 
 /// Most evaluations of the robust search's closing polish (Nelder–Mead on its objective) [-].
@@ -165,15 +175,22 @@ pub fn optimise(
     }
     let indices = solved.sector_indices(sector_name, &request.sector)?;
     let in_sector = solved.evaluator.restrict(&indices);
-    let nominal = SectorObjective { evaluator: &in_sector };
+    let metric = settings.objective;
+    let nominal = MetricObjective { evaluator: &in_sector, metric };
     let robust = settings.robust.map(|r| {
-        RobustObjective::new(&in_sector, r.sigma_deg.to_radians(), r.samples, RobustSettings::seed(settings.seed))
+        RobustObjective::new(
+            &in_sector,
+            metric,
+            r.sigma_deg.to_radians(),
+            r.samples,
+            RobustSettings::seed(settings.seed),
+        )
     });
     let objective: &dyn Objective = match &robust {
         Some(r) => r,
         None => &nominal,
     };
-    let space = nominal.space()?;
+    let space = SectorObjective { evaluator: &in_sector }.space()?;
     let budget = settings.budget_for(space.dim());
     let mut optimizer = settings.method.optimizer(&space, settings.seed, settings.batch, Some(WARP_DB))?;
     let stop = AtomicBool::new(hooks.cancel.is_some_and(|c| c.load(Ordering::Relaxed)) && hooks.replay.is_empty());
@@ -203,6 +220,7 @@ pub fn optimise(
     let blades = config.blades();
     let wrap = |phases: &[f64]| phasing::wrapped_deg(phases, blades);
     let baseline = in_sector.baseline_mean_level_db();
+    let baseline_objective_db = in_sector.baseline_metric_db(metric);
     let (mut best_full, searched) = match (&outcome.best_point, outcome.best_value) {
         (Some(p), Some(v)) => (SectorObjective::phases(p), v),
         _ => return Err(PipelineError::NoResult(outcome.termination)),
@@ -248,8 +266,10 @@ pub fn optimise(
             };
             (nominal_value, Some(report))
         }
-        (None, _) => (searched, None),
+        (None, _) if metric == SectorMetric::Mean => (searched, None),
+        (None, _) => (in_sector.mean_level_db(&best_full, &mut phasing::Scratch::default())?, None),
     };
+    let objective_db = in_sector.metric_db(&best_full, metric, &mut phasing::Scratch::default())?;
     let robustness = match settings.phase_error_deg {
         None => None,
         Some(sigma_deg) => {
@@ -318,6 +338,9 @@ pub fn optimise(
         seed: settings.seed,
         budget,
         best_phases_deg: wrap(&best_full),
+        objective: metric,
+        objective_db,
+        baseline_objective_db,
         sector_mean_oaspl_db: value,
         baseline_sector_mean_oaspl_db: baseline,
         reduction_db: baseline - value,

@@ -27,7 +27,14 @@ pub struct OptimiseReport {
     pub budget: usize,
     /// One per rotor, rotor 1 = 0, wrapped to [−180°/B, 180°/B).
     pub best_phases_deg: Vec<f64>,
-    /// Mean OASPL over the sector's observers at the best phases, the optimiser's value [dB].
+    /// What the search minimised (`mean`, `mean-a`, `bpf`, `max`).
+    pub objective: crate::phasing::SectorMetric,
+    /// The objective at the best phases, nominal (no phase error) [dB, dB(A) for `mean-a`].
+    pub objective_db: f64,
+    /// The objective of the unsynchronised rotors (incoherent sums) [dB, dB(A) for `mean-a`].
+    pub baseline_objective_db: f64,
+    /// Mean OASPL over the sector's observers at the best phases (the optimiser's value with the
+    /// `mean` objective and no robust search) [dB].
     pub sector_mean_oaspl_db: f64,
     /// Unsynchronised: per observer the incoherent sum of the rotors' mean squares.
     pub baseline_sector_mean_oaspl_db: f64,

@@ -12,7 +12,7 @@ use super::{
 use crate::acoustics::Sector;
 use crate::case::vehicle::{Case, CaseKind};
 use crate::optim::Method;
-use crate::phasing::Configuration;
+use crate::phasing::{Configuration, SectorMetric};
 use serde::de::{self, Deserializer, Visitor};
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
@@ -354,6 +354,10 @@ pub struct OptimiseRequest {
     #[serde(default, deserialize_with = "integer", skip_serializing_if = "Option::is_none")]
     #[schema(minimum = 1, maximum = 100000)]
     pub samples: Option<u32>,
+    /// What the search minimises over the sector: `mean` (default, the mean OASPL), `mean-a` (the
+    /// mean dB(A)), `bpf` (the mean BPF band level) or `max` (a soft maximum of the OASPL).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub objective: Option<SectorMetric>,
     /// Minimise the expected sector mean under a phase-controller error of this σ on every rotor,
     /// above 0 to 180 [deg], instead of the nominal sector mean (the result gains `robust`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -431,6 +435,7 @@ impl OptimiseRequest {
         if let Some(s) = self.phase_error_deg.filter(|s| !(s.is_finite() && (0.0..=MAX_PHASE_ERROR_DEG).contains(s))) {
             return Err(InputError::new("phase_error_deg", format!("{s}: expected 0 to {MAX_PHASE_ERROR_DEG}")));
         }
+        let objective = self.objective.unwrap_or_default();
         let robust = match (self.robust_sigma_deg, self.robust_samples) {
             (None, None) => None,
             (None, Some(_)) => {
@@ -455,11 +460,17 @@ impl OptimiseRequest {
         };
         let mut confirm = self.confirm_settings()?;
         let refine = match self.refine {
-            // the refinement searches the full model's nominal level: not with a robust objective
+            // the refinement searches the full model's nominal sector mean
             Some(RefineRequest::Enabled(true) | RefineRequest::Options(_)) if robust.is_some() => {
                 return Err(InputError::new("refine", "the refinement is not built for the robust objective"));
             }
-            None if robust.is_some() => None,
+            Some(RefineRequest::Enabled(true) | RefineRequest::Options(_)) if objective != SectorMetric::Mean => {
+                return Err(InputError::new(
+                    "refine",
+                    format!("the refinement minimises the sector mean, not the `{objective}` objective"),
+                ));
+            }
+            None if robust.is_some() || objective != SectorMetric::Mean => None,
             // a vehicle's full confirm refines unless asked not to (the fast model's optimum alone
             // overstates the benefit where rotors and wakes interact)
             None if layout.vehicle && confirm.is_some_and(|c| c.model == ConfirmModel::Full) => {
@@ -494,6 +505,7 @@ impl OptimiseRequest {
             samples,
             confirm,
             refine,
+            objective,
             robust,
         };
         let budget = settings.budget_for(layout.rotors - 1);

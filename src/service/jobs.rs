@@ -90,6 +90,7 @@ impl JobSpec {
             batch: Some(u32::try_from(s.batch).unwrap_or(u32::MAX)),
             phase_error_deg: s.phase_error_deg,
             samples: Some(u32::try_from(s.samples).unwrap_or(u32::MAX)),
+            objective: Some(s.objective),
             robust_sigma_deg: s.robust.map(|r| r.sigma_deg),
             robust_samples: s.robust.map(|r| u32::try_from(r.samples).unwrap_or(u32::MAX)),
             confirm: Some(confirm.unwrap_or(ConfirmRequest::Enabled(false))),

@@ -221,6 +221,8 @@ async fn dashboard_flow_accessibility_and_keyboard_in_a_real_browser() {
 
     // build the quad on the 20 m grid from the form
     b.css("a[href='#/solutions?case=quad_forward']").await.click().await.unwrap();
+    // the form is drawn once the case list has arrived
+    b.until("document.getElementById('s-spacing')", "the solution form").await;
     let spacing = b.id("s-spacing").await;
     spacing.clear().await.unwrap();
     spacing.send_keys("20").await.unwrap();

@@ -124,6 +124,7 @@ fn replayed_trials_resume_a_run_exactly() {
             samples: 1,
             confirm: None,
             refine: None,
+            objective: Default::default(),
             robust: None,
         };
         let budget = settings.budget.unwrap();
@@ -163,7 +164,7 @@ fn replayed_trials_resume_a_run_exactly() {
 /// nominal optimum is a sharp notch; the printed figures are those of docs/validation.md).
 #[test]
 fn robust_search_minimises_the_expected_level() {
-    use rotorphase::phasing::{RobustObjective, Scratch};
+    use rotorphase::phasing::{RobustObjective, Scratch, SectorMetric};
     use rotorphase::pipeline::RobustSettings;
     let quad = quad(20.0);
     let nominal = OptimiseSettings {
@@ -175,6 +176,7 @@ fn robust_search_minimises_the_expected_level() {
         samples: 2000,
         confirm: None,
         refine: None,
+        objective: Default::default(),
         robust: None,
     };
     let robust = OptimiseSettings { robust: Some(RobustSettings { sigma_deg: 5.0, samples: 64 }), ..nominal.clone() };
@@ -189,7 +191,8 @@ fn robust_search_minimises_the_expected_level() {
     let phases: Vec<f64> = r.best_phases_deg.iter().map(|p| p.to_radians()).collect();
     let nominal_there = in_sector.mean_level_db(&phases, &mut Scratch::default()).unwrap();
     assert!((r.sector_mean_oaspl_db - nominal_there).abs() < 1e-9);
-    let draws = RobustObjective::new(&in_sector, 5f64.to_radians(), 64, RobustSettings::seed(0)).draws;
+    let draws =
+        RobustObjective::new(&in_sector, SectorMetric::Mean, 5f64.to_radians(), 64, RobustSettings::seed(0)).draws;
     let by_hand = draws
         .iter()
         .map(|e| {
@@ -217,6 +220,57 @@ fn robust_search_minimises_the_expected_level() {
     );
 }
 
+/// Objectives beyond the flat mean (issue 19), quad front sector, gp at 45 evaluations: each
+/// search's optimum beats the `mean` search's optimum on its own objective; `objective_db` is the
+/// objective recomputed here at the returned phases from the per-observer levels (the dB(A) and
+/// BPF-band means, and the soft maximum T·ln Σ exp(L_i/T), T = 0.5 dB; 1e-9 dB); the baselines of
+/// `mean` agree with the sector's unsynchronised mean (1e-4 dB: the packed harmonics are f32).
+#[test]
+fn objectives_beyond_the_flat_mean() {
+    use rotorphase::phasing::{SOFT_MAX_TEMPERATURE_DB, SectorMetric};
+    let quad = quad(20.0);
+    let sector = pipeline::parse_sector("front").unwrap();
+    let in_sector = quad.solved.evaluator.restrict(&quad.solved.sector_indices("front", &sector).unwrap());
+    let settings = |objective| OptimiseSettings {
+        method: Method::Gp,
+        budget: Some(45),
+        seed: 0,
+        batch: 1,
+        phase_error_deg: None,
+        samples: 1,
+        confirm: None,
+        refine: None,
+        objective,
+        robust: None,
+    };
+    let (mean, _) = run(&quad, &settings(SectorMetric::Mean), &[], None);
+    assert_eq!(mean.objective_db, mean.sector_mean_oaspl_db);
+    assert!((mean.baseline_objective_db - mean.baseline_sector_mean_oaspl_db).abs() < 1e-4);
+    let value_at = |phases_deg: &[f64], metric: SectorMetric| {
+        let phases: Vec<f64> = phases_deg.iter().map(|p| p.to_radians()).collect();
+        let levels = in_sector.levels_db(&phases, metric.weighting()).unwrap();
+        match metric {
+            SectorMetric::Max => {
+                let t = SOFT_MAX_TEMPERATURE_DB;
+                t * levels.iter().map(|l| (l / t).exp()).sum::<f64>().ln()
+            }
+            _ => levels.iter().sum::<f64>() / levels.len() as f64,
+        }
+    };
+    for metric in [SectorMetric::MeanA, SectorMetric::Bpf, SectorMetric::Max] {
+        let (own, _) = run(&quad, &settings(metric), &[], None);
+        assert_eq!(own.objective, metric);
+        assert!((own.objective_db - value_at(&own.best_phases_deg, metric)).abs() < 1e-9, "{metric}");
+        let theirs = value_at(&mean.best_phases_deg, metric);
+        eprintln!(
+            "{metric}: its optimum {:.3} dB, the mean optimum's {theirs:.3} dB, unsynchronised {:.3} dB; \
+             sector mean OASPL there {:.3} dB (mean optimum {:.3} dB)",
+            own.objective_db, own.baseline_objective_db, own.sector_mean_oaspl_db, mean.sector_mean_oaspl_db
+        );
+        assert!(own.objective_db < theirs, "{metric}: {} vs the mean optimum's {theirs}", own.objective_db);
+    }
+}
+
 fn quick_confirm(model: ConfirmModel) -> ConfirmSettings {
     ConfirmSettings { model, revolutions: 3, step_deg: 30.0, sections: 6, ..ConfirmSettings::default() }
 }
@@ -232,6 +286,7 @@ fn search_then(confirm: ConfirmSettings) -> OptimiseSettings {
         samples: 1,
         confirm: Some(confirm),
         refine: None,
+        objective: Default::default(),
         robust: None,
     }
 }
