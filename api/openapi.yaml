@@ -1670,7 +1670,7 @@ components:
           - 'null'
           format: double
           description: |-
-            Minimise the expected sector mean under a phase-controller error of this σ on every rotor,
+            Minimise the expected objective under a phase-controller error of this σ on every rotor,
             above 0 to 180 [deg], instead of the nominal sector mean (the result gains `robust`).
           maximum: 180
           exclusiveMinimum: 0
@@ -2105,7 +2105,7 @@ components:
           - 'null'
           format: double
           description: |-
-            Minimise the expected sector mean under a phase-controller error of this σ on every rotor,
+            Minimise the expected objective under a phase-controller error of this σ on every rotor,
             above 0 to 180 [deg], instead of the nominal sector mean (the result gains `robust`).
           maximum: 180
           exclusiveMinimum: 0
@@ -2517,7 +2517,7 @@ components:
           type: number
           format: double
           description: |-
-            The robust objective at the returned phases: the sector mean averaged over the draws, an
+            The robust objective at the returned phases: the objective averaged over the draws, an
             estimate of the expected level (the robustness block's independent Monte Carlo is the
             unbiased check) [dB].
         searched_db:

@@ -53,7 +53,7 @@ pub struct OptimiseArgs {
     /// dB(A)), bpf (mean BPF band level) or max (a soft maximum of the OASPL, T = 0.5 dB)
     #[arg(long, value_parser = common::enum_parser::<SectorMetric>())]
     pub objective: Option<SectorMetric>,
-    /// Minimise the expected sector mean under this phase-controller error σ on every rotor,
+    /// Minimise the expected objective under this phase-controller error σ on every rotor,
     /// above 0 to 180 [deg], instead of the nominal sector mean
     #[arg(long, allow_hyphen_values = true)]
     pub robust_sigma_deg: Option<f64>,

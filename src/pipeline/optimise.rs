@@ -57,7 +57,8 @@ const POLISH_EVALUATIONS: usize = 200;
 /// The polish stops once its simplex's values span less than this [dB].
 const POLISH_TOLERANCE_DB: f64 = 1e-4;
 
-/// The robust objective: the sector mean averaged over fixed draws of every rotor's phase error.
+/// The robust objective: the search's objective averaged over fixed draws of every rotor's phase
+/// error.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct RobustSettings {
     /// Standard deviation of each rotor's phase-controller error [deg].

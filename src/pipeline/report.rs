@@ -185,7 +185,7 @@ pub struct RobustReport {
     pub sigma_deg: f64,
     /// Error draws averaged per evaluation, common to every point [-].
     pub samples: usize,
-    /// The robust objective at the returned phases: the sector mean averaged over the draws, an
+    /// The robust objective at the returned phases: the objective averaged over the draws, an
     /// estimate of the expected level (the robustness block's independent Monte Carlo is the
     /// unbiased check) [dB].
     pub expected_db: f64,

@@ -358,7 +358,7 @@ pub struct OptimiseRequest {
     /// mean dB(A)), `bpf` (the mean BPF band level) or `max` (a soft maximum of the OASPL).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub objective: Option<SectorMetric>,
-    /// Minimise the expected sector mean under a phase-controller error of this σ on every rotor,
+    /// Minimise the expected objective under a phase-controller error of this σ on every rotor,
     /// above 0 to 180 [deg], instead of the nominal sector mean (the result gains `robust`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schema(exclusive_minimum = 0, maximum = 180)]
