@@ -40,6 +40,13 @@ pub struct FlightCondition {
     pub flight_path_angle_rad: f64,
 }
 
+/// Velocity V·(cos γ, 0, sin γ) of straight flight at `speed_m_s` along a path climbing at
+/// `flight_path_angle_rad`, in the local horizontal frame [m/s].
+pub fn path_velocity_m_s(speed_m_s: f64, flight_path_angle_rad: f64) -> Vector3<f64> {
+    let (s, c) = flight_path_angle_rad.sin_cos();
+    Vector3::new(speed_m_s * c, 0.0, speed_m_s * s)
+}
+
 impl FlightCondition {
     /// Level flight at `speed_m_s`.
     pub fn level(air: Air, speed_m_s: f64) -> FlightCondition {
@@ -51,10 +58,9 @@ impl FlightCondition {
         0.5 * self.air.density_kg_m3 * self.speed_m_s * self.speed_m_s
     }
 
-    /// Velocity of the vehicle in the local horizontal frame, V·(cos γ, 0, sin γ) [m/s].
+    /// Velocity of the vehicle in the local horizontal frame [m/s].
     pub fn velocity_m_s(&self) -> Vector3<f64> {
-        let (s, c) = self.flight_path_angle_rad.sin_cos();
-        Vector3::new(self.speed_m_s * c, 0.0, self.speed_m_s * s)
+        path_velocity_m_s(self.speed_m_s, self.flight_path_angle_rad)
     }
 
     /// Climb rate V·sin γ, negative descending [m/s].

@@ -286,17 +286,12 @@ impl PhaseEvaluator {
         phases_rad: &[f64],
         scratch: &mut Scratch,
     ) -> Result<(f64, Vec<f64>), PhasingError> {
-        self.check(phases_rad)?;
-        self.evaluate_into(phases_rad, Weighting::Flat, scratch);
-        let level = mean_of_levels_db(&scratch.mean_square);
-        Ok((level, scratch.mean_square.iter().map(|&v| (v as f64).max(1e-30)).collect()))
+        self.metric_db_with_mean_squares(phases_rad, SectorMetric::Mean, scratch)
     }
 
     /// Mean over the observers of the flat OASPL [dB]: the sector objective (SPEC §6).
     pub fn mean_level_db(&self, phases_rad: &[f64], scratch: &mut Scratch) -> Result<f64, PhasingError> {
-        self.check(phases_rad)?;
-        self.evaluate_into(phases_rad, Weighting::Flat, scratch);
-        Ok(mean_of_levels_db(&scratch.mean_square))
+        self.metric_db(phases_rad, SectorMetric::Mean, scratch)
     }
 
     /// `metric` over the observers at phases ΔΨ, with the weighted mean squares it summarises

@@ -174,8 +174,7 @@ pub fn kept_mean_square(harmonics: &Harmonics, orders: &[usize]) -> f64 {
 impl Placement {
     /// Velocity of the vehicle in the local horizontal frame, V·(cos γ, 0, sin γ) [m/s].
     pub fn velocity_m_s(&self) -> Vector3<f64> {
-        let (s, c) = self.flight_path_angle_rad.sin_cos();
-        Vector3::new(self.speed_m_s * c, 0.0, self.speed_m_s * s)
+        crate::trim::path_velocity_m_s(self.speed_m_s, self.flight_path_angle_rad)
     }
 
     /// The rotors of a case as trimmed: vehicle hubs at the trimmed attitude and flight velocity,

@@ -1,7 +1,7 @@
 //! The sector objective as an `optim::Objective`: the variables are the N − 1 relative phases
 //! ΔΨ_2..ΔΨ_N [rad] (rotor 1 the reference at 0), each periodic with period 2π/B (SPEC §6).
 
-use super::{PhaseEvaluator, Scratch, SectorMetric};
+use super::{PhaseEvaluator, PhasingError, Scratch, SectorMetric};
 use crate::optim::{Objective, ObjectiveError, OptimError, Space};
 use rayon::prelude::*;
 
@@ -26,25 +26,24 @@ impl SectorObjective<'_> {
     }
 }
 
+impl<'a> SectorObjective<'a> {
+    /// The same objective as a [`MetricObjective`] on the mean.
+    fn metric(&self) -> MetricObjective<'a> {
+        MetricObjective { evaluator: self.evaluator, metric: SectorMetric::Mean }
+    }
+}
+
 impl Objective for SectorObjective<'_> {
     fn dim(&self) -> usize {
         self.evaluator.rotors() - 1
     }
 
     fn evaluate(&self, x: &[f64]) -> Result<f64, ObjectiveError> {
-        self.evaluator
-            .mean_level_db(&Self::phases(x), &mut Scratch::default())
-            .map_err(|e| ObjectiveError(e.to_string()))
+        self.metric().evaluate(x)
     }
 
-    // each value depends on its point alone and the output keeps the input order
     fn evaluate_batch(&self, points: &[Vec<f64>]) -> Vec<Result<f64, ObjectiveError>> {
-        points
-            .par_iter()
-            .map_init(Scratch::default, |scratch, x| {
-                self.evaluator.mean_level_db(&Self::phases(x), scratch).map_err(|e| ObjectiveError(e.to_string()))
-            })
-            .collect()
+        self.metric().evaluate_batch(points)
     }
 
     // the objective is mean 10·log10(p²/p_ref²) over observers: the mean squares are its components
@@ -53,14 +52,7 @@ impl Objective for SectorObjective<'_> {
     }
 
     fn evaluate_batch_components(&self, points: &[Vec<f64>]) -> Vec<Result<(f64, Vec<f64>), ObjectiveError>> {
-        points
-            .par_iter()
-            .map_init(Scratch::default, |scratch, x| {
-                self.evaluator
-                    .mean_level_db_with_mean_squares(&Self::phases(x), scratch)
-                    .map_err(|e| ObjectiveError(e.to_string()))
-            })
-            .collect()
+        self.metric().evaluate_batch_components(points)
     }
 }
 
@@ -109,6 +101,23 @@ pub struct MetricObjective<'a> {
     pub metric: SectorMetric,
 }
 
+impl MetricObjective<'_> {
+    /// `value` at the phases of every point, in parallel; each value depends on its point alone
+    /// and the output keeps the input order.
+    fn batch<T: Send>(
+        &self,
+        points: &[Vec<f64>],
+        value: impl Fn(&[f64], &mut Scratch) -> Result<T, PhasingError> + Sync,
+    ) -> Vec<Result<T, ObjectiveError>> {
+        points
+            .par_iter()
+            .map_init(Scratch::default, |scratch, x| {
+                value(&SectorObjective::phases(x), scratch).map_err(|e| ObjectiveError(e.to_string()))
+            })
+            .collect()
+    }
+}
+
 impl Objective for MetricObjective<'_> {
     fn dim(&self) -> usize {
         self.evaluator.rotors() - 1
@@ -120,16 +129,8 @@ impl Objective for MetricObjective<'_> {
             .map_err(|e| ObjectiveError(e.to_string()))
     }
 
-    // each value depends on its point alone and the output keeps the input order
     fn evaluate_batch(&self, points: &[Vec<f64>]) -> Vec<Result<f64, ObjectiveError>> {
-        points
-            .par_iter()
-            .map_init(Scratch::default, |scratch, x| {
-                self.evaluator
-                    .metric_db(&SectorObjective::phases(x), self.metric, scratch)
-                    .map_err(|e| ObjectiveError(e.to_string()))
-            })
-            .collect()
+        self.batch(points, |phases, scratch| self.evaluator.metric_db(phases, self.metric, scratch))
     }
 
     fn has_components(&self) -> bool {
@@ -137,14 +138,7 @@ impl Objective for MetricObjective<'_> {
     }
 
     fn evaluate_batch_components(&self, points: &[Vec<f64>]) -> Vec<Result<(f64, Vec<f64>), ObjectiveError>> {
-        points
-            .par_iter()
-            .map_init(Scratch::default, |scratch, x| {
-                self.evaluator
-                    .metric_db_with_mean_squares(&SectorObjective::phases(x), self.metric, scratch)
-                    .map_err(|e| ObjectiveError(e.to_string()))
-            })
-            .collect()
+        self.batch(points, |phases, scratch| self.evaluator.metric_db_with_mean_squares(phases, self.metric, scratch))
     }
 }
 

@@ -179,16 +179,11 @@ pub fn optimise(
     let metric = settings.objective;
     let nominal = MetricObjective { evaluator: &in_sector, metric };
     let robust = settings.robust.map(|r| {
-        RobustObjective::new(
-            &in_sector,
-            metric,
-            r.sigma_deg.to_radians(),
-            r.samples,
-            RobustSettings::seed(settings.seed),
-        )
+        let seed = RobustSettings::seed(settings.seed);
+        (r, RobustObjective::new(&in_sector, metric, r.sigma_deg.to_radians(), r.samples, seed))
     });
     let objective: &dyn Objective = match &robust {
-        Some(r) => r,
+        Some((_, r)) => r,
         None => &nominal,
     };
     let space = SectorObjective { evaluator: &in_sector }.space()?;
@@ -227,48 +222,44 @@ pub fn optimise(
         _ => return Err(PipelineError::NoResult(outcome.termination)),
     };
     // The robust search ends with a local polish of its objective from the best point: the
-    // expectation is flat near an optimum, finer than a surrogate's budget resolves. Its value is
-    // the expectation; the report's sector mean stays the nominal level at the returned phases.
-    let (value, robust_report) = match (settings.robust, &robust) {
-        (Some(r), Some(objective)) if outcome.termination != Termination::Cancelled => {
-            let step = vec![r.sigma_deg.to_radians(); polish_space.dim()];
-            let mut f = |x: &[f64]| {
-                let mut x = x.to_vec();
-                polish_space.wrap(&mut x);
-                objective.evaluate(&x).unwrap_or(f64::NAN)
-            };
-            let polished = nelder_mead(&mut f, &best_full[1..], &step, POLISH_EVALUATIONS, POLISH_TOLERANCE_DB);
-            let expected_db = if polished.value < searched {
-                let mut x = polished.x;
-                polish_space.wrap(&mut x);
-                best_full = SectorObjective::phases(&x);
-                polished.value
+    // expectation is flat near an optimum, finer than a surrogate's budget resolves.
+    let robust_report = match &robust {
+        None => None,
+        Some((r, objective)) => {
+            let (expected_db, polish_evaluations) = if outcome.termination == Termination::Cancelled {
+                (searched, 0)
             } else {
-                searched
+                let step = vec![r.sigma_deg.to_radians(); polish_space.dim()];
+                let mut f = |x: &[f64]| {
+                    let mut x = x.to_vec();
+                    polish_space.wrap(&mut x);
+                    objective.evaluate(&x).unwrap_or(f64::NAN)
+                };
+                let polished = nelder_mead(&mut f, &best_full[1..], &step, POLISH_EVALUATIONS, POLISH_TOLERANCE_DB);
+                if polished.value < searched {
+                    let mut x = polished.x;
+                    polish_space.wrap(&mut x);
+                    best_full = SectorObjective::phases(&x);
+                    (polished.value, polished.evaluations)
+                } else {
+                    (searched, polished.evaluations)
+                }
             };
-            let nominal_value = in_sector.mean_level_db(&best_full, &mut phasing::Scratch::default())?;
-            let report = RobustReport {
+            Some(RobustReport {
                 sigma_deg: r.sigma_deg,
                 samples: r.samples,
                 expected_db,
                 searched_db: searched,
-                polish_evaluations: polished.evaluations,
-            };
-            (nominal_value, Some(report))
+                polish_evaluations,
+            })
         }
-        (Some(r), _) => {
-            let nominal_value = in_sector.mean_level_db(&best_full, &mut phasing::Scratch::default())?;
-            let report = RobustReport {
-                sigma_deg: r.sigma_deg,
-                samples: r.samples,
-                expected_db: searched,
-                searched_db: searched,
-                polish_evaluations: 0,
-            };
-            (nominal_value, Some(report))
-        }
-        (None, _) if metric == SectorMetric::Mean => (searched, None),
-        (None, _) => (in_sector.mean_level_db(&best_full, &mut phasing::Scratch::default())?, None),
+    };
+    // the searched value is the sector mean only in a nominal search of the mean; the report's
+    // sector mean is always the nominal level at the returned phases
+    let value = if robust_report.is_none() && metric == SectorMetric::Mean {
+        searched
+    } else {
+        in_sector.mean_level_db(&best_full, &mut phasing::Scratch::default())?
     };
     let objective_db = in_sector.metric_db(&best_full, metric, &mut phasing::Scratch::default())?;
     let robustness = match settings.phase_error_deg {
