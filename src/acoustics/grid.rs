@@ -182,6 +182,19 @@ impl ObserverGrid {
         self.integrate_panels(values, |_| true)
     }
 
+    /// The weights w_i of [`ObserverGrid::integrate`], Σ A_i·mean(corners) = Σ_i w_i·v_i [m²];
+    /// `None` without panels.
+    pub fn integration_weights(&self) -> Option<Vec<f64>> {
+        let panels = self.panels.as_ref()?;
+        let mut w = vec![0.0; self.points_m.len()];
+        for (c, a) in panels.corners.iter().zip(&panels.area_m2) {
+            for &k in c {
+                w[k] += 0.25 * a;
+            }
+        }
+        Some(w)
+    }
+
     /// Like [`ObserverGrid::integrate`] over the panels whose corners all lie at elevations of at
     /// least `lowest_elevation_deg` (a band from the rotor plane down); `None` without panels.
     pub fn integrate_down_to(&self, values: &[f64], lowest_elevation_deg: f64) -> Option<f64> {

@@ -12,7 +12,7 @@ use rotorphase::pipeline::request::{
     ConfirmOptions, ConfirmRequest, Layout, Limits, OptimiseRequest, RefineOptions, RefineRequest, SolutionOptions,
 };
 use rotorphase::pipeline::{self, ConfirmModel, ConfirmProgress, FastRotorModel, Hooks, Subject};
-use rotorphase::pipeline::{FullConfirmation, GridSpec, SolvedGrid};
+use rotorphase::pipeline::{Constraint, FullConfirmation, GridSpec, SolvedGrid};
 use rotorphase::report::svg::{self, Heatmap, Overlay, SectorOutline};
 use std::io::Write;
 
@@ -60,6 +60,19 @@ pub struct OptimiseArgs {
     /// Error draws the robust objective averages, common to every point, 1 to 1000 (default 64)
     #[arg(long, requires = "robust_sigma_deg")]
     pub robust_samples: Option<u32>,
+    /// A limit the returned phases must respect (repeatable): max-outside:DELTA_DB (the loudest
+    /// observer outside the sector at most the unsynchronised loudest + DELTA), power:DELTA_DB
+    /// (sound power through the 5° hemisphere, built too, at most the unsynchronised + DELTA) or
+    /// max-in:SECTOR:LEVEL_DB (the loudest observer of SECTOR at most LEVEL)
+    #[arg(long = "constraint", value_name = "CONSTRAINT", allow_hyphen_values = true)]
+    pub constraints: Vec<String>,
+    /// Trade the sector off against this second sector: the non-dominated set of the two sectors'
+    /// objective (gp, default budget 40·(N−1))
+    #[arg(long)]
+    pub pareto: Option<String>,
+    /// Write the trade-off's front as an SVG chart here (with --pareto)
+    #[arg(long, requires = "pareto")]
+    pub pareto_svg: Option<std::path::PathBuf>,
     /// Re-evaluate the best phases with the confirm model (default the full simulation: minutes)
     #[arg(long)]
     pub confirm: bool,
@@ -109,7 +122,13 @@ pub struct OptimiseArgs {
 impl OptimiseArgs {
     /// The solution and optimisation requests the flags spell.
     fn requests(&self) -> Result<(SolutionOptions, OptimiseRequest), Failure> {
-        let solution = self.solution.options()?;
+        let mut solution = self.solution.options()?;
+        // the sound power is read on the hemisphere: the command line builds it beside the grid
+        let power = self.constraints.iter().any(|c| matches!(Constraint::parse(c), Ok(Constraint::Power { .. })));
+        let grids = solution.grids.get_or_insert_with(|| vec![GridSpec::GROUND]);
+        if power && !grids.iter().any(|g| g.name() == "hemisphere") {
+            grids.push(GridSpec::Hemisphere { step_deg: 5.0 });
+        }
         let confirm = self.confirm.then_some(ConfirmRequest::Options(ConfirmOptions {
             model: self.confirm_model,
             revolutions: self.confirm_revolutions,
@@ -128,6 +147,8 @@ impl OptimiseArgs {
             objective: self.objective,
             robust_sigma_deg: self.robust_sigma_deg,
             robust_samples: self.robust_samples,
+            constraints: (!self.constraints.is_empty()).then(|| self.constraints.clone()),
+            pareto: self.pareto.clone(),
             confirm,
             refine: if self.no_refine {
                 Some(RefineRequest::Enabled(false))
@@ -163,7 +184,13 @@ pub fn run(args: OptimiseArgs) -> Result<(), Failure> {
     spinner.finish_and_clear();
     let fast_vortex = solution.rotor_model.vortex_options(VortexOptions::default());
     let options = FieldOptions::for_harmonics(solution.bpf_harmonics, config.blades());
-    let solved = common::solved_grid(&config, valid.grid, options, &FieldCache::default(), args.json)?;
+    let cache = FieldCache::default();
+    let grids: Vec<SolvedGrid> = solution
+        .grids
+        .iter()
+        .map(|&g| common::solved_grid(&config, g, options, &cache, args.json))
+        .collect::<Result<_, _>>()?;
+    let solved = grids.iter().find(|g| g.spec == valid.grid).expect("the request's grid is one of the solution's");
     let (method, sector_name) = (valid.settings.method, valid.sector_name.as_str());
     let bar = common::progress(args.json, &format!("{method} on {sector_name}"));
     let (mut on_trials, mut on_progress) = (
@@ -204,7 +231,7 @@ pub fn run(args: OptimiseArgs) -> Result<(), Failure> {
         clock: Some(&clock),
     };
     let subject = Subject { name: &case.name, case: &case, trim: &trim, config: &config, fast_vortex };
-    let outcome = pipeline::optimise(&subject, &solved, &valid, &mut hooks);
+    let outcome = pipeline::optimise(&subject, &grids, &valid, &mut hooks);
     bar.finish_and_clear();
     if let Some(b) = confirm_bar.get() {
         b.finish_and_clear();
@@ -218,8 +245,12 @@ pub fn run(args: OptimiseArgs) -> Result<(), Failure> {
         },
     };
     if let (Some(path), Some(full)) = (&args.confirm_map, report.confirmation.as_ref().and_then(|c| c.full.as_ref())) {
-        std::fs::write(path, difference_map(&case.name, &solved, &valid.sector, sector_name, full))
+        std::fs::write(path, difference_map(&case.name, solved, &valid.sector, sector_name, full))
             .map_err(|e| Failure::bad_input(format!("--confirm-map {}: {e}", path.display())))?;
+    }
+    if let (Some(path), Some(points), Some(summary)) = (&args.pareto_svg, &report.pareto, &report.pareto_summary) {
+        std::fs::write(path, pareto_chart(&report, points, summary))
+            .map_err(|e| Failure::bad_input(format!("--pareto-svg {}: {e}", path.display())))?;
     }
     let mut out = std::io::stdout().lock();
     if args.json {
@@ -252,6 +283,31 @@ pub fn run(args: OptimiseArgs) -> Result<(), Failure> {
     ));
     lines.push(format!("evaluations            {} ({:?})", r.evaluations, r.termination));
     lines.extend(r.warnings.iter().map(|w| format!("warning: {w}")));
+    for c in &r.constraints {
+        lines.push(format!(
+            "constraint {:<20} {:.2} dB, limit {:.2} dB (unsynchronised {:.2} dB): {}",
+            c.constraint,
+            c.value_db,
+            c.limit_db,
+            c.baseline_db,
+            if c.satisfied { "met" } else { "VIOLATED" }
+        ));
+    }
+    if let (Some(points), Some(s)) = (&r.pareto, &r.pareto_summary) {
+        lines.push(format!(
+            "trade-off with {}: {} non-dominated points, hypervolume {:.2} dB² below the unsynchronised ({:.2}, {:.2}) dB",
+            s.sector, s.points, s.hypervolume_db2, s.reference_db[0], s.reference_db[1]
+        ));
+        lines.push(format!("{:>12} {:>12}  phases [deg]", r.sector.clone() + " [dB]", s.sector.clone() + " [dB]"));
+        lines.extend(points.iter().map(|p| {
+            format!(
+                "{:>12.2} {:>12.2}  {:?}",
+                p.objectives_db[0],
+                p.objectives_db[1],
+                p.phases_deg.iter().map(|v| (v * 100.0).round() / 100.0).collect::<Vec<_>>()
+            )
+        }));
+    }
     if let Some(b) = &r.robust {
         lines.push(format!(
             "robust search σ = {}°   expected {:.2} dB over {} error draws (the value searched)",
@@ -353,6 +409,40 @@ pub fn run(args: OptimiseArgs) -> Result<(), Failure> {
         writeln!(out, "{l}").context("writing")?;
     }
     failure.map_or(Ok(()), Err)
+}
+
+/// The trade-off's front: the non-dominated points joined in order, every other evaluation as
+/// faint dots, the unsynchronised reference point as a cross.
+fn pareto_chart(
+    report: &pipeline::OptimiseReport,
+    points: &[pipeline::ParetoPoint],
+    summary: &pipeline::ParetoReport,
+) -> String {
+    // a non-finite point after each breaks the line: every evaluation an isolated dot
+    let evaluated: Vec<(f64, f64)> = report
+        .history
+        .iter()
+        .filter_map(|h| Some((h.value_db?, h.pareto_db?)))
+        .flat_map(|p| [p, (f64::NAN, f64::NAN)])
+        .collect();
+    let front: Vec<(f64, f64)> = points.iter().map(|p| (p.objectives_db[0], p.objectives_db[1])).collect();
+    let [a, b] = summary.reference_db;
+    let mut series = vec![
+        svg::Series { color: Some("#bbbbbb".into()), ..svg::Series::new("evaluations", evaluated) },
+        svg::Series::new("non-dominated", front),
+        svg::Series { dashed: true, ..svg::Series::new("unsynchronised", vec![(a - 0.5, b), (a + 0.5, b)]) },
+    ];
+    series.push(svg::Series {
+        dashed: true,
+        label: String::new(),
+        ..svg::Series::new("", vec![(a, b - 0.5), (a, b + 0.5)])
+    });
+    svg::line_chart(
+        &format!("{}: {} against {} ({})", report.case, report.sector, summary.sector, report.objective),
+        &svg::Axis::linear(format!("{} sector [dB]", report.sector)),
+        &svg::Axis::linear(format!("{} sector [dB]", summary.sector)),
+        &series,
+    )
 }
 
 /// The difference map on the ground grid, the sector outlined (as `rotorphase simulate` draws its

@@ -105,7 +105,45 @@ impl ComponentModel {
         let p0 = start.map_or_else(|| layout.middle(), |h| layout.encode(h));
         let found = nelder_mead(&mut f, &p0, &step, 60 + 40 * (step.len() - 1), 1e-6);
         let hyper = layout.decode(&found.x);
-        let s = fit_fixed(&distances, &y, &hyper)
+        ComponentModel::assemble(space, x, components, &distances, y, scale, hyper)
+    }
+
+    /// The processes of `components[i]` with the hyperparameters `hyper` of another fit on the same
+    /// points (a constraint's or a second objective's processes sharing the objective's
+    /// correlation): no likelihood search.
+    pub fn with_hyperparameters(
+        space: &Space,
+        x: &[Vec<f64>],
+        components: &[Vec<f64>],
+        hyper: &Hyper,
+    ) -> Result<ComponentModel, OptimError> {
+        let n = x.len();
+        let m = components.first().map_or(0, Vec::len);
+        if n < 2 || components.len() != n || m == 0 || components.iter().any(|c| c.len() != m) {
+            return Err(OptimError::Surrogate(format!("{n} points with {} component vectors", components.len())));
+        }
+        if let Some(&value) = components.iter().flatten().find(|v| !(v.is_finite() && **v >= 0.0)) {
+            return Err(OptimError::NotFinite { what: "a component", value });
+        }
+        let scale: Vec<f64> =
+            (0..m).map(|k| (components.iter().map(|c| c[k]).sum::<f64>() / n as f64).max(f64::MIN_POSITIVE)).collect();
+        let y = DMatrix::from_fn(n, m, |i, k| components[i][k] / scale[k]);
+        let distances: Vec<DMatrix<(f64, f64)>> = (0..space.dim())
+            .map(|j| DMatrix::from_fn(n, n, |i, k| embedded(x[i][j], x[k][j], space.periods()[j])))
+            .collect();
+        ComponentModel::assemble(space, x, components, &distances, y, scale, hyper.clone())
+    }
+
+    fn assemble(
+        space: &Space,
+        x: &[Vec<f64>],
+        components: &[Vec<f64>],
+        distances: &[DMatrix<(f64, f64)>],
+        y: DMatrix<f64>,
+        scale: Vec<f64>,
+        hyper: Hyper,
+    ) -> Result<ComponentModel, OptimError> {
+        let s = fit_fixed(distances, &y, &hyper)
             .ok_or_else(|| OptimError::Surrogate("component correlation matrix not positive definite".into()))?;
         let best = components.iter().map(|c| level(c.iter().copied(), &scale)).fold(f64::INFINITY, f64::min);
         Ok(ComponentModel {
@@ -123,20 +161,30 @@ impl ComponentModel {
         })
     }
 
-    /// Predicted means of the components (in their units) and the common standardised deviation
-    /// s(x): component k's standard deviation is s(x)·σ_k·scale_k.
-    fn predict(&self, x: &[f64]) -> (Vec<f64>, f64) {
+    /// The correlations of `x` with the data and the common standardised deviation s(x) there
+    /// (component k's standard deviation is s(x)·σ_k·scale_k): the same for every model fitted on
+    /// the same points with the same hyperparameters ([`ComponentModel::with_hyperparameters`]).
+    pub fn shared(&self, x: &[f64]) -> Shared {
         let p = self.space.periods();
         let r = DVector::from_iterator(
             self.x.len(),
             self.x.iter().map(|xi| self.hyper.kernel((0..x.len()).map(|j| embedded(x[j], xi[j], p[j])))),
         );
-        let means = self.alpha.tr_mul(&r);
         let v = self.l.solve_lower_triangular(&r).expect("Cholesky factor is non-singular");
         let u = 1.0 - self.l_inv_one.dot(&v);
         let s2 = self.hyper.variance() - v.dot(&v) + u * u / self.one_r_one;
-        let means = means.iter().zip(&self.mu).zip(&self.scale).map(|((a, mu), s)| (mu + a) * s).collect();
-        (means, s2.max(0.0).sqrt())
+        Shared { r, s: s2.max(0.0).sqrt() }
+    }
+
+    /// Predicted means of the components (in their units) at the point of `at`.
+    fn means(&self, at: &Shared) -> Vec<f64> {
+        let means = self.alpha.tr_mul(&at.r);
+        means.iter().zip(&self.mu).zip(&self.scale).map(|((a, mu), s)| (mu + a) * s).collect()
+    }
+
+    fn predict(&self, x: &[f64]) -> (Vec<f64>, f64) {
+        let at = self.shared(x);
+        (self.means(&at), at.s)
     }
 
     /// The shared hyperparameters fitted.
@@ -154,15 +202,90 @@ impl ComponentModel {
     /// taken as fully correlated (one standard normal for all): E[max(0, best − level(μ + Zσ))] by
     /// 8-point Gauss–Hermite quadrature.
     pub fn expected_improvement(&self, x: &[f64]) -> f64 {
-        let (means, s) = self.predict(x);
-        HERMITE
-            .iter()
-            .map(|&(z, w)| {
-                let c = means.iter().zip(&self.sigma).zip(&self.scale).map(|((m, sd), sc)| m + z * s * sd * sc);
-                w * (self.best - level(c, &self.scale)).max(0.0)
-            })
-            .sum()
+        self.expected_improvement_below(x, self.best)
     }
+
+    /// The level of a component vector in the model's units (those of `best`, `mean_level` + the
+    /// data's lowest, and `node_levels`) [dB].
+    pub fn level_of(&self, components: &[f64]) -> f64 {
+        level(components.iter().copied(), &self.scale)
+    }
+
+    /// Composite expected improvement below `best`, a level in the model's units ([`level_of`]
+    /// of a data point: the lowest feasible one, say) [dB].
+    ///
+    /// [`level_of`]: ComponentModel::level_of
+    pub fn expected_improvement_below(&self, x: &[f64], best: f64) -> f64 {
+        self.expected_improvement_below_at(&self.shared(x), best)
+    }
+
+    /// [`ComponentModel::expected_improvement_below`] at the point of `at`.
+    pub fn expected_improvement_below_at(&self, at: &Shared, best: f64) -> f64 {
+        self.node_levels_at(at).iter().zip(&HERMITE).map(|(l, &(_, w))| w * (best - l).max(0.0)).sum()
+    }
+
+    /// The predicted level at the 8 Gauss–Hermite nodes z of one standard normal shared by every
+    /// component, level(μ + zσ), with the nodes' weights in [`HERMITE`] order (model units) [dB].
+    pub fn node_levels(&self, x: &[f64]) -> [f64; 8] {
+        self.node_levels_at(&self.shared(x))
+    }
+
+    /// [`ComponentModel::node_levels`] at the point of `at`.
+    pub fn node_levels_at(&self, at: &Shared) -> [f64; 8] {
+        let (means, s) = (self.means(at), at.s);
+        HERMITE.map(|(z, _)| {
+            let c = means.iter().zip(&self.sigma).zip(&self.scale).map(|((m, sd), sc)| m + z * s * sd * sc);
+            level(c, &self.scale)
+        })
+    }
+
+    /// Probability that no component exceeds 1 (a constraint in units of its limit), the errors
+    /// fully correlated as in the expected improvement: every component rises with the one
+    /// standard normal Z, so the event is Z ≤ min_k (1 − μ_k)/σ_k and its probability Φ of that.
+    pub fn probability_within_limit(&self, x: &[f64]) -> f64 {
+        self.probability_within_limit_at(&self.shared(x))
+    }
+
+    /// [`ComponentModel::probability_within_limit`] at the point of `at`, which must come from a
+    /// model on the same points and hyperparameters.
+    pub fn probability_within_limit_at(&self, at: &Shared) -> f64 {
+        let (means, s) = (self.means(at), at.s);
+        let z = means
+            .iter()
+            .zip(&self.sigma)
+            .zip(&self.scale)
+            .map(|((m, sd), sc)| {
+                let spread = s * sd * sc;
+                if spread > 0.0 {
+                    (1.0 - m) / spread
+                } else if *m <= 1.0 {
+                    f64::INFINITY
+                } else {
+                    f64::NEG_INFINITY
+                }
+            })
+            .fold(f64::INFINITY, f64::min);
+        if z == f64::INFINITY {
+            1.0
+        } else if z == f64::NEG_INFINITY {
+            0.0
+        } else {
+            super::ei::norm_cdf(z)
+        }
+    }
+}
+
+/// What every model on the same points and hyperparameters shares at one point
+/// ([`ComponentModel::shared`]): the correlations with the data and the standardised deviation.
+#[derive(Debug, Clone)]
+pub struct Shared {
+    r: DVector<f64>,
+    s: f64,
+}
+
+/// Gauss–Hermite weights of [`ComponentModel::node_levels`]' nodes, in order.
+pub fn node_weights() -> [f64; 8] {
+    HERMITE.map(|(_, w)| w)
 }
 
 #[cfg(test)]

@@ -2,7 +2,7 @@
 //! events; optimisers only propose points and hear back their values.
 
 use super::methods::Optimizer;
-use super::objective::{Objective, ObjectiveError};
+use super::objective::{Objective, ObjectiveError, Outputs};
 use super::{OptimError, Space};
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -51,6 +51,49 @@ pub struct Record {
     pub point: Vec<f64>,
     /// Its objective value, or why it failed (a non-finite value counts as a failure).
     pub value: Result<f64, ObjectiveError>,
+    /// Each constraint's margin [dB of the constraint's quantity over its limit]: ≤ 0 where it
+    /// holds; empty without constraints or when the point failed.
+    pub constraint_db: Vec<f64>,
+    /// The further objectives' values (a trade-off); empty with one objective or a failed point.
+    pub objectives: Vec<f64>,
+}
+
+/// Added to a value per dB by which the worst constraint is exceeded, for optimisers that do not
+/// model constraints themselves (a static penalty; Coello (2002), Comput. Methods Appl. Mech.
+/// Engrg. 191, §3.1): 10 dB per dB puts a point 0.1 dB over a limit behind any feasible point
+/// within 1 dB of it.
+pub const PENALTY_PER_DB: f64 = 10.0;
+
+impl Record {
+    /// Whether every constraint holds (always, without constraints).
+    pub fn feasible(&self) -> bool {
+        self.constraint_db.iter().all(|m| *m <= 0.0)
+    }
+
+    /// The largest constraint margin above 0 [dB]; 0 when feasible.
+    pub fn violation_db(&self) -> f64 {
+        self.constraint_db.iter().copied().fold(0.0, f64::max)
+    }
+
+    /// The value with [`PENALTY_PER_DB`] per dB of violation; `None` for a failed point.
+    pub fn penalised(&self) -> Option<f64> {
+        self.value.as_ref().ok().map(|v| v + PENALTY_PER_DB * self.violation_db())
+    }
+
+    /// Whether this record ranks before `other`: feasible before infeasible, then the lower
+    /// value among feasible points and the lower violation among infeasible ones.
+    fn better_than(&self, other: &Record) -> bool {
+        match (&self.value, &other.value) {
+            (Ok(a), Ok(b)) => match (self.feasible(), other.feasible()) {
+                (true, true) => a < b,
+                (true, false) => true,
+                (false, true) => false,
+                (false, false) => self.violation_db() < other.violation_db(),
+            },
+            (Ok(_), Err(_)) => true,
+            _ => false,
+        }
+    }
 }
 
 /// Reported after every iteration.
@@ -62,17 +105,20 @@ pub struct Event {
     pub evaluations: usize,
     /// Evaluation budget of the run.
     pub budget: usize,
-    /// Lowest value so far; `None` while no evaluation has succeeded.
+    /// Lowest value so far (of a feasible point, with constraints); `None` while there is none.
     pub best: Option<f64>,
 }
 
 /// The result of a run: best point (if any evaluation succeeded), full history, reason to stop.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Outcome {
-    /// Point of the lowest value (the first found, on ties); `None` if nothing succeeded.
+    /// Point of the lowest value (the first found, on ties); `None` if nothing succeeded. With
+    /// constraints the lowest feasible value, or while none is feasible the least violation.
     pub best_point: Option<Vec<f64>>,
-    /// Lowest value found.
+    /// Its value.
     pub best_value: Option<f64>,
+    /// Whether the best point satisfies every constraint (true without constraints).
+    pub best_feasible: bool,
     /// Every evaluation in order.
     pub history: Vec<Record>,
     /// Ask-tell rounds done.
@@ -129,9 +175,15 @@ impl<'a> Driver<'a> {
             )));
         }
         let mut history: Vec<Record> = Vec::new();
-        let mut best: Option<(usize, f64)> = None;
+        let mut best: Option<usize> = None;
         let (mut iteration, mut stalled) = (0usize, 0usize);
         let mut warnings = Vec::new();
+        let full_outputs = objective.constraints() > 0
+            || objective.extra_objectives() > 0
+            || (optimizer.wants_components() && objective.has_components());
+        let best_feasible_value = |history: &[Record], best: Option<usize>| {
+            best.map(|i| &history[i]).filter(|r| r.feasible()).and_then(|r| r.value.as_ref().ok().copied())
+        };
         let termination = loop {
             if self.cancel.is_some_and(|c| c.load(Ordering::Relaxed)) {
                 break Termination::Cancelled;
@@ -150,18 +202,17 @@ impl<'a> Driver<'a> {
                 self.space.check(history.len() + i, p)?;
                 self.space.wrap(p);
             }
-            let composite = optimizer.wants_components() && objective.has_components();
-            let (values, components): (Vec<_>, Vec<_>) = if composite {
+            let (values, outputs): (Vec<_>, Vec<_>) = if full_outputs {
                 objective
-                    .evaluate_batch_components(&points)
+                    .evaluate_batch_outputs(&points)
                     .into_iter()
                     .map(|r| match r {
-                        Ok((v, c)) => (Ok(v), Some(c)),
+                        Ok((v, o)) => (Ok(v), Some(o)),
                         Err(e) => (Err(e), None),
                     })
                     .unzip()
             } else {
-                (objective.evaluate_batch(&points), Vec::new())
+                (objective.evaluate_batch(&points), vec![None; points.len()])
             };
             if values.len() != points.len() {
                 return Err(OptimError::Invalid(format!(
@@ -171,35 +222,46 @@ impl<'a> Driver<'a> {
                 )));
             }
             iteration += 1;
-            let mut improved = false;
+            let before = best_feasible_value(&history, best);
             let mut told = Vec::with_capacity(values.len());
-            for (point, value) in points.iter().zip(values) {
+            let mut told_outputs = Vec::with_capacity(values.len());
+            for ((point, value), out) in points.iter().zip(values).zip(outputs) {
                 let value = value.and_then(|v| {
                     if v.is_finite() { Ok(v) } else { Err(ObjectiveError(format!("non-finite value {v}"))) }
                 });
-                if let Ok(v) = value
-                    && best.is_none_or(|(_, b)| v < b)
-                {
-                    best = Some((history.len(), v));
-                    improved = true;
+                let out = out.filter(|_| value.is_ok());
+                let record = Record {
+                    evaluation: history.len() + 1,
+                    iteration,
+                    point: point.clone(),
+                    value,
+                    constraint_db: out.as_ref().map_or_else(Vec::new, Outputs::constraint_db),
+                    objectives: out.as_ref().map_or_else(Vec::new, |o| o.objectives.iter().map(|(v, _)| *v).collect()),
+                };
+                if record.value.is_ok() && best.is_none_or(|b| record.better_than(&history[b])) {
+                    best = Some(history.len());
                 }
-                told.push(value.as_ref().ok().copied());
-                history.push(Record { evaluation: history.len() + 1, iteration, point: point.clone(), value });
+                told.push(if optimizer.wants_constraints() {
+                    record.value.as_ref().ok().copied()
+                } else {
+                    record.penalised()
+                });
+                told_outputs.push(out);
+                history.push(record);
             }
             optimizer.tell(&self.space, &points, &told)?;
-            if composite {
-                let components: Vec<Option<Vec<f64>>> =
-                    components.into_iter().zip(&told).map(|(c, v)| c.filter(|_| v.is_some())).collect();
-                optimizer.tell_components(&points, &components);
+            if full_outputs {
+                optimizer.tell_outputs(&points, &told_outputs);
             }
+            let after = best_feasible_value(&history, best);
+            let improved = match (before, after) {
+                (None, Some(_)) => true,
+                (Some(a), Some(b)) => b < a,
+                _ => false,
+            };
             stalled = if improved { 0 } else { stalled + 1 };
-            progress(&Event {
-                iteration,
-                evaluations: history.len(),
-                budget: rules.budget,
-                best: best.map(|(_, v)| v),
-            });
-            if let (Some(t), Some((_, b))) = (rules.target, best)
+            progress(&Event { iteration, evaluations: history.len(), budget: rules.budget, best: after });
+            if let (Some(t), Some(b)) = (rules.target, after)
                 && b <= t
             {
                 break Termination::TargetReached;
@@ -209,8 +271,9 @@ impl<'a> Driver<'a> {
             }
         };
         Ok(Outcome {
-            best_point: best.map(|(i, _)| history[i].point.clone()),
-            best_value: best.map(|(_, v)| v),
+            best_point: best.map(|i| history[i].point.clone()),
+            best_value: best.and_then(|i| history[i].value.as_ref().ok().copied()),
+            best_feasible: best.is_none_or(|i| history[i].feasible()),
             history,
             iterations: iteration,
             termination,

@@ -1,12 +1,13 @@
 //! The solver side of ask-and-tell: optimisers propose points from what they have heard. Each owns
 //! its seeded random stream and uses it in a fixed order, so a seed fixes the history.
 
-use super::composite::ComponentModel;
+use super::composite::{ComponentModel, Shared};
 use super::doe::{default_size, maximin_latin_hypercube};
 use super::driver::Record;
 use super::ei::log_expected_improvement;
 use super::gp::{Gp, GpOptions, Hyper, Interactions};
 use super::local::nelder_mead;
+use super::objective::Outputs;
 use super::rbf::Rbf;
 use super::{OptimError, Space};
 use rand::{RngExt, SeedableRng, rngs::StdRng};
@@ -27,9 +28,16 @@ pub trait Optimizer {
         false
     }
 
-    /// The components of the points just told (`None` for a failed point), when `wants_components`
-    /// and the objective has them.
-    fn tell_components(&mut self, _points: &[Vec<f64>], _components: &[Option<Vec<f64>>]) {}
+    /// Whether the optimiser models constraints itself and hears the plain values; otherwise
+    /// [`tell`](Optimizer::tell) and the history's [`Record::penalised`] carry a static penalty.
+    fn wants_constraints(&self) -> bool {
+        false
+    }
+
+    /// Everything else the points just told yielded (`None` for a failed point): components when
+    /// `wants_components` and the objective has them, constraints and further objectives when the
+    /// objective has them.
+    fn tell_outputs(&mut self, _points: &[Vec<f64>], _outputs: &[Option<Outputs>]) {}
 
     /// Non-fatal findings since the last call (a surrogate that could not be fitted, …).
     fn take_warnings(&mut self) -> Vec<String> {
@@ -117,8 +125,9 @@ fn uniform(space: &Space, rng: &mut StdRng) -> Vec<f64> {
     space.from_unit(&u)
 }
 
+/// The successful points and their values, penalised by any constraint violation.
 fn successes(history: &[Record]) -> (Vec<Vec<f64>>, Vec<f64>) {
-    history.iter().filter_map(|r| r.value.as_ref().ok().map(|v| (r.point.clone(), *v))).unzip()
+    history.iter().filter_map(|r| r.penalised().map(|v| (r.point.clone(), v))).unzip()
 }
 
 /// The maximum of `score` over the torus: every candidate scored, the best `starts` polished by
@@ -412,8 +421,8 @@ pub struct SurrogateSearch {
     /// With an objective that has components and one point per iteration, the GP models every
     /// component ([`ComponentModel`]) and maximises the composite expected improvement [true].
     pub composite: bool,
-    /// Components told so far, with their points (successful evaluations only, in order).
-    data: Vec<(Vec<f64>, Vec<f64>)>,
+    /// Outputs told so far, with their points (successful evaluations only, in order).
+    data: Vec<(Vec<f64>, Outputs)>,
     warm_components: Option<Hyper>,
     warm: Option<Hyper>,
     warnings: Vec<String>,
@@ -501,17 +510,102 @@ impl SurrogateSearch {
     /// One point maximising the composite expected improvement of the component processes (the
     /// predicted mean level where no improvement is expected anywhere). `y` ranks the told points
     /// for the candidate set.
+    ///
+    /// With constraints, each constraint's components get processes of their own on the
+    /// objective's hyperparameters and the score is the expected improvement over the lowest
+    /// feasible level times every constraint's probability of holding (Schonlau, Welch & Jones
+    /// 1998); before any point is feasible, the probability alone. With a second objective the
+    /// score is the expected hypervolume improvement of the pair over the non-dominated told
+    /// points ([`super::pareto`]), each objective's level at its 8 Gauss–Hermite nodes (64
+    /// combinations, the two objectives' errors independent), times the probability of
+    /// feasibility.
     fn composite_infill(&mut self, space: &Space, y: &[f64]) -> Result<Vec<f64>, OptimError> {
-        let (x, c): (Vec<Vec<f64>>, Vec<Vec<f64>>) = self.data.iter().cloned().unzip();
+        let x: Vec<Vec<f64>> = self.data.iter().map(|(p, _)| p.clone()).collect();
+        let column =
+            |f: &dyn Fn(&Outputs) -> Vec<f64>| -> Vec<Vec<f64>> { self.data.iter().map(|(_, o)| f(o)).collect() };
+        let c = column(&|o| o.components.clone());
         let options = GpOptions { isotropic: true, ..self.gp_options };
         let model = ComponentModel::fit(space, &x, &c, &options, self.warm_components.as_ref(), 24)?;
-        self.warm_components = Some(model.hyperparameters().clone());
+        let hyper = model.hyperparameters().clone();
+        self.warm_components = Some(hyper.clone());
+        let outputs = &self.data[0].1;
+        let mut constraint_models = Vec::new();
+        for j in 0..outputs.constraints.len() {
+            let cj = column(&|o| o.constraints[j].clone());
+            if !cj[0].is_empty() {
+                constraint_models.push(ComponentModel::with_hyperparameters(space, &x, &cj, &hyper)?);
+            }
+        }
+        let feasible: Vec<bool> = self.data.iter().map(|(_, o)| o.constraint_db().iter().all(|m| *m <= 0.0)).collect();
+        // the second objective's processes on the first's hyperparameters too: one correlation
+        // vector per candidate serves every model
+        let second = match outputs.objectives.first() {
+            Some((_, c2)) if !c2.is_empty() => {
+                let c2 = column(&|o| o.objectives[0].1.clone());
+                let m2 = ComponentModel::with_hyperparameters(space, &x, &c2, &hyper)?;
+                Some((m2, c2))
+            }
+            _ => None,
+        };
+        let pof_at = |at: &Shared| constraint_models.iter().map(|m| m.probability_within_limit_at(at)).product::<f64>();
+        let pof = |p: &[f64]| pof_at(&model.shared(p));
         let candidates = self.candidates(space, &x, y, 100 * space.dim());
         let search =
             |score: &(dyn Fn(&[f64]) -> f64 + Sync)| maximise(space, &candidates, score, &x, self.infill_starts, 1e-12);
-        let pick = match search(&|p| model.expected_improvement(p)) {
-            Some((ei, p)) if ei > 0.0 => Some(p),
-            _ => search(&|p| -model.mean_level(p)).map(|(_, p)| p),
+        let levels: Vec<f64> = c.iter().map(|ci| model.level_of(ci)).collect();
+        let pick = match &second {
+            Some((m2, c2)) => {
+                let pairs: Vec<(f64, f64)> = levels
+                    .iter()
+                    .zip(c2)
+                    .zip(&feasible)
+                    .filter(|(_, f)| **f)
+                    .map(|((l1, ci), _)| (*l1, m2.level_of(ci)))
+                    .collect();
+                let all2: Vec<f64> = c2.iter().map(|ci| m2.level_of(ci)).collect();
+                let reference = (
+                    levels.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+                    all2.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+                );
+                let front = super::pareto::front(&pairs);
+                let weights = super::composite::node_weights();
+                let ehvi = |p: &[f64]| {
+                    let at = model.shared(p);
+                    let (a, b) = (model.node_levels_at(&at), m2.node_levels_at(&at));
+                    let mut sum = 0.0;
+                    for (la, wa) in a.iter().zip(&weights) {
+                        for (lb, wb) in b.iter().zip(&weights) {
+                            sum += wa * wb * super::pareto::improvement(&front, (*la, *lb), reference);
+                        }
+                    }
+                    if sum > 0.0 { sum * pof_at(&at) } else { 0.0 }
+                };
+                match search(&ehvi) {
+                    Some((v, p)) if v > 0.0 => Some(p),
+                    _ => None,
+                }
+            }
+            None => {
+                let best =
+                    levels.iter().zip(&feasible).filter(|(_, f)| **f).map(|(l, _)| *l).fold(f64::INFINITY, f64::min);
+                let scored = if constraint_models.is_empty() {
+                    search(&|p| model.expected_improvement(p))
+                } else if best.is_finite() {
+                    search(&|p| {
+                        let at = model.shared(p);
+                        let ei = model.expected_improvement_below_at(&at, best);
+                        if ei > 0.0 { ei * pof_at(&at) } else { 0.0 }
+                    })
+                } else {
+                    search(&pof)
+                };
+                match scored {
+                    Some((v, p)) if v > 0.0 => Some(p),
+                    // no improvement expected anywhere: the lowest predicted level among the
+                    // points likely feasible
+                    _ => search(&|p| -model.mean_level(p) - 100.0 * (0.5 - pof(p)).max(0.0)).map(|(_, p)| p),
+                }
+            }
         };
         Ok(pick.unwrap_or_else(|| self.farthest(space, &x)))
     }
@@ -581,7 +675,11 @@ impl Optimizer for SurrogateSearch {
         if x.len() < needed {
             return Ok((0..q).map(|_| uniform(space, &mut self.rng)).collect());
         }
-        let composite = self.kind == SurrogateKind::Gp && self.composite && q == 1 && self.data.len() == x.len();
+        let composite = self.kind == SurrogateKind::Gp
+            && self.composite
+            && q == 1
+            && self.data.len() == x.len()
+            && self.data.first().is_some_and(|(_, o)| !o.components.is_empty());
         let infill = match self.kind {
             // the candidates only rank the values, which the warping keeps in order
             SurrogateKind::Gp if composite => self.composite_infill(space, &y).map(|p| vec![p]),
@@ -603,10 +701,10 @@ impl Optimizer for SurrogateSearch {
         self.kind == SurrogateKind::Gp && self.composite
     }
 
-    fn tell_components(&mut self, points: &[Vec<f64>], components: &[Option<Vec<f64>>]) {
-        for (p, c) in points.iter().zip(components) {
-            if let Some(c) = c {
-                self.data.push((p.clone(), c.clone()));
+    fn tell_outputs(&mut self, points: &[Vec<f64>], outputs: &[Option<Outputs>]) {
+        for (p, o) in points.iter().zip(outputs) {
+            if let Some(o) = o {
+                self.data.push((p.clone(), o.clone()));
             }
         }
     }

@@ -15,6 +15,7 @@ pub mod gp;
 pub mod local;
 pub mod methods;
 pub mod objective;
+pub mod pareto;
 pub mod rbf;
 pub mod robust;
 
@@ -22,7 +23,7 @@ pub use driver::{Driver, Event, Outcome, Record, StopRules, Termination};
 pub use methods::{
     CompassSearch, DifferentialEvolution, Exhaustive, Method, Optimizer, RandomSearch, SurrogateKind, SurrogateSearch,
 };
-pub use objective::{Objective, ObjectiveError};
+pub use objective::{Objective, ObjectiveError, Outputs};
 pub use robust::Spread;
 
 /// Why an optimisation could not be set up or went on no further.

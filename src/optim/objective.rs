@@ -29,6 +29,48 @@ pub trait Objective {
     fn evaluate_batch_components(&self, points: &[Vec<f64>]) -> Vec<Result<(f64, Vec<f64>), ObjectiveError>> {
         self.evaluate_batch(points).into_iter().map(|r| r.map(|v| (v, Vec::new()))).collect()
     }
+
+    /// Number of constraints the problem carries ([`Outputs::constraints`]).
+    fn constraints(&self) -> usize {
+        0
+    }
+
+    /// Number of objectives besides the value ([`Outputs::objectives`]): 0 for one objective, 1
+    /// for a trade-off between two.
+    fn extra_objectives(&self) -> usize {
+        0
+    }
+
+    /// The values with everything else an evaluation yields, in order: the components (empty
+    /// unless `has_components`), the constraints' and the further objectives'. By default the
+    /// components alone.
+    fn evaluate_batch_outputs(&self, points: &[Vec<f64>]) -> Vec<Result<(f64, Outputs), ObjectiveError>> {
+        self.evaluate_batch_components(points)
+            .into_iter()
+            .map(|r| r.map(|(v, components)| (v, Outputs { components, ..Outputs::default() })))
+            .collect()
+    }
+}
+
+/// What one evaluation yields beside its value.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Outputs {
+    /// Components of the value (a composite objective; empty otherwise).
+    pub components: Vec<f64>,
+    /// Per constraint its non-negative components, in units of the constraint's limit: the
+    /// constraint holds when no component exceeds 1 (a maximum of many, or one sum). A constraint
+    /// with no component always holds.
+    pub constraints: Vec<Vec<f64>>,
+    /// Per further objective its value and its components (empty unless composite).
+    pub objectives: Vec<(f64, Vec<f64>)>,
+}
+
+impl Outputs {
+    /// Each constraint's margin 10·log10(max component) [dB]: ≤ 0 where it holds (−∞ without a
+    /// component).
+    pub fn constraint_db(&self) -> Vec<f64> {
+        self.constraints.iter().map(|c| 10.0 * c.iter().copied().fold(0.0, f64::max).log10()).collect()
+    }
 }
 
 /// A closure as an objective (tests, analytic functions).

@@ -342,6 +342,28 @@ impl PhaseEvaluator {
         metric.of_mean_squares(&as_f32)
     }
 
+    /// Largest flat mean square any phase vector can give each observer, Σ_n 2(Σ_k |P_{k,n}|)²
+    /// (every rotor's harmonic in phase with the others') [Pa²]: an observer below a limit here
+    /// is below it whatever the phases.
+    pub fn coherent_bound_mean_square(&self) -> Vec<f64> {
+        let obs = self.observers;
+        let mut bound = vec![0.0f64; obs];
+        let mut sum = vec![0.0f64; obs];
+        for m in 0..self.orders.len() {
+            sum.iter_mut().for_each(|v| *v = 0.0);
+            for k in 0..self.rotors {
+                let base = (m * self.rotors + k) * obs;
+                for (i, s) in sum.iter_mut().enumerate() {
+                    *s += (self.re[base + i] as f64).hypot(self.im[base + i] as f64);
+                }
+            }
+            for (b, s) in bound.iter_mut().zip(&sum) {
+                *b += 2.0 * s * s;
+            }
+        }
+        bound
+    }
+
     /// Mean over the observers of the unsynchronised OASPL [dB].
     pub fn baseline_mean_level_db(&self) -> f64 {
         self.baseline.iter().map(|&v| level_db(v)).sum::<f64>() / self.observers as f64
@@ -402,6 +424,11 @@ pub struct TimeSeries {
 /// 10·log10(p²/p_ref²) [dB], floored at a mean square of 1e-30 Pa² so a perfect null stays finite.
 pub fn level_db(mean_square_pa2: f64) -> f64 {
     10.0 * (mean_square_pa2.max(1e-30) / (P_REF_PA * P_REF_PA)).log10()
+}
+
+/// The mean square of a level, p_ref²·10^(L/10) [Pa²]; the inverse of [`level_db`].
+pub fn mean_square_of_level(level_db: f64) -> f64 {
+    P_REF_PA * P_REF_PA * 10f64.powf(level_db / 10.0)
 }
 
 /// Mean of 10·log10(x_i/p_ref²) without a logarithm per value: the product of the values is

@@ -13,7 +13,9 @@ pub mod objective;
 pub use config::{Configuration, FieldCache};
 pub use evaluator::{PhaseEvaluator, SOFT_MAX_TEMPERATURE_DB, Scratch, SectorMetric, TimeSeries, Weighting, level_db};
 pub use field::{FieldOptions, Placement, RotorField, kept_mean_square, medium_of, place};
-pub use objective::{AllPhasesObjective, MetricObjective, RobustObjective, SectorObjective};
+pub use objective::{
+    AllPhasesObjective, MetricObjective, PhaseConstraint, RobustObjective, SectorObjective, SectorProblem,
+};
 
 /// Why fields could not be computed, combined or evaluated.
 #[derive(Debug, thiserror::Error, PartialEq)]

@@ -2,7 +2,7 @@
 //! ΔΨ_2..ΔΨ_N [rad] (rotor 1 the reference at 0), each periodic with period 2π/B (SPEC §6).
 
 use super::{PhaseEvaluator, PhasingError, Scratch, SectorMetric};
-use crate::optim::{Objective, ObjectiveError, OptimError, Space};
+use crate::optim::{Objective, ObjectiveError, OptimError, Outputs, Space};
 use rayon::prelude::*;
 
 /// Mean sector OASPL [dB] of a phase vector, evaluated in parallel over a batch.
@@ -199,5 +199,126 @@ impl Objective for RobustObjective<'_> {
     // each value depends on its point alone and the output keeps the input order
     fn evaluate_batch(&self, points: &[Vec<f64>]) -> Vec<Result<f64, ObjectiveError>> {
         points.par_iter().map_init(Scratch::default, |scratch, x| self.value(x, scratch)).collect()
+    }
+}
+
+/// A limit on what the phases do outside the objective's observers, read from flat mean squares:
+/// the loudest of some observers, or a weighted sum of them (a sound power through a grid's
+/// panels).
+#[derive(Debug, Clone)]
+pub struct PhaseConstraint {
+    /// The observers read, restricted to those that can reach the limit.
+    evaluator: PhaseEvaluator,
+    /// `None`: the largest mean square; `Some(w)`: Σ_i w_i·p²_i.
+    weights: Option<Vec<f64>>,
+    /// The limit in the quantity's unit: [Pa²] for the largest mean square, that of Σ w·p² for a
+    /// sum.
+    limit: f64,
+}
+
+impl PhaseConstraint {
+    /// The loudest observer of `evaluator` at most `limit_db` [dB]. Observers that stay below
+    /// the limit whatever the phases ([`PhaseEvaluator::coherent_bound_mean_square`], with a
+    /// 1e-4 margin for the f32 harmonics) cannot decide it and are left out; with none left the
+    /// constraint always holds.
+    pub fn max_level(evaluator: &PhaseEvaluator, limit_db: f64) -> PhaseConstraint {
+        let limit = super::evaluator::mean_square_of_level(limit_db);
+        let bound = evaluator.coherent_bound_mean_square();
+        let kept: Vec<usize> = (0..bound.len()).filter(|&i| bound[i] >= limit * (1.0 - 1e-4)).collect();
+        PhaseConstraint { evaluator: evaluator.restrict(&kept), weights: None, limit }
+    }
+
+    /// Σ_i `weights`_i·p²_i over the observers of `evaluator` at most `limit`.
+    pub fn weighted_sum(evaluator: &PhaseEvaluator, weights: Vec<f64>, limit: f64) -> PhaseConstraint {
+        PhaseConstraint { evaluator: evaluator.clone(), weights: Some(weights), limit }
+    }
+
+    /// Observers the constraint reads (after leaving out those that cannot reach the limit).
+    pub fn observers(&self) -> usize {
+        self.evaluator.observers()
+    }
+
+    /// The components in units of the limit at `phases` (SPEC §1 phase vector): the kept
+    /// observers' mean squares, or the one sum.
+    fn components(&self, phases: &[f64], scratch: &mut Scratch) -> Result<Vec<f64>, PhasingError> {
+        if self.evaluator.observers() == 0 {
+            return Ok(Vec::new());
+        }
+        let (_, ms) = self.evaluator.metric_db_with_mean_squares(phases, SectorMetric::Mean, scratch)?;
+        Ok(match &self.weights {
+            None => ms.iter().map(|v| v / self.limit).collect(),
+            Some(w) => vec![w.iter().zip(&ms).map(|(w, v)| w * v).sum::<f64>() / self.limit],
+        })
+    }
+}
+
+/// A sector metric to minimise under constraints, optionally traded off against a second sector's
+/// metric: the value and its components are those of `objective`; every evaluation also hands out
+/// each constraint's components and the second objective with its components.
+#[derive(Debug, Clone)]
+pub struct SectorProblem<'a> {
+    /// What is minimised.
+    pub objective: MetricObjective<'a>,
+    /// The limits the phases must respect.
+    pub constraints: Vec<PhaseConstraint>,
+    /// The other objective of a trade-off (`None`: one objective).
+    pub second: Option<MetricObjective<'a>>,
+}
+
+impl SectorProblem<'_> {
+    fn outputs(&self, x: &[f64], scratch: &mut Scratch) -> Result<(f64, Outputs), PhasingError> {
+        let phases = SectorObjective::phases(x);
+        let o = &self.objective;
+        let (value, components) = if o.metric.is_mean() {
+            o.evaluator.metric_db_with_mean_squares(&phases, o.metric, scratch)?
+        } else {
+            (o.evaluator.metric_db(&phases, o.metric, scratch)?, Vec::new())
+        };
+        let constraints = self.constraints.iter().map(|c| c.components(&phases, scratch)).collect::<Result<_, _>>()?;
+        let objectives = match &self.second {
+            None => Vec::new(),
+            Some(s) if s.metric.is_mean() => vec![s.evaluator.metric_db_with_mean_squares(&phases, s.metric, scratch)?],
+            Some(s) => vec![(s.evaluator.metric_db(&phases, s.metric, scratch)?, Vec::new())],
+        };
+        Ok((value, Outputs { components, constraints, objectives }))
+    }
+}
+
+impl Objective for SectorProblem<'_> {
+    fn dim(&self) -> usize {
+        self.objective.dim()
+    }
+
+    fn evaluate(&self, x: &[f64]) -> Result<f64, ObjectiveError> {
+        self.objective.evaluate(x)
+    }
+
+    fn evaluate_batch(&self, points: &[Vec<f64>]) -> Vec<Result<f64, ObjectiveError>> {
+        self.objective.evaluate_batch(points)
+    }
+
+    fn has_components(&self) -> bool {
+        self.objective.has_components()
+    }
+
+    fn evaluate_batch_components(&self, points: &[Vec<f64>]) -> Vec<Result<(f64, Vec<f64>), ObjectiveError>> {
+        self.objective.evaluate_batch_components(points)
+    }
+
+    fn constraints(&self) -> usize {
+        self.constraints.len()
+    }
+
+    fn extra_objectives(&self) -> usize {
+        usize::from(self.second.is_some())
+    }
+
+    fn evaluate_batch_outputs(&self, points: &[Vec<f64>]) -> Vec<Result<(f64, Outputs), ObjectiveError>> {
+        points
+            .par_iter()
+            .map_init(Scratch::default, |scratch, x| {
+                self.outputs(x, scratch).map_err(|e| ObjectiveError(e.to_string()))
+            })
+            .collect()
     }
 }

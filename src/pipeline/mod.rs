@@ -9,6 +9,7 @@ use crate::simulate::SimulateError;
 use crate::trim::TrimError;
 
 mod confirm;
+mod constraints;
 mod discrepancy;
 mod evaluate;
 mod grid;
@@ -27,6 +28,7 @@ use replay::{Recording, RecordingState};
 use request::{ValidEvaluate, ValidOptimise};
 
 pub use confirm::{ConfirmModel, ConfirmProgress, ConfirmSettings, confirm_direct, corrected_model};
+pub use constraints::{Constraint, ConstraintReport, ParetoPoint, ParetoReport};
 pub use evaluate::{EvaluationDetail, EvaluationReport, GridMetrics, Metrics, Spectrum, evaluate, evaluate_request};
 pub use grid::{GridSpec, SolvedGrid, parse_sector};
 pub use model::{FastRotorModel, fast_configuration, solve};

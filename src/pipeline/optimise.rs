@@ -1,13 +1,15 @@
 //! The phase optimisation over a sector: settings, what the caller hears and controls, and the
 //! run with its confirm step.
 
+use super::constraints::{Bound, second_sector};
 use super::*;
 use crate::aero::vortex::VortexOptions;
 use crate::case::vehicle::Case;
 use crate::optim::local::nelder_mead;
-use crate::optim::{Driver, Event, Method, Objective, StopRules, Termination, robust};
+use crate::optim::{Driver, Event, Method, Objective, StopRules, Termination, pareto, robust};
 use crate::phasing::{
     self, AllPhasesObjective, Configuration, MetricObjective, RobustObjective, SectorMetric, SectorObjective,
+    SectorProblem,
 };
 use crate::trim::TrimResult;
 use serde::{Deserialize, Serialize};
@@ -46,6 +48,12 @@ pub struct OptimiseSettings {
     /// (`None`: nominal).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub robust: Option<RobustSettings>,
+    /// Limits the returned phases must respect (absent in settings stored before they existed).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub constraints: Vec<Constraint>,
+    /// The second sector of a trade-off (`None`: one objective).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pareto: Option<String>,
 }
 
 fn is_mean(metric: &SectorMetric) -> bool {
@@ -79,6 +87,7 @@ impl OptimiseSettings {
     /// The budget used for `d` variables.
     pub fn budget_for(&self, d: usize) -> usize {
         self.budget.unwrap_or(match self.method {
+            Method::Gp if self.pareto.is_some() => 40 * d,
             Method::Gp | Method::GpScalar | Method::Rbf => 15 * d,
             Method::Random | Method::De => 1000 * d,
             Method::Exhaustive => 90usize.saturating_pow(d as u32),
@@ -158,7 +167,7 @@ impl Subject<'_> {
 /// diverges) is a failed computation, [`PipelineError::Confirm`], which keeps the search's report.
 pub fn optimise(
     subject: &Subject,
-    solved: &SolvedGrid,
+    grids: &[SolvedGrid],
     request: &ValidOptimise,
     hooks: &mut Hooks,
 ) -> Result<OptimiseReport, PipelineError> {
@@ -167,13 +176,14 @@ pub fn optimise(
     if config.rotors() < 2 {
         return Err(InputError::new("case", format!("{case_name}: one rotor, no relative phase to optimise")).into());
     }
-    if solved.spec.name() != request.grid.name() {
+    let Some(solved) = grids.iter().find(|g| g.spec.name() == request.grid.name()) else {
+        let names: Vec<&str> = grids.iter().map(|g| g.spec.name()).collect();
         return Err(InputError::new(
             "grid",
-            format!("the request is on {}, the fields on {}", request.grid.name(), solved.spec.name()),
+            format!("the request is on {}, the fields on {}", request.grid.name(), names.join(", ")),
         )
         .into());
-    }
+    };
     let indices = solved.sector_indices(sector_name, &request.sector)?;
     let in_sector = solved.evaluator.restrict(&indices);
     let metric = settings.objective;
@@ -182,9 +192,22 @@ pub fn optimise(
         let seed = RobustSettings::seed(settings.seed);
         (r, RobustObjective::new(&in_sector, metric, r.sigma_deg.to_radians(), r.samples, seed))
     });
+    let medium = phasing::medium_of(subject.case);
+    let bounds: Vec<Bound> = settings
+        .constraints
+        .iter()
+        .map(|c| Bound::new(c, grids, solved, &indices, medium))
+        .collect::<Result<_, _>>()?;
+    let second_sector = settings.pareto.as_deref().map(|p| second_sector(solved, p)).transpose()?;
+    let problem = SectorProblem {
+        objective: nominal,
+        constraints: bounds.iter().map(|b| b.search.clone()).collect(),
+        second: second_sector.as_ref().map(|evaluator| MetricObjective { evaluator, metric }),
+    };
     let objective: &dyn Objective = match &robust {
         Some((_, r)) => r,
-        None => &nominal,
+        None if bounds.is_empty() && second_sector.is_none() => &nominal,
+        None => &problem,
     };
     let space = SectorObjective { evaluator: &in_sector }.space()?;
     let budget = settings.budget_for(space.dim());
@@ -286,8 +309,32 @@ pub fn optimise(
             })
         }
     };
+    let constraints: Vec<ConstraintReport> = bounds.iter().map(|b| b.report(&best_full)).collect::<Result<_, _>>()?;
+    let feasible = (!constraints.is_empty()).then(|| constraints.iter().all(|c| c.satisfied));
+    let (pareto, pareto_summary) = match (&settings.pareto, &second_sector) {
+        (Some(name), Some(second)) => {
+            let (points, summary) = pareto_set(&outcome.history, blades, metric, name, &in_sector, second);
+            (Some(points), Some(summary))
+        }
+        _ => (None, None),
+    };
     let mut warnings = outcome.warnings.clone();
     warnings.extend(resume_warnings);
+    if feasible == Some(false) {
+        warnings.push(if outcome.best_feasible {
+            "the best point the search found feasible violates a constraint on direct evaluation".into()
+        } else {
+            format!(
+                "no evaluated point satisfies every constraint: the phases returned violate them least (by {:.2} dB)",
+                outcome
+                    .history
+                    .iter()
+                    .filter(|r| r.value.is_ok())
+                    .map(|r| r.violation_db())
+                    .fold(f64::INFINITY, f64::min)
+            )
+        });
+    }
     let mut confirm_failure = None;
     let mut refinement = None;
     let confirmation = match settings.confirm {
@@ -345,6 +392,8 @@ pub fn optimise(
                 evaluation: r.evaluation,
                 phases_deg: wrap(&SectorObjective::phases(&r.point)),
                 value_db: r.value.as_ref().ok().copied(),
+                feasible: (!r.constraint_db.is_empty()).then(|| r.feasible()),
+                pareto_db: r.objectives.first().copied(),
             })
             .collect(),
         warnings,
@@ -352,9 +401,52 @@ pub fn optimise(
         robust: robust_report,
         confirmation,
         refinement,
+        constraints,
+        feasible,
+        pareto,
+        pareto_summary,
     };
     match confirm_failure {
         None => Ok(report),
         Some(e) => Err(PipelineError::Confirm { report: Box::new(report), cause: Box::new(e) }),
     }
+}
+
+/// The non-dominated feasible evaluations of a trade-off, the first objective rising, and their
+/// summary: the reference point is the unsynchronised value of each objective.
+fn pareto_set(
+    history: &[crate::optim::Record],
+    blades: usize,
+    metric: SectorMetric,
+    sector_name: &str,
+    first: &phasing::PhaseEvaluator,
+    second: &phasing::PhaseEvaluator,
+) -> (Vec<ParetoPoint>, ParetoReport) {
+    let evaluated: Vec<(&crate::optim::Record, (f64, f64))> = history
+        .iter()
+        .filter(|r| r.feasible())
+        .filter_map(|r| match (&r.value, r.objectives.first()) {
+            (Ok(a), Some(b)) => Some((r, (*a, *b))),
+            _ => None,
+        })
+        .collect();
+    let pairs: Vec<(f64, f64)> = evaluated.iter().map(|(_, p)| *p).collect();
+    let kept = pareto::non_dominated(&pairs);
+    let points: Vec<ParetoPoint> = kept
+        .iter()
+        .map(|&i| ParetoPoint {
+            phases_deg: phasing::wrapped_deg(&SectorObjective::phases(&evaluated[i].0.point), blades),
+            objectives_db: [pairs[i].0, pairs[i].1],
+        })
+        .collect();
+    let reference = (first.baseline_metric_db(metric), second.baseline_metric_db(metric));
+    let front: Vec<(f64, f64)> = kept.iter().map(|&i| pairs[i]).collect();
+    let summary = ParetoReport {
+        sector: sector_name.to_string(),
+        sector_observers: second.observers(),
+        points: points.len(),
+        reference_db: [reference.0, reference.1],
+        hypervolume_db2: pareto::hypervolume(&front, reference),
+    };
+    (points, summary)
 }

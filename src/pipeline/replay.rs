@@ -2,7 +2,7 @@
 //! evaluation and a replay of an earlier run's trials.
 
 use super::*;
-use crate::optim::{Objective, ObjectiveError};
+use crate::optim::{Objective, ObjectiveError, Outputs};
 use std::cell::RefCell;
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -28,14 +28,15 @@ pub(super) struct RecordingState<'h> {
     pub(super) warnings: Vec<String>,
 }
 
-/// A value with its components (empty when not asked for), or why the point failed.
-pub(super) type Evaluated = Result<(f64, Vec<f64>), ObjectiveError>;
+/// A value with its other outputs (empty when not asked for), or why the point failed.
+pub(super) type Evaluated = Result<(f64, Outputs), ObjectiveError>;
 
 impl Recording<'_, '_> {
-    /// Values (and, with `components`, the components) of a batch: recorded trials replayed while
-    /// the optimiser follows them, fresh points evaluated once and reported before they are
-    /// returned. Replayed points' components, which are not recorded, come from the objective.
-    fn record(&self, points: &[Vec<f64>], components: bool) -> Vec<Evaluated> {
+    /// Values (and, with `outputs`, the components, constraints and further objectives) of a
+    /// batch: recorded trials replayed while the optimiser follows them, fresh points evaluated
+    /// once and reported before they are returned. Replayed points' outputs, which are not
+    /// recorded, come from the objective.
+    fn record(&self, points: &[Vec<f64>], outputs: bool) -> Vec<Evaluated> {
         let mut state = self.state.borrow_mut();
         state.iteration += 1;
         let start = state.done;
@@ -44,7 +45,7 @@ impl Recording<'_, '_> {
             for (i, p) in points.iter().enumerate() {
                 match self.replay.get(start + i) {
                     Some(t) if t.point == *p => {
-                        values[i] = Some(t.value.clone().map(|v| (v, Vec::new())).map_err(ObjectiveError))
+                        values[i] = Some(t.value.clone().map(|v| (v, Outputs::default())).map_err(ObjectiveError))
                     }
                     Some(_) => {
                         state.replaying = false;
@@ -62,9 +63,9 @@ impl Recording<'_, '_> {
             }
         }
         let (replayed, fresh): (Vec<usize>, Vec<usize>) = (0..points.len()).partition(|&i| values[i].is_some());
-        if components && !replayed.is_empty() {
+        if outputs && !replayed.is_empty() {
             let batch: Vec<Vec<f64>> = replayed.iter().map(|&i| points[i].clone()).collect();
-            for (&i, c) in replayed.iter().zip(self.inner.evaluate_batch_components(&batch)) {
+            for (&i, c) in replayed.iter().zip(self.inner.evaluate_batch_outputs(&batch)) {
                 if let (Some(Ok((_, slot))), Ok((_, c))) = (values[i].as_mut(), c) {
                     *slot = c;
                 }
@@ -72,10 +73,10 @@ impl Recording<'_, '_> {
         }
         if !fresh.is_empty() {
             let batch: Vec<Vec<f64>> = fresh.iter().map(|&i| points[i].clone()).collect();
-            let computed: Vec<Evaluated> = if components {
-                self.inner.evaluate_batch_components(&batch)
+            let computed: Vec<Evaluated> = if outputs {
+                self.inner.evaluate_batch_outputs(&batch)
             } else {
-                self.inner.evaluate_batch(&batch).into_iter().map(|r| r.map(|v| (v, Vec::new()))).collect()
+                self.inner.evaluate_batch(&batch).into_iter().map(|r| r.map(|v| (v, Outputs::default()))).collect()
             };
             let trials: Vec<Trial> = fresh
                 .iter()
@@ -123,6 +124,18 @@ impl Objective for Recording<'_, '_> {
     }
 
     fn evaluate_batch_components(&self, points: &[Vec<f64>]) -> Vec<Result<(f64, Vec<f64>), ObjectiveError>> {
+        self.record(points, true).into_iter().map(|r| r.map(|(v, o)| (v, o.components))).collect()
+    }
+
+    fn constraints(&self) -> usize {
+        self.inner.constraints()
+    }
+
+    fn extra_objectives(&self) -> usize {
+        self.inner.extra_objectives()
+    }
+
+    fn evaluate_batch_outputs(&self, points: &[Vec<f64>]) -> Vec<Result<(f64, Outputs), ObjectiveError>> {
         self.record(points, true)
     }
 }

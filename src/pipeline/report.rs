@@ -68,6 +68,21 @@ pub struct OptimiseReport {
     /// `phases_deg` are the design the run returns and `best_phases_deg` the fast optimum.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub refinement: Option<Refinement>,
+    /// Each constraint at the best phases, every observer it reads evaluated directly; present
+    /// when the request gave `constraints`.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub constraints: Vec<ConstraintReport>,
+    /// Whether the best phases satisfy every constraint; present with `constraints`. When false
+    /// no evaluated point was feasible and `best_phases_deg` violates the limits least.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub feasible: Option<bool>,
+    /// The non-dominated evaluated points of the trade-off with the `pareto` sector, the first
+    /// objective rising; present when the request gave `pareto`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub pareto: Option<Vec<ParetoPoint>>,
+    /// The trade-off's second sector, reference point and hypervolume; present with `pareto`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub pareto_summary: Option<ParetoReport>,
 }
 
 impl OptimiseReport {
@@ -88,6 +103,12 @@ pub struct HistoryEntry {
     pub phases_deg: Vec<f64>,
     /// null when the evaluation failed.
     pub value_db: Option<f64>,
+    /// Whether every constraint held; present with constraints and a successful evaluation.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub feasible: Option<bool>,
+    /// The trade-off's second objective; present with `pareto` and a successful evaluation [dB].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pareto_db: Option<f64>,
 }
 
 /// Sector mean OASPL under controller error, seeded Monte Carlo (seed = the run's seed).

@@ -6,8 +6,8 @@
 //! differ between them.
 
 use super::{
-    ConfirmModel, ConfirmSettings, EvaluationDetail, FastRotorModel, GridSpec, OptimiseSettings, RefineSettings,
-    RobustSettings, parse_sector,
+    ConfirmModel, ConfirmSettings, Constraint, EvaluationDetail, FastRotorModel, GridSpec, OptimiseSettings,
+    RefineSettings, RobustSettings, parse_sector,
 };
 use crate::acoustics::Sector;
 use crate::case::vehicle::{Case, CaseKind};
@@ -44,6 +44,8 @@ pub const MAX_SAMPLES: usize = 100_000;
 /// Largest phase-controller error σ [deg]: past half a turn a Gaussian phase error is as good as
 /// uniform, the unsynchronised controller.
 pub const MAX_PHASE_ERROR_DEG: f64 = 180.0;
+/// Most constraints of one optimisation.
+pub const MAX_CONSTRAINTS: usize = 8;
 
 /// A request refused: the field it names (as the JSON request spells it; the command line turns
 /// `a.b_c` into `--a-b-c`) and why.
@@ -367,6 +369,18 @@ pub struct OptimiseRequest {
     #[serde(default, deserialize_with = "integer", skip_serializing_if = "Option::is_none")]
     #[schema(minimum = 1, maximum = 1000)]
     pub robust_samples: Option<u32>,
+    /// Limits the returned phases must respect, each `max-outside:DELTA_DB` (the loudest observer
+    /// outside the sector at most the unsynchronised loudest + DELTA), `power:DELTA_DB` (the sound
+    /// power through the solution's hemisphere at most the unsynchronised + DELTA) or
+    /// `max-in:SECTOR:LEVEL_DB` (the loudest observer of SECTOR at most LEVEL); at most 8. The
+    /// result gains `constraints` and `feasible`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub constraints: Option<Vec<String>>,
+    /// A second sector to trade the first against: the search returns the non-dominated set of
+    /// the two sectors' objective (expected hypervolume improvement; method `gp`, batch 1; default
+    /// budget 40·(N−1)); the result gains `pareto`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pareto: Option<String>,
     /// Re-evaluate the best phases after the search: `true` (the full model with its defaults),
     /// `false` (default) or the options `{model, revolutions, step_deg, sections}`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -458,6 +472,33 @@ impl OptimiseRequest {
                 Some(RobustSettings { sigma_deg: sigma, samples })
             }
         };
+        let constraints: Vec<Constraint> =
+            self.constraints.iter().flatten().map(|c| Constraint::parse(c)).collect::<Result<_, _>>()?;
+        if constraints.len() > MAX_CONSTRAINTS {
+            return Err(InputError::new("constraints", format!("{}: at most {MAX_CONSTRAINTS}", constraints.len())));
+        }
+        for c in &constraints {
+            c.check(solution)?;
+        }
+        if robust.is_some() && !constraints.is_empty() {
+            return Err(InputError::new("constraints", "constraints are not built for the robust objective"));
+        }
+        if let Some(p) = &self.pareto {
+            parse_sector(p).map_err(|e| InputError::new("pareto", e.reason))?;
+            if method != Method::Gp || batch != 1 {
+                return Err(InputError::new(
+                    "pareto",
+                    format!(
+                        "the trade-off search is the composite GP's: method gp, batch 1 (not {method}, batch {batch})"
+                    ),
+                ));
+            }
+            if robust.is_some() {
+                return Err(InputError::new("pareto", "the trade-off is not built for the robust objective"));
+            }
+        }
+        let plain =
+            robust.is_none() && objective == SectorMetric::Mean && constraints.is_empty() && self.pareto.is_none();
         let mut confirm = self.confirm_settings()?;
         let refine = match self.refine {
             // the refinement searches the full model's nominal sector mean
@@ -470,7 +511,13 @@ impl OptimiseRequest {
                     format!("the refinement minimises the sector mean, not the `{objective}` objective"),
                 ));
             }
-            None if robust.is_some() || objective != SectorMetric::Mean => None,
+            Some(RefineRequest::Enabled(true) | RefineRequest::Options(_)) if !plain => {
+                return Err(InputError::new(
+                    "refine",
+                    "the refinement minimises the sector mean alone, without constraints or a trade-off",
+                ));
+            }
+            None if !plain => None,
             // a vehicle's full confirm refines unless asked not to (the fast model's optimum alone
             // overstates the benefit where rotors and wakes interact)
             None if layout.vehicle && confirm.is_some_and(|c| c.model == ConfirmModel::Full) => {
@@ -507,6 +554,8 @@ impl OptimiseRequest {
             refine,
             objective,
             robust,
+            constraints,
+            pareto: self.pareto.clone(),
         };
         let budget = settings.budget_for(layout.rotors - 1);
         let cap = if method.is_surrogate() { limits.max_surrogate_budget } else { limits.max_budget };

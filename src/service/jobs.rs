@@ -407,7 +407,6 @@ impl Jobs {
             }
         }
         let outcome = tokio::task::spawn_blocking(move || {
-            let grid = solution.grid(valid.grid.name()).expect("validated against the solution's grids");
             let mut on_trials = |trials: &[Trial]| -> Result<(), String> {
                 let rows: Vec<TrialRow> = trials.iter().map(|t| trial_row(t, blades)).collect();
                 for t in trials {
@@ -455,7 +454,7 @@ impl Jobs {
                 config: &solution.config,
                 fast_vortex: solution.rotor_model.vortex_options(VortexOptions::default()),
             };
-            pipeline::optimise(&subject, grid, &valid, &mut hooks)
+            pipeline::optimise(&subject, &solution.grids, &valid, &mut hooks)
         })
         .await
         .map_err(|e| format!("the job's thread failed: {e}"));

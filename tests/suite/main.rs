@@ -7,6 +7,7 @@ mod cases;
 mod cli;
 mod closed_forms;
 mod commands;
+mod constraints;
 mod deploy;
 mod invariants;
 mod manoeuvres;

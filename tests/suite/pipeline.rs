@@ -106,8 +106,13 @@ fn run_on(
         on_round: &mut |_| Ok(()),
         clock: None,
     };
-    let report =
-        pipeline::optimise(&quad.subject(), &quad.solved, &on_sector(quad, sector, settings), &mut hooks).unwrap();
+    let report = pipeline::optimise(
+        &quad.subject(),
+        std::slice::from_ref(&quad.solved),
+        &on_sector(quad, sector, settings),
+        &mut hooks,
+    )
+    .unwrap();
     (report, recorded)
 }
 
@@ -126,6 +131,8 @@ fn replayed_trials_resume_a_run_exactly() {
             refine: None,
             objective: Default::default(),
             robust: None,
+            constraints: Vec::new(),
+            pareto: None,
         };
         let budget = settings.budget.unwrap();
         let (whole, all) = run(&quad, &settings, &[], None);
@@ -178,6 +185,8 @@ fn robust_search_minimises_the_expected_level() {
         refine: None,
         objective: Default::default(),
         robust: None,
+        constraints: Vec::new(),
+        pareto: None,
     };
     let robust = OptimiseSettings { robust: Some(RobustSettings { sigma_deg: 5.0, samples: 64 }), ..nominal.clone() };
     let (n, _) = run(&quad, &nominal, &[], None);
@@ -242,6 +251,8 @@ fn objectives_beyond_the_flat_mean() {
         refine: None,
         objective,
         robust: None,
+        constraints: Vec::new(),
+        pareto: None,
     };
     let (mean, _) = run(&quad, &settings(SectorMetric::Mean), &[], None);
     assert_eq!(mean.objective_db, mean.sector_mean_oaspl_db);
@@ -288,6 +299,8 @@ fn search_then(confirm: ConfirmSettings) -> OptimiseSettings {
         refine: None,
         objective: Default::default(),
         robust: None,
+        constraints: Vec::new(),
+        pareto: None,
     }
 }
 
@@ -409,7 +422,9 @@ fn cancel_stops_the_full_confirm_between_revolutions() {
         on_round: &mut |_| Ok(()),
         clock: None,
     };
-    let report = pipeline::optimise(&quad.subject(), &quad.solved, &front(&quad, &settings), &mut hooks).unwrap();
+    let report =
+        pipeline::optimise(&quad.subject(), std::slice::from_ref(&quad.solved), &front(&quad, &settings), &mut hooks)
+            .unwrap();
     assert_eq!(revolutions, vec![(1, 50)]);
     assert_eq!((report.evaluations, report.termination), (20, Termination::Budget));
     let c = report.confirmation.as_ref().unwrap();
@@ -635,7 +650,13 @@ fn refinement_terminates_on_its_rules() {
             on_round: &mut on_round,
             clock: None,
         };
-        let report = pipeline::optimise(&quad.subject(), &quad.solved, &front(&quad, &settings), &mut hooks).unwrap();
+        let report = pipeline::optimise(
+            &quad.subject(),
+            std::slice::from_ref(&quad.solved),
+            &front(&quad, &settings),
+            &mut hooks,
+        )
+        .unwrap();
         (report, checkpoints, simulated)
     };
     let (whole, _, _) = refine(&[], None);
