@@ -81,7 +81,8 @@ pub struct CaseFile {
     pub rotor: RotorSection,
     /// `[flight]`: straight flight; vehicle cases only.
     pub flight: Option<FlightSection>,
-    /// `[manoeuvre]`: climb or descent instead of level flight; vehicle cases only.
+    /// `[manoeuvre]`: climb, descent, turn or sideslip instead of straight level flight; vehicle
+    /// cases only.
     pub manoeuvre: Option<ManoeuvreSection>,
     /// `[vehicle]`: layout, mass, drag and wake interference.
     pub vehicle: Option<VehicleSection>,
@@ -164,6 +165,13 @@ pub struct ManoeuvreSection {
     /// Flight-path angle γ above the horizontal, −90° to 90°: positive climbing, negative
     /// descending, ±90° vertical (default 0, level) [deg].
     pub flight_path_angle_deg: Option<f64>,
+    /// Bank angle μ of a steady coordinated level turn, about the flight path, above −60° and
+    /// below 60°: positive right side down, turning right (default 0, straight). Needs a speed
+    /// and level flight [deg].
+    pub bank_angle_deg: Option<f64>,
+    /// Sideslip β, the body yawed from the flight path, −30° to 30°: positive nose left, the air
+    /// from the right (default 0). Needs a speed and level flight [deg].
+    pub sideslip_deg: Option<f64>,
 }
 
 /// `[vehicle]`: a regular multirotor layout of SPEC §1/§3 and its airframe.
@@ -283,7 +291,8 @@ pub struct Case {
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum CaseKind {
-    /// A multirotor in steady straight flight (level, climbing or descending), to be trimmed, its rotors interacting through their wakes.
+    /// A multirotor in steady flight (level, climbing or descending, turning or sideslipping), to
+    /// be trimmed, its rotors interacting through their wakes.
     Vehicle {
         /// Layout, mass and drag.
         vehicle: Vehicle,
@@ -470,7 +479,49 @@ impl TryFrom<CaseFile> for Case {
                         format!("{gamma_deg}° is outside −90° (vertical descent) to 90° (vertical climb)"),
                     ));
                 }
-                let flight = FlightCondition { air, speed_m_s: speed, flight_path_angle_rad: gamma_deg.to_radians() };
+                let manoeuvre = |key: &str, get: fn(&ManoeuvreSection) -> Option<f64>| -> Result<f64, InvalidKey> {
+                    match file.manoeuvre.as_ref().and_then(get) {
+                        Some(v) => finite(key, v),
+                        None => Ok(0.0),
+                    }
+                };
+                let bank_deg = manoeuvre("manoeuvre.bank_angle_deg", |m| m.bank_angle_deg)?;
+                let sideslip_deg = manoeuvre("manoeuvre.sideslip_deg", |m| m.sideslip_deg)?;
+                if bank_deg.abs() >= trim::MAX_BANK_ANGLE_RAD.to_degrees() {
+                    return Err(invalid(
+                        "manoeuvre.bank_angle_deg",
+                        format!("{bank_deg}°: a turn's bank must be within ±60° (load factor below 2)"),
+                    ));
+                }
+                if sideslip_deg.abs() > trim::MAX_SIDESLIP_RAD.to_degrees() {
+                    return Err(invalid(
+                        "manoeuvre.sideslip_deg",
+                        format!("{sideslip_deg}° is outside −30° to 30° (the drag areas are head-on ones)"),
+                    ));
+                }
+                for (key, value, what) in
+                    [("manoeuvre.bank_angle_deg", bank_deg, "turn"), ("manoeuvre.sideslip_deg", sideslip_deg, "sideslip")]
+                {
+                    if value == 0.0 {
+                        continue;
+                    }
+                    if speed == 0.0 {
+                        return Err(invalid(key, format!("a {what} needs speed: flight.speed_m_s is 0 (hover)")));
+                    }
+                    if gamma_deg != 0.0 {
+                        return Err(invalid(
+                            key,
+                            format!("a {what} is level flight here: remove it or manoeuvre.flight_path_angle_deg"),
+                        ));
+                    }
+                }
+                let flight = FlightCondition {
+                    air,
+                    speed_m_s: speed,
+                    flight_path_angle_rad: gamma_deg.to_radians(),
+                    bank_angle_rad: bank_deg.to_radians(),
+                    sideslip_rad: sideslip_deg.to_radians(),
+                };
                 CaseKind::Vehicle { vehicle, flight, interference, trim }
             }
             (None, Some(rig)) => {
