@@ -45,6 +45,19 @@ pub enum SimulateError {
     /// Simulating the rotors one at a time failed.
     #[error("isolated rotors: {0}")]
     Isolated(#[source] TrimError),
+    /// A turn or sideslip: the free-wake simulation moves every hub at one velocity, so it cannot
+    /// hold the per-hub velocities of a turn nor the banked attitude; refused rather than run as
+    /// straight flight.
+    #[error(
+        "the full simulation does not model turns or sideslip yet (bank {bank_deg:.1}°, sideslip \
+         {sideslip_deg:.1}°): use the fast model"
+    )]
+    Manoeuvre {
+        /// Bank angle of the case [deg].
+        bank_deg: f64,
+        /// Sideslip of the case [deg].
+        sideslip_deg: f64,
+    },
 }
 
 impl SimulateError {
@@ -55,7 +68,8 @@ impl SimulateError {
             SimulateError::Vortex(VortexError::Options { .. })
             | SimulateError::Isolated(TrimError::Aero(AeroError::Options { .. }))
             | SimulateError::PhaseCount { .. }
-            | SimulateError::EmptySector => true,
+            | SimulateError::EmptySector
+            | SimulateError::Manoeuvre { .. } => true,
             SimulateError::Vortex(_)
             | SimulateError::Phasing(_)
             | SimulateError::RotorCount { .. }
@@ -65,7 +79,8 @@ impl SimulateError {
 }
 
 /// The simulation of `case` at its trim state `trim` (collectives, attitude; rigs: fixed pitch)
-/// with rotor phases `phases_rad`, impulsively started, not yet run.
+/// with rotor phases `phases_rad`, impulsively started, not yet run. Straight flight only: a turn
+/// or sideslip is [`SimulateError::Manoeuvre`].
 pub fn simulation(
     case: &Case,
     trim: &TrimResult,
@@ -73,6 +88,12 @@ pub fn simulation(
     options: VortexOptions,
 ) -> Result<Simulation, SimulateError> {
     let (hubs, op) = match &case.kind {
+        CaseKind::Vehicle { flight, .. } if !flight.is_symmetric() => {
+            return Err(SimulateError::Manoeuvre {
+                bank_deg: flight.bank_angle_rad.to_degrees(),
+                sideslip_deg: flight.sideslip_rad.to_degrees(),
+            });
+        }
         CaseKind::Vehicle { vehicle, flight, .. } => {
             (vehicle.hubs.clone(), flight.operating_point(trim.state.pitch_attitude_rad))
         }

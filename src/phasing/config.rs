@@ -54,7 +54,7 @@ impl Configuration {
             return Ok(hit);
         }
         let velocity = self.placement.velocity_m_s();
-        let rotor = place(&self.loads[k], &self.placement.hubs[k], self.placement.pitch_attitude_rad, velocity, 0.0);
+        let rotor = place(&self.loads[k], &self.placement.hubs[k], &self.placement.body_axes(), velocity, 0.0);
         let field = Arc::new(RotorField::compute(&rotor, grid, velocity, self.medium, options)?);
         cache.insert(key, field.clone());
         Ok(field)
@@ -103,6 +103,9 @@ impl Configuration {
             self.placement.pitch_attitude_rad,
             self.placement.speed_m_s,
             self.placement.flight_path_angle_rad,
+            self.placement.bank_angle_rad,
+            self.placement.sideslip_rad,
+            self.placement.roll_attitude_rad,
             self.medium.density_kg_m3,
             self.medium.speed_of_sound_m_s,
         ] {
@@ -158,12 +161,13 @@ impl Configuration {
         }
         let p = &self.placement;
         let velocity = p.velocity_m_s();
+        let axes = p.body_axes();
         let rotors = self
             .loads
             .iter()
             .zip(&p.hubs)
             .zip(phases_rad)
-            .map(|((l, hub), &phase)| place(l, hub, p.pitch_attitude_rad, velocity, phase))
+            .map(|((l, hub), &phase)| place(l, hub, &axes, velocity, phase))
             .collect();
         let problem = crate::acoustics::FwhProblem {
             medium: self.medium,

@@ -8,7 +8,7 @@ use crate::acoustics::{
 };
 use crate::aero::BladeLoads;
 use crate::geometry::Hub;
-use nalgebra::Vector3;
+use nalgebra::{Matrix3, Vector3};
 use rustfft::num_complex::Complex64;
 
 /// Where the rotors are and how the vehicle flies, for placing isolated solutions.
@@ -23,6 +23,14 @@ pub struct Placement {
     pub speed_m_s: f64,
     /// Flight-path angle γ above +x of the local horizontal frame, positive climbing [rad].
     pub flight_path_angle_rad: f64,
+    /// Bank angle μ of a level turn about the flight path, positive right side down (0 straight)
+    /// [rad].
+    pub bank_angle_rad: f64,
+    /// Sideslip β, the body yawed nose left from the flight path (0 straight) [rad].
+    pub sideslip_rad: f64,
+    /// The trim's roll attitude φ_b of the body from the banked frame (0 in straight flight)
+    /// [rad].
+    pub roll_attitude_rad: f64,
 }
 
 /// Resolution of a field computation.
@@ -68,20 +76,20 @@ pub struct RotorField {
     pub truncation_loss: f64,
 }
 
-/// The compact rotor of `loads` placed at `hub` on a vehicle at attitude Θ moving at
-/// `velocity_m_s`, with phase ΔΨ: blade 1 starts at azimuth χ·ΔΨ (SPEC §1). Frames: local
-/// horizontal, origin at the vehicle centre.
+/// The compact rotor of `loads` placed at `hub` on a vehicle whose body axes are `axes` (columns
+/// x, y, z in the local horizontal frame, [`Placement::body_axes`]) moving at `velocity_m_s`, with
+/// phase ΔΨ: blade 1 starts at azimuth χ·ΔΨ (SPEC §1). Frames: local horizontal, origin at the
+/// vehicle centre.
 pub fn place(
     loads: &BladeLoads,
     hub: &Hub,
-    pitch_attitude_rad: f64,
+    axes: &Matrix3<f64>,
     velocity_m_s: Vector3<f64>,
     phase_rad: f64,
 ) -> CompactRotor {
-    let (s, c) = pitch_attitude_rad.sin_cos();
-    let body_x = Vector3::new(c, 0.0, s);
-    let body_z = Vector3::new(-s, 0.0, c);
-    let to_local = |v: Vector3<f64>| body_x * v.x + Vector3::y() * v.y + body_z * v.z;
+    let (body_x, body_y, body_z): (Vector3<f64>, Vector3<f64>, Vector3<f64>) =
+        (axes.column(0).into(), axes.column(1).into(), axes.column(2).into());
+    let to_local = |v: Vector3<f64>| body_x * v.x + body_y * v.y + body_z * v.z;
     CompactRotor {
         motion: RotorMotion {
             blades: loads.blade_count,
@@ -173,8 +181,24 @@ pub fn kept_mean_square(harmonics: &Harmonics, orders: &[usize]) -> f64 {
 
 impl Placement {
     /// Velocity of the vehicle in the local horizontal frame, V·(cos γ, 0, sin γ) [m/s].
+    ///
+    /// In a turn the rotors and observers translate at the centre of gravity's velocity along the
+    /// tangent of the turn (the phase engine needs a constant velocity): the rotation's ω × r_hub
+    /// (at most 1.6 % of V in the shipped turns, ω·R_v/V) and the path's curvature over the
+    /// propagation time are left out of the acoustics, while the blade loads have them.
     pub fn velocity_m_s(&self) -> Vector3<f64> {
         crate::trim::path_velocity_m_s(self.speed_m_s, self.flight_path_angle_rad)
+    }
+
+    /// Body axes in the local horizontal frame (columns x, y, z): pitched by Θ in straight flight,
+    /// banked, yawed by the sideslip and rolled by the trim's roll attitude otherwise
+    /// ([`crate::trim::FlightCondition`]'s rotation order).
+    pub fn body_axes(&self) -> Matrix3<f64> {
+        if self.bank_angle_rad == 0.0 && self.sideslip_rad == 0.0 && self.roll_attitude_rad == 0.0 {
+            let (s, c) = self.pitch_attitude_rad.sin_cos();
+            return Matrix3::from_columns(&[Vector3::new(c, 0.0, s), Vector3::y(), Vector3::new(-s, 0.0, c)]);
+        }
+        crate::trim::body_axes(self.bank_angle_rad, self.sideslip_rad, self.pitch_attitude_rad, self.roll_attitude_rad)
     }
 
     /// The rotors of a case as trimmed: vehicle hubs at the trimmed attitude and flight velocity,
@@ -187,10 +211,19 @@ impl Placement {
                 pitch_attitude_rad: trim.state.pitch_attitude_rad,
                 speed_m_s: flight.speed_m_s,
                 flight_path_angle_rad: flight.flight_path_angle_rad,
+                bank_angle_rad: flight.bank_angle_rad,
+                sideslip_rad: flight.sideslip_rad,
+                roll_attitude_rad: trim.state.roll_attitude_rad,
             },
-            CaseKind::Rig { hubs, .. } => {
-                Placement { hubs: hubs.clone(), pitch_attitude_rad: 0.0, speed_m_s: 0.0, flight_path_angle_rad: 0.0 }
-            }
+            CaseKind::Rig { hubs, .. } => Placement {
+                hubs: hubs.clone(),
+                pitch_attitude_rad: 0.0,
+                speed_m_s: 0.0,
+                flight_path_angle_rad: 0.0,
+                bank_angle_rad: 0.0,
+                sideslip_rad: 0.0,
+                roll_attitude_rad: 0.0,
+            },
         }
     }
 }

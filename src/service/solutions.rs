@@ -228,6 +228,13 @@ struct Header {
     /// Absent in payloads written before climbs and descents: level flight.
     #[serde(default)]
     flight_path_angle_rad: f64,
+    /// Absent in payloads written before turns and sideslip: straight flight.
+    #[serde(default)]
+    bank_angle_rad: f64,
+    #[serde(default)]
+    sideslip_rad: f64,
+    #[serde(default)]
+    roll_attitude_rad: f64,
     density_kg_m3: f64,
     speed_of_sound_m_s: f64,
     trim: TrimResult,
@@ -266,6 +273,9 @@ fn encode(solution: &Solution) -> Vec<u8> {
         pitch_attitude_rad: c.placement.pitch_attitude_rad,
         speed_m_s: c.placement.speed_m_s,
         flight_path_angle_rad: c.placement.flight_path_angle_rad,
+        bank_angle_rad: c.placement.bank_angle_rad,
+        sideslip_rad: c.placement.sideslip_rad,
+        roll_attitude_rad: c.placement.roll_attitude_rad,
         density_kg_m3: c.medium.density_kg_m3,
         speed_of_sound_m_s: c.medium.speed_of_sound_m_s,
         trim: solution.trim.clone(),
@@ -325,6 +335,9 @@ fn decode(bytes: &[u8], case: Case) -> Result<Solution, String> {
             pitch_attitude_rad: h.pitch_attitude_rad,
             speed_m_s: h.speed_m_s,
             flight_path_angle_rad: h.flight_path_angle_rad,
+            bank_angle_rad: h.bank_angle_rad,
+            sideslip_rad: h.sideslip_rad,
+            roll_attitude_rad: h.roll_attitude_rad,
         },
         medium: Medium { density_kg_m3: h.density_kg_m3, speed_of_sound_m_s: h.speed_of_sound_m_s },
     };
