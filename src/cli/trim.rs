@@ -30,6 +30,56 @@ pub struct TrimReport {
     pub iterations: usize,
     pub converged: bool,
     pub warnings: Vec<String>,
+    /// The flight's departure from straight level flight (vehicle cases; absent for rigs).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub manoeuvre: Option<ManoeuvreReport>,
+}
+
+/// `manoeuvre` of the trim report: what the case asks for and the lateral trim. Straight flight
+/// reports a bank and sideslip of 0, load factor 1, no turn and the lateral residual unbalanced.
+#[derive(Debug, Serialize)]
+pub struct ManoeuvreReport {
+    pub flight_path_angle_deg: f64,
+    /// Positive right side down, turning right.
+    pub bank_angle_deg: f64,
+    pub load_factor: f64,
+    /// Positive turning right (clockwise seen from above).
+    pub turn_rate_deg_s: f64,
+    /// null in straight flight
+    pub turn_radius_m: Option<f64>,
+    /// Positive nose left of the flight path.
+    pub sideslip_deg: f64,
+    /// Roll of the body from the banked frame, positive right side down (0: not trimmed).
+    pub roll_attitude_deg: f64,
+    /// x₄: θ₀,k −= x₄·y_k/max|y|, positive raising the right-hand rotors (0: not trimmed).
+    pub lateral_collective_deg: f64,
+    /// [F_y N, M_x N·m], balanced only in a turn or sideslip.
+    pub lateral_residual: [f64; 2],
+    /// Whether the lateral degrees of freedom were trimmed (a turn or sideslip).
+    pub lateral_trimmed: bool,
+}
+
+impl TrimReport {
+    /// The report of `case` trimmed to `r`.
+    pub fn new(case: &Case, r: &TrimResult) -> Self {
+        let mut report = TrimReport::from(r);
+        if let CaseKind::Vehicle { flight, .. } = &case.kind {
+            let s = &r.state;
+            report.manoeuvre = Some(ManoeuvreReport {
+                flight_path_angle_deg: flight.flight_path_angle_rad.to_degrees(),
+                bank_angle_deg: flight.bank_angle_rad.to_degrees(),
+                load_factor: flight.load_factor(),
+                turn_rate_deg_s: flight.turn_rate_rad_s().to_degrees(),
+                turn_radius_m: flight.turn_radius_m(),
+                sideslip_deg: flight.sideslip_rad.to_degrees(),
+                roll_attitude_deg: s.roll_attitude_rad.to_degrees(),
+                lateral_collective_deg: s.lateral_collective_rad.to_degrees(),
+                lateral_residual: s.lateral_residual,
+                lateral_trimmed: !flight.is_symmetric(),
+            });
+        }
+        report
+    }
 }
 
 impl From<&TrimResult> for TrimReport {
@@ -45,6 +95,7 @@ impl From<&TrimResult> for TrimReport {
             iterations: s.iterations,
             converged: r.converged,
             warnings: r.warnings.iter().map(|w| w.to_string()).collect(),
+            manoeuvre: None,
         }
     }
 }
@@ -56,7 +107,7 @@ pub fn run(args: TrimArgs) -> Result<(), Failure> {
         TrimError::Aero(_) => Failure::other(anyhow::Error::new(e)),
         other => Failure::bad_input(other),
     })?;
-    let report = TrimReport::from(&result);
+    let report = TrimReport::new(&case, &result);
     if args.json {
         let text = serde_json::to_string_pretty(&report).map_err(|e| Failure::other(anyhow::Error::new(e)))?;
         println!("{text}");
@@ -70,6 +121,20 @@ fn table(case: &Case, r: &TrimReport) -> String {
     use std::fmt::Write;
     let mut out = String::new();
     let kind = match &case.kind {
+        CaseKind::Vehicle { flight, .. } if !flight.is_symmetric() => {
+            let mut text = format!("trimmed level flight at {:.2} m/s", flight.speed_m_s);
+            if flight.bank_angle_rad != 0.0 {
+                text += &format!(
+                    ", {} turn at bank {:.1} deg",
+                    if flight.bank_angle_rad > 0.0 { "right" } else { "left" },
+                    flight.bank_angle_rad.to_degrees().abs()
+                );
+            }
+            if flight.sideslip_rad != 0.0 {
+                text += &format!(", sideslip {:.1} deg", flight.sideslip_rad.to_degrees());
+            }
+            text
+        }
         CaseKind::Vehicle { flight, .. } if flight.flight_path_angle_rad == 0.0 => {
             format!("trimmed level flight at {:.2} m/s", flight.speed_m_s)
         }
@@ -109,6 +174,28 @@ fn table(case: &Case, r: &TrimReport) -> String {
         "residual         F_x {:.3} N, F_z {:.3} N, M_y {:.3} N·m",
         r.residual[0], r.residual[1], r.residual[2]
     );
+    if let (CaseKind::Vehicle { flight, .. }, Some(m)) = (&case.kind, &r.manoeuvre) {
+        if !flight.is_symmetric() {
+            if let Some(radius) = m.turn_radius_m {
+                let _ = writeln!(
+                    out,
+                    "turn             load factor {:.4}, rate {:.2} deg/s, radius {:.1} m",
+                    m.load_factor, m.turn_rate_deg_s, radius
+                );
+            }
+            let _ = writeln!(
+                out,
+                "lateral trim     roll attitude {:.3} deg (from the bank, positive right side down), \
+                 lateral collective {:.3} deg (positive raises the right-hand rotors)",
+                m.roll_attitude_deg, m.lateral_collective_deg
+            );
+            let _ = writeln!(
+                out,
+                "lateral residual F_y {:.3} N, M_x {:.3} N·m",
+                m.lateral_residual[0], m.lateral_residual[1]
+            );
+        }
+    }
     let _ = writeln!(
         out,
         "iterations       {} ({})",
