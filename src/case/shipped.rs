@@ -4,7 +4,7 @@
 use super::vehicle::{Case, CaseError};
 
 /// (name, TOML text) of every shipped case.
-pub const CASES: [(&str, &str); 12] = [
+pub const CASES: [(&str, &str); 14] = [
     ("nasa_single", include_str!("../../cases/nasa_single.toml")),
     ("nasa_counter_0", include_str!("../../cases/nasa_counter_0.toml")),
     ("nasa_counter_90", include_str!("../../cases/nasa_counter_90.toml")),
@@ -17,6 +17,8 @@ pub const CASES: [(&str, &str); 12] = [
     ("quad_slow", include_str!("../../cases/quad_slow.toml")),
     ("quad_climb", include_str!("../../cases/quad_climb.toml")),
     ("quad_descent", include_str!("../../cases/quad_descent.toml")),
+    ("quad_turn", include_str!("../../cases/quad_turn.toml")),
+    ("hexa_turn", include_str!("../../cases/hexa_turn.toml")),
 ];
 
 /// The shipped case `name`, parsed and validated.

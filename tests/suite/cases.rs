@@ -1,10 +1,10 @@
-//! Case files: the twelve shipped cases, and clear errors for bad input (file, key, line).
+//! Case files: the fourteen shipped cases, and clear errors for bad input (file, key, line).
 
 use crate::aero::case;
 use rotorphase::case::vehicle::{Case, CaseError, CaseKind, MAX_AZIMUTH_STEPS, MAX_RIG_ROTORS, MAX_SECTIONS};
 use std::process::Command;
 
-const ALL: [&str; 12] = [
+const ALL: [&str; 14] = [
     "nasa_single",
     "nasa_counter_0",
     "nasa_counter_90",
@@ -17,6 +17,8 @@ const ALL: [&str; 12] = [
     "quad_slow",
     "quad_climb",
     "quad_descent",
+    "quad_turn",
+    "hexa_turn",
 ];
 
 fn text(name: &str) -> String {
@@ -24,7 +26,7 @@ fn text(name: &str) -> String {
     std::fs::read_to_string(path).unwrap()
 }
 
-/// All twelve cases load; they share one blade (table and calibration offset), so the rig
+/// All fourteen cases load; they share one blade (table and calibration offset), so the rig
 /// calibration is the one the vehicles fly with.
 #[test]
 fn shipped_cases_load_with_one_blade() {
