@@ -79,12 +79,12 @@ fn is_zero(v: &f64) -> bool {
     *v == 0.0
 }
 
-/// Largest |bank angle| a turn may have (load factor 2) [rad].
-pub const MAX_BANK_ANGLE_RAD: f64 = std::f64::consts::FRAC_PI_3;
+/// |Bank angle| a turn must stay below (load factor 2) [deg].
+pub const MAX_BANK_ANGLE_DEG: f64 = 60.0;
 
-/// Largest |sideslip| (30°): beyond it the fuselage and boom flat-plate areas, measured head on,
-/// no longer stand for the side-on drag [rad].
-pub const MAX_SIDESLIP_RAD: f64 = std::f64::consts::FRAC_PI_6;
+/// Largest |sideslip|: beyond it the fuselage and boom flat-plate areas, measured head on, no
+/// longer stand for the side-on drag [deg].
+pub const MAX_SIDESLIP_DEG: f64 = 30.0;
 
 /// Right-handed rotation by `angle_rad` about the body or frame axis `axis` (0 x, 1 y, 2 z).
 fn rotation(axis: usize, angle_rad: f64) -> Matrix3<f64> {
@@ -631,8 +631,8 @@ fn validate(opts: &TrimOptions, flight: &FlightCondition) -> Result<(), TrimErro
         return Err(TrimError::Flight { what: "flight-path angle [rad]", value: flight.flight_path_angle_rad });
     }
     for (what, value, max) in [
-        ("bank angle [rad]", flight.bank_angle_rad, MAX_BANK_ANGLE_RAD),
-        ("sideslip [rad]", flight.sideslip_rad, MAX_SIDESLIP_RAD),
+        ("bank angle [rad]", flight.bank_angle_rad, MAX_BANK_ANGLE_DEG.to_radians()),
+        ("sideslip [rad]", flight.sideslip_rad, MAX_SIDESLIP_DEG.to_radians()),
     ] {
         let out = if what.starts_with("bank") { value.abs() >= max } else { value.abs() > max };
         if !value.is_finite() || out {
@@ -1035,5 +1035,123 @@ mod tests {
         let front = HubLoads { thrust_n: 900.0, ..HubLoads::default() };
         let y1 = residual(&v, &f, theta, &[front, t, t, front]);
         assert!(y1[2] < y[2]);
+    }
+
+    fn loads() -> Vec<HubLoads> {
+        (0..4)
+            .map(|k| {
+                let k = k as f64;
+                HubLoads {
+                    thrust_n: 700.0 + 30.0 * k,
+                    h_force_n: 20.0 - 3.0 * k,
+                    y_force_n: 4.0 * k - 5.0,
+                    torque_nm: 60.0,
+                    power_w: 6000.0,
+                    roll_moment_nm: 7.0 - 2.5 * k,
+                    pitch_moment_nm: 3.0 * k - 4.0,
+                }
+            })
+            .collect()
+    }
+
+    /// Straight flight through the general residual: its [F_x, F_z, M_y] is [`residual`]'s to
+    /// 1e-9, climbing or level, and its lateral part is F_y = ΣY, M_x = Σ(y·T − z·Y + L) (body and
+    /// local y coincide at zero bank and sideslip; hand algebra, 1e-9).
+    #[test]
+    fn the_general_residual_reduces_to_the_straight_one() {
+        let v = quad();
+        let l = loads();
+        for gamma in [0.0, 0.1] {
+            let f = FlightCondition { flight_path_angle_rad: gamma, ..flight() };
+            let theta = -0.15;
+            let (y, lateral) = manoeuvre_residual(&v, &f, theta, 0.0, &l);
+            let straight = residual(&v, &f, theta, &l);
+            for (a, b) in y.iter().zip(straight) {
+                assert!((a - b).abs() < 1e-9, "{y:?} vs {straight:?}");
+            }
+            let fy: f64 = l.iter().map(|l| l.y_force_n).sum();
+            let mx: f64 = v
+                .hubs
+                .iter()
+                .zip(&l)
+                .map(|(h, l)| h.position_m.y * l.thrust_n - h.position_m.z * l.y_force_n + l.roll_moment_nm)
+                .sum();
+            assert!((lateral[0] - fy).abs() < 1e-9 && (lateral[1] - mx).abs() < 1e-9, "{lateral:?}");
+        }
+    }
+
+    /// A level turn with unloaded rotors at Θ = 0: weight and the centripetal m·ω·V add to the
+    /// apparent gravity W/cos μ along the banked −z, with no banked side force; the drag is along
+    /// −x (hand algebra, 1e-9).
+    #[test]
+    fn a_turn_has_the_apparent_gravity_along_the_banked_vertical() {
+        let v = quad();
+        let mu: f64 = 0.5;
+        let f = FlightCondition { bank_angle_rad: mu, ..flight() };
+        let (y, lateral) = manoeuvre_residual(&v, &f, 0.0, 0.0, &[HubLoads::default(); 4]);
+        assert!((y[0] + f.dynamic_pressure_pa() * 1.4).abs() < 1e-9, "{y:?}");
+        assert!((y[1] + v.weight_n() / mu.cos()).abs() < 1e-9, "{y:?}");
+        assert!(lateral[0].abs() < 1e-9, "{lateral:?}");
+        assert!((f.load_factor() - 1.0 / mu.cos()).abs() < 1e-15);
+        let omega = GRAVITY_M_S2 * mu.tan() / 28.33;
+        assert!((f.turn_rate_rad_s() - omega).abs() < 1e-15);
+        assert!((f.turn_radius_m().unwrap() - 28.33 / omega).abs() < 1e-9);
+    }
+
+    /// Hub velocities in a level right turn at Θ = φ_b = 0: the body rate is R_x(μ)ᵀ·(0, 0, −ω) =
+    /// (0, −ω sin μ, −ω cos μ), so a hub at (x, y, z) moves at (V + ω(y cos μ − z sin μ),
+    /// −ω x cos μ, ω x sin μ) (hand algebra, 1e-12): the left (outer) hubs faster, the front hubs
+    /// rising through their discs. Straight flight gives the straight operating point at every hub.
+    #[test]
+    fn hub_velocities_of_a_turn() {
+        let v = quad();
+        let mu: f64 = 0.4;
+        let f = FlightCondition { bank_angle_rad: mu, ..flight() };
+        let w = f.turn_rate_rad_s();
+        let (s, c) = mu.sin_cos();
+        for (h, op) in v.hubs.iter().zip(f.hub_operating_points(&v.hubs, 0.0, 0.0)) {
+            let p = h.position_m;
+            let want = Vector3::new(28.33 + w * (p.y * c - p.z * s), -w * p.x * c, w * p.x * s);
+            assert!((op.hub_velocity_m_s - want).norm() < 1e-12, "hub {}: {:?}", h.number, op.hub_velocity_m_s);
+        }
+        let straight = flight().hub_operating_points(&v.hubs, -0.1, 0.0);
+        assert!(straight.iter().all(|op| *op == flight().operating_point(-0.1)));
+    }
+
+    /// A bank of 60° and a turn or sideslip in hover or in a climb are refused with the quantity
+    /// named.
+    #[test]
+    fn turns_are_checked() {
+        let check = |f: FlightCondition, what: &str| {
+            let e = validate(&TrimOptions::default(), &f).unwrap_err();
+            assert!(matches!(e, TrimError::Flight { what: w, .. } if w == what), "{e}");
+        };
+        check(FlightCondition { bank_angle_rad: -(60f64.to_radians()), ..flight() }, "bank angle [rad]");
+        check(FlightCondition { sideslip_rad: 0.6, ..flight() }, "sideslip [rad]");
+        check(FlightCondition { bank_angle_rad: 0.2, speed_m_s: 0.0, ..flight() }, "speed of a turn or sideslip [m/s]");
+        check(
+            FlightCondition { sideslip_rad: 0.1, flight_path_angle_rad: 0.1, ..flight() },
+            "flight-path angle of a turn or sideslip [rad]",
+        );
+    }
+
+    /// The 5-degree-of-freedom trim of straight level flight lands on the 3-degree-of-freedom one:
+    /// collectives and attitude within 0.01° (both stop once |F| < 0.1 N and |M| < 0.1 N·m, worth
+    /// about 0.002° of attitude), the lateral variables within 0.01° of zero.
+    #[test]
+    fn the_five_degree_trim_reduces_to_the_straight_one() {
+        let c = crate::case::shipped::case("quad_forward").unwrap().unwrap();
+        let crate::case::vehicle::CaseKind::Vehicle { vehicle, flight, interference, trim } = &c.kind else {
+            unreachable!()
+        };
+        let model = crate::aero::Bemt { options: c.model };
+        let three = trim_symmetric(&model, vehicle, &c.rotor, flight, interference, trim).unwrap().state;
+        let five = trim_lateral(&model, vehicle, &c.rotor, flight, interference, trim).unwrap().state;
+        let deg = |a: f64, b: f64| (a - b).abs().to_degrees();
+        for (a, b) in three.collective_rad.iter().zip(&five.collective_rad) {
+            assert!(deg(*a, *b) < 0.01, "{:?} vs {:?}", three.collective_rad, five.collective_rad);
+        }
+        assert!(deg(three.pitch_attitude_rad, five.pitch_attitude_rad) < 0.01);
+        assert!(deg(five.roll_attitude_rad, 0.0) < 0.01 && deg(five.lateral_collective_rad, 0.0) < 0.01);
     }
 }

@@ -487,13 +487,13 @@ impl TryFrom<CaseFile> for Case {
                 };
                 let bank_deg = manoeuvre("manoeuvre.bank_angle_deg", |m| m.bank_angle_deg)?;
                 let sideslip_deg = manoeuvre("manoeuvre.sideslip_deg", |m| m.sideslip_deg)?;
-                if bank_deg.abs() >= trim::MAX_BANK_ANGLE_RAD.to_degrees() {
+                if bank_deg.abs() >= trim::MAX_BANK_ANGLE_DEG {
                     return Err(invalid(
                         "manoeuvre.bank_angle_deg",
                         format!("{bank_deg}°: a turn's bank must be within ±60° (load factor below 2)"),
                     ));
                 }
-                if sideslip_deg.abs() > trim::MAX_SIDESLIP_RAD.to_degrees() {
+                if sideslip_deg.abs() > trim::MAX_SIDESLIP_DEG {
                     return Err(invalid(
                         "manoeuvre.sideslip_deg",
                         format!("{sideslip_deg}° is outside −30° to 30° (the drag areas are head-on ones)"),
