@@ -125,6 +125,38 @@ fn flight_path_angle_beyond_vertical() {
     assert_eq!(key, "manoeuvre", "{message}");
 }
 
+/// A bank of 60° or more (load factor 2), a turn or sideslip in hover or in a climb, and a
+/// sideslip beyond 30° are refused at their keys and lines, naming the limit.
+#[test]
+fn turns_out_of_range_or_without_speed() {
+    let with = |src: &str, table: &str| format!("{src}
+[manoeuvre]
+{table}
+");
+    let quad = text("quad_forward");
+    let src = with(&quad, "bank_angle_deg = -60.0");
+    let (key, message, line) = parse_err(&src);
+    assert_eq!(key, "manoeuvre.bank_angle_deg");
+    assert!(message.contains("-60") && message.contains("60°"), "{message}");
+    assert_eq!(line, line_of(&src, "bank_angle_deg ="));
+    let hover = with(&quad.replace("speed_m_s = 28.33", "speed_m_s = 0.0"), "bank_angle_deg = 10.0");
+    let (key, message, _) = parse_err(&hover);
+    assert_eq!(key, "manoeuvre.bank_angle_deg");
+    assert!(message.contains("needs speed") && message.contains("flight.speed_m_s"), "{message}");
+    let climb = text("quad_climb").replace("flight_path_angle_deg = 6.0", "flight_path_angle_deg = 6.0
+bank_angle_deg = 10.0");
+    let (key, message, _) = parse_err(&climb);
+    assert_eq!(key, "manoeuvre.bank_angle_deg");
+    assert!(message.contains("level flight"), "{message}");
+    let (key, message, _) = parse_err(&with(&quad, "sideslip_deg = 31.0"));
+    assert_eq!(key, "manoeuvre.sideslip_deg");
+    assert!(message.contains("30°"), "{message}");
+    let (key, message, _) = parse_err(&with(&quad.replace("speed_m_s = 28.33", "speed_m_s = 0.0"), "sideslip_deg = 5.0"));
+    assert_eq!(key, "manoeuvre.sideslip_deg");
+    assert!(message.contains("needs speed"), "{message}");
+    assert!(Case::parse(&with(&quad, "bank_angle_deg = 59.9"), "steep.toml").is_ok());
+}
+
 #[test]
 fn unusable_interference_factor() {
     let src = text("quad_forward").replace("wake_far_downwash_factor = 1.05", "wake_far_downwash_factor = -1.0");
@@ -209,7 +241,8 @@ fn missing_file_is_io_error() {
     assert!(err.to_string().contains("does_not_exist.toml"));
 }
 
-/// `rotorphase trim CASE --json` prints exactly the keys of issue 3; bad input exits with 2.
+/// `rotorphase trim CASE --json` prints exactly the keys of issue 3 (a vehicle adds `manoeuvre`,
+/// issue 19); bad input exits with 2.
 #[test]
 fn cli_trim_json_contract() {
     let exe = env!("CARGO_BIN_EXE_rotorphase");
@@ -235,6 +268,34 @@ fn cli_trim_json_contract() {
     );
     assert_eq!(v["iterations"], 0);
     assert_eq!(v["thrust_n"].as_array().unwrap().len(), 2);
+
+    // A vehicle adds `manoeuvre`: the turn's figures (n = 1/cos 20°, ω = g·tan 20°/V, V²/(g·tan 20°)).
+    let out = Command::new(exe).args(["trim", &format!("{dir}/cases/quad_turn.toml"), "--json"]).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let m = &v["manoeuvre"];
+    let mut keys: Vec<&str> = m.as_object().unwrap().keys().map(String::as_str).collect();
+    keys.sort();
+    assert_eq!(
+        keys,
+        [
+            "bank_angle_deg",
+            "flight_path_angle_deg",
+            "lateral_collective_deg",
+            "lateral_residual",
+            "lateral_trimmed",
+            "load_factor",
+            "roll_attitude_deg",
+            "sideslip_deg",
+            "turn_radius_m",
+            "turn_rate_deg_s"
+        ]
+    );
+    let tan = 20f64.to_radians().tan();
+    assert!((m["load_factor"].as_f64().unwrap() - 1.0 / 20f64.to_radians().cos()).abs() < 1e-12);
+    assert!((m["turn_rate_deg_s"].as_f64().unwrap() - (9.80665 * tan / 28.33).to_degrees()).abs() < 1e-9);
+    assert!((m["turn_radius_m"].as_f64().unwrap() - 28.33 * 28.33 / (9.80665 * tan)).abs() < 1e-9);
+    assert_eq!(m["lateral_trimmed"], true);
 
     let bad = std::env::temp_dir().join("rotorphase_bad_case.toml");
     std::fs::write(&bad, text("nasa_single").replace("blade_count", "blades")).unwrap();

@@ -1,9 +1,11 @@
 //! Climbs and descents (`[manoeuvre] flight_path_angle_deg`): momentum theory for an isolated
 //! rotor in axial flight, the trimmed quad on its shipped 6° climb and descent, and the vortex
-//! ring state warned about rather than returned silently.
+//! ring state warned about rather than returned silently. Turns and sideslip (`bank_angle_deg`,
+//! `sideslip_deg`): the load factor, the roll balance and its sign, mirror symmetry, straight
+//! flight unchanged, the banked acoustics, and the full simulation's refusal.
 
 use crate::aero::case;
-use rotorphase::aero::{AeroWarning, Bemt, BemtOptions, OperatingPoint};
+use rotorphase::aero::{AeroWarning, Bemt, BemtOptions, OperatingPoint, RotorModel};
 use rotorphase::case::vehicle::{Case, CaseKind};
 use rotorphase::trim::{TrimOptions, TrimWarning, collective_for_thrust};
 use std::f64::consts::FRAC_PI_2;
@@ -172,4 +174,237 @@ fn a_climb_sounds_like_a_turned_level_flight() {
         let worst = a.harmonics.iter().zip(&b.harmonics).map(|(x, y)| (x - y).norm()).fold(0.0, f64::max);
         assert!(worst <= 1e-9 * largest, "rotor {}: {worst:e} Pa of {largest:e} Pa", k + 1);
     }
+}
+
+/// A shipped case's text with `manoeuvre` appended as its `[manoeuvre]` table, at `speed_m_s`
+/// instead of the file's speed when given.
+fn variant(name: &str, speed_m_s: Option<f64>, manoeuvre: &str) -> Case {
+    let mut text = std::fs::read_to_string(format!("{}/cases/{name}.toml", env!("CARGO_MANIFEST_DIR"))).unwrap();
+    if let Some(v) = speed_m_s {
+        let line = text.lines().find(|l| l.starts_with("speed_m_s =")).unwrap().to_string();
+        text = text.replace(&line, &format!("speed_m_s = {v:?}"));
+    }
+    Case::parse(&format!("{text}\n[manoeuvre]\n{manoeuvre}\n"), &format!("{name}_variant.toml")).unwrap()
+}
+
+fn flight_of(c: &Case) -> rotorphase::trim::FlightCondition {
+    let CaseKind::Vehicle { flight, .. } = &c.kind else { panic!("{}: not a vehicle", c.name) };
+    *flight
+}
+
+/// In a steady coordinated level turn the rotors carry the apparent weight W/cos φ (Etkin & Reid,
+/// *Dynamics of Flight*, §4.4: n = 1/cos φ). At 10 m/s the drag is small (attitude about −2°), so
+/// the total rotor thrust itself is compared: within 1 % (issue 19's acceptance) at 20° and 40° of
+/// bank, quad and hexa; the trim meets its tolerances on all five residuals. The shipped 20° turns
+/// at 28.33 m/s are printed beside (figures in docs/validation.md).
+#[test]
+fn a_level_turn_carries_the_load_factor() {
+    let model = Bemt::default();
+    for (name, speed) in [("quad_forward", Some(10.0)), ("hexa_forward", Some(10.0)), ("quad_forward", None)] {
+        for bank in [20.0f64, 40.0] {
+            let c = variant(name, speed, &format!("bank_angle_deg = {bank:?}"));
+            let r = c.trim(&model).unwrap();
+            let (y, l) = (r.state.residual, r.state.lateral_residual);
+            assert!(r.converged, "{name} {bank}°: {y:?} {l:?}");
+            let CaseKind::Vehicle { vehicle, .. } = &c.kind else { unreachable!() };
+            let thrust: f64 = r.state.rotor_loads.iter().map(|l| l.thrust_n).sum();
+            let apparent = vehicle.weight_n() / bank.to_radians().cos();
+            let off = thrust / apparent - 1.0;
+            eprintln!(
+                "{name} at {} m/s, bank {bank}°: thrust {thrust:.1} N, W/cos φ {apparent:.1} N ({:+.3} %), attitude \
+                 {:.2}°, roll attitude {:.4}°, lateral collective {:.4}°, iterations {}",
+                flight_of(&c).speed_m_s,
+                100.0 * off,
+                r.state.pitch_attitude_rad.to_degrees(),
+                r.state.roll_attitude_rad.to_degrees(),
+                r.state.lateral_collective_rad.to_degrees(),
+                r.state.iterations
+            );
+            if speed.is_some() {
+                assert!(off.abs() < 0.01, "{name} {bank}°: {thrust} N vs {apparent} N");
+            }
+        }
+    }
+    for name in ["quad_turn", "hexa_turn"] {
+        let r = case(name).trim(&model).unwrap();
+        assert!(r.converged, "{name}");
+    }
+}
+
+/// A bank and a sideslip of 0 are straight level flight exactly: the same validated case (and so
+/// the same solution id: zero angles are left out of its serialisation), the same trim and the
+/// same acoustic configuration, bit for bit.
+#[test]
+fn zero_bank_and_sideslip_are_the_level_flight() {
+    use rotorphase::phasing::Configuration;
+    let model = Bemt::default();
+    let level = case("quad_forward");
+    let zero = variant("quad_forward", None, "bank_angle_deg = 0.0\nsideslip_deg = 0.0");
+    assert_eq!(zero, level);
+    assert_eq!(serde_json::to_string(&zero).unwrap(), serde_json::to_string(&level).unwrap());
+    assert_eq!(zero.trim(&model).unwrap(), level.trim(&model).unwrap());
+    let (a, _) = Configuration::from_case(&zero, &model).unwrap();
+    let (b, _) = Configuration::from_case(&level, &model).unwrap();
+    assert_eq!(a, b);
+}
+
+/// The roll balance of a right turn at 10 m/s, bank 20°: the lateral residual within the trim's
+/// tolerances (0.1 N, 0.1 N·m). Its sign: the outer (left) rotors move faster by ω·Δy, and at
+/// equal collective a faster rotor here makes more thrust (the advance ratio's gain beats the
+/// extra inflow at this small attitude: checked with the model at the trimmed hub velocities), so
+/// the outer rotors need less collective than their mirror partners on the inside (4 < 1, 3 < 2)
+/// and the lateral collective is positive (raising the right-hand rotors).
+#[test]
+fn a_turn_balances_the_roll_moment_with_less_collective_outside() {
+    let model = Bemt::default();
+    let c = variant("quad_forward", Some(10.0), "bank_angle_deg = 20.0");
+    let r = c.trim(&model).unwrap();
+    let s = &r.state;
+    assert!(s.lateral_residual[0].abs() < 0.1 && s.lateral_residual[1].abs() < 0.1, "{:?}", s.lateral_residual);
+    let flight = flight_of(&c);
+    let CaseKind::Vehicle { vehicle, .. } = &c.kind else { unreachable!() };
+    let ops = flight.hub_operating_points(&vehicle.hubs, s.pitch_attitude_rad, s.roll_attitude_rad);
+    for (outer, inner) in [(3, 0), (2, 1)] {
+        let h = &vehicle.hubs;
+        assert!(h[outer].position_m.y > 0.0 && h[inner].position_m.y < 0.0);
+        assert!(ops[outer].hub_velocity_m_s.x > ops[inner].hub_velocity_m_s.x, "outer hub faster");
+        let collective = 0.5 * (s.collective_rad[outer] + s.collective_rad[inner]);
+        let thrust = |k: usize| {
+            let rotor = c.rotor.with_rotation(h[k].rotation).with_collective(collective);
+            let op = ops[k].with_interference_inflow(s.interference_inflow_m_s[k]);
+            model.solve(&rotor, &op).unwrap().hub.thrust_n
+        };
+        let (t_out, t_in) = (thrust(outer), thrust(inner));
+        eprintln!(
+            "rotor {} (outer) {:.4}° vs rotor {} (inner) {:.4}°; at equal collective {t_out:.2} N vs {t_in:.2} N",
+            outer + 1,
+            s.collective_rad[outer].to_degrees(),
+            inner + 1,
+            s.collective_rad[inner].to_degrees()
+        );
+        assert!(t_out > t_in, "a faster rotor makes more thrust here");
+        assert!(s.collective_rad[outer] < s.collective_rad[inner]);
+    }
+    assert!(s.lateral_collective_rad > 0.0);
+}
+
+/// A left turn is the mirror image of the right turn: the mirror about the x–z plane takes hub k
+/// to hub N + 1 − k, and those have opposite rotation senses (k and N + 1 − k differ in parity),
+/// which is what a mirrored rotor is; so the layout with its rotation senses is its own mirror
+/// image, and the trim of −φ is that of φ with the rotors renumbered, the lateral variables
+/// negated. Quad at 10 m/s and hexa at 28.33 m/s, within 1e-6° (measured 1e-9°: with lateral
+/// variables below 0.3° the forward-difference Newton paths of ±φ are mirrored but for rounding).
+#[test]
+fn a_left_turn_mirrors_a_right_turn() {
+    let model = Bemt::default();
+    for (name, speed) in [("quad_forward", Some(10.0)), ("hexa_forward", None)] {
+        let right = variant(name, speed, "bank_angle_deg = 20.0").trim(&model).unwrap().state;
+        let left = variant(name, speed, "bank_angle_deg = -20.0").trim(&model).unwrap().state;
+        let n = right.collective_rad.len();
+        let close = |a: f64, b: f64| (a - b).abs().to_degrees() < 1e-6;
+        for k in 0..n {
+            assert!(close(left.collective_rad[k], right.collective_rad[n - 1 - k]), "{name} rotor {}", k + 1);
+        }
+        assert!(close(left.pitch_attitude_rad, right.pitch_attitude_rad));
+        assert!(close(left.roll_attitude_rad, -right.roll_attitude_rad));
+        assert!(close(left.lateral_collective_rad, -right.lateral_collective_rad));
+    }
+}
+
+/// Sideslip β at 28.33 m/s: the trim balances the side force with a roll attitude into the wind
+/// (β > 0, air from the right: right side down). With the rotor forces normal to the discs and
+/// every other force along the flight path, F_y = 0 needs the thrust axis in the path's vertical
+/// plane: tan φ_b = tan β · sin|Θ| (the pitch tilt seen from a yawed path). The trim's φ_b is
+/// within 2 % of that at 10° and 30° (the rotors' in-plane forces are not exactly along the
+/// path). −β mirrors +β within 0.005°: not to rounding as in a turn, since the forward
+/// differences of a 1.7° roll attitude differ between the two, and each trim stops at its own
+/// point inside the tolerances (0.1 N of side force is 0.002° of roll). A sideslip of 0 is level
+/// flight (`zero_bank_and_sideslip_are_the_level_flight`).
+#[test]
+fn sideslip_is_balanced_by_a_roll_into_the_wind() {
+    let model = Bemt::default();
+    for beta in [10.0f64, 30.0] {
+        let r = variant("quad_forward", None, &format!("sideslip_deg = {beta:?}")).trim(&model).unwrap().state;
+        let m = variant("quad_forward", None, &format!("sideslip_deg = {:?}", -beta)).trim(&model).unwrap().state;
+        let closed = (beta.to_radians().tan() * r.pitch_attitude_rad.abs().sin()).atan();
+        eprintln!(
+            "sideslip {beta}°: roll attitude {:.4}°, tan β·sin|Θ| gives {:.4}°, attitude {:.3}°, lateral collective {:.4}°",
+            r.roll_attitude_rad.to_degrees(),
+            closed.to_degrees(),
+            r.pitch_attitude_rad.to_degrees(),
+            r.lateral_collective_rad.to_degrees()
+        );
+        assert!((r.roll_attitude_rad / closed - 1.0).abs() < 0.02, "{beta}°");
+        assert!(r.lateral_residual[0].abs() < 0.1 && r.lateral_residual[1].abs() < 0.1);
+        assert!(((r.roll_attitude_rad + m.roll_attitude_rad).to_degrees()).abs() < 0.005);
+        for k in 0..4 {
+            assert!((r.collective_rad[k] - m.collective_rad[3 - k]).abs().to_degrees() < 0.005);
+        }
+    }
+}
+
+/// The acoustics of a turn: the rotors translate at the centre of gravity's velocity along +x and
+/// the body is banked about that same axis, so the turn's placement is the unbanked one (same
+/// loads, attitude and roll attitude) turned by μ about x: every rotor's harmonics at observers x
+/// equal the unbanked placement's at R_x(−μ)·x to 1e-9 of the largest. The right bank lifts the
+/// left (outer) hubs: rotor 4 stands 2·|y|·sin μ (1.13 m) above rotor 1, within 1 mm (the roll
+/// attitude of −0.002° is the difference).
+#[test]
+fn a_turn_sounds_like_a_rolled_straight_flight() {
+    use nalgebra::Vector3;
+    use rotorphase::acoustics::ObserverGrid;
+    use rotorphase::phasing::{Configuration, FieldCache, FieldOptions, Placement, place};
+    let c = case("quad_turn");
+    let (turn, _) = Configuration::from_case(&c, &Bemt::default()).unwrap();
+    let mu = turn.placement.bank_angle_rad;
+    assert!((mu.to_degrees() - 20.0).abs() < 1e-12);
+    let unbanked = Configuration { placement: Placement { bank_angle_rad: 0.0, ..turn.placement.clone() }, ..turn.clone() };
+    let axes = turn.placement.body_axes();
+    let velocity = turn.placement.velocity_m_s();
+    let hub_z = |k: usize| place(&turn.loads[k], &turn.placement.hubs[k], &axes, velocity, 0.0).motion.hub_m.z;
+    let lift = 2.0 * turn.placement.hubs[3].position_m.y * mu.sin();
+    assert!((hub_z(3) - hub_z(0) - lift).abs() < 1e-3, "left hub raised by the right bank: {} m", hub_z(3) - hub_z(0));
+    // R(a) turns +y towards +z by a
+    let roll =
+        |p: Vector3<f64>, a: f64| Vector3::new(p.x, p.y * a.cos() - p.z * a.sin(), p.y * a.sin() + p.z * a.cos());
+    let points: Vec<Vector3<f64>> =
+        [(0.0, 0.0, -150.0), (120.0, 60.0, -150.0), (-90.0, -140.0, -150.0), (14.5, 0.0, 3.0)]
+            .iter()
+            .map(|&(x, y, z)| Vector3::new(x, y, z))
+            .collect();
+    let grid = |name: &str, pts: Vec<Vector3<f64>>| ObserverGrid {
+        name: name.into(),
+        points_m: pts,
+        panels: None,
+        angles_deg: None,
+    };
+    let options = FieldOptions { bpf_harmonics: 10, samples_per_revolution: 160 };
+    let here = grid("turn", points.clone());
+    let there = grid("unbanked", points.iter().map(|&p| roll(p, -mu)).collect());
+    let cache = FieldCache::default();
+    for k in 0..turn.rotors() {
+        let a = turn.field(k, &here, options, &cache).unwrap();
+        let b = unbanked.field(k, &there, options, &cache).unwrap();
+        let largest = a.harmonics.iter().map(|h| h.norm()).fold(0.0, f64::max);
+        let worst = a.harmonics.iter().zip(&b.harmonics).map(|(x, y)| (x - y).norm()).fold(0.0, f64::max);
+        assert!(worst <= 1e-9 * largest, "rotor {}: {worst:e} Pa of {largest:e} Pa", k + 1);
+    }
+}
+
+/// The full simulation moves every hub at one velocity: it refuses a turn (and a sideslip) with a
+/// typed error that names the reason, counted as bad input, rather than simulating straight
+/// flight.
+#[test]
+fn the_full_simulation_refuses_a_turn() {
+    use rotorphase::aero::vortex::VortexOptions;
+    use rotorphase::simulate::{SimulateError, simulation};
+    let model = Bemt::default();
+    for c in [case("quad_turn"), variant("quad_forward", None, "sideslip_deg = 5.0")] {
+        let trim = c.trim(&model).unwrap();
+        let Err(e) = simulation(&c, &trim, &[0.0; 4], VortexOptions::default()) else { panic!("simulated a turn") };
+        assert!(matches!(e, SimulateError::Manoeuvre { .. }) && e.is_bad_input(), "{e}");
+        assert!(e.to_string().contains("does not model turns"), "{e}");
+    }
+    let level = case("quad_forward");
+    assert!(simulation(&level, &level.trim(&model).unwrap(), &[0.0; 4], VortexOptions::default()).is_ok());
 }
