@@ -1750,6 +1750,8 @@ components:
           - quad_slow
           - quad_climb
           - quad_descent
+          - quad_turn
+          - hexa_turn
         case_toml:
           type:
           - string
@@ -2698,6 +2700,8 @@ components:
           - quad_slow
           - quad_climb
           - quad_descent
+          - quad_turn
+          - hexa_turn
         case_toml:
           type:
           - string
