@@ -104,7 +104,10 @@ pub fn body_axes(
     pitch_attitude_rad: f64,
     roll_attitude_rad: f64,
 ) -> Matrix3<f64> {
-    rotation(0, bank_angle_rad) * rotation(2, sideslip_rad) * rotation(1, -pitch_attitude_rad) * rotation(0, roll_attitude_rad)
+    rotation(0, bank_angle_rad)
+        * rotation(2, sideslip_rad)
+        * rotation(1, -pitch_attitude_rad)
+        * rotation(0, roll_attitude_rad)
 }
 
 /// Velocity V·(cos γ, 0, sin γ) of straight flight at `speed_m_s` along a path climbing at
@@ -485,10 +488,7 @@ fn solve_rotors<M: RotorModel>(
         .collect::<Result<_, _>>()?;
     cache.extend(missing.into_iter().map(|(k, _)| k).zip(solved));
     // Every key was solved above or before: the lookup cannot miss.
-    Ok(states
-        .iter()
-        .map(|(key, _)| cache.iter().find(|(k, _)| k == key).map(|(_, l)| l.clone()).unwrap())
-        .collect())
+    Ok(states.iter().map(|(key, _)| cache.iter().find(|(k, _)| k == key).map(|(_, l)| l.clone()).unwrap()).collect())
 }
 
 /// Largest number of fixed-point passes between rotor loads and wake interference (a row of rotors

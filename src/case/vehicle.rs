@@ -499,9 +499,10 @@ impl TryFrom<CaseFile> for Case {
                         format!("{sideslip_deg}° is outside −30° to 30° (the drag areas are head-on ones)"),
                     ));
                 }
-                for (key, value, what) in
-                    [("manoeuvre.bank_angle_deg", bank_deg, "turn"), ("manoeuvre.sideslip_deg", sideslip_deg, "sideslip")]
-                {
+                for (key, value, what) in [
+                    ("manoeuvre.bank_angle_deg", bank_deg, "turn"),
+                    ("manoeuvre.sideslip_deg", sideslip_deg, "sideslip"),
+                ] {
                     if value == 0.0 {
                         continue;
                     }

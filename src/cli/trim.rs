@@ -174,27 +174,24 @@ fn table(case: &Case, r: &TrimReport) -> String {
         "residual         F_x {:.3} N, F_z {:.3} N, M_y {:.3} N·m",
         r.residual[0], r.residual[1], r.residual[2]
     );
-    if let (CaseKind::Vehicle { flight, .. }, Some(m)) = (&case.kind, &r.manoeuvre) {
-        if !flight.is_symmetric() {
-            if let Some(radius) = m.turn_radius_m {
-                let _ = writeln!(
-                    out,
-                    "turn             load factor {:.4}, rate {:.2} deg/s, radius {:.1} m",
-                    m.load_factor, m.turn_rate_deg_s, radius
-                );
-            }
+    if let (CaseKind::Vehicle { flight, .. }, Some(m)) = (&case.kind, &r.manoeuvre)
+        && !flight.is_symmetric()
+    {
+        if let Some(radius) = m.turn_radius_m {
             let _ = writeln!(
                 out,
-                "lateral trim     roll attitude {:.3} deg (from the bank, positive right side down), \
-                 lateral collective {:.3} deg (positive raises the right-hand rotors)",
-                m.roll_attitude_deg, m.lateral_collective_deg
-            );
-            let _ = writeln!(
-                out,
-                "lateral residual F_y {:.3} N, M_x {:.3} N·m",
-                m.lateral_residual[0], m.lateral_residual[1]
+                "turn             load factor {:.4}, rate {:.2} deg/s, radius {:.1} m",
+                m.load_factor, m.turn_rate_deg_s, radius
             );
         }
+        let _ = writeln!(
+            out,
+            "lateral trim     roll attitude {:.3} deg (from the bank, positive right side down), \
+             lateral collective {:.3} deg (positive raises the right-hand rotors)",
+            m.roll_attitude_deg, m.lateral_collective_deg
+        );
+        let _ =
+            writeln!(out, "lateral residual F_y {:.3} N, M_x {:.3} N·m", m.lateral_residual[0], m.lateral_residual[1]);
     }
     let _ = writeln!(
         out,

@@ -129,10 +129,14 @@ fn flight_path_angle_beyond_vertical() {
 /// sideslip beyond 30° are refused at their keys and lines, naming the limit.
 #[test]
 fn turns_out_of_range_or_without_speed() {
-    let with = |src: &str, table: &str| format!("{src}
+    let with = |src: &str, table: &str| {
+        format!(
+            "{src}
 [manoeuvre]
 {table}
-");
+"
+        )
+    };
     let quad = text("quad_forward");
     let src = with(&quad, "bank_angle_deg = -60.0");
     let (key, message, line) = parse_err(&src);
@@ -143,15 +147,19 @@ fn turns_out_of_range_or_without_speed() {
     let (key, message, _) = parse_err(&hover);
     assert_eq!(key, "manoeuvre.bank_angle_deg");
     assert!(message.contains("needs speed") && message.contains("flight.speed_m_s"), "{message}");
-    let climb = text("quad_climb").replace("flight_path_angle_deg = 6.0", "flight_path_angle_deg = 6.0
-bank_angle_deg = 10.0");
+    let climb = text("quad_climb").replace(
+        "flight_path_angle_deg = 6.0",
+        "flight_path_angle_deg = 6.0
+bank_angle_deg = 10.0",
+    );
     let (key, message, _) = parse_err(&climb);
     assert_eq!(key, "manoeuvre.bank_angle_deg");
     assert!(message.contains("level flight"), "{message}");
     let (key, message, _) = parse_err(&with(&quad, "sideslip_deg = 31.0"));
     assert_eq!(key, "manoeuvre.sideslip_deg");
     assert!(message.contains("30°"), "{message}");
-    let (key, message, _) = parse_err(&with(&quad.replace("speed_m_s = 28.33", "speed_m_s = 0.0"), "sideslip_deg = 5.0"));
+    let (key, message, _) =
+        parse_err(&with(&quad.replace("speed_m_s = 28.33", "speed_m_s = 0.0"), "sideslip_deg = 5.0"));
     assert_eq!(key, "manoeuvre.sideslip_deg");
     assert!(message.contains("needs speed"), "{message}");
     assert!(Case::parse(&with(&quad, "bank_angle_deg = 59.9"), "steep.toml").is_ok());

@@ -358,7 +358,8 @@ fn a_turn_sounds_like_a_rolled_straight_flight() {
     let (turn, _) = Configuration::from_case(&c, &Bemt::default()).unwrap();
     let mu = turn.placement.bank_angle_rad;
     assert!((mu.to_degrees() - 20.0).abs() < 1e-12);
-    let unbanked = Configuration { placement: Placement { bank_angle_rad: 0.0, ..turn.placement.clone() }, ..turn.clone() };
+    let unbanked =
+        Configuration { placement: Placement { bank_angle_rad: 0.0, ..turn.placement.clone() }, ..turn.clone() };
     let axes = turn.placement.body_axes();
     let velocity = turn.placement.velocity_m_s();
     let hub_z = |k: usize| place(&turn.loads[k], &turn.placement.hubs[k], &axes, velocity, 0.0).motion.hub_m.z;
