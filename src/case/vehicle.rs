@@ -166,8 +166,8 @@ pub struct ManoeuvreSection {
     /// descending, ±90° vertical (default 0, level) [deg].
     pub flight_path_angle_deg: Option<f64>,
     /// Bank angle μ of a steady coordinated level turn, about the flight path, above −60° and
-    /// below 60°: positive right side down, turning right (default 0, straight). Needs a speed
-    /// and level flight [deg].
+    /// below 60°: positive right side down, turning right (default 0, straight). Needs a speed,
+    /// level flight and a turn radius V²/(g·tan μ) of at least twice the hub circle's [deg].
     pub bank_angle_deg: Option<f64>,
     /// Sideslip β, the body yawed from the flight path, −30° to 30°: positive nose left, the air
     /// from the right (default 0). Needs a speed and level flight [deg].
@@ -515,6 +515,20 @@ impl TryFrom<CaseFile> for Case {
                             format!("a {what} is level flight here: remove it or manoeuvre.flight_path_angle_deg"),
                         ));
                     }
+                }
+                let turn_radius_m =
+                    speed * speed / (crate::geometry::vehicle::GRAVITY_M_S2 * bank_deg.to_radians().tan().abs());
+                // Beyond this no hub moves slower than half the speed, and the acoustics'
+                // straight translation (ω·R_v/V ≤ 0.5) stays an approximation, not a fiction.
+                if bank_deg != 0.0 && turn_radius_m < 2.0 * vehicle.polygon_radius_m {
+                    return Err(invalid(
+                        "manoeuvre.bank_angle_deg",
+                        format!(
+                            "{bank_deg}° at {speed} m/s turns on a radius of {turn_radius_m:.2} m, less than twice the \
+                             hub circle's {:.2} m: bank less or fly faster",
+                            vehicle.polygon_radius_m
+                        ),
+                    ));
                 }
                 let flight = FlightCondition {
                     air,

@@ -125,8 +125,9 @@ fn flight_path_angle_beyond_vertical() {
     assert_eq!(key, "manoeuvre", "{message}");
 }
 
-/// A bank of 60° or more (load factor 2), a turn or sideslip in hover or in a climb, and a
-/// sideslip beyond 30° are refused at their keys and lines, naming the limit.
+/// A bank of 60° or more (load factor 2), a turn or sideslip in hover or in a climb, a turn
+/// tighter than twice the hub circle, and a sideslip beyond 30° are refused at their keys and
+/// lines, naming the limit.
 #[test]
 fn turns_out_of_range_or_without_speed() {
     let with = |src: &str, table: &str| {
@@ -163,6 +164,11 @@ bank_angle_deg = 10.0",
     assert_eq!(key, "manoeuvre.sideslip_deg");
     assert!(message.contains("needs speed"), "{message}");
     assert!(Case::parse(&with(&quad, "bank_angle_deg = 59.9"), "steep.toml").is_ok());
+    // At 2 m/s a 45° bank turns on 0.41 m, inside the quad's 2.33 m hub circle.
+    let slow = with(&quad.replace("speed_m_s = 28.33", "speed_m_s = 2.0"), "bank_angle_deg = 45.0");
+    let (key, message, _) = parse_err(&slow);
+    assert_eq!(key, "manoeuvre.bank_angle_deg");
+    assert!(message.contains("radius of 0.41 m") && message.contains("2.33 m"), "{message}");
 }
 
 #[test]
