@@ -1,10 +1,10 @@
-//! Case files: the twelve shipped cases, and clear errors for bad input (file, key, line).
+//! Case files: the fourteen shipped cases, and clear errors for bad input (file, key, line).
 
 use crate::aero::case;
 use rotorphase::case::vehicle::{Case, CaseError, CaseKind, MAX_AZIMUTH_STEPS, MAX_RIG_ROTORS, MAX_SECTIONS};
 use std::process::Command;
 
-const ALL: [&str; 12] = [
+const ALL: [&str; 14] = [
     "nasa_single",
     "nasa_counter_0",
     "nasa_counter_90",
@@ -17,6 +17,8 @@ const ALL: [&str; 12] = [
     "quad_slow",
     "quad_climb",
     "quad_descent",
+    "quad_turn",
+    "hexa_turn",
 ];
 
 fn text(name: &str) -> String {
@@ -24,7 +26,7 @@ fn text(name: &str) -> String {
     std::fs::read_to_string(path).unwrap()
 }
 
-/// All twelve cases load; they share one blade (table and calibration offset), so the rig
+/// All fourteen cases load; they share one blade (table and calibration offset), so the rig
 /// calibration is the one the vehicles fly with.
 #[test]
 fn shipped_cases_load_with_one_blade() {
@@ -123,6 +125,52 @@ fn flight_path_angle_beyond_vertical() {
     assert_eq!(key, "manoeuvre", "{message}");
 }
 
+/// A bank of 60° or more (load factor 2), a turn or sideslip in hover or in a climb, a turn
+/// tighter than twice the hub circle, and a sideslip beyond 30° are refused at their keys and
+/// lines, naming the limit.
+#[test]
+fn turns_out_of_range_or_without_speed() {
+    let with = |src: &str, table: &str| {
+        format!(
+            "{src}
+[manoeuvre]
+{table}
+"
+        )
+    };
+    let quad = text("quad_forward");
+    let src = with(&quad, "bank_angle_deg = -60.0");
+    let (key, message, line) = parse_err(&src);
+    assert_eq!(key, "manoeuvre.bank_angle_deg");
+    assert!(message.contains("-60") && message.contains("60°"), "{message}");
+    assert_eq!(line, line_of(&src, "bank_angle_deg ="));
+    let hover = with(&quad.replace("speed_m_s = 28.33", "speed_m_s = 0.0"), "bank_angle_deg = 10.0");
+    let (key, message, _) = parse_err(&hover);
+    assert_eq!(key, "manoeuvre.bank_angle_deg");
+    assert!(message.contains("needs speed") && message.contains("flight.speed_m_s"), "{message}");
+    let climb = text("quad_climb").replace(
+        "flight_path_angle_deg = 6.0",
+        "flight_path_angle_deg = 6.0
+bank_angle_deg = 10.0",
+    );
+    let (key, message, _) = parse_err(&climb);
+    assert_eq!(key, "manoeuvre.bank_angle_deg");
+    assert!(message.contains("level flight"), "{message}");
+    let (key, message, _) = parse_err(&with(&quad, "sideslip_deg = 31.0"));
+    assert_eq!(key, "manoeuvre.sideslip_deg");
+    assert!(message.contains("30°"), "{message}");
+    let (key, message, _) =
+        parse_err(&with(&quad.replace("speed_m_s = 28.33", "speed_m_s = 0.0"), "sideslip_deg = 5.0"));
+    assert_eq!(key, "manoeuvre.sideslip_deg");
+    assert!(message.contains("needs speed"), "{message}");
+    assert!(Case::parse(&with(&quad, "bank_angle_deg = 59.9"), "steep.toml").is_ok());
+    // At 2 m/s a 45° bank turns on 0.41 m, inside the quad's 2.33 m hub circle.
+    let slow = with(&quad.replace("speed_m_s = 28.33", "speed_m_s = 2.0"), "bank_angle_deg = 45.0");
+    let (key, message, _) = parse_err(&slow);
+    assert_eq!(key, "manoeuvre.bank_angle_deg");
+    assert!(message.contains("radius of 0.41 m") && message.contains("2.33 m"), "{message}");
+}
+
 #[test]
 fn unusable_interference_factor() {
     let src = text("quad_forward").replace("wake_far_downwash_factor = 1.05", "wake_far_downwash_factor = -1.0");
@@ -207,7 +255,8 @@ fn missing_file_is_io_error() {
     assert!(err.to_string().contains("does_not_exist.toml"));
 }
 
-/// `rotorphase trim CASE --json` prints exactly the keys of issue 3; bad input exits with 2.
+/// `rotorphase trim CASE --json` prints exactly the keys of issue 3 (a vehicle adds `manoeuvre`,
+/// issue 19); bad input exits with 2.
 #[test]
 fn cli_trim_json_contract() {
     let exe = env!("CARGO_BIN_EXE_rotorphase");
@@ -233,6 +282,34 @@ fn cli_trim_json_contract() {
     );
     assert_eq!(v["iterations"], 0);
     assert_eq!(v["thrust_n"].as_array().unwrap().len(), 2);
+
+    // A vehicle adds `manoeuvre`: the turn's figures (n = 1/cos 20°, ω = g·tan 20°/V, V²/(g·tan 20°)).
+    let out = Command::new(exe).args(["trim", &format!("{dir}/cases/quad_turn.toml"), "--json"]).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let m = &v["manoeuvre"];
+    let mut keys: Vec<&str> = m.as_object().unwrap().keys().map(String::as_str).collect();
+    keys.sort();
+    assert_eq!(
+        keys,
+        [
+            "bank_angle_deg",
+            "flight_path_angle_deg",
+            "lateral_collective_deg",
+            "lateral_residual",
+            "lateral_trimmed",
+            "load_factor",
+            "roll_attitude_deg",
+            "sideslip_deg",
+            "turn_radius_m",
+            "turn_rate_deg_s"
+        ]
+    );
+    let tan = 20f64.to_radians().tan();
+    assert!((m["load_factor"].as_f64().unwrap() - 1.0 / 20f64.to_radians().cos()).abs() < 1e-12);
+    assert!((m["turn_rate_deg_s"].as_f64().unwrap() - (9.80665 * tan / 28.33).to_degrees()).abs() < 1e-9);
+    assert!((m["turn_radius_m"].as_f64().unwrap() - 28.33 * 28.33 / (9.80665 * tan)).abs() < 1e-9);
+    assert_eq!(m["lateral_trimmed"], true);
 
     let bad = std::env::temp_dir().join("rotorphase_bad_case.toml");
     std::fs::write(&bad, text("nasa_single").replace("blade_count", "blades")).unwrap();
