@@ -1163,6 +1163,48 @@ components:
           - $ref: '#/components/schemas/FullConfirmation'
             description: The full model's simulation and difference map; absent for `direct`.
           - type: 'null'
+    ConstraintReport:
+      type: object
+      description: How a constraint stands at the returned phases, by direct evaluation of every observer it reads.
+      required:
+      - kind
+      - constraint
+      - limit_db
+      - value_db
+      - baseline_db
+      - satisfied
+      - observers
+      - modelled_observers
+      properties:
+        kind:
+          type: string
+          description: '`max-outside`, `power` or `max-in`.'
+        constraint:
+          type: string
+          description: The constraint as spelled in the request.
+        limit_db:
+          type: number
+          format: double
+          description: 'The limit: the loudest observer''s level [dB] or the sound power level [dB re 1 pW].'
+        value_db:
+          type: number
+          format: double
+          description: The quantity at the returned phases, same unit.
+        baseline_db:
+          type: number
+          format: double
+          description: The quantity with unsynchronised rotors, same unit.
+        satisfied:
+          type: boolean
+          description: '`value_db` ≤ `limit_db`.'
+        observers:
+          type: integer
+          description: Observers the quantity reads.
+          minimum: 0
+        modelled_observers:
+          type: integer
+          description: Of those, the ones that can reach the limit at some phases (the ones the search models).
+          minimum: 0
     EvaluateRequest:
       type: object
       description: Phase vectors to evaluate on one grid of a solution, and what to report.
@@ -1506,6 +1548,17 @@ components:
           - 'null'
           format: double
           description: null when the evaluation failed.
+        feasible:
+          type:
+          - boolean
+          - 'null'
+          description: Whether every constraint held; present with constraints and a successful evaluation.
+        pareto_db:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: The trade-off's second objective; present with `pareto` and a successful evaluation [dB].
     JobBest:
       type: object
       required:
@@ -1682,6 +1735,26 @@ components:
           description: Error draws the robust objective averages, common to every point, 1 to 1000 (default 64).
           maximum: 1000
           minimum: 1
+        constraints:
+          type:
+          - array
+          - 'null'
+          items:
+            type: string
+          description: |-
+            Limits the returned phases must respect, each `max-outside:DELTA_DB` (the loudest observer
+            outside the sector at most the unsynchronised loudest + DELTA), `power:DELTA_DB` (the sound
+            power through the solution's hemisphere at most the unsynchronised + DELTA) or
+            `max-in:SECTOR:LEVEL_DB` (the loudest observer of SECTOR at most LEVEL); at most 8. The
+            result gains `constraints` and `feasible`.
+        pareto:
+          type:
+          - string
+          - 'null'
+          description: |-
+            A second sector to trade the first against: the search returns the non-dominated set of
+            the two sectors' objective (expected hypervolume improvement; method `gp`, batch 1; default
+            budget 40·(N−1)); the result gains `pareto`.
         confirm:
           oneOf:
           - $ref: '#/components/schemas/ConfirmRequest'
@@ -2034,6 +2107,34 @@ components:
               full model's value there; present when the request asked for `refine`. When present, its
               `phases_deg` are the design the run returns and `best_phases_deg` the fast optimum.
           - type: 'null'
+        constraints:
+          type: array
+          items:
+            $ref: '#/components/schemas/ConstraintReport'
+          description: |-
+            Each constraint at the best phases, every observer it reads evaluated directly; present
+            when the request gave `constraints`.
+        feasible:
+          type:
+          - boolean
+          - 'null'
+          description: |-
+            Whether the best phases satisfy every constraint; present with `constraints`. When false
+            no evaluated point was feasible and `best_phases_deg` violates the limits least.
+        pareto:
+          type:
+          - array
+          - 'null'
+          items:
+            $ref: '#/components/schemas/ParetoPoint'
+          description: |-
+            The non-dominated evaluated points of the trade-off with the `pareto` sector, the first
+            objective rising; present when the request gave `pareto`.
+        pareto_summary:
+          oneOf:
+          - $ref: '#/components/schemas/ParetoReport'
+            description: The trade-off's second sector, reference point and hypervolume; present with `pareto`.
+          - type: 'null'
     OptimiseRequest:
       type: object
       description: An optimisation over a sector of a solution's grid; every field optional.
@@ -2119,6 +2220,26 @@ components:
           description: Error draws the robust objective averages, common to every point, 1 to 1000 (default 64).
           maximum: 1000
           minimum: 1
+        constraints:
+          type:
+          - array
+          - 'null'
+          items:
+            type: string
+          description: |-
+            Limits the returned phases must respect, each `max-outside:DELTA_DB` (the loudest observer
+            outside the sector at most the unsynchronised loudest + DELTA), `power:DELTA_DB` (the sound
+            power through the solution's hemisphere at most the unsynchronised + DELTA) or
+            `max-in:SECTOR:LEVEL_DB` (the loudest observer of SECTOR at most LEVEL); at most 8. The
+            result gains `constraints` and `feasible`.
+        pareto:
+          type:
+          - string
+          - 'null'
+          description: |-
+            A second sector to trade the first against: the search returns the non-dominated set of
+            the two sectors' objective (expected hypervolume improvement; method `gp`, batch 1; default
+            budget 40·(N−1)); the result gains `pareto`.
         confirm:
           oneOf:
           - $ref: '#/components/schemas/ConfirmRequest'
@@ -2164,6 +2285,56 @@ components:
               `{rounds, tolerance_db}`; implies the full confirm (refused with `direct`). Default: `true`
               for a vehicle with the full confirm, `false` otherwise.
           - type: 'null'
+    ParetoPoint:
+      type: object
+      description: One non-dominated point of a trade-off.
+      required:
+      - phases_deg
+      - objectives_db
+      properties:
+        phases_deg:
+          type: array
+          items:
+            type: number
+            format: double
+          description: Every rotor's phase, rotor 1 at 0 [deg].
+        objectives_db:
+          type: array
+          items:
+            type: number
+            format: double
+          description: The objective on the sector, then on the `pareto` sector [dB].
+    ParetoReport:
+      type: object
+      description: 'The trade-off between the sector and a second one: what the `pareto` points are measured on.'
+      required:
+      - sector
+      - sector_observers
+      - points
+      - reference_db
+      - hypervolume_db2
+      properties:
+        sector:
+          type: string
+          description: The second sector as requested.
+        sector_observers:
+          type: integer
+          description: Its observers.
+          minimum: 0
+        points:
+          type: integer
+          description: Non-dominated points (feasible ones, with constraints) among the evaluations.
+          minimum: 0
+        reference_db:
+          type: array
+          items:
+            type: number
+            format: double
+          description: 'The unsynchronised value of each objective: the reference point of `hypervolume_db2` [dB].'
+        hypervolume_db2:
+          type: number
+          format: double
+          description: Area the points dominate below the reference [dB²].
     Problem:
       type: object
       description: An RFC 9457 problem document.

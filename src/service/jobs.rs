@@ -93,6 +93,8 @@ impl JobSpec {
             objective: Some(s.objective),
             robust_sigma_deg: s.robust.map(|r| r.sigma_deg),
             robust_samples: s.robust.map(|r| u32::try_from(r.samples).unwrap_or(u32::MAX)),
+            constraints: (!s.constraints.is_empty()).then(|| s.constraints.iter().map(|c| c.spelled()).collect()),
+            pareto: s.pareto.clone(),
             confirm: Some(confirm.unwrap_or(ConfirmRequest::Enabled(false))),
             refine: Some(s.refine.map_or(RefineRequest::Enabled(false), |r| {
                 RefineRequest::Options(RefineOptions {

@@ -285,6 +285,42 @@ async fn user_flow_matches_the_cli() {
     server.kill();
 }
 
+/// Constraints and a trade-off through the service: a job with `constraints` (outside the sector
+/// and the sound power, on a solution with the 5° hemisphere the command line builds for it) and a
+/// job with `pareto` give the CLI's documents field for field (tolerance: none).
+#[tokio::test]
+async fn constrained_and_trade_off_jobs_match_the_cli() {
+    let dir = workdir("constraints");
+    let server = Server::start(&dir, &[], None);
+    let body = json!({"case": "quad_forward", "grids": [{"kind": "ground", "spacing_m": 20.0},
+        {"kind": "hemisphere", "step_deg": 5.0}]});
+    let (status, _, created) = Server::send(server.post("/v1/solutions").json(&body)).await;
+    assert!(status.is_success(), "{created}");
+    let solution = created["id"].as_str().unwrap().to_string();
+    server.until(&format!("/v1/solutions/{solution}"), |v| v["status"] == "ready").await;
+    let jobs = [
+        (
+            json!({"solution_id": solution, "budget": 30, "seed": 3, "constraints": ["max-outside:-5", "power:-4.5"]}),
+            vec!["--budget", "30", "--seed", "3", "--constraint", "max-outside:-5", "--constraint", "power:-4.5"],
+        ),
+        (
+            json!({"solution_id": solution, "budget": 24, "seed": 3, "pareto": "port"}),
+            vec!["--budget", "24", "--seed", "3", "--pareto", "port"],
+        ),
+    ];
+    for (body, flags) in jobs {
+        let job = server.submit(body).await;
+        server.until(&format!("/v1/jobs/{job}"), |v| v["state"] == "succeeded").await;
+        let (status, result) = server.get(&format!("/v1/jobs/{job}/result")).await;
+        assert_eq!(status, StatusCode::OK);
+        let mut args = vec!["optimise", "quad_forward", "--grid", GRID, "--json"];
+        args.extend(flags);
+        assert_eq!(result, cli_json(&args), "{args:?}: the job's result is the CLI's");
+        assert!(result.get("constraints").is_some() || result.get("pareto").is_some(), "{result}");
+    }
+    server.kill();
+}
+
 /// Polls a job with `If-None-Match` until it succeeds: 304 while unchanged, and 304 after the
 /// final state too.
 async fn conditional_polls_until_done(server: &Server, job: &str) {
