@@ -310,3 +310,25 @@ export function trialsChart(el) {
     },
   };
 }
+
+// A trade-off between two sectors: every evaluation, the non-dominated set joined in order and
+// the unsynchronised reference point.
+export function paretoChart(el, r) {
+  const chart = base(el);
+  const evaluated = r.history.filter((t) => t.value_db != null && t.pareto_db != null).map((t) => [t.value_db, t.pareto_db]);
+  const front = r.pareto.map((p) => p.objectives_db);
+  const [a, b] = r.pareto_summary.reference_db;
+  chart.setOption({
+    animation: false,
+    tooltip: { renderMode: "richText", trigger: "item" },
+    legend: { top: 0 },
+    grid: { left: 70, right: 30, top: 40, bottom: 60 },
+    xAxis: { type: "value", name: `${r.sector} sector [dB]`, nameLocation: "middle", nameGap: 30, scale: true },
+    yAxis: { type: "value", name: `${r.pareto_summary.sector} sector [dB]`, nameLocation: "middle", nameGap: 45, scale: true },
+    series: [
+      { name: "evaluation", type: "scatter", symbolSize: 4, data: evaluated, itemStyle: { color: "#a0a0a0" } },
+      { name: "non-dominated", type: "line", data: front, symbolSize: 6 },
+      { name: "unsynchronised", type: "scatter", symbol: "diamond", symbolSize: 10, data: [[a, b]] },
+    ],
+  });
+}

@@ -1,7 +1,7 @@
 // The dashboard's views. Each renders into `main` from the API alone and stops its timers when
 // `signal` aborts (the route changed). DOM is built with `h`, never from HTML strings.
 import { get, post, del } from "./api.js";
-import { GroundMap, HemispherePolar, spectrumChart, trialsChart, parallelChart, painted, VIRIDIS, CIVIDIS, DIVERGING } from "./charts.js";
+import { GroundMap, HemispherePolar, spectrumChart, trialsChart, parallelChart, paretoChart, painted, VIRIDIS, CIVIDIS, DIVERGING } from "./charts.js";
 
 export function h(tag, attrs = {}, ...children) {
   const el = document.createElement(tag);
@@ -434,6 +434,15 @@ export async function result(main, { id }) {
     new HemispherePolar(mapEl, grid, { title: "OASPL at the returned phases [dB]" }).update(levels);
     new HemispherePolar(diffEl, grid, { title: "Change from the unsynchronised baseline [dB]", palette: DIVERGING }).update(change);
   }
+  if (r.pareto) {
+    const paretoEl = h("div", { class: "chart", id: "r-pareto", role: "img", "aria-label": `trade-off between the ${r.sector} and ${r.pareto_summary.sector} sectors` });
+    main.append(h("h2", { text: "Trade-off" }),
+      h("p", { class: "hint" }, `${r.pareto.length} non-dominated points; hypervolume ${fmt(r.pareto_summary.hypervolume_db2)} dB² below the unsynchronised point.`),
+      paretoEl,
+      table("Non-dominated points", [`${r.sector} [dB]`, `${r.pareto_summary.sector} [dB]`, "phases [deg]"],
+        r.pareto.map((p) => [fmt(p.objectives_db[0]), fmt(p.objectives_db[1]), p.phases_deg.map((v) => fmt(v, 1)).join(", ")])));
+    paretoChart(paretoEl, r);
+  }
   const full = r.confirmation && r.confirmation.full;
   const head = ["observer", "x_m", "y_m", "z_m", "oaspl_db", "baseline_oaspl_db", "change_db"];
   if (full) head.push("full_minus_fast_db");
@@ -460,6 +469,9 @@ function renderResult(el, r) {
     ["reduction, fast model [dB]", fmt(r.reduction_db)],
     ["evaluations, stop", `${r.evaluations} of ${r.budget}, ${r.termination}`],
   ];
+  for (const k of r.constraints || []) {
+    rows.push([`constraint ${k.constraint} [dB]`, `${fmt(k.value_db)} against the limit ${fmt(k.limit_db)} (unsynchronised ${fmt(k.baseline_db)}): ${k.satisfied ? "met" : "violated"}`]);
+  }
   const c = r.confirmation;
   if (c) {
     rows.push([`sector mean, ${c.model} model at the best phases [dB]`, fmt(c.confirmed_sector_mean_oaspl_db)]);
@@ -481,6 +493,9 @@ function renderResult(el, r) {
   }
   const warnings = [...r.warnings, ...(c && c.full ? c.full.warnings : [])];
   el.append(table("Result", ["", "value"], rows));
+  if (r.feasible === false) {
+    el.append(h("p", { class: "error", role: "note" }, "No evaluated point satisfies every constraint: the phases shown violate them least."));
+  }
   if (c && Math.abs(c.difference_db) > 0.5) {
     el.append(h("p", { class: "error", role: "note" }, `The ${c.model} model disagrees with the fast model by ${fmt(c.difference_db)} dB at the best phases: read the ${c.model} value.`));
   }
