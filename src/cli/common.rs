@@ -113,12 +113,13 @@ pub fn sector(spec: &str) -> Result<Sector, Failure> {
 }
 
 /// A request the library refused, naming the flag: the request's `a.b_c` is `--a-b-c` (`grids` is
-/// `--grid`, `phases_deg` `--phases`, `case` the case argument).
+/// `--grid`, `phases_deg` `--phases`, `constraints` `--constraint`, `case` the case argument).
 pub fn input_failure(e: InputError) -> Failure {
     let flag = match e.field.as_str() {
         "case" | "case_toml" => "case".to_string(),
         "grids" => "--grid".to_string(),
         "phases_deg" => "--phases".to_string(),
+        "constraints" => "--constraint".to_string(),
         f => format!("--{}", f.replace(['_', '.'], "-")),
     };
     Failure::bad_input(format!("{flag}: {}", e.reason))

@@ -411,6 +411,9 @@ pub fn run(args: OptimiseArgs) -> Result<(), Failure> {
     failure.map_or(Ok(()), Err)
 }
 
+/// Colour of the unsynchronised reference cross of the trade-off chart.
+const CROSS: &str = "#1b7a5a";
+
 /// The trade-off's front: the non-dominated points joined in order, every other evaluation as
 /// faint dots, the unsynchronised reference point as a cross.
 fn pareto_chart(
@@ -427,16 +430,20 @@ fn pareto_chart(
         .collect();
     let front: Vec<(f64, f64)> = points.iter().map(|p| (p.objectives_db[0], p.objectives_db[1])).collect();
     let [a, b] = summary.reference_db;
-    let mut series = vec![
+    let series = vec![
         svg::Series { color: Some("#bbbbbb".into()), ..svg::Series::new("evaluations", evaluated) },
         svg::Series::new("non-dominated", front),
-        svg::Series { dashed: true, ..svg::Series::new("unsynchronised", vec![(a - 0.5, b), (a + 0.5, b)]) },
+        svg::Series {
+            dashed: true,
+            color: Some(CROSS.into()),
+            ..svg::Series::new("unsynchronised", vec![(a - 0.5, b), (a + 0.5, b)])
+        },
+        svg::Series {
+            dashed: true,
+            color: Some(CROSS.into()),
+            ..svg::Series::new("", vec![(a, b - 0.5), (a, b + 0.5)])
+        },
     ];
-    series.push(svg::Series {
-        dashed: true,
-        label: String::new(),
-        ..svg::Series::new("", vec![(a, b - 0.5), (a, b + 0.5)])
-    });
     svg::line_chart(
         &format!("{}: {} against {} ({})", report.case, report.sector, summary.sector, report.objective),
         &svg::Axis::linear(format!("{} sector [dB]", report.sector)),

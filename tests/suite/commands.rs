@@ -177,6 +177,58 @@ fn optimise_keeps_the_contract_fields() {
     }
 }
 
+/// `--constraint` (repeatable) and `--pareto` through the binary: the result's `constraints`,
+/// `feasible` and `pareto` fields, the sound power read on the hemisphere the command line adds,
+/// and the front's SVG.
+#[test]
+fn optimise_with_constraints_and_a_trade_off() {
+    let dir = std::env::temp_dir().join(format!("rotorphase-pareto-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let svg = dir.join("front.svg");
+    let args = [
+        "optimise",
+        "quad_forward",
+        "--grid",
+        "ground:20",
+        "--budget",
+        "24",
+        "--constraint",
+        "max-in:port:70",
+        "--constraint",
+        "power:0",
+        "--pareto",
+        "port",
+        "--pareto-svg",
+        svg.to_str().unwrap(),
+        "--json",
+    ];
+    let (code, stdout, stderr) = run(&args);
+    assert_eq!(code, 0, "{stderr}");
+    let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    let constraints = v["constraints"].as_array().unwrap();
+    assert_eq!(constraints.len(), 2);
+    for (c, kind) in constraints.iter().zip(["max-in", "power"]) {
+        assert_eq!(c["kind"], kind);
+        for key in ["limit_db", "value_db", "baseline_db"] {
+            assert!(c[key].is_f64(), "{c}");
+        }
+        assert_eq!(c["satisfied"], c["value_db"].as_f64().unwrap() <= c["limit_db"].as_f64().unwrap());
+    }
+    assert_eq!(constraints[0]["limit_db"], 70.0);
+    assert_eq!(constraints[1]["observers"], 19 * 72, "the 5° hemisphere");
+    assert_eq!(v["feasible"], constraints.iter().all(|c| c["satisfied"] == true));
+    let front = v["pareto"].as_array().unwrap();
+    assert!(!front.is_empty());
+    for pair in front.windows(2) {
+        let (a, b) = (&pair[0]["objectives_db"], &pair[1]["objectives_db"]);
+        assert!(a[0].as_f64() < b[0].as_f64() && a[1].as_f64() > b[1].as_f64(), "non-dominated, in order: {a} {b}");
+    }
+    assert_eq!(v["pareto_summary"]["sector"], "port");
+    let text = std::fs::read_to_string(&svg).unwrap();
+    assert!(text.contains("<svg") && text.contains("non-dominated") && text.contains("port sector [dB]"), "{text}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
 #[test]
 fn optimise_rejects_bad_requests() {
     let hemisphere = ["--grid", "hemisphere", "--bpf-harmonics", "5"];
@@ -190,6 +242,10 @@ fn optimise_rejects_bad_requests() {
         (vec!["optimise", "quad_forward", "--robust-sigma-deg", "0"], "--robust-sigma-deg"),
         (vec!["optimise", "quad_forward", "--robust-sigma-deg", "5", "--robust-samples", "0"], "--robust-samples"),
         (vec!["optimise", "quad_forward", "--robust-sigma-deg", "5", "--confirm", "--refine"], "--refine"),
+        (vec!["optimise", "quad_forward", "--constraint", "max-outside:x"], "--constraint: `max-outside:x`"),
+        (vec!["optimise", "quad_forward", "--constraint", "max-in:north:60"], "--constraint"),
+        (vec!["optimise", "quad_forward", "--pareto", "port", "--method", "de"], "--pareto"),
+        (vec!["optimise", "quad_forward", "--constraint", "power:0", "--confirm", "--refine"], "--refine"),
     ] {
         let args: Vec<&str> = args.into_iter().chain(hemisphere).collect();
         let (code, stdout, stderr) = run(&args);
