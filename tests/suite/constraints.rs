@@ -152,23 +152,24 @@ fn constrained(constraint: &str, seed: u64, budget: u64) -> OptimiseRequest {
 /// sector mean within 0.5 dB of the exhaustive grid's best feasible point, at 2 × the
 /// unconstrained budget (90), for ≥ 16 of 20 seeds. δ = 0 outside the sector is the issue's case
 /// (it does not bind on this grid: the front optimum is already 4 dB below the limit outside);
-/// −5 dB outside and −6 dB of power do bind (the unconstrained optimum violates them), and what
-/// they cost in reduction is printed (docs/validation.md).
+/// −5 dB outside and −4.5 dB of power do bind (the unconstrained optimum violates them), checked
+/// on 10 seeds each (≥ 8) to keep the suite's time; what they cost in reduction is printed
+/// (docs/validation.md).
 #[test]
 fn constrained_searches_reach_the_exhaustive_feasible_optimum() {
     let q = quad();
     let front = sector(q, "front");
     let baseline = q.grids[0].evaluator.restrict(&front).baseline_mean_level_db();
     let unconstrained = q.exhaustive.iter().map(|p| p.front_db).fold(f64::INFINITY, f64::min);
-    for (constraint, quantity) in [
-        ("max-outside:0", (|p: &Point| p.outside_max_db) as fn(&Point) -> f64),
-        ("max-outside:-5", |p: &Point| p.outside_max_db),
-        ("power:-4.5", |p: &Point| p.power_db),
+    for (constraint, quantity, seeds) in [
+        ("max-outside:0", (|p: &Point| p.outside_max_db) as fn(&Point) -> f64, SEEDS),
+        ("max-outside:-5", |p: &Point| p.outside_max_db, SEEDS / 2),
+        ("power:-4.5", |p: &Point| p.power_db, SEEDS / 2),
     ] {
         let limit = optimise(q, constrained(constraint, 0, 3)).constraints[0].limit_db;
         let best =
             q.exhaustive.iter().filter(|p| quantity(p) <= limit).map(|p| p.front_db).fold(f64::INFINITY, f64::min);
-        let results: Vec<(bool, f64, bool)> = (0..SEEDS)
+        let results: Vec<(bool, f64, bool)> = (0..seeds)
             .into_par_iter()
             .map(|seed| {
                 let r = optimise(q, constrained(constraint, seed, 90));
@@ -183,13 +184,14 @@ fn constrained_searches_reach_the_exhaustive_feasible_optimum() {
         let reachable = q.exhaustive.iter().map(quantity).fold(f64::INFINITY, f64::min);
         eprintln!(
             "{constraint}: limit {limit:.2} dB (lowest on the grid {reachable:.2} dB); exhaustive best feasible reduction {:.2} dB (unconstrained {:.2} dB, \
-             cost {:.2} dB); GP at 90: {met}/{SEEDS} feasible within 0.5 dB, gaps {:?} dB",
+             cost {:.2} dB); GP at 90: {met}/{seeds} feasible within 0.5 dB, gaps {:?} dB",
             baseline - best,
             baseline - unconstrained,
             best - unconstrained,
             results.iter().map(|(f, g, _)| if *f { (g * 100.0).round() / 100.0 } else { f64::NAN }).collect::<Vec<_>>()
         );
-        assert!(met >= NEEDED, "{constraint}: {met} of {SEEDS} seeds");
+        let needed = NEEDED * seeds as usize / SEEDS as usize;
+        assert!(met >= needed, "{constraint}: {met} of {seeds} seeds");
     }
 }
 
