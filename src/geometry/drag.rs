@@ -3,7 +3,8 @@
 //! The fuselage drag acts at its centre of pressure below the centre of gravity, the boom drag at the
 //! centre of the rotor plane (SPEC §3; thesis §3.1.1). Both are parallel to the free stream. Scaling
 //! with the vehicle: the fuselage area grows with the rotor count (the weight grows with it), the boom
-//! area with the total boom length (rotor count × polygon radius).
+//! area with the total boom length (rotor count × polygon radius; for ring layouts the sum of the
+//! hubs' distances from the centre).
 //!
 //! # Reference
 //! Hoerner, *Fluid-Dynamic Drag* (1965), ch. 1 (equivalent flat-plate area f = C_D·S, D = q·f).
@@ -52,6 +53,23 @@ impl DragModel {
             n * fuselage_area_per_rotor_m2,
             fuselage_cp_below_cg_m,
             n * polygon_radius_m * boom_area_per_length_m,
+        )
+    }
+
+    /// The model scaled to a vehicle of any layout: fuselage area = rotors × per-rotor area, boom
+    /// area = total boom length × area per metre of boom (for ring layouts the boom length is
+    /// [`super::Vehicle::total_boom_length_m`], one boom from the centre to each hub).
+    pub fn with_boom_length(
+        rotor_count: usize,
+        boom_length_m: f64,
+        fuselage_area_per_rotor_m2: f64,
+        boom_area_per_length_m: f64,
+        fuselage_cp_below_cg_m: f64,
+    ) -> Result<Self, GeometryError> {
+        DragModel::new(
+            rotor_count as f64 * fuselage_area_per_rotor_m2,
+            fuselage_cp_below_cg_m,
+            boom_length_m * boom_area_per_length_m,
         )
     }
 

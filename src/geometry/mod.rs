@@ -13,7 +13,7 @@ pub use blade::{BladeStation, BladeTable};
 pub use drag::DragModel;
 pub use naca::Naca4;
 pub use rotor::{Rotation, Rotor};
-pub use vehicle::{Hub, Vehicle};
+pub use vehicle::{Hub, Ring, RingSenses, Vehicle};
 
 /// A geometry value that cannot describe a real rotor or vehicle.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -83,9 +83,33 @@ pub enum GeometryError {
         /// Accepted range, as text.
         range: &'static str,
     },
-    /// The rotor count (given) is odd, below 4 or above 32.
-    #[error("vehicle needs an even rotor count of 4 or more (adjacent rotors counter-rotate), got {0}")]
+    /// The rotor count (given) is odd, below 4 or above 32 (of a ring layout: above 32).
+    #[error("vehicle needs an even rotor count of 4 to 32 (adjacent rotors counter-rotate), got {0}")]
     RotorCount(usize),
+    /// A ring layout with no ring or more than [`vehicle::MAX_RINGS`] (the number given).
+    #[error("a ring layout needs 1 to 2 rings, got {0}")]
+    RingCount(usize),
+    /// A ring's rotor count does not suit its rotation senses: at least 2 and even for alternating
+    /// senses, a multiple of 4 for paired ones.
+    #[error(
+        "ring {ring}: {count} rotors do not suit {senses:?} senses (alternating: even, at least 2; paired: a multiple of 4)"
+    )]
+    RingRotors {
+        /// Ring, 1-based.
+        ring: usize,
+        /// Rotors asked for on it.
+        count: usize,
+        /// The senses asked for.
+        senses: vehicle::RingSenses,
+    },
+    /// Two hubs less than 1 mm apart in plan view (rotor numbers).
+    #[error("rotors {first} and {second} sit on the same hub")]
+    CoincidentHubs {
+        /// The earlier rotor.
+        first: usize,
+        /// The later rotor.
+        second: usize,
+    },
     /// A drag model's flat-plate area or centre-of-pressure depth is outside its range.
     #[error("drag model: {what} = {value} is outside {range}")]
     Drag {
