@@ -4,7 +4,7 @@
 use super::vehicle::{Case, CaseError};
 
 /// (name, TOML text) of every shipped case.
-pub const CASES: [(&str, &str); 14] = [
+pub const CASES: [(&str, &str); 16] = [
     ("nasa_single", include_str!("../../cases/nasa_single.toml")),
     ("nasa_counter_0", include_str!("../../cases/nasa_counter_0.toml")),
     ("nasa_counter_90", include_str!("../../cases/nasa_counter_90.toml")),
@@ -19,6 +19,8 @@ pub const CASES: [(&str, &str); 14] = [
     ("quad_descent", include_str!("../../cases/quad_descent.toml")),
     ("quad_turn", include_str!("../../cases/quad_turn.toml")),
     ("hexa_turn", include_str!("../../cases/hexa_turn.toml")),
+    ("ring12_forward", include_str!("../../cases/ring12_forward.toml")),
+    ("ring18_forward", include_str!("../../cases/ring18_forward.toml")),
 ];
 
 /// The shipped case `name`, parsed and validated.

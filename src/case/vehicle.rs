@@ -6,7 +6,7 @@
 
 use crate::aero::{BemtOptions, BladeLoads, OperatingPoint, PolarOptions, RotorModel, WakeInterference};
 use crate::atmosphere::{self, Air};
-use crate::geometry::{BladeStation, BladeTable, DragModel, Hub, Rotation, Rotor, Vehicle};
+use crate::geometry::{BladeStation, BladeTable, DragModel, Hub, Ring, RingSenses, Rotation, Rotor, Vehicle};
 use crate::trim::{self, FlightCondition, TrimError, TrimOptions, TrimResult};
 use nalgebra::Vector3;
 use serde::Deserialize;
@@ -174,27 +174,70 @@ pub struct ManoeuvreSection {
     pub sideslip_deg: Option<f64>,
 }
 
-/// `[vehicle]`: a regular multirotor layout of SPEC §1/§3 and its airframe.
+/// `[vehicle]`: a multirotor layout, a regular polygon of SPEC §1/§3 (`rotor_count` and
+/// `adjacent_hub_distance_m`) or `[vehicle.layout]` rings, and its airframe.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct VehicleSection {
-    /// Number of rotors, even, 4 to 32 [-].
-    pub rotor_count: usize,
+    /// Number of rotors of the regular layout, even, 4 to 32; not with `[vehicle.layout]` [-].
+    pub rotor_count: Option<usize>,
     /// Take-off mass [kg].
     pub mass_kg: f64,
-    /// Distance between neighbouring hubs, more than one rotor diameter [m].
-    pub adjacent_hub_distance_m: f64,
-    /// Height of the rotor plane above the centre of gravity [m].
+    /// Distance between neighbouring hubs of the regular layout, more than one rotor diameter;
+    /// not with `[vehicle.layout]` [m].
+    pub adjacent_hub_distance_m: Option<f64>,
+    /// Height of the rotor plane above the centre of gravity (of the first ring's for
+    /// `[vehicle.layout]`) [m].
     pub rotor_plane_height_m: f64,
     /// Fuselage flat-plate area per rotor; the fuselage's is this × the rotor count [m²].
     pub fuselage_area_per_rotor_m2: f64,
     /// Depth of the fuselage centre of pressure below the centre of gravity [m].
     pub fuselage_cp_below_cg_m: f64,
-    /// Boom flat-plate area per metre of boom; total boom length = rotor count × polygon radius
+    /// Boom flat-plate area per metre of boom; total boom length = the sum of the hubs' distances
+    /// from the centre, one boom per hub (rotor count × polygon radius for the regular layout)
     /// [m²/m].
     pub boom_area_per_length_m: f64,
     /// κ of `aero::interference` [-].
     pub wake_far_downwash_factor: f64,
+    /// `[vehicle.layout]`: rings of hubs instead of the regular polygon.
+    pub layout: Option<LayoutSection>,
+}
+
+/// What `[vehicle.layout]` describes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LayoutKind {
+    /// One or two concentric rings of hubs (`geometry::Vehicle::rings`).
+    Rings,
+}
+
+/// `[vehicle.layout]`: one or two concentric rings of hubs, numbered ring by ring in file order,
+/// each clockwise from above from its first hub clockwise from the nose.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LayoutSection {
+    /// `"rings"`.
+    pub kind: LayoutKind,
+    /// Rotation senses on every ring, `alternating` (default: neighbours opposite, the ring's
+    /// first rotor ccw) or `paired` (ccw, ccw, cw, cw, …; counts a multiple of 4).
+    pub rotation: Option<RingSenses>,
+    /// `[[vehicle.layout.ring]]`: one or two rings, the first holding rotors 1..n₁.
+    pub ring: Vec<RingSection>,
+}
+
+/// `[[vehicle.layout.ring]]`: one ring of hubs.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RingSection {
+    /// Rotors on the ring, even and at least 2 (a multiple of 4 when paired) [-].
+    pub count: usize,
+    /// Distance of the hubs from the vehicle centre [m].
+    pub radius_m: f64,
+    /// The ring's rotor plane above `vehicle.rotor_plane_height_m`, within ±10 m (default 0) [m].
+    pub height_offset_m: Option<f64>,
+    /// Azimuth added to the ring's hubs, above −180°/count and at most 180°/count (default 0:
+    /// the mirror-symmetric polygon of SPEC §1) [deg].
+    pub azimuth_offset_deg: Option<f64>,
 }
 
 /// `[rig]`: fixed-pitch rotors in hover in one plane.
@@ -406,27 +449,10 @@ impl TryFrom<CaseFile> for Case {
                 if !(0.0..=0.5 * rotor.tip_speed_m_s()).contains(&speed) {
                     return Err(invalid("flight.speed_m_s", format!("{speed} is outside 0 to half the tip speed")));
                 }
-                let (n_rot, dist) = (v.rotor_count, v.adjacent_hub_distance_m);
-                if !(4..=32).contains(&n_rot) || !n_rot.is_multiple_of(2) {
-                    return Err(invalid("vehicle.rotor_count", format!("{n_rot}: needs an even count from 4 to 32")));
-                }
-                if !(dist.is_finite() && dist > 2.0 * radius) {
-                    return Err(invalid(
-                        "vehicle.adjacent_hub_distance_m",
-                        format!("{dist} m: rotors of radius {radius} m would overlap"),
-                    ));
-                }
-                let polygon = dist / (2.0 * (std::f64::consts::PI / n_rot as f64).sin());
-                let drag = DragModel::scaled(
-                    n_rot,
-                    polygon,
-                    v.fuselage_area_per_rotor_m2,
-                    v.boom_area_per_length_m,
-                    v.fuselage_cp_below_cg_m,
-                )
-                .map_err(|e| invalid("vehicle.fuselage_area_per_rotor_m2", e))?;
-                let vehicle = Vehicle::regular(n_rot, dist, v.rotor_plane_height_m, v.mass_kg, drag)
-                    .map_err(|e| invalid("vehicle", e))?;
+                let vehicle = match &v.layout {
+                    None => regular_vehicle(v, radius)?,
+                    Some(layout) => ring_vehicle(v, layout, radius)?,
+                };
                 let interference =
                     WakeInterference::new(finite("vehicle.wake_far_downwash_factor", v.wake_far_downwash_factor)?)
                         .map_err(|e| invalid("vehicle.wake_far_downwash_factor", e))?;
@@ -592,6 +618,133 @@ impl TryFrom<CaseFile> for Case {
         };
         Ok(Case { name: file.case.name, description: file.case.description, air, rotor, model, kind })
     }
+}
+
+/// The regular polygon of `[vehicle]`'s `rotor_count` and `adjacent_hub_distance_m`.
+fn regular_vehicle(v: &VehicleSection, radius: f64) -> Result<Vehicle, InvalidKey> {
+    let n_rot =
+        v.rotor_count.ok_or_else(|| invalid("vehicle.rotor_count", "missing: give it or a [vehicle.layout]"))?;
+    let dist = v
+        .adjacent_hub_distance_m
+        .ok_or_else(|| invalid("vehicle.adjacent_hub_distance_m", "missing: give it or a [vehicle.layout]"))?;
+    if !(4..=32).contains(&n_rot) || !n_rot.is_multiple_of(2) {
+        return Err(invalid("vehicle.rotor_count", format!("{n_rot}: needs an even count from 4 to 32")));
+    }
+    if !(dist.is_finite() && dist > 2.0 * radius) {
+        return Err(invalid(
+            "vehicle.adjacent_hub_distance_m",
+            format!("{dist} m: rotors of radius {radius} m would overlap"),
+        ));
+    }
+    let polygon = dist / (2.0 * (std::f64::consts::PI / n_rot as f64).sin());
+    let drag = DragModel::scaled(
+        n_rot,
+        polygon,
+        v.fuselage_area_per_rotor_m2,
+        v.boom_area_per_length_m,
+        v.fuselage_cp_below_cg_m,
+    )
+    .map_err(|e| invalid("vehicle.fuselage_area_per_rotor_m2", e))?;
+    Vehicle::regular(n_rot, dist, v.rotor_plane_height_m, v.mass_kg, drag).map_err(|e| invalid("vehicle", e))
+}
+
+/// The rings of `[vehicle.layout]`: every value checked against its key, then no two discs may
+/// overlap in plan view (hub distance above 2R, the rule of `vehicle.adjacent_hub_distance_m`, so a
+/// single ring is accepted exactly when the same regular polygon is).
+fn ring_vehicle(v: &VehicleSection, layout: &LayoutSection, radius: f64) -> Result<Vehicle, InvalidKey> {
+    for (key, given) in [
+        ("vehicle.rotor_count", v.rotor_count.is_some()),
+        ("vehicle.adjacent_hub_distance_m", v.adjacent_hub_distance_m.is_some()),
+    ] {
+        if given {
+            return Err(invalid(key, "the layout is [vehicle.layout]'s: remove this key"));
+        }
+    }
+    let senses = layout.rotation.unwrap_or(RingSenses::Alternating);
+    if layout.ring.is_empty() || layout.ring.len() > crate::geometry::vehicle::MAX_RINGS {
+        return Err(invalid(
+            "vehicle.layout.ring",
+            format!("{} rings: give one or two [[vehicle.layout.ring]] tables", layout.ring.len()),
+        ));
+    }
+    let total: usize = layout.ring.iter().map(|r| r.count).sum();
+    let max = crate::geometry::vehicle::MAX_ROTORS;
+    let mut rings = Vec::new();
+    for (i, r) in layout.ring.iter().enumerate() {
+        let key = |f: &str| format!("vehicle.layout.ring[{i}].{f}");
+        let ok = match senses {
+            RingSenses::Alternating => r.count >= 2 && r.count.is_multiple_of(2),
+            RingSenses::Paired => r.count >= 4 && r.count.is_multiple_of(4),
+        };
+        if !ok {
+            let need = match senses {
+                RingSenses::Alternating => "an even count of at least 2 (alternating senses)",
+                RingSenses::Paired => "a multiple of 4 (paired senses)",
+            };
+            return Err(invalid(&key("count"), format!("{}: needs {need}", r.count)));
+        }
+        if total > max {
+            return Err(invalid(&key("count"), format!("the rings hold {total} rotors, at most {max}")));
+        }
+        let ring_radius = finite(&key("radius_m"), r.radius_m)?;
+        if !(ring_radius > 0.0 && ring_radius <= 100.0) {
+            return Err(invalid(&key("radius_m"), format!("{ring_radius} m is outside (0, 100] m")));
+        }
+        let height = finite(&key("height_offset_m"), r.height_offset_m.unwrap_or(0.0))?;
+        if height.abs() > 10.0 {
+            return Err(invalid(&key("height_offset_m"), format!("{height} m is outside ±10 m")));
+        }
+        let offset_deg = finite(&key("azimuth_offset_deg"), r.azimuth_offset_deg.unwrap_or(0.0))?;
+        let half = 180.0 / r.count as f64;
+        if !(offset_deg > -half && offset_deg <= half) {
+            return Err(invalid(
+                &key("azimuth_offset_deg"),
+                format!("{offset_deg}° is outside (−{half}°, {half}°]: beyond it the offset only renumbers the ring"),
+            ));
+        }
+        rings.push(Ring {
+            count: r.count,
+            radius_m: ring_radius,
+            height_offset_m: height,
+            azimuth_offset_rad: offset_deg.to_radians(),
+        });
+    }
+    // One boom per hub, from the centre (`Vehicle::total_boom_length_m`).
+    let boom_length_m: f64 = rings.iter().map(|r| r.count as f64 * r.radius_m).sum();
+    let drag = DragModel::with_boom_length(
+        total,
+        boom_length_m,
+        v.fuselage_area_per_rotor_m2,
+        v.boom_area_per_length_m,
+        v.fuselage_cp_below_cg_m,
+    )
+    .map_err(|e| invalid("vehicle.fuselage_area_per_rotor_m2", e))?;
+    let vehicle = Vehicle::rings(&rings, senses, v.rotor_plane_height_m, v.mass_kg, drag).map_err(|e| match e {
+        crate::geometry::GeometryError::CoincidentHubs { .. } => invalid("vehicle.layout.ring[1].radius_m", e),
+        _ => invalid("vehicle", e),
+    })?;
+    // Overlapping discs: a pair within one ring is that ring's radius' fault (checked first), a
+    // pair across the rings the second ring's.
+    let ring_of = |k: usize| usize::from(k > rings[0].count);
+    let (mut within, mut across) = (None, None);
+    for (i, a) in vehicle.hubs.iter().enumerate() {
+        for b in &vehicle.hubs[i + 1..] {
+            let d = (a.position_m.x - b.position_m.x).hypot(a.position_m.y - b.position_m.y);
+            let (ra, rb) = (ring_of(a.number), ring_of(b.number));
+            let slot = if ra == rb { &mut within } else { &mut across };
+            if d <= 2.0 * radius && slot.is_none() {
+                *slot = Some((ra.max(rb), a.number, b.number, d));
+            }
+        }
+    }
+    let overlap = within.or(across);
+    if let Some((i, a, b, d)) = overlap {
+        return Err(invalid(
+            &format!("vehicle.layout.ring[{i}].radius_m"),
+            format!("rotors {a} and {b} are {d:.3} m apart: discs of radius {radius} m would overlap"),
+        ));
+    }
+    Ok(vehicle)
 }
 
 /// 1-based line of byte offset `offset` in `text`.

@@ -1,10 +1,10 @@
-//! Case files: the fourteen shipped cases, and clear errors for bad input (file, key, line).
+//! Case files: the sixteen shipped cases, and clear errors for bad input (file, key, line).
 
 use crate::aero::case;
 use rotorphase::case::vehicle::{Case, CaseError, CaseKind, MAX_AZIMUTH_STEPS, MAX_RIG_ROTORS, MAX_SECTIONS};
 use std::process::Command;
 
-const ALL: [&str; 14] = [
+const ALL: [&str; 16] = [
     "nasa_single",
     "nasa_counter_0",
     "nasa_counter_90",
@@ -19,6 +19,8 @@ const ALL: [&str; 14] = [
     "quad_descent",
     "quad_turn",
     "hexa_turn",
+    "ring12_forward",
+    "ring18_forward",
 ];
 
 fn text(name: &str) -> String {
@@ -26,7 +28,7 @@ fn text(name: &str) -> String {
     std::fs::read_to_string(path).unwrap()
 }
 
-/// All fourteen cases load; they share one blade (table and calibration offset), so the rig
+/// All sixteen cases load; they share one blade (table and calibration offset), so the rig
 /// calibration is the one the vehicles fly with.
 #[test]
 fn shipped_cases_load_with_one_blade() {
@@ -317,4 +319,103 @@ fn cli_trim_json_contract() {
     assert_eq!(out.status.code(), Some(2));
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("rotorphase_bad_case.toml") && err.contains("blades"), "{err}");
+}
+
+/// The shipped ring layouts against hand values (1e-9 m, 1e-9°): ring12 is the octa's ring
+/// (R 4.573 m, rotors 1–8 at −22.5°, −67.5°, …, 22.5°) and the quad's inside it (R 2.333 m, rotors
+/// 9–12 at −45°, −135°, 135°, 45°); ring18 a ring of 12 (R 6.761 m, −15°, −45°, …) and the hexa's
+/// (R 3.5 m, rotors 13–18 at −30°, −90°, …). Senses alternate on each ring from ccw; every hub in
+/// the rotor plane 0.10 m above the CG; boom area 0.0456 m²/m × Σ n·R (45.916 m, 102.132 m; 1e-12
+/// relative); the regular cases keep N·R_v.
+#[test]
+fn ring_layouts_follow_their_files() {
+    for (name, rings) in [("ring12_forward", [(8, 4.573), (4, 2.333)]), ("ring18_forward", [(12, 6.761), (6, 3.5)])] {
+        let CaseKind::Vehicle { vehicle, .. } = case(name).kind else { panic!() };
+        let mut hubs = vehicle.hubs.iter();
+        let mut number = 0;
+        for (n, r) in rings {
+            for j in 1..=n {
+                let hub = hubs.next().unwrap();
+                number += 1;
+                let mut az = -((2 * j - 1) as f64) * 180.0 / n as f64;
+                if az <= -180.0 {
+                    az += 360.0;
+                }
+                let (s, c) = az.to_radians().sin_cos();
+                assert_eq!(hub.number, number);
+                assert!((hub.azimuth_rad.to_degrees() - az).abs() < 1e-9, "{name} rotor {number}");
+                let want = nalgebra::Vector3::new(r * c, r * s, 0.10);
+                assert!((hub.position_m - want).norm() < 1e-9, "{name} rotor {number}: {:?}", hub.position_m);
+                let ccw = j % 2 == 1;
+                assert_eq!(format!("{:?}", hub.rotation), if ccw { "Ccw" } else { "Cw" }, "{name} rotor {number}");
+            }
+        }
+        assert!(hubs.next().is_none());
+        let boom: f64 = rings.iter().map(|(n, r)| *n as f64 * r).sum();
+        assert!((vehicle.drag.boom_area_m2 / (0.0456 * boom) - 1.0).abs() < 1e-12, "{name}");
+        assert!((vehicle.total_boom_length_m() / boom - 1.0).abs() < 1e-12, "{name}");
+        assert_eq!(vehicle.polygon_radius_m, rings[0].1);
+    }
+    let CaseKind::Vehicle { vehicle, .. } = case("hexa_forward").kind else { panic!() };
+    assert!((vehicle.drag.boom_area_m2 - 0.0456 * 6.0 * 3.5).abs() < 1e-12);
+}
+
+/// Bad `[vehicle.layout]`s are refused at the key to blame and its line: an odd count, a paired
+/// ring of 6, a ring too tight for its discs (its radius), rings too close to each other (the
+/// second ring's radius), an offset beyond 180°/n, a height offset beyond 10 m, a negative radius,
+/// a third ring, a regular-layout key beside the layout, an unknown key, a kind other than rings.
+#[test]
+fn bad_ring_layouts() {
+    let check = |name: &str, from: &str, to: &str, key: &str, says: &str| {
+        let base = text(name);
+        assert!(base.contains(from), "{from}");
+        let src = base.replacen(from, to, 1);
+        let (k, message, line) = parse_err(&src);
+        assert_eq!(k, key, "{to}: {message}");
+        assert!(message.contains(says), "{to}: {message}");
+        let needle = to.lines().last().unwrap();
+        assert_eq!(line, line_of(&src, needle), "{to}: {message}");
+    };
+    check("ring12_forward", "count = 4\n", "count = 3\n", "vehicle.layout.ring[1].count", "even");
+    // Paired senses with the inner ring of 6: blamed at that ring's count.
+    let src = text("ring18_forward").replace("rotation = \"alternating\"", "rotation = \"paired\"");
+    let (k, message, line) = parse_err(&src);
+    assert_eq!(k, "vehicle.layout.ring[1].count", "{message}");
+    assert!(message.contains("multiple of 4"), "{message}");
+    assert_eq!(line, line_of(&src, "count = 6"));
+    check("ring12_forward", "radius_m = 4.573", "radius_m = 2.8", "vehicle.layout.ring[0].radius_m", "overlap");
+    check("ring12_forward", "radius_m = 2.333", "radius_m = 3.2", "vehicle.layout.ring[1].radius_m", "overlap");
+    check(
+        "ring12_forward",
+        "count = 4\n",
+        "count = 4\nazimuth_offset_deg = 50.0\n",
+        "vehicle.layout.ring[1].azimuth_offset_deg",
+        "45",
+    );
+    check(
+        "ring12_forward",
+        "count = 4\n",
+        "count = 4\nheight_offset_m = 12.0\n",
+        "vehicle.layout.ring[1].height_offset_m",
+        "10 m",
+    );
+    check("ring12_forward", "radius_m = 2.333", "radius_m = -2.333", "vehicle.layout.ring[1].radius_m", "(0, 100]");
+    check("ring12_forward", "mass_kg = 900.0", "mass_kg = 900.0\nrotor_count = 12", "vehicle.rotor_count", "remove");
+    check("ring12_forward", "kind = \"rings\"", "kind = \"grid\"", "vehicle.layout.kind", "rings");
+    // An unknown key in the layout table.
+    let base = text("ring12_forward");
+    let src = base.replace("kind = \"rings\"", "kind = \"rings\"\nrotor_count = 12");
+    let (k, message, line) = parse_err(&src);
+    assert!(k.starts_with("vehicle.layout") && message.contains("rotor_count"), "{k}: {message}");
+    assert_eq!(line, line_of(&src, "rotor_count = 12"));
+    // A third ring: blamed at the layout table.
+    let src = format!("{base}\n[[vehicle.layout.ring]]\ncount = 4\nradius_m = 9.0\n");
+    let (k, message, line) = parse_err(&src);
+    assert_eq!(k, "vehicle.layout.ring", "{message}");
+    assert!(message.contains("3 rings"), "{message}");
+    assert_eq!(line, line_of(&src, "[vehicle.layout]"));
+    // Without a layout the regular keys are needed, named.
+    let src = text("quad_forward").replace("rotor_count = 4\n", "");
+    let (k, message, _) = parse_err(&src);
+    assert_eq!(k, "vehicle.rotor_count", "{message}");
 }
