@@ -1825,6 +1825,8 @@ components:
           - quad_descent
           - quad_turn
           - hexa_turn
+          - ring12_forward
+          - ring18_forward
         case_toml:
           type:
           - string
@@ -2873,6 +2875,8 @@ components:
           - quad_descent
           - quad_turn
           - hexa_turn
+          - ring12_forward
+          - ring18_forward
         case_toml:
           type:
           - string

@@ -89,6 +89,45 @@ fn mirrored_phases_mirror_the_footprint() {
     }
 }
 
+/// The same on ring12 (issue 21), whose mirror takes place j to n + 1 − j on each ring (rotor k to
+/// the hub at (x, −y)): ΔΨ'_k = ΔΨ_{m(k)} − ΔΨ_{m(1)} swaps the port and starboard sector means,
+/// to 0.01 dB, on the 10 m ground grid.
+#[test]
+fn mirrored_phases_mirror_the_ring_footprint() {
+    let case = Case::load(Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/cases/ring12_forward.toml"))).unwrap();
+    let model = Bemt { options: case.model };
+    let trim = case.trim(&model).unwrap();
+    let loads = case.rotor_loads(&model, &trim).unwrap();
+    let placement = Placement::for_case(&case, &trim);
+    let grid = ObserverGrid::ground(450.0, 300.0, 150.0, 10.0).unwrap();
+    let config = Configuration { loads, placement, medium: phasing::medium_of(&case) };
+    let fields = config.fields(&grid, OPTIONS, &FieldCache::default(), &|_, _| {}).unwrap();
+    let evaluator = PhaseEvaluator::new(&fields).unwrap();
+    let rotorphase::case::vehicle::CaseKind::Vehicle { vehicle, .. } = &case.kind else { unreachable!() };
+    let partner: Vec<usize> = vehicle
+        .hubs
+        .iter()
+        .map(|a| {
+            let p = a.position_m;
+            let image = nalgebra::Vector3::new(p.x, -p.y, p.z);
+            vehicle.hubs.iter().position(|b| (b.position_m - image).norm() < 1e-9).unwrap()
+        })
+        .collect();
+    assert_eq!(partner, [7, 6, 5, 4, 3, 2, 1, 0, 11, 10, 9, 8]);
+    let port = evaluator.restrict(&Sector::PORT.select(&grid));
+    let starboard = evaluator.restrict(&Sector::STARBOARD.select(&grid));
+    let mut scratch = Scratch::default();
+    let mut rng = StdRng::seed_from_u64(7);
+    for _ in 0..3 {
+        let phases: Vec<f64> =
+            (0..12).map(|k| if k == 0 { 0.0 } else { rng.random_range(-PI / 2.0..PI / 2.0) }).collect();
+        let mirrored: Vec<f64> = partner.iter().map(|&m| phases[m] - phases[partner[0]]).collect();
+        let a = port.mean_level_db(&phases, &mut scratch).unwrap();
+        let b = starboard.mean_level_db(&mirrored, &mut scratch).unwrap();
+        assert!((a - b).abs() < 0.01, "port {a} dB, mirrored starboard {b} dB");
+    }
+}
+
 /// The phasor path equals the direct time-domain FW-H of the assembled, phased configuration at
 /// every observer to 0.05 dB (same kept orders).
 #[test]

@@ -15,10 +15,10 @@ fn trimmed(name: &str) -> (Case, TrimResult) {
 }
 
 /// Converged from a cold start to |F| < 1 N and |M| < 1 N·m within 10 Newton iterations (issue 3)
-/// for all three vehicles, with the converged flag set.
+/// for the three polygon vehicles and the two ring layouts (issue 21), with the converged flag set.
 #[test]
 fn newton_converges_cold() {
-    for name in ["quad_forward", "hexa_forward", "octa_forward"] {
+    for name in ["quad_forward", "hexa_forward", "octa_forward", "ring12_forward", "ring18_forward"] {
         let (_, r) = trimmed(name);
         let y = r.state.residual;
         assert!(r.converged, "{name}");
@@ -71,20 +71,76 @@ fn thrusts_match_thesis() {
     }
 }
 
-/// Mirror pairs (k, N+1−k) are counter-rotating mirror images in quad, hexa and octa: equal thrust
-/// and interference inflow (1e-9 relative) and opposite roll moments.
+/// The mirror partner of every hub about the x–z plane (the hub at (x, −y, z), 1e-9 m), which must
+/// turn the other way.
+fn mirror_partners(c: &Case) -> Vec<usize> {
+    let CaseKind::Vehicle { vehicle, .. } = &c.kind else { unreachable!() };
+    vehicle
+        .hubs
+        .iter()
+        .map(|a| {
+            let image = Vector3::new(a.position_m.x, -a.position_m.y, a.position_m.z);
+            let b = vehicle.hubs.iter().position(|b| (b.position_m - image).norm() < 1e-9);
+            let b = b.unwrap_or_else(|| panic!("{}: rotor {} has no mirror image", c.name, a.number));
+            assert_ne!(a.rotation, vehicle.hubs[b].rotation, "{}: rotor {}", c.name, a.number);
+            b
+        })
+        .collect()
+}
+
+/// Mirror pairs are counter-rotating mirror images in quad, hexa and octa (k and N+1−k) and in the
+/// ring layouts (place j and n+1−j on each ring): equal thrust and interference inflow (1e-9
+/// relative) and opposite roll moments.
 #[test]
 fn mirror_pairs_are_symmetric() {
-    for name in ["quad_forward", "hexa_forward", "octa_forward"] {
-        let (_, r) = trimmed(name);
+    for name in ["quad_forward", "hexa_forward", "octa_forward", "ring12_forward", "ring18_forward"] {
+        let (c, r) = trimmed(name);
         let (l, dv) = (&r.state.rotor_loads, &r.state.interference_inflow_m_s);
-        let n = l.len();
-        for a in 0..n / 2 {
-            let b = n - 1 - a;
+        let partners = mirror_partners(&c);
+        if !name.starts_with("ring") {
+            assert!(partners.iter().enumerate().all(|(a, &b)| a + b == l.len() - 1), "{name}: {partners:?}");
+        }
+        for (a, &b) in partners.iter().enumerate() {
             assert!((l[a].thrust_n / l[b].thrust_n - 1.0).abs() < 1e-9, "{name} {a}");
             assert!((l[a].roll_moment_nm + l[b].roll_moment_nm).abs() < 1e-9 * l[a].thrust_n, "{name} {a}");
             assert!((dv[a] - dv[b]).abs() <= 1e-9 * dv[a].abs().max(1.0), "{name} {a}: {dv:?}");
         }
+    }
+}
+
+/// The ring layouts' trim (issue 21; no thesis reference, so the physics the polygons show): the
+/// rotors share the weight, mean thrust m·g/N/cos Θ within 5 % (the rotors' H-forces and the
+/// drag carry the rest), every collective inside the admissible 0–20°, and in each ring the
+/// rearmost rotors, in the front rotors' wakes, need more collective than the foremost.
+#[test]
+fn ring_layouts_trim_like_the_polygons() {
+    for (name, rings) in [("ring12_forward", [8, 4]), ("ring18_forward", [12, 6])] {
+        let (c, r) = trimmed(name);
+        let CaseKind::Vehicle { vehicle, .. } = &c.kind else { unreachable!() };
+        let n = vehicle.hubs.len() as f64;
+        let mean = r.state.rotor_loads.iter().map(|l| l.thrust_n).sum::<f64>() / n;
+        let share = vehicle.weight_n() / n / r.state.pitch_attitude_rad.cos();
+        assert!((mean / share - 1.0).abs() < 0.05, "{name}: mean thrust {mean} N vs {share} N");
+        let coll: Vec<f64> = r.state.collective_rad.iter().map(|c| c.to_degrees()).collect();
+        assert!(coll.iter().all(|c| (0.0..=20.0).contains(c)), "{name}: {coll:?}");
+        let mut start = 0;
+        for count in rings {
+            let ring = start..start + count;
+            let x = |k: usize| vehicle.hubs[k].position_m.x;
+            let front = ring.clone().max_by(|&a, &b| x(a).total_cmp(&x(b))).unwrap();
+            let rear = ring.clone().min_by(|&a, &b| x(a).total_cmp(&x(b))).unwrap();
+            assert!(coll[rear] > coll[front], "{name}: rear rotor {} vs front {}", rear + 1, front + 1);
+            start += count;
+        }
+        println!(
+            "{name}: Θ {:.2}°, collectives {:.2}° to {:.2}°, thrust {:.1} to {:.1} N, power {:.1} kW",
+            r.state.pitch_attitude_rad.to_degrees(),
+            coll.iter().cloned().fold(f64::MAX, f64::min),
+            coll.iter().cloned().fold(f64::MIN, f64::max),
+            r.state.rotor_loads.iter().map(|l| l.thrust_n).fold(f64::MAX, f64::min),
+            r.state.rotor_loads.iter().map(|l| l.thrust_n).fold(f64::MIN, f64::max),
+            r.state.rotor_loads.iter().map(|l| l.power_w).sum::<f64>() / 1e3,
+        );
     }
 }
 
