@@ -5,6 +5,7 @@
 //! flight unchanged, the banked acoustics, and the full simulation's refusal.
 
 use crate::aero::case;
+use nalgebra::Vector3;
 use rotorphase::aero::{AeroWarning, Bemt, BemtOptions, OperatingPoint, RotorModel};
 use rotorphase::case::vehicle::{Case, CaseKind};
 use rotorphase::trim::{TrimOptions, TrimWarning, collective_for_thrust};
@@ -292,18 +293,35 @@ fn a_turn_balances_the_roll_moment_with_less_collective_outside() {
 /// to hub N + 1 − k, and those have opposite rotation senses (k and N + 1 − k differ in parity),
 /// which is what a mirrored rotor is; so the layout with its rotation senses is its own mirror
 /// image, and the trim of −φ is that of φ with the rotors renumbered, the lateral variables
-/// negated. Quad at 10 m/s and hexa at 28.33 m/s, within 1e-6° (measured 1e-9°: with lateral
+/// negated. Quad at 10 m/s, hexa and ring12 (its rings mirror place j to n + 1 − j each) at
+/// 28.33 m/s, within 1e-6° (measured 1e-9°: with lateral
 /// variables below 0.3° the forward-difference Newton paths of ±φ are mirrored but for rounding).
 #[test]
 fn a_left_turn_mirrors_a_right_turn() {
     let model = Bemt::default();
-    for (name, speed) in [("quad_forward", Some(10.0)), ("hexa_forward", None)] {
-        let right = variant(name, speed, "bank_angle_deg = 20.0").trim(&model).unwrap().state;
-        let left = variant(name, speed, "bank_angle_deg = -20.0").trim(&model).unwrap().state;
+    // ring12's two Newton paths stop 1e-6° apart at the default 1 N tolerance, so both are driven
+    // to 1 mN / 1 mN·m: the claim is about the trimmed state, not where a path stops.
+    let tight = "\n[trim]\ntolerance_force_n = 0.001\ntolerance_moment_nm = 0.001";
+    for (name, speed, extra) in
+        [("quad_forward", Some(10.0), ""), ("hexa_forward", None, ""), ("ring12_forward", None, tight)]
+    {
+        let case = variant(name, speed, &format!("bank_angle_deg = 20.0{extra}"));
+        let right = case.trim(&model).unwrap().state;
+        let left = variant(name, speed, &format!("bank_angle_deg = -20.0{extra}")).trim(&model).unwrap().state;
         let n = right.collective_rad.len();
+        // Rotor k's mirror image is the hub at (x, −y): N + 1 − k on a polygon, place n + 1 − j on
+        // each ring of ring12 (rotors 1–8, 9–12).
+        let CaseKind::Vehicle { vehicle, .. } = &case.kind else { unreachable!() };
+        let partner = |k: usize| {
+            let p = vehicle.hubs[k].position_m;
+            vehicle.hubs.iter().position(|h| (h.position_m - Vector3::new(p.x, -p.y, p.z)).norm() < 1e-9).unwrap()
+        };
         let close = |a: f64, b: f64| (a - b).abs().to_degrees() < 1e-6;
         for k in 0..n {
-            assert!(close(left.collective_rad[k], right.collective_rad[n - 1 - k]), "{name} rotor {}", k + 1);
+            if extra.is_empty() {
+                assert_eq!(partner(k), n - 1 - k, "{name}");
+            }
+            assert!(close(left.collective_rad[k], right.collective_rad[partner(k)]), "{name} rotor {}", k + 1);
         }
         assert!(close(left.pitch_attitude_rad, right.pitch_attitude_rad));
         assert!(close(left.roll_attitude_rad, -right.roll_attitude_rad));
