@@ -496,6 +496,13 @@ impl OptimiseRequest {
             if robust.is_some() {
                 return Err(InputError::new("pareto", "the trade-off is not built for the robust objective"));
             }
+            // the hypervolume infill composes the two sectors' component processes
+            if !objective.is_mean() {
+                return Err(InputError::new(
+                    "pareto",
+                    format!("the trade-off models the components of a mean objective, not `{objective}`"),
+                ));
+            }
         }
         let plain =
             robust.is_none() && objective == SectorMetric::Mean && constraints.is_empty() && self.pareto.is_none();

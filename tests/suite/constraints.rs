@@ -261,6 +261,15 @@ fn bad_constraints_are_refused() {
             &q.solution,
             "method gp",
         ),
+        (
+            OptimiseRequest {
+                pareto: Some("port".into()),
+                objective: Some(rotorphase::phasing::SectorMetric::Max),
+                ..OptimiseRequest::default()
+            },
+            &q.solution,
+            "mean objective",
+        ),
     ] {
         let e = request.validate(layout, solution, &Limits::UNBOUNDED).unwrap_err();
         assert!(e.reason.contains(says), "{e:?}");
