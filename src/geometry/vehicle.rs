@@ -92,6 +92,14 @@ pub struct Vehicle {
     pub drag: DragModel,
 }
 
+/// The rotor plane height and the mass of any layout within their ranges.
+fn check_airframe(rotor_plane_height_m: f64, mass_kg: f64) -> Result<(), GeometryError> {
+    let err = |what, value, range| move || GeometryError::Vehicle { what, value, range };
+    check_range(rotor_plane_height_m, -10.0, 10.0, err("rotor plane height [m]", rotor_plane_height_m, "[-10, 10] m"))?;
+    check_range(mass_kg, 1e-3, 1e5, err("mass [kg]", mass_kg, "(0, 1e5] kg"))?;
+    Ok(())
+}
+
 impl Vehicle {
     /// A regular N-rotor layout with `adjacent_hub_distance_m` between neighbouring hubs, so
     /// R_v = d / (2·sin(π/N)).
@@ -112,13 +120,7 @@ impl Vehicle {
             100.0,
             err("hub distance [m]", adjacent_hub_distance_m, "(0, 100] m"),
         )?;
-        check_range(
-            rotor_plane_height_m,
-            -10.0,
-            10.0,
-            err("rotor plane height [m]", rotor_plane_height_m, "[-10, 10] m"),
-        )?;
-        check_range(mass_kg, 1e-3, 1e5, err("mass [kg]", mass_kg, "(0, 1e5] kg"))?;
+        check_airframe(rotor_plane_height_m, mass_kg)?;
         let n = rotor_count as f64;
         let polygon_radius_m = adjacent_hub_distance_m / (2.0 * (PI / n).sin());
         let hubs = (1..=rotor_count)
@@ -173,14 +175,8 @@ impl Vehicle {
         if total > MAX_ROTORS {
             return Err(GeometryError::RotorCount(total));
         }
+        check_airframe(rotor_plane_height_m, mass_kg)?;
         let err = |what, value, range| move || GeometryError::Vehicle { what, value, range };
-        check_range(
-            rotor_plane_height_m,
-            -10.0,
-            10.0,
-            err("rotor plane height [m]", rotor_plane_height_m, "[-10, 10] m"),
-        )?;
-        check_range(mass_kg, 1e-3, 1e5, err("mass [kg]", mass_kg, "(0, 1e5] kg"))?;
         let mut hubs = Vec::with_capacity(total);
         for (i, ring) in rings.iter().enumerate() {
             let step = match senses {

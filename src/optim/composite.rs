@@ -47,6 +47,39 @@ fn level(c: impl Iterator<Item = f64>, scale: &[f64]) -> f64 {
     10.0 * (mantissa.log10() + exponent as f64 * std::f64::consts::LOG10_2) / n as f64
 }
 
+/// The data every fit starts from: the components checked and scaled by their data means, and
+/// the embedded coordinate differences of the points.
+struct Prepared {
+    /// Component k of point i over its data mean, n × m.
+    y: DMatrix<f64>,
+    /// Data mean of each component.
+    scale: Vec<f64>,
+    distances: Vec<DMatrix<(f64, f64)>>,
+}
+
+impl Prepared {
+    fn new(space: &Space, x: &[Vec<f64>], components: &[Vec<f64>]) -> Result<Prepared, OptimError> {
+        let n = x.len();
+        let m = components.first().map_or(0, Vec::len);
+        if n < 2 || components.len() != n || m == 0 || components.iter().any(|c| c.len() != m) {
+            return Err(OptimError::Surrogate(format!("{n} points with {} component vectors", components.len())));
+        }
+        if let Some(&value) = components.iter().flatten().find(|v| !(v.is_finite() && **v >= 0.0)) {
+            return Err(OptimError::NotFinite { what: "a component", value });
+        }
+        for (i, p) in x.iter().enumerate() {
+            space.check(i, p)?;
+        }
+        let scale: Vec<f64> =
+            (0..m).map(|k| (components.iter().map(|c| c[k]).sum::<f64>() / n as f64).max(f64::MIN_POSITIVE)).collect();
+        let y = DMatrix::from_fn(n, m, |i, k| components[i][k] / scale[k]);
+        let distances = (0..space.dim())
+            .map(|j| DMatrix::from_fn(n, n, |i, k| embedded(x[i][j], x[k][j], space.periods()[j])))
+            .collect();
+        Ok(Prepared { y, scale, distances })
+    }
+}
+
 /// Processes of every component on one set of points.
 #[derive(Debug, Clone)]
 pub struct ComponentModel {
@@ -79,23 +112,8 @@ impl ComponentModel {
         start: Option<&Hyper>,
         subset: usize,
     ) -> Result<ComponentModel, OptimError> {
-        let n = x.len();
-        let m = components.first().map_or(0, Vec::len);
-        if n < 2 || components.len() != n || m == 0 || components.iter().any(|c| c.len() != m) {
-            return Err(OptimError::Surrogate(format!("{n} points with {} component vectors", components.len())));
-        }
-        if let Some(&value) = components.iter().flatten().find(|v| !(v.is_finite() && **v >= 0.0)) {
-            return Err(OptimError::NotFinite { what: "a component", value });
-        }
-        for (i, p) in x.iter().enumerate() {
-            space.check(i, p)?;
-        }
-        let scale: Vec<f64> =
-            (0..m).map(|k| (components.iter().map(|c| c[k]).sum::<f64>() / n as f64).max(f64::MIN_POSITIVE)).collect();
-        let y = DMatrix::from_fn(n, m, |i, k| components[i][k] / scale[k]);
-        let distances: Vec<DMatrix<(f64, f64)>> = (0..space.dim())
-            .map(|j| DMatrix::from_fn(n, n, |i, k| embedded(x[i][j], x[k][j], space.periods()[j])))
-            .collect();
+        let Prepared { y, scale, distances } = Prepared::new(space, x, components)?;
+        let m = scale.len();
         let stride = m.div_ceil(subset.max(1));
         let columns: Vec<usize> = (0..m).step_by(stride).collect();
         let y_sub = y.select_columns(&columns);
@@ -117,20 +135,7 @@ impl ComponentModel {
         components: &[Vec<f64>],
         hyper: &Hyper,
     ) -> Result<ComponentModel, OptimError> {
-        let n = x.len();
-        let m = components.first().map_or(0, Vec::len);
-        if n < 2 || components.len() != n || m == 0 || components.iter().any(|c| c.len() != m) {
-            return Err(OptimError::Surrogate(format!("{n} points with {} component vectors", components.len())));
-        }
-        if let Some(&value) = components.iter().flatten().find(|v| !(v.is_finite() && **v >= 0.0)) {
-            return Err(OptimError::NotFinite { what: "a component", value });
-        }
-        let scale: Vec<f64> =
-            (0..m).map(|k| (components.iter().map(|c| c[k]).sum::<f64>() / n as f64).max(f64::MIN_POSITIVE)).collect();
-        let y = DMatrix::from_fn(n, m, |i, k| components[i][k] / scale[k]);
-        let distances: Vec<DMatrix<(f64, f64)>> = (0..space.dim())
-            .map(|j| DMatrix::from_fn(n, n, |i, k| embedded(x[i][j], x[k][j], space.periods()[j])))
-            .collect();
+        let Prepared { y, scale, distances } = Prepared::new(space, x, components)?;
         ComponentModel::assemble(space, x, components, &distances, y, scale, hyper.clone())
     }
 

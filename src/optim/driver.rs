@@ -58,8 +58,8 @@ pub struct Record {
     pub objectives: Vec<f64>,
 }
 
-/// Added to a value per dB by which the worst constraint is exceeded, for optimisers that do not
-/// model constraints themselves (a static penalty; Coello (2002), Comput. Methods Appl. Mech.
+/// Added to a value per dB by which the worst constraint is exceeded in what optimisers are told
+/// (those that model constraints read them from the outputs instead) (a static penalty; Coello (2002), Comput. Methods Appl. Mech.
 /// Engrg. 191, §3.1): 10 dB per dB puts a point 0.1 dB over a limit behind any feasible point
 /// within 1 dB of it.
 pub const PENALTY_PER_DB: f64 = 10.0;
@@ -241,11 +241,7 @@ impl<'a> Driver<'a> {
                 if record.value.is_ok() && best.is_none_or(|b| record.better_than(&history[b])) {
                     best = Some(history.len());
                 }
-                told.push(if optimizer.wants_constraints() {
-                    record.value.as_ref().ok().copied()
-                } else {
-                    record.penalised()
-                });
+                told.push(record.penalised());
                 told_outputs.push(out);
                 history.push(record);
             }

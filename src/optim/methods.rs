@@ -18,19 +18,15 @@ pub trait Optimizer {
     /// The next points to evaluate, at most `max`; empty when there is nothing left to propose.
     fn ask(&mut self, space: &Space, history: &[Record], max: usize) -> Result<Vec<Vec<f64>>, OptimError>;
 
-    /// The values of the points of the last ask that were evaluated (`None`: failed), in order.
+    /// The values of the points of the last ask that were evaluated (`None`: failed), in order,
+    /// with a static penalty for any constraint violation ([`Record::penalised`]); an optimiser
+    /// that models constraints reads them from [`tell_outputs`](Optimizer::tell_outputs).
     fn tell(&mut self, _space: &Space, _points: &[Vec<f64>], _values: &[Option<f64>]) -> Result<(), OptimError> {
         Ok(())
     }
 
     /// Whether the optimiser models the components of a composite objective.
     fn wants_components(&self) -> bool {
-        false
-    }
-
-    /// Whether the optimiser models constraints itself and hears the plain values; otherwise
-    /// [`tell`](Optimizer::tell) and the history's [`Record::penalised`] carry a static penalty.
-    fn wants_constraints(&self) -> bool {
         false
     }
 

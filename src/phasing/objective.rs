@@ -260,7 +260,7 @@ pub struct SectorProblem<'a> {
     /// What is minimised.
     pub objective: MetricObjective<'a>,
     /// The limits the phases must respect.
-    pub constraints: Vec<PhaseConstraint>,
+    pub constraints: Vec<&'a PhaseConstraint>,
     /// The other objective of a trade-off (`None`: one objective).
     pub second: Option<MetricObjective<'a>>,
 }

@@ -201,7 +201,7 @@ pub fn optimise(
     let second_sector = settings.pareto.as_deref().map(|p| second_sector(solved, p)).transpose()?;
     let problem = SectorProblem {
         objective: nominal,
-        constraints: bounds.iter().map(|b| b.search.clone()).collect(),
+        constraints: bounds.iter().map(|b| &b.search).collect(),
         second: second_sector.as_ref().map(|evaluator| MetricObjective { evaluator, metric }),
     };
     let objective: &dyn Objective = match &robust {

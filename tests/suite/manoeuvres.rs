@@ -136,8 +136,7 @@ fn climb_and_descent_trim_and_cost_their_potential_energy() {
 #[test]
 fn a_climb_sounds_like_a_turned_level_flight() {
     use nalgebra::Vector3;
-    use rotorphase::acoustics::ObserverGrid;
-    use rotorphase::phasing::{Configuration, FieldCache, FieldOptions, Placement};
+    use rotorphase::phasing::{Configuration, Placement};
     let c = case("quad_climb");
     let (climb, _) = Configuration::from_case(&c, &Bemt::default()).unwrap();
     let gamma = climb.placement.flight_path_angle_rad;
@@ -153,28 +152,7 @@ fn a_climb_sounds_like_a_turned_level_flight() {
     // R(a) turns +x towards +z by a
     let turn =
         |p: Vector3<f64>, a: f64| Vector3::new(p.x * a.cos() - p.z * a.sin(), p.y, p.x * a.sin() + p.z * a.cos());
-    let points: Vec<Vector3<f64>> =
-        [(0.0, 0.0, -150.0), (120.0, 60.0, -150.0), (-90.0, -140.0, -150.0), (14.5, 0.0, 3.0)]
-            .iter()
-            .map(|&(x, y, z)| Vector3::new(x, y, z))
-            .collect();
-    let grid = |name: &str, pts: Vec<Vector3<f64>>| ObserverGrid {
-        name: name.into(),
-        points_m: pts,
-        panels: None,
-        angles_deg: None,
-    };
-    let options = FieldOptions { bpf_harmonics: 10, samples_per_revolution: 160 };
-    let here = grid("climb", points.clone());
-    let there = grid("level", points.iter().map(|&p| turn(p, -gamma)).collect());
-    let cache = FieldCache::default();
-    for k in 0..climb.rotors() {
-        let a = climb.field(k, &here, options, &cache).unwrap();
-        let b = level.field(k, &there, options, &cache).unwrap();
-        let largest = a.harmonics.iter().map(|h| h.norm()).fold(0.0, f64::max);
-        let worst = a.harmonics.iter().zip(&b.harmonics).map(|(x, y)| (x - y).norm()).fold(0.0, f64::max);
-        assert!(worst <= 1e-9 * largest, "rotor {}: {worst:e} Pa of {largest:e} Pa", k + 1);
-    }
+    fields_agree_at_moved_observers(&climb, &level, |p| turn(p, -gamma));
 }
 
 /// A shipped case's text with `manoeuvre` appended as its `[manoeuvre]` table, at `speed_m_s`
@@ -370,8 +348,7 @@ fn sideslip_is_balanced_by_a_roll_into_the_wind() {
 #[test]
 fn a_turn_sounds_like_a_rolled_straight_flight() {
     use nalgebra::Vector3;
-    use rotorphase::acoustics::ObserverGrid;
-    use rotorphase::phasing::{Configuration, FieldCache, FieldOptions, Placement, place};
+    use rotorphase::phasing::{Configuration, Placement, place};
     let c = case("quad_turn");
     let (turn, _) = Configuration::from_case(&c, &Bemt::default()).unwrap();
     let mu = turn.placement.bank_angle_rad;
@@ -386,28 +363,7 @@ fn a_turn_sounds_like_a_rolled_straight_flight() {
     // R(a) turns +y towards +z by a
     let roll =
         |p: Vector3<f64>, a: f64| Vector3::new(p.x, p.y * a.cos() - p.z * a.sin(), p.y * a.sin() + p.z * a.cos());
-    let points: Vec<Vector3<f64>> =
-        [(0.0, 0.0, -150.0), (120.0, 60.0, -150.0), (-90.0, -140.0, -150.0), (14.5, 0.0, 3.0)]
-            .iter()
-            .map(|&(x, y, z)| Vector3::new(x, y, z))
-            .collect();
-    let grid = |name: &str, pts: Vec<Vector3<f64>>| ObserverGrid {
-        name: name.into(),
-        points_m: pts,
-        panels: None,
-        angles_deg: None,
-    };
-    let options = FieldOptions { bpf_harmonics: 10, samples_per_revolution: 160 };
-    let here = grid("turn", points.clone());
-    let there = grid("unbanked", points.iter().map(|&p| roll(p, -mu)).collect());
-    let cache = FieldCache::default();
-    for k in 0..turn.rotors() {
-        let a = turn.field(k, &here, options, &cache).unwrap();
-        let b = unbanked.field(k, &there, options, &cache).unwrap();
-        let largest = a.harmonics.iter().map(|h| h.norm()).fold(0.0, f64::max);
-        let worst = a.harmonics.iter().zip(&b.harmonics).map(|(x, y)| (x - y).norm()).fold(0.0, f64::max);
-        assert!(worst <= 1e-9 * largest, "rotor {}: {worst:e} Pa of {largest:e} Pa", k + 1);
-    }
+    fields_agree_at_moved_observers(&turn, &unbanked, |p| roll(p, -mu));
 }
 
 /// The full simulation moves every hub at one velocity: it refuses a turn (and a sideslip) with a
@@ -426,4 +382,32 @@ fn the_full_simulation_refuses_a_turn() {
     }
     let level = case("quad_forward");
     assert!(simulation(&level, &level.trim(&model).unwrap(), &[0.0; 4], VortexOptions::default()).is_ok());
+}
+
+/// Every rotor's harmonics of `here` at four observers (ground and hemisphere points) equal those
+/// of `there` at the observers moved by `to_there`, to 1e-9 of the largest.
+fn fields_agree_at_moved_observers(
+    here: &rotorphase::phasing::Configuration,
+    there: &rotorphase::phasing::Configuration,
+    to_there: impl Fn(nalgebra::Vector3<f64>) -> nalgebra::Vector3<f64>,
+) {
+    use nalgebra::Vector3;
+    use rotorphase::acoustics::ObserverGrid;
+    use rotorphase::phasing::{FieldCache, FieldOptions};
+    let points: Vec<Vector3<f64>> =
+        [(0.0, 0.0, -150.0), (120.0, 60.0, -150.0), (-90.0, -140.0, -150.0), (14.5, 0.0, 3.0)]
+            .iter()
+            .map(|&(x, y, z)| Vector3::new(x, y, z))
+            .collect();
+    let options = FieldOptions { bpf_harmonics: 10, samples_per_revolution: 160 };
+    let at_here = ObserverGrid::custom("here", points.clone()).unwrap();
+    let at_there = ObserverGrid::custom("there", points.into_iter().map(to_there).collect()).unwrap();
+    let cache = FieldCache::default();
+    for k in 0..here.rotors() {
+        let a = here.field(k, &at_here, options, &cache).unwrap();
+        let b = there.field(k, &at_there, options, &cache).unwrap();
+        let largest = a.harmonics.iter().map(|h| h.norm()).fold(0.0, f64::max);
+        let worst = a.harmonics.iter().zip(&b.harmonics).map(|(x, y)| (x - y).norm()).fold(0.0, f64::max);
+        assert!(worst <= 1e-9 * largest, "rotor {}: {worst:e} Pa of {largest:e} Pa", k + 1);
+    }
 }
