@@ -8,6 +8,7 @@ pub mod f1a;
 pub mod fwh;
 pub mod grid;
 pub mod kinematics;
+pub mod propagation;
 pub mod signal;
 pub mod source;
 

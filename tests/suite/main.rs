@@ -17,6 +17,7 @@ mod optim;
 mod phasing;
 mod pipeline;
 mod postgres;
+mod propagation;
 mod service;
 mod trim;
 mod util;
