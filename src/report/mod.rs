@@ -2,5 +2,6 @@
 
 pub mod fwh;
 pub mod run;
+pub mod sound;
 pub mod svg;
 pub mod vtk;
