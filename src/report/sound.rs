@@ -1,9 +1,9 @@
 //! Sound for people: a pressure record as a 16-bit PCM WAVE file to listen to, its short-time
 //! spectra, and an SVG picture of them.
 //!
-//! The chart helpers of [`super::svg`] are private to that module, so the spectrogram picture
-//! draws its own axes and colour bar in the same style (viridis map, sans-serif text, a `title`
-//! class on the heading).
+//! Nothing here is physics: the record comes from the acoustic solver, the bytes and pictures go to
+//! the caller (a file, an HTTP download). The chart helpers of [`super::svg`] are private to that
+//! module, so the spectrogram picture draws its own axes and colour bar in their style.
 
 use crate::acoustics::signal::level_db;
 use rustfft::{FftPlanner, num_complex::Complex64};
@@ -87,7 +87,8 @@ pub struct Spectrogram {
     pub levels_db: Vec<Vec<f64>>,
 }
 
-/// Short-time spectra (Hann window, `window` samples, 50 % overlap, rustfft) in dB re 20 µPa per bin, as (times_s, frequencies_hz, levels_db[time][freq]).
+/// Short-time spectra (Hann window, `window` samples, 50 % overlap, rustfft) in dB re 20 µPa per
+/// bin, as (times_s, frequencies_hz, levels_db[time][freq]).
 ///
 /// Each bin holds the mean-square pressure of the one-sided spectrum corrected for the window's
 /// coherent gain, so a steady tone centred on a bin reads its SPL there. Only whole frames are
@@ -146,10 +147,14 @@ const VIRIDIS: [[u8; 3]; 11] = [
 const MAX_COLUMNS: usize = 600;
 const MAX_ROWS: usize = 400;
 
-/// An SVG picture of a spectrogram (time on x, frequency on y up to `max_frequency_hz`, colour = level over a `range_db` dynamic range with a legend), using the existing src/report/svg helpers (colour scales, axes, document) where they fit.
+/// An SVG picture of a spectrogram (time on x, frequency on y up to `max_frequency_hz`, colour =
+/// level over a `range_db` dynamic range with a legend).
 ///
-/// The colour bar spans the loudest shown level down by `range_db` (at least 1 dB); quieter cells
-/// take the darkest colour and cells with no finite level are left blank.
+/// Drawn in the style of the [`super::svg`] charts (their viridis map, fonts and `title`,
+/// `cells`, `colour-bar` classes), whose helpers are private to that module. The colour bar spans
+/// the loudest shown level down by `range_db` (at least 1 dB); quieter cells take the darkest
+/// colour and cells with no finite level are left blank. Beyond 600 frames or 400 bins, blocks
+/// of cells are drawn at their loudest level.
 pub fn spectrogram_svg(title: &str, s: &Spectrogram, max_frequency_hz: f64, range_db: f64) -> String {
     let (w, h) = (800.0, 520.0);
     let plot = (80.0, 50.0, 650.0, 450.0);

@@ -58,15 +58,17 @@ fn absorption_matches_python_acoustics() {
 fn faddeeva_matches_scipy_wofz() {
     let table = rows("faddeeva/reference.csv");
     assert_eq!(table.len(), 327);
-    let mut worst = 0.0_f64;
+    // Worst relative error in the upper and in the lower half-plane.
+    let mut worst = [0.0_f64; 2];
     for r in &table {
         let v: Vec<f64> = r.iter().map(|s| number(s)).collect();
         let (z, expected) = (Complex64::new(v[0], v[1]), Complex64::new(v[2], v[3]));
         let error = (faddeeva(z) - expected).norm() / expected.norm();
-        worst = worst.max(error);
+        let half = usize::from(z.im < 0.0);
+        worst[half] = worst[half].max(error);
         assert!(error < 1e-11, "w({z}) = {} vs {expected}: {error:e}", faddeeva(z));
     }
-    println!("faddeeva: worst relative error {worst:e}");
+    println!("faddeeva: worst relative error {:e} for Im z >= 0, {:e} below", worst[0], worst[1]);
 }
 
 /// Delany–Bazley and Miki at 4 frequencies × 4 flow resistivities, within 1e-12 relative.
