@@ -343,8 +343,9 @@ mod tests {
         assert_eq!(g.spherical_reflection(500.0, 343.0, 30.0, 0.0), Complex64::new(1.0, 0.0));
     }
 
-    /// Passive e^{+iωt} ground: Re Z > 1 and Im Z < 0 (a stiffness-like reactance), both models,
-    /// over f/σ from 1e-3 to 10.
+    /// Passive e^{+iωt} ground: Re Z > 1 and Im Z < 0, both models, over f/σ from 1e-3 to 10.
+    /// The sign is that of a rigid-frame porous medium's low-frequency limit: its effective
+    /// density tends to σ/(iω), so Z ∝ (iω)^(−1/2), phase −45°.
     #[test]
     fn porous_impedance_has_the_e_plus_i_omega_t_sign() {
         for model in [ImpedanceModel::DelanyBazley, ImpedanceModel::Miki] {
