@@ -9,6 +9,7 @@ pub mod fwh;
 pub mod grid;
 pub mod kinematics;
 pub mod propagation;
+pub mod received;
 pub mod signal;
 pub mod source;
 

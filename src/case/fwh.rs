@@ -1,6 +1,8 @@
 //! The JSON input of `rotorphase fwh`: prescribed blade loads on one rotor, observers, resolution.
 
 use super::FwhInputError;
+use crate::acoustics::propagation::{Absorption, Ground};
+use crate::acoustics::received::Propagation;
 use crate::acoustics::{
     BladeSections, CompactRotor, FwhProblem, Medium, Observer, ObserverTime, Rotation, RotorMotion, SectionLoads,
 };
@@ -23,6 +25,8 @@ struct FwhFile {
 struct MediumFile {
     density_kg_m3: f64,
     speed_of_sound_m_s: f64,
+    absorption: Option<Absorption>,
+    ground: Option<Ground>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -72,6 +76,8 @@ pub struct FwhInput {
     pub problem: FwhProblem,
     /// Per observer, in order: whether it translates with the hub (else it is fixed in the medium).
     pub moves_with_rotor: Vec<bool>,
+    /// `medium.absorption` and `medium.ground` (absent: free field, lossless air).
+    pub propagation: Propagation,
 }
 
 /// Parses and validates the JSON text of an `fwh` input.
@@ -151,6 +157,13 @@ fn validate(file: FwhFile) -> Result<FwhInput, FwhInputError> {
         density_kg_m3: positive("medium.density_kg_m3", file.medium.density_kg_m3)?,
         speed_of_sound_m_s: positive("medium.speed_of_sound_m_s", file.medium.speed_of_sound_m_s)?,
     };
+    if let Some(a) = &file.medium.absorption {
+        a.validate().map_err(|e| FwhInputError::new("medium.absorption", e.to_string()))?;
+    }
+    if let Some(g) = &file.medium.ground {
+        g.validate().map_err(|e| FwhInputError::new("medium.ground", e.to_string()))?;
+    }
+    let propagation = Propagation { absorption: file.medium.absorption, ground: file.medium.ground };
     let r = &file.rotor;
     if r.blades == 0 {
         return Err(FwhInputError::new("rotor.blades", "must be at least 1"));
@@ -256,5 +269,6 @@ fn validate(file: FwhFile) -> Result<FwhInput, FwhInputError> {
             observer_time,
         },
         moves_with_rotor,
+        propagation,
     })
 }

@@ -7,6 +7,7 @@
 use crate::aero::{BemtOptions, BladeLoads, OperatingPoint, PolarOptions, RotorModel, WakeInterference};
 use crate::atmosphere::{self, Air};
 use crate::geometry::{BladeStation, BladeTable, DragModel, Hub, Ring, RingSenses, Rotation, Rotor, Vehicle};
+use crate::phasing::Propagation;
 use crate::trim::{self, FlightCondition, TrimError, TrimOptions, TrimResult};
 use nalgebra::Vector3;
 use serde::Deserialize;
@@ -112,6 +113,13 @@ pub struct AtmosphereSection {
     pub altitude_m: f64,
     /// Temperature offset ΔT from ISA [K].
     pub temperature_offset_k: f64,
+    /// `[atmosphere.absorption]`: ISO 9613-1 absorption on every path to the ground grids
+    /// (absent: lossless air).
+    pub absorption: Option<crate::acoustics::propagation::Absorption>,
+    /// `[atmosphere.ground]`: a flat ground at `height_m` in the vehicle's local horizontal frame
+    /// (e.g. −151.2 for microphones 1.2 m up under the 150 m ground plane), hard or porous
+    /// (absent: free field).
+    pub ground: Option<crate::acoustics::propagation::Ground>,
 }
 
 /// `[blade]`: stations against r/R, one NACA 4-digit camber family.
@@ -322,6 +330,10 @@ pub struct Case {
     pub description: String,
     /// ISA air at the case's altitude and temperature offset.
     pub air: Air,
+    /// Absorption and ground from `[atmosphere]`; free field when absent (and then left out of the
+    /// canonical form, so solution ids of free-field cases are unchanged).
+    #[serde(skip_serializing_if = "Propagation::is_free_field")]
+    pub propagation: Propagation,
     /// The rotor every hub carries (its rotation and collective are set per hub).
     pub rotor: Rotor,
     /// Options of the blade-element model, `[model]` applied.
@@ -369,6 +381,13 @@ impl TryFrom<CaseFile> for Case {
             finite("atmosphere.temperature_offset_k", a.temperature_offset_k)?,
         )
         .map_err(|e| invalid("atmosphere.altitude_m", e))?;
+        if let Some(absorption) = &a.absorption {
+            absorption.validate().map_err(|e| invalid("atmosphere.absorption", e))?;
+        }
+        if let Some(ground) = &a.ground {
+            ground.validate().map_err(|e| invalid("atmosphere.ground", e))?;
+        }
+        let propagation = Propagation { absorption: a.absorption, ground: a.ground };
 
         let b = &file.blade;
         let n = b.r_over_radius.len();
@@ -607,6 +626,7 @@ impl TryFrom<CaseFile> for Case {
                     name: file.case.name.clone(),
                     description: file.case.description.clone(),
                     air,
+                    propagation,
                     rotor: rotor_fixed,
                     model,
                     kind: CaseKind::Rig { hubs, phases_rad },
@@ -616,7 +636,7 @@ impl TryFrom<CaseFile> for Case {
                 return Err(invalid("vehicle", "give exactly one of a [vehicle] and a [rig] table"));
             }
         };
-        Ok(Case { name: file.case.name, description: file.case.description, air, rotor, model, kind })
+        Ok(Case { name: file.case.name, description: file.case.description, air, propagation, rotor, model, kind })
     }
 }
 

@@ -28,7 +28,8 @@ pub fn run(args: FwhArgs) -> Result<(), Failure> {
             .map_err(|e| Failure::bad_input(format!("{}: {e}", args.input.display())))?
     };
     let input = fwh::parse(&text).map_err(|e| Failure::bad_input(format!("{}: {e}", args.input.display())))?;
-    let signals = acoustics::solve(&input.problem).map_err(|e| Failure::bad_input(located(e)))?;
+    let signals = acoustics::received::solve_received(&input.problem, &input.propagation)
+        .map_err(|e| Failure::bad_input(located(e)))?;
     let report = FwhReport {
         observers: input
             .problem

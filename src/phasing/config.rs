@@ -3,6 +3,7 @@
 
 use super::PhasingError;
 use super::field::{FieldOptions, Placement, RotorField, kept_mean_square, medium_of, place};
+use super::propagate::{Paths, Propagation, Receiver, ground_problem, received};
 use crate::acoustics::{Medium, ObserverGrid};
 use crate::aero::{BladeLoads, RotorModel};
 use crate::case::vehicle::Case;
@@ -20,6 +21,9 @@ pub struct Configuration {
     pub placement: Placement,
     /// Air the sound travels through.
     pub medium: Medium,
+    /// Absorption and ground between the rotors and the observers of every grid without panels
+    /// (a hemisphere for sound power stays free field: the power is the source's).
+    pub propagation: Propagation,
 }
 
 impl Configuration {
@@ -28,7 +32,7 @@ impl Configuration {
         let trim = case.trim(model)?;
         let loads = case.rotor_loads(model, &trim)?;
         let placement = Placement::for_case(case, &trim);
-        Ok((Configuration { loads, placement, medium: medium_of(case) }, trim))
+        Ok((Configuration { loads, placement, medium: medium_of(case), propagation: case.propagation }, trim))
     }
 
     /// Number of rotors.
@@ -55,7 +59,21 @@ impl Configuration {
         }
         let velocity = self.placement.velocity_m_s();
         let rotor = place(&self.loads[k], &self.placement.hubs[k], &self.placement.body_axes(), velocity, 0.0);
-        let field = Arc::new(RotorField::compute(&rotor, grid, velocity, self.medium, options)?);
+        let free = RotorField::compute(&rotor, grid, velocity, self.medium, options)?;
+        let field = if self.propagation.is_free_field() || grid.panels.is_some() {
+            free
+        } else {
+            let paths = Paths {
+                hub_m: rotor.motion.hub_m,
+                points_m: &grid.points_m,
+                velocity_m_s: velocity,
+                medium: self.medium,
+                receiver: Receiver::WithVehicle,
+                a_weighted: false,
+            };
+            received_field(&rotor, grid, free, &paths, &self.propagation, options)?
+        };
+        let field = Arc::new(field);
         cache.insert(key, field.clone());
         Ok(field)
     }
@@ -116,8 +134,45 @@ impl Configuration {
             p.iter().for_each(|&v| bits(&mut h, v));
         }
         (options.bpf_harmonics, options.samples_per_revolution).hash(&mut h);
+        if !self.propagation.is_free_field() {
+            serde_json::to_string(&self.propagation).expect("plain data serialises").hash(&mut h);
+        }
         h.finish()
     }
+}
+
+/// `free`, the rotor's free field on `grid`, as received through `propagation`: the image field on
+/// the mirrored points is one more FW-H solve (none when every point lies on the ground, where the
+/// image path is the direct one).
+pub fn received_field(
+    rotor: &crate::acoustics::CompactRotor,
+    grid: &ObserverGrid,
+    free: RotorField,
+    paths: &Paths,
+    propagation: &Propagation,
+    options: FieldOptions,
+) -> Result<RotorField, PhasingError> {
+    let image = match propagation.ground {
+        None => None,
+        Some(ground) => {
+            if let Some(problem) = ground_problem(&ground, &grid.points_m, paths.velocity_m_s) {
+                return Err(PhasingError::Options(problem));
+            }
+            let mirrored: Vec<_> = grid.points_m.iter().map(|&p| ground.mirror(p)).collect();
+            if mirrored == grid.points_m {
+                Some(free.clone())
+            } else {
+                let image_grid = ObserverGrid {
+                    name: format!("{}_image", grid.name),
+                    points_m: mirrored,
+                    panels: None,
+                    angles_deg: None,
+                };
+                Some(RotorField::compute(rotor, &image_grid, paths.velocity_m_s, paths.medium, options)?)
+            }
+        }
+    };
+    Ok(received(&free, image.as_ref(), paths, propagation))
 }
 
 /// Rotor fields already built, shared between evaluations and threads.

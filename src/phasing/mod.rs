@@ -9,6 +9,7 @@ pub mod evaluator;
 pub mod field;
 pub mod metrics;
 pub mod objective;
+pub mod propagate;
 
 pub use config::{Configuration, FieldCache};
 pub use evaluator::{PhaseEvaluator, SOFT_MAX_TEMPERATURE_DB, Scratch, SectorMetric, TimeSeries, Weighting, level_db};
@@ -16,6 +17,7 @@ pub use field::{FieldOptions, Placement, RotorField, kept_mean_square, medium_of
 pub use objective::{
     AllPhasesObjective, MetricObjective, PhaseConstraint, RobustObjective, SectorObjective, SectorProblem,
 };
+pub use propagate::{Propagation, Receiver};
 
 /// Why fields could not be computed, combined or evaluated.
 #[derive(Debug, thiserror::Error, PartialEq)]

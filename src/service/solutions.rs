@@ -340,6 +340,7 @@ fn decode(bytes: &[u8], case: Case) -> Result<Solution, String> {
             roll_attitude_rad: h.roll_attitude_rad,
         },
         medium: Medium { density_kg_m3: h.density_kg_m3, speed_of_sound_m_s: h.speed_of_sound_m_s },
+        propagation: case.propagation,
     };
     let options = FieldOptions { bpf_harmonics: h.bpf_harmonics, samples_per_revolution: h.samples_per_revolution };
     let mut grids = Vec::new();

@@ -32,8 +32,12 @@ fn quad() -> &'static Quad {
         let loads = case.rotor_loads(&model, &trim).unwrap();
         let placement = Placement::for_case(&case, &trim);
         let grid = ObserverGrid::ground(450.0, 300.0, 150.0, 10.0).unwrap();
-        let config =
-            Configuration { loads: loads.clone(), placement: placement.clone(), medium: phasing::medium_of(&case) };
+        let config = Configuration {
+            loads: loads.clone(),
+            placement: placement.clone(),
+            medium: phasing::medium_of(&case),
+            propagation: Default::default(),
+        };
         let evaluator =
             PhaseEvaluator::new(&config.fields(&grid, OPTIONS, &FieldCache::default(), &|_, _| {}).unwrap()).unwrap();
         Quad { case, loads, placement, grid, evaluator }
@@ -100,7 +104,7 @@ fn mirrored_phases_mirror_the_ring_footprint() {
     let loads = case.rotor_loads(&model, &trim).unwrap();
     let placement = Placement::for_case(&case, &trim);
     let grid = ObserverGrid::ground(450.0, 300.0, 150.0, 10.0).unwrap();
-    let config = Configuration { loads, placement, medium: phasing::medium_of(&case) };
+    let config = Configuration { loads, placement, medium: phasing::medium_of(&case), propagation: Default::default() };
     let fields = config.fields(&grid, OPTIONS, &FieldCache::default(), &|_, _| {}).unwrap();
     let evaluator = PhaseEvaluator::new(&fields).unwrap();
     let rotorphase::case::vehicle::CaseKind::Vehicle { vehicle, .. } = &case.kind else { unreachable!() };
@@ -136,8 +140,12 @@ fn phasor_sum_equals_the_direct_time_domain_path() {
     let phases = deg(&[0.0, 90.0, -45.0, -45.0]);
     let points: Vec<usize> = (0..q.grid.len()).step_by(37).collect();
     let subset = ObserverGrid::custom("subset", points.iter().map(|&i| q.grid.points_m[i]).collect()).unwrap();
-    let config =
-        Configuration { loads: q.loads.clone(), placement: q.placement.clone(), medium: phasing::medium_of(&q.case) };
+    let config = Configuration {
+        loads: q.loads.clone(),
+        placement: q.placement.clone(),
+        medium: phasing::medium_of(&q.case),
+        propagation: Default::default(),
+    };
     let direct: Vec<f64> =
         config.direct_mean_square(&subset, &phases, OPTIONS).unwrap().into_iter().map(level_db).collect();
     let phasor = q.evaluator.levels_db(&phases, Weighting::Flat).unwrap();
