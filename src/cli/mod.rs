@@ -5,7 +5,9 @@ use clap::{Parser, Subcommand};
 
 mod common;
 mod evaluate;
+mod flyover;
 mod fwh;
+mod listen;
 mod optimise;
 mod plots;
 mod run;
@@ -39,6 +41,10 @@ pub enum Command {
     Optimise(optimise::OptimiseArgs),
     /// Everything for one case and phase vector: summary, footprint CSV, pictures
     Run(run::RunArgs),
+    /// A straight level pass over microphones on the ground: LAmax, SEL, duration; phase schedules
+    Flyover(flyover::FlyoverArgs),
+    /// The pressure at one observer as WAV files (phased and unsynchronised) with spectrograms
+    Listen(listen::ListenArgs),
     /// Full simulation, all rotors and wakes interacting: loads, thrust history, wake (VTK), footprint
     Simulate(simulate::SimulateArgs),
     /// Reproduce a validation experiment: `nasa`, the dual-rotor phase-synchronisation rig
@@ -83,6 +89,8 @@ pub fn run(cli: Cli) -> Result<(), Failure> {
         Command::Run(args) => run::run(args),
         Command::Optimise(args) => optimise::run(args),
         Command::Simulate(args) => simulate::run(args),
+        Command::Flyover(args) => flyover::run(args),
+        Command::Listen(args) => listen::run(args),
         #[cfg(feature = "service")]
         Command::Serve(args) => serve::run(args),
         #[cfg(feature = "service")]

@@ -7,9 +7,11 @@
 pub mod config;
 pub mod evaluator;
 pub mod field;
+pub mod flyover;
 pub mod metrics;
 pub mod objective;
 pub mod propagate;
+pub mod synthesis;
 
 pub use config::{Configuration, FieldCache};
 pub use evaluator::{PhaseEvaluator, SOFT_MAX_TEMPERATURE_DB, Scratch, SectorMetric, TimeSeries, Weighting, level_db};

@@ -67,7 +67,7 @@ impl InputError {
 
 /// The cost caps of a front end: the service bounds the work one request may start, the command
 /// line spends what its user asks for.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Limits {
     /// Most evaluations of a surrogate method: every infill refits the surrogate, so its cost grows
     /// with the square of the history [-].
@@ -80,6 +80,10 @@ pub struct Limits {
     pub max_detailed_vectors: usize,
     /// Most observers whose spectra one request may ask for [-].
     pub max_spectra: usize,
+    /// Most relative positions (strip points) one flyover may compute fields at [-].
+    pub max_flyover_points: usize,
+    /// Longest listening record [s].
+    pub max_record_s: f64,
 }
 
 impl Limits {
@@ -90,6 +94,8 @@ impl Limits {
         max_phase_vectors: usize::MAX,
         max_detailed_vectors: usize::MAX,
         max_spectra: usize::MAX,
+        max_flyover_points: usize::MAX,
+        max_record_s: 600.0,
     };
 
     /// The service's defaults (`max_phase_vectors` is a flag of `serve`).
@@ -99,6 +105,8 @@ impl Limits {
         max_phase_vectors: 1000,
         max_detailed_vectors: 16,
         max_spectra: 16,
+        max_flyover_points: 40_000,
+        max_record_s: 30.0,
     };
 }
 

@@ -14,6 +14,7 @@ use super::store::{Beat, Finish, JobRow, JobState, Lease, Progress, Store, Store
 use crate::aero::vortex::VortexOptions;
 use crate::optim::Termination;
 use crate::phasing;
+use crate::pipeline::flyover::FlyoverRequest;
 use crate::pipeline::request::{
     ConfirmOptions, ConfirmRequest, Layout, Limits, OptimiseRequest, RefineOptions, RefineRequest, ValidOptimise,
 };
@@ -103,6 +104,37 @@ impl JobSpec {
                 })
             })),
             ..OptimiseRequest::default()
+        }
+    }
+}
+
+/// The stored form of a flyover job: its solution and the request as given (validated at
+/// submission, and again when it runs).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FlyoverJobSpec {
+    /// The solution the flyover's fields are computed from.
+    pub solution_id: String,
+    /// The flyover.
+    pub flyover: FlyoverRequest,
+}
+
+/// What a stored job runs: an optimisation or a flyover (told apart by their fields).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum StoredSpec {
+    /// A flyover job.
+    Flyover(FlyoverJobSpec),
+    /// An optimisation job.
+    Optimise(JobSpec),
+}
+
+impl StoredSpec {
+    /// The solution the job runs on.
+    pub fn solution_id(&self) -> &str {
+        match self {
+            StoredSpec::Flyover(f) => &f.solution_id,
+            StoredSpec::Optimise(o) => &o.solution_id,
         }
     }
 }
@@ -370,9 +402,9 @@ impl Jobs {
         lease: &Lease,
         flags: &Arc<Running>,
     ) -> Result<Option<Finish>, String> {
-        let spec: JobSpec = serde_json::from_str(&job.request).map_err(|e| format!("stored request: {e}"))?;
+        let stored: StoredSpec = serde_json::from_str(&job.request).map_err(|e| format!("stored request: {e}"))?;
         let stop = flags.clone();
-        let solution = match self.solutions.wait(&spec.solution_id, || stop.stop.load(Ordering::Relaxed)).await {
+        let solution = match self.solutions.wait(stored.solution_id(), || stop.stop.load(Ordering::Relaxed)).await {
             Ok(s) => s,
             Err(SolutionError::Failed { error, .. }) => return Err(format!("the solution failed: {error}")),
             // stopped while another process builds the solution: cancelled, or back to the queue
@@ -381,6 +413,10 @@ impl Jobs {
             }
             Err(SolutionError::Building(_)) => return Ok(None),
             Err(e) => return Err(e.to_string()),
+        };
+        let spec = match stored {
+            StoredSpec::Flyover(f) => return Self::fly(solution, f, flags).await,
+            StoredSpec::Optimise(spec) => spec,
         };
         let replay = self.replay(&job.id).await?;
         let rounds: Vec<RoundCheckpoint> = self
@@ -488,6 +524,45 @@ impl Jobs {
             }
             Err(e) => Err(e.to_string()),
         }
+    }
+
+    /// Runs a flyover job through [`pipeline::flyover::flyover`], as the command line does; a
+    /// shutdown during the run queues it again (it reruns), a cancel finishes it without a result.
+    async fn fly(
+        solution: Arc<super::solutions::Solution>,
+        spec: FlyoverJobSpec,
+        flags: &Arc<Running>,
+    ) -> Result<Option<Finish>, String> {
+        let valid = spec
+            .flyover
+            .validate(Layout::of(&solution.config), &Limits::UNBOUNDED)
+            .map_err(|e| format!("stored request: {e}"))?;
+        let report = tokio::task::spawn_blocking(move || {
+            pipeline::flyover::flyover(
+                &solution.id,
+                &solution.case_name,
+                &solution.config,
+                solution.options,
+                &valid,
+                &|_, _| {},
+            )
+        })
+        .await
+        .map_err(|e| format!("the job's thread failed: {e}"))?;
+        if flags.cancelled.load(Ordering::Relaxed) {
+            return Ok(Some(Finish { state: JobState::Cancelled, result: None, error: None }));
+        }
+        if flags.stop.load(Ordering::Relaxed) {
+            return Ok(None);
+        }
+        Ok(Some(match report {
+            Ok(r) => Finish {
+                state: JobState::Succeeded,
+                result: Some(serde_json::to_string(&r).map_err(|e| e.to_string())?),
+                error: None,
+            },
+            Err(e) => Finish { state: JobState::Failed, result: None, error: Some(e.to_string()) },
+        }))
     }
 
     /// The job's recorded trials as the optimiser's history.

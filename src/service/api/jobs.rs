@@ -1,4 +1,4 @@
-//! Optimisation jobs: submit, list, poll, trials, result, cancel, delete, events.
+//! Optimisation and flyover jobs: submit, list, poll, trials, result, cancel, delete, events.
 
 use super::*;
 
@@ -75,8 +75,11 @@ pub struct JobBest {
 #[derive(Debug, Serialize, ToSchema)]
 pub struct JobView {
     pub id: String,
+    /// `optimise` (`POST /v1/jobs`) or `flyover` (`POST /v1/flyovers`).
+    pub kind: String,
     pub state: JobState,
     pub solution_id: String,
+    /// The objective's grid; `flyover` for a flyover job.
     pub grid: String,
     pub sector: String,
     pub method: String,
@@ -102,7 +105,10 @@ pub struct JobView {
 impl JobView {
     /// The stored job, with the live progress of its confirm from `jobs`.
     fn of(row: &JobRow, jobs: &Jobs) -> Result<JobView, AppError> {
-        let spec: JobSpec = serde_json::from_str(&row.request).map_err(AppError::internal)?;
+        let spec = match serde_json::from_str::<StoredSpec>(&row.request).map_err(AppError::internal)? {
+            StoredSpec::Optimise(spec) => spec,
+            StoredSpec::Flyover(f) => return Ok(JobView::of_flyover(row, &f)),
+        };
         let best = match (row.best_value_db, &row.best_phases_deg) {
             (Some(v), Some(p)) => Some(JobBest {
                 sector_mean_oaspl_db: v,
@@ -113,6 +119,7 @@ impl JobView {
         let confirm_model = spec.confirm_settings().map(|c| c.model);
         Ok(JobView {
             id: row.id.clone(),
+            kind: "optimise".into(),
             state: row.state,
             solution_id: row.solution_id.clone(),
             grid: spec.grid,
@@ -133,6 +140,32 @@ impl JobView {
             created_at_ms: row.created_at_ms,
             updated_at_ms: row.updated_at_ms,
         })
+    }
+}
+
+impl JobView {
+    /// A flyover job: its area as the sector, `schedule` or `constant` as the method.
+    fn of_flyover(row: &JobRow, spec: &FlyoverJobSpec) -> JobView {
+        let f = &spec.flyover;
+        JobView {
+            id: row.id.clone(),
+            kind: "flyover".into(),
+            state: row.state,
+            solution_id: row.solution_id.clone(),
+            grid: "flyover".into(),
+            sector: f.area.map_or(String::new(), |a| format!("area:{}:{}:{}", a.x_m, a.y_m, a.radius_m)),
+            method: if f.optimise_segments.is_some() { "schedule" } else { "constant" }.into(),
+            seed: f.seed.unwrap_or(0),
+            confirm: false,
+            confirm_model: None,
+            progress: JobProgress { evaluations: row.evaluations, budget: row.budget, phase: "flyover", confirm: None },
+            best: None,
+            error: row.error.clone(),
+            attempts: row.attempts,
+            worker: row.lease_owner.clone(),
+            created_at_ms: row.created_at_ms,
+            updated_at_ms: row.updated_at_ms,
+        }
     }
 }
 
@@ -191,31 +224,56 @@ pub(super) fn bad(detail: String) -> AppError {
     AppError::validation(detail)
 }
 
+/// Where a job's solution comes from: exactly one of a solution made before, a shipped case and an
+/// inline case file, the last two with the solution's options.
+struct SolutionSource<'a> {
+    solution_id: &'a Option<String>,
+    case: &'a Option<String>,
+    case_toml: &'a Option<String>,
+    options: &'a SolutionOptions,
+}
+
+impl SolutionSource<'_> {
+    /// The solution's spec, read from the store or made from the case.
+    async fn spec(&self, state: &AppState) -> Result<SolutionSpec, AppError> {
+        let given = [self.solution_id.is_some(), self.case.is_some(), self.case_toml.is_some()];
+        if given.iter().filter(|g| **g).count() != 1 {
+            return Err(bad("give exactly one of `solution_id`, `case` and `case_toml`".into()));
+        }
+        match self.solution_id {
+            Some(id) => {
+                if *self.options != SolutionOptions::default() {
+                    return Err(bad(
+                        "`grids`, `bpf_harmonics` and `rotor_model` go with `case`/`case_toml`, not `solution_id`"
+                            .into(),
+                    ));
+                }
+                let row =
+                    state.store.solution(id).await?.ok_or_else(|| bad(format!("solution {id} does not exist")))?;
+                serde_json::from_str::<SolutionSpec>(&row.request).map_err(AppError::internal)
+            }
+            None => SolutionRequest {
+                case: self.case.clone(),
+                case_toml: self.case_toml.clone(),
+                options: self.options.clone(),
+                unknown: Unknown::new(),
+            }
+            .spec(),
+        }
+    }
+}
+
 /// Validates a job request into its stored form and the solution it needs.
 pub(super) async fn job_spec(state: &AppState, request: &JobRequest) -> Result<(JobSpec, usize), AppError> {
     deny_unknown(&request.unknown).map_err(input_error)?;
-    let given = [request.solution_id.is_some(), request.case.is_some(), request.case_toml.is_some()];
-    if given.iter().filter(|g| **g).count() != 1 {
-        return Err(bad("give exactly one of `solution_id`, `case` and `case_toml`".into()));
+    let solution_spec = SolutionSource {
+        solution_id: &request.solution_id,
+        case: &request.case,
+        case_toml: &request.case_toml,
+        options: &request.solution,
     }
-    let solution_spec = match &request.solution_id {
-        Some(id) => {
-            if request.solution != SolutionOptions::default() {
-                return Err(bad(
-                    "`grids`, `bpf_harmonics` and `rotor_model` go with `case`/`case_toml`, not `solution_id`".into(),
-                ));
-            }
-            let row = state.store.solution(id).await?.ok_or_else(|| bad(format!("solution {id} does not exist")))?;
-            serde_json::from_str::<SolutionSpec>(&row.request).map_err(AppError::internal)?
-        }
-        None => SolutionRequest {
-            case: request.case.clone(),
-            case_toml: request.case_toml.clone(),
-            options: request.solution.clone(),
-            unknown: Unknown::new(),
-        }
-        .spec()?,
-    };
+    .spec(state)
+    .await?;
     let (solution_id, case) = solution_spec.validate().map_err(pipeline_error)?;
     let options = solution_spec.options().map_err(input_error)?;
     let valid = request
@@ -252,6 +310,23 @@ pub(super) async fn create_job(
     headers: HeaderMap,
     Json(request): Json<JobRequest>,
 ) -> Result<Response, AppError> {
+    let canonical = serde_json::to_string(&request).expect("plain data serialises");
+    submit(&state, &headers, &canonical, async {
+        let (spec, budget) = job_spec(&state, &request).await?;
+        Ok((serde_json::to_string(&spec).expect("plain data serialises"), spec.solution_id, budget))
+    })
+    .await
+}
+
+/// Queues the job `spec` makes (its stored JSON, solution and budget), unless the request's
+/// `Idempotency-Key` names a job already: then that job, when `canonical` (the request) is the
+/// same; the spec is only made for a new job.
+async fn submit(
+    state: &AppState,
+    headers: &HeaderMap,
+    canonical: &str,
+    spec: impl std::future::Future<Output = Result<(String, String, usize), AppError>>,
+) -> Result<Response, AppError> {
     let key = match headers.get("idempotency-key") {
         None => None,
         Some(v) => {
@@ -262,7 +337,6 @@ pub(super) async fn create_job(
             Some(k.to_string())
         }
     };
-    let canonical = serde_json::to_string(&request).expect("plain data serialises");
     let request_hash: String = Sha256::digest(canonical.as_bytes()).iter().map(|b| format!("{b:02x}")).collect();
     let existing = |row: JobRow| -> Result<Response, AppError> {
         if row.request_hash != request_hash {
@@ -276,7 +350,7 @@ pub(super) async fn create_job(
     {
         return existing(row);
     }
-    let (spec, budget) = job_spec(&state, &request).await?;
+    let (request, solution_id, budget) = spec.await?;
     let queued = state.store.count_jobs(&[JobState::Queued]).await?;
     if queued >= state.limits.max_queued_jobs as i64 {
         return Err(AppError::new(
@@ -289,8 +363,8 @@ pub(super) async fn create_job(
         id: random_id(),
         idempotency_key: key,
         request_hash: request_hash.clone(),
-        request: serde_json::to_string(&spec).expect("plain data serialises"),
-        solution_id: spec.solution_id.clone(),
+        request,
+        solution_id,
         budget: budget as i64,
     };
     match state.store.insert_job(new).await? {
@@ -302,6 +376,76 @@ pub(super) async fn create_job(
         }
         Inserted::Existing(row) => existing(row),
     }
+}
+
+/// A flyover: the solution (exactly one of `solution_id`, `case` and `case_toml`; with a case it is
+/// solved and cached first) and the pass, as `rotorphase flyover` takes it.
+#[derive(Debug, Clone, Deserialize, Serialize, ToSchema)]
+pub struct FlyoverJobRequest {
+    /// A solution made before.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub solution_id: Option<String>,
+    /// A shipped case, solved (and cached) first.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub case: Option<String>,
+    /// An inline case file (TOML text), solved (and cached) first.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub case_toml: Option<String>,
+    /// With `case`/`case_toml`: the solution's grids, harmonics and rotor model (as for
+    /// `POST /v1/solutions`; the flyover computes its own fields from the solution's loads).
+    #[serde(flatten)]
+    pub solution: SolutionOptions,
+    /// The pass: phases or a schedule, path, microphones, area, schedule search.
+    #[serde(default)]
+    pub flyover: FlyoverRequest,
+    /// Fields no request type names: refused.
+    #[serde(flatten, skip_serializing)]
+    #[schema(ignore)]
+    pub unknown: Unknown,
+}
+
+/// Submits a flyover job: 202 with its `Location` (a job like an optimisation's: poll it, follow
+/// its events, take its result, a `FlyoverReport`, from `/v1/jobs/{id}/result`). With an
+/// `Idempotency-Key`, the same key and body give the same job.
+#[utoipa::path(post, path = "/v1/flyovers", tag = "jobs", request_body = FlyoverJobRequest,
+    params(("Idempotency-Key" = Option<String>, Header, description = "Makes retries safe: same key and body, same job")),
+    security(("bearer" = [])),
+    responses(
+        (status = 202, description = "Queued (or the job of this idempotency key)", body = JobView,
+            headers(("Location" = String, description = "The job"), ("Retry-After" = u64, description = "Seconds")),
+            links(("GetJob" = (operation_id = "get_job", parameters(("id" = "$response.body#/id")))), ("JobResult" = (operation_id = "job_result", parameters(("id" = "$response.body#/id")))))),
+        (status = 422, description = "Invalid request, or an idempotency key reused with another body"),
+        (status = 429, description = "The queue is full",
+            headers(("Retry-After" = u64, description = "Seconds"))),
+    ))]
+pub(super) async fn create_flyover(
+    State(state): State<AppState>,
+    headers: HeaderMap,
+    Json(request): Json<FlyoverJobRequest>,
+) -> Result<Response, AppError> {
+    let canonical = serde_json::to_string(&request).expect("plain data serialises");
+    submit(&state, &headers, &canonical, async {
+        deny_unknown(&request.unknown).map_err(input_error)?;
+        let solution_spec = SolutionSource {
+            solution_id: &request.solution_id,
+            case: &request.case,
+            case_toml: &request.case_toml,
+            options: &request.solution,
+        }
+        .spec(&state)
+        .await?;
+        let (solution_id, case) = solution_spec.validate().map_err(pipeline_error)?;
+        request
+            .flyover
+            .validate(Layout::of_case(&case), &state.limits.request_limits())
+            .map_err(|e| input_error(InputError::new(format!("flyover.{}", e.field), e.reason)))?;
+        if request.solution_id.is_none() {
+            state.solutions.ensure(&solution_spec).await.map_err(solution_error)?;
+        }
+        let spec = FlyoverJobSpec { solution_id: solution_id.clone(), flyover: request.flyover.clone() };
+        Ok((serde_json::to_string(&spec).expect("plain data serialises"), solution_id, 1))
+    })
+    .await
 }
 
 /// The jobs, oldest first, optionally in one state.

@@ -2,11 +2,13 @@
 //! (`api/openapi.yaml` is this, committed; a test fails when it drifts).
 
 use super::error::{AppError, ErrorClass, Json, Path, Problem, Query};
-use super::jobs::{JobSpec, Jobs};
+use super::jobs::{FlyoverJobSpec, JobSpec, Jobs, StoredSpec};
 use super::solutions::{SolutionError, SolutionSpec};
 use super::store::{Inserted, JobRow, JobState, NewJob, SolutionRow, SolutionStatus, TrialRow};
 use super::{AppState, timeout_layer};
 use crate::case::{shipped, vehicle::Case, vehicle::CaseKind};
+use crate::pipeline::flyover::FlyoverRequest;
+use crate::pipeline::listen::ListenRequest;
 use crate::pipeline::request::{
     EvaluateRequest, InputError, Layout, OptimiseRequest, SolutionOptions, Unknown, deny_unknown, integer,
 };
@@ -85,6 +87,8 @@ pub fn router(timeout: Duration) -> OpenApiRouter<AppState> {
         .routes(routes!(get_grid))
         .routes(routes!(evaluate))
         .routes(routes!(create_job, list_jobs))
+        .routes(routes!(create_flyover))
+        .routes(routes!(listen))
         .routes(routes!(get_job, delete_job))
         .routes(routes!(job_trials))
         .routes(routes!(job_result))
@@ -115,9 +119,11 @@ fn described() -> serde_json::Value {
     let mut doc = serde_json::to_value(&openapi).expect("the description serialises");
     let shipped: Vec<&str> = shipped::CASES.iter().map(|(n, _)| *n).collect();
     let schemas = doc["components"]["schemas"].as_object_mut().expect("components");
-    for (name, sources) in
-        [("SolutionRequest", &["case", "case_toml"][..]), ("JobRequest", &["solution_id", "case", "case_toml"])]
-    {
+    for (name, sources) in [
+        ("SolutionRequest", &["case", "case_toml"][..]),
+        ("JobRequest", &["solution_id", "case", "case_toml"]),
+        ("FlyoverJobRequest", &["solution_id", "case", "case_toml"]),
+    ] {
         let flat = flattened(schemas, name, sources, &shipped);
         schemas.insert(name.to_string(), flat);
     }
