@@ -92,6 +92,102 @@ paths:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
+  /v1/flyovers:
+    post:
+      tags:
+      - jobs
+      summary: |-
+        Submits a flyover job: 202 with its `Location` (a job like an optimisation's: poll it, follow
+        its events, take its result, a `FlyoverReport`, from `/v1/jobs/{id}/result`). With an
+        `Idempotency-Key`, the same key and body give the same job.
+      operationId: create_flyover
+      parameters:
+      - name: Idempotency-Key
+        in: header
+        description: 'Makes retries safe: same key and body, same job'
+        required: false
+        schema:
+          type:
+          - string
+          - 'null'
+      requestBody:
+        content:
+          application/json:
+            schema:
+              $ref: '#/components/schemas/FlyoverJobRequest'
+        required: true
+      responses:
+        '202':
+          description: Queued (or the job of this idempotency key)
+          headers:
+            Location:
+              schema:
+                type: string
+              description: The job
+            Retry-After:
+              schema:
+                type: integer
+                format: int64
+                minimum: 0
+              description: Seconds
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/JobView'
+          links:
+            GetJob:
+              operationId: get_job
+              parameters:
+                id: $response.body#/id
+            JobResult:
+              operationId: job_result
+              parameters:
+                id: $response.body#/id
+        '400':
+          description: Malformed JSON
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '401':
+          description: Missing or wrong bearer token
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '413':
+          description: Body too large
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '415':
+          description: Not JSON
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '422':
+          description: Invalid request, or an idempotency key reused with another body
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '429':
+          description: The queue is full
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+                format: int64
+                minimum: 0
+              description: Seconds
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+      security:
+      - bearer: []
   /v1/jobs:
     get:
       tags:
@@ -841,6 +937,82 @@ paths:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
+  /v1/solutions/{id}/listen:
+    post:
+      tags:
+      - solutions
+      summary: |-
+        The pressure at one observer as a WAV file (16-bit PCM, mono, 44.1 kHz, the case's
+        propagation applied), as `rotorphase listen` writes it; the header `X-Pa-Per-Full-Scale` gives
+        the pressure of full scale (synchronous; the service: at most 30 s).
+      operationId: listen
+      parameters:
+      - name: id
+        in: path
+        description: Solution id
+        required: true
+        schema:
+          type: string
+      - name: record
+        in: query
+        description: '`phased` (default) or `unsynchronised` (rotor k''s phase drifting at k·0.25 rev/s).'
+        required: false
+        schema:
+          type: string
+          pattern: ^(phased|unsynchronised)$
+      requestBody:
+        content:
+          application/json:
+            schema:
+              $ref: '#/components/schemas/ListenRequest'
+        required: true
+      responses:
+        '200':
+          description: The record
+          headers:
+            X-Pa-Per-Full-Scale:
+              schema:
+                type: number
+                format: double
+              description: Pressure of a full-scale sample [Pa]
+          content:
+            audio/wav: {}
+        '400':
+          description: Malformed JSON or path or query (record)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '404':
+          description: No such solution
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '409':
+          description: The solution is being built or failed
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '413':
+          description: Body too large
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '415':
+          description: Not JSON
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '422':
+          description: Bad phases, observer or length
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
   /v1/studies:
     post:
       tags:
@@ -994,6 +1166,27 @@ paths:
                 $ref: '#/components/schemas/Problem'
 components:
   schemas:
+    AreaSpec:
+      type: object
+      description: 'A fixed ground area (a school, a hospital): a disc on the ground.'
+      required:
+      - x_m
+      - y_m
+      - radius_m
+      properties:
+        x_m:
+          type: number
+          format: double
+          description: Centre along the track, the path starting at 0 [m].
+        y_m:
+          type: number
+          format: double
+          description: Centre across the track, positive left [m].
+        radius_m:
+          type: number
+          format: double
+          description: Radius [m].
+      additionalProperties: false
     CaseDetail:
       allOf:
       - $ref: '#/components/schemas/CaseSummary'
@@ -1321,6 +1514,153 @@ components:
       enum:
       - bemt
       - vortex
+    FlyoverJobRequest:
+      type: object
+      description: |-
+        A flyover: the solution (exactly one of `solution_id`, `case` and `case_toml`; with a case it is
+        solved and cached first) and the pass, as `rotorphase flyover` takes it.
+      properties:
+        grids:
+          type:
+          - array
+          - 'null'
+          items:
+            $ref: '#/components/schemas/GridSpec'
+          description: 'Grids to build the rotor fields on, at most one per kind (default: the 5 m ground plane).'
+          maxItems: 2
+          minItems: 1
+        bpf_harmonics:
+          type:
+          - integer
+          - 'null'
+          format: int32
+          description: BPF harmonics kept, 1 to 40 (default 20).
+          maximum: 40
+          minimum: 1
+        rotor_model:
+          oneOf:
+          - $ref: '#/components/schemas/FastRotorModel'
+            description: |-
+              Single-rotor solutions the fast model superposes: `bemt` (default; blade elements, seconds
+              for a build) or `vortex` (every rotor simulated alone with its free wake at the default
+              vortex options, the thesis' isolated-rotor UPM solutions; a minute or more per build).
+          - type: 'null'
+        solution_id:
+          type:
+          - string
+          - 'null'
+          description: A solution made before.
+        case:
+          type:
+          - string
+          - 'null'
+          description: A shipped case, solved (and cached) first.
+          enum:
+          - nasa_single
+          - nasa_counter_0
+          - nasa_counter_90
+          - nasa_co_0
+          - nasa_co_45
+          - nasa_co_90
+          - quad_forward
+          - hexa_forward
+          - octa_forward
+          - quad_slow
+          - quad_climb
+          - quad_descent
+          - quad_turn
+          - hexa_turn
+          - ring12_forward
+          - ring18_forward
+        case_toml:
+          type:
+          - string
+          - 'null'
+          description: An inline case file (TOML text), solved (and cached) first.
+        flyover:
+          $ref: '#/components/schemas/FlyoverRequest'
+          description: 'The pass: phases or a schedule, path, microphones, area, schedule search.'
+      additionalProperties: false
+      oneOf:
+      - required:
+        - solution_id
+        properties:
+          solution_id:
+            type: string
+      - required:
+        - case
+        properties:
+          case:
+            type: string
+      - required:
+        - case_toml
+        properties:
+          case_toml:
+            type: string
+    FlyoverRequest:
+      type: object
+      description: A straight level pass of the vehicle at its trimmed state over microphones on the ground.
+      properties:
+        phases_deg:
+          type:
+          - array
+          - 'null'
+          items:
+            type: number
+            format: double
+          description: 'Constant phases [deg], one per rotor (default: all 0); not with `schedule`.'
+        schedule:
+          oneOf:
+          - $ref: '#/components/schemas/ScheduleSpec'
+            description: Phases as a function of the position along the path; not with `phases_deg`.
+          - type: 'null'
+        length_m:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: Path length from x = 0 [m], a multiple of `spacing_m` (default 600).
+        spacing_m:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: Microphone spacing and the vehicle's step [m], 1 to 50 (default 10).
+        half_width_m:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: Microphones from −half_width to +half_width across the track [m] (default 150).
+        height_m:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: Height of the vehicle centre above the microphones [m] (default 150, the thesis' plane).
+        area:
+          oneOf:
+          - $ref: '#/components/schemas/AreaSpec'
+            description: A ground area whose mean SEL the report gives, and that `optimise_segments` minimises.
+          - type: 'null'
+        optimise_segments:
+          type:
+          - integer
+          - 'null'
+          format: int32
+          description: |-
+            Optimise a schedule of this many equal segments for the area's mean SEL (needs `area`),
+            beside the best constant phases; the report's points are then the schedule's.
+          maximum: 32
+          minimum: 1
+        seed:
+          type:
+          - integer
+          - 'null'
+          format: int64
+          description: Seed of the schedule search's random starts (default 0).
+          minimum: 0
+      additionalProperties: false
     FullConfirmation:
       type: object
       description: The full simulation behind a confirmation.
@@ -1863,6 +2203,7 @@ components:
       type: object
       required:
       - id
+      - kind
       - state
       - solution_id
       - grid
@@ -1877,12 +2218,16 @@ components:
       properties:
         id:
           type: string
+        kind:
+          type: string
+          description: '`optimise` (`POST /v1/jobs`) or `flyover` (`POST /v1/flyovers`).'
         state:
           $ref: '#/components/schemas/JobState'
         solution_id:
           type: string
         grid:
           type: string
+          description: The objective's grid; `flyover` for a flyover job.
         sector:
           type: string
         method:
@@ -1927,6 +2272,40 @@ components:
         updated_at_ms:
           type: integer
           format: int64
+    ListenRequest:
+      type: object
+      description: What to listen to.
+      required:
+      - observer_m
+      properties:
+        phases_deg:
+          type:
+          - array
+          - 'null'
+          items:
+            type: number
+            format: double
+          description: 'Phases [deg], one per rotor (default: all 0).'
+        observer_m:
+          type: array
+          items:
+            type: number
+            format: double
+          description: |-
+            The observer relative to the vehicle centre, local horizontal frame (x forward, y left, z
+            up) [m]; in a pass, where it is when the vehicle is half-way through the record.
+        seconds:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: 'Record length [s] (default 10; the service: at most 30).'
+        pass:
+          type: boolean
+          description: |-
+            A microphone fixed on the ground while the vehicle passes (forward flight), instead of an
+            observer moving with the vehicle.
+      additionalProperties: false
     Method:
       type: string
       description: |-
@@ -2742,6 +3121,28 @@ components:
           type: number
           format: double
           description: 90th percentile of the sector mean over the same uniform samples [dB].
+    ScheduleSpec:
+      type: object
+      description: 'A schedule as a request spells it: boundaries along the path and one phase vector per segment.'
+      required:
+      - boundaries_m
+      - phases_deg
+      properties:
+        boundaries_m:
+          type: array
+          items:
+            type: number
+            format: double
+          description: Positions along the path where the phases change, increasing inside (0, length) [m].
+        phases_deg:
+          type: array
+          items:
+            type: array
+            items:
+              type: number
+              format: double
+          description: One phase vector [deg] per segment, `boundaries_m` + 1 of them.
+      additionalProperties: false
     SectorMetric:
       type: string
       description: What a search minimises over a sector's observers.

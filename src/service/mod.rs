@@ -346,7 +346,7 @@ async fn record_metrics(request: Request, next: Next) -> Response {
 }
 
 /// Whether `request` needs the bearer token: every mutating route, and the reads when protected.
-/// Evaluations are POSTs that change nothing and count as reads.
+/// Evaluations and listening records are POSTs that change nothing and count as reads.
 fn needs_token(method: &Method, path: &str, protect_reads: bool) -> bool {
     let read = matches!(*method, Method::GET | Method::HEAD | Method::OPTIONS);
     // the dashboard's page and assets are public; its data come through the routes below
@@ -354,7 +354,8 @@ fn needs_token(method: &Method, path: &str, protect_reads: bool) -> bool {
     if open {
         return false;
     }
-    let evaluation = path.starts_with("/v1/solutions/") && path.ends_with("/evaluations");
+    let evaluation =
+        path.starts_with("/v1/solutions/") && (path.ends_with("/evaluations") || path.ends_with("/listen"));
     let mutating = !(read || evaluation);
     mutating || protect_reads
 }
@@ -450,6 +451,9 @@ mod tests {
             (Method::DELETE, "/v1/solutions/ab", false, true),
             (Method::POST, "/v1/jobs/ab/cancel", false, true),
             (Method::POST, "/v1/solutions/ab/evaluations", false, false),
+            (Method::POST, "/v1/solutions/ab/listen", false, false),
+            (Method::POST, "/v1/solutions/ab/listen", true, true),
+            (Method::POST, "/v1/flyovers", false, true),
             (Method::GET, "/v1/jobs", false, false),
             (Method::GET, "/v1/jobs", true, true),
             (Method::GET, "/healthz", true, false),

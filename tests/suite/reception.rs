@@ -91,22 +91,21 @@ fn a_microphone_on_hard_ground_hears_six_decibels_more() {
 
 #[test]
 fn interference_dips_fall_where_the_image_path_is_half_a_wavelength_longer() {
-    // microphone 100 m out at a height h above a hard ground 150 m below the rotor: the image path
-    // is longer by Δr(h); choose h so that Δr = λ/2 at the BPF. Then the BPF cancels (a dip, here
-    // more than 15 dB below free field), the second harmonic (Δr = λ) adds in phase (free field +
-    // 20·log10(1 + r₁/r₂), within 0.3 dB: the two rays leave the rotor at slightly different
-    // angles) and the third dips again.
-    let depth = 150.0;
-    let d = 100.0;
+    // a microphone 1.2 m above a hard ground 150 m below the hovering ring rotor, at the horizontal
+    // distance d where the image path is longer by half the BPF's wavelength: the BPF cancels (a
+    // dip, here more than 15 dB below free field), the second harmonic (Δr = λ) adds in phase
+    // (free field + 20·log10(1 + r₁/r₂) within 0.3 dB: the two rays leave the rotor at slightly
+    // different angles) and the third (Δr = 3λ/2) dips again.
+    let (depth, h) = (150.0_f64, 1.2_f64);
     let bpf = RING.blades as f64 * RING.rpm / 60.0;
-    let delta = |h: f64| ((d * d + (depth + h).powi(2)).sqrt() - (d * d + (depth - h).powi(2)).sqrt(), h);
+    let excess = |d: f64| (d * d + (depth + h).powi(2)).sqrt() - (d * d + (depth - h).powi(2)).sqrt();
     let target = C / (2.0 * bpf);
-    let (mut lo, mut hi) = (0.0, 20.0);
+    let (mut lo, mut hi) = (0.0, 150.0);
     for _ in 0..100 {
         let mid = 0.5 * (lo + hi);
-        if delta(mid).0 < target { lo = mid } else { hi = mid }
+        if excess(mid) > target { lo = mid } else { hi = mid }
     }
-    let h = 0.5 * (lo + hi);
+    let d = 0.5 * (lo + hi);
     let point = Vector3::new(d, 0.0, -depth + h);
     let p = ring_at(&[point]);
     let free = solve_received(&p, &Propagation::default()).unwrap().remove(0).harmonics.unwrap().total;
@@ -116,7 +115,8 @@ fn interference_dips_fall_where_the_image_path_is_half_a_wavelength_longer() {
     let r2 = Vector3::new(d, 0.0, -depth - h).norm();
     let b = RING.blades;
     let change = |m: usize| order_db(&both, m * b) - order_db(&free, m * b);
-    assert!(change(1) < -15.0, "BPF at Δr = λ/2 (h = {h:.3} m): {:.2} dB", change(1));
+    println!("d = {d:.2} m: BPF {:+.2} dB, 2 BPF {:+.2} dB, 3 BPF {:+.2} dB", change(1), change(2), change(3));
+    assert!(change(1) < -15.0, "BPF at Δr = λ/2 (d = {d:.2} m): {:.2} dB", change(1));
     let peak = 20.0 * (1.0 + r1 / r2).log10();
     assert!((change(2) - peak).abs() < 0.3, "2 BPF at Δr = λ: {:.2} dB vs {peak:.2} dB", change(2));
     assert!(change(3) < -15.0, "3 BPF at Δr = 3λ/2: {:.2} dB", change(3));
@@ -167,4 +167,30 @@ fn refusals_name_what_is_wrong() {
     let grid = ObserverGrid::custom("one", vec![Vector3::new(0.0, 0.0, -150.0)]).unwrap();
     let e = grounded.field(0, &grid, FieldOptions::default(), &FieldCache::default()).unwrap_err();
     assert!(matches!(&e, PhasingError::Options(m) if m.contains("level flight")), "{e}");
+}
+
+#[test]
+fn case_files_take_absorption_and_ground_and_keep_free_field_ids() {
+    // [atmosphere.absorption] and [atmosphere.ground] reach the configuration; without them the
+    // canonical case (which solution ids hash) is what it was
+    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/cases/quad_forward.toml")).unwrap();
+    let plain = rotorphase::case::vehicle::Case::parse(&text, "quad_forward").unwrap();
+    let with = text.replace(
+        "[blade]",
+        "[atmosphere.absorption]\ntemperature_c = 20.0\nrelative_humidity_pct = 70.0\npressure_kpa = 101.325\n\n\
+         [atmosphere.ground]\nheight_m = -151.2\nflow_resistivity_kpa_s_m2 = 200.0\nmodel = \"miki\"\n\n[blade]",
+    );
+    let case = rotorphase::case::vehicle::Case::parse(&with, "quad_forward").unwrap();
+    assert_eq!(case.propagation.absorption, Some(AIR));
+    let ground = case.propagation.ground.unwrap();
+    assert_eq!(
+        (ground.height_m, ground.flow_resistivity_kpa_s_m2, ground.model),
+        (-151.2, Some(200.0), ImpedanceModel::Miki)
+    );
+    let canonical = serde_json::to_string(&plain).unwrap();
+    assert!(!canonical.contains("propagation"), "free field leaves the canonical case unchanged");
+    assert!(serde_json::to_string(&case).unwrap().contains("propagation"));
+    let bad = text.replace("[blade]", "[atmosphere.absorption]\ntemperature_c = 20.0\nrelative_humidity_pct = 170.0\npressure_kpa = 101.325\n\n[blade]");
+    let e = rotorphase::case::vehicle::Case::parse(&bad, "quad_forward").unwrap_err();
+    assert!(e.to_string().contains("atmosphere.absorption"), "{e}");
 }

@@ -321,6 +321,85 @@ async fn constrained_and_trade_off_jobs_match_the_cli() {
     server.kill();
 }
 
+/// A flyover job (a schedule searched for a ground area) gives the CLI's `flyover --json` document
+/// field for field (its `solution_id` names the service's solution, whose grids the flyover does
+/// not use, so it alone differs), and a WAV download is byte for byte the file `listen` writes.
+#[tokio::test]
+async fn flyover_jobs_and_wav_downloads_match_the_cli() {
+    let dir = workdir("flyover");
+    let server = Server::start(&dir, &[], None);
+    let solution = server.quad_solution().await;
+    let flyover = json!({"spacing_m": 25.0, "half_width_m": 100.0, "length_m": 500.0,
+        "area": {"x_m": 250.0, "y_m": 0.0, "radius_m": 100.0}, "optimise_segments": 3, "seed": 2});
+    let (status, headers, view) =
+        Server::send(server.post("/v1/flyovers").json(&json!({"solution_id": solution, "flyover": flyover}))).await;
+    assert_eq!(status, StatusCode::ACCEPTED, "{view}");
+    assert_eq!(view["kind"], "flyover");
+    let job = view["id"].as_str().unwrap().to_string();
+    assert_eq!(headers["location"], format!("/v1/jobs/{job}").as_str());
+    server.until(&format!("/v1/jobs/{job}"), |v| v["state"] == "succeeded").await;
+    let (status, mut result) = server.get(&format!("/v1/jobs/{job}/result")).await;
+    assert_eq!(status, StatusCode::OK);
+    assert_eq!(result["solution_id"], solution.as_str());
+    let mut cli = cli_json(&[
+        "flyover",
+        "quad_forward",
+        "--spacing-m",
+        "25",
+        "--half-width-m",
+        "100",
+        "--length-m",
+        "500",
+        "--area",
+        "250,0,100",
+        "--optimise-segments",
+        "3",
+        "--seed",
+        "2",
+        "--json",
+    ]);
+    result.as_object_mut().unwrap().remove("solution_id");
+    cli.as_object_mut().unwrap().remove("solution_id");
+    assert_eq!(result, cli, "the flyover job's result is the CLI's");
+    assert!(
+        result["optimisation"]["scheduled_mean_sel_db"].as_f64()
+            <= result["optimisation"]["constant_mean_sel_db"].as_f64()
+    );
+    // a bad flyover names its field inside `flyover`
+    let bad = json!({"solution_id": solution, "flyover": {"optimise_segments": 3}});
+    let (status, _, problem) = Server::send(server.post("/v1/flyovers").json(&bad)).await;
+    assert_eq!(status, StatusCode::UNPROCESSABLE_ENTITY, "{problem}");
+    assert!(problem.to_string().contains("flyover.optimise_segments"), "{problem}");
+
+    let listen = json!({"phases_deg": [0.0, 10.0, 20.0, 30.0], "observer_m": [0.0, -50.0, -100.0], "seconds": 1.0});
+    let r = server.post(&format!("/v1/solutions/{solution}/listen")).json(&listen).send().await.unwrap();
+    assert_eq!(r.status(), StatusCode::OK);
+    assert_eq!(r.headers()["content-type"], "audio/wav");
+    let scale: f64 = r.headers()["x-pa-per-full-scale"].to_str().unwrap().parse().unwrap();
+    let wav = r.bytes().await.unwrap();
+    let out = dir.join("quad.wav");
+    let summary = cli_json(&[
+        "listen",
+        "quad_forward",
+        "--phases",
+        "0,10,20,30",
+        "--observer",
+        "0,-50,-100",
+        "--seconds",
+        "1",
+        "--json",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(wav.as_ref(), std::fs::read(&out).unwrap().as_slice(), "the download is the CLI's file");
+    assert_eq!(scale, summary["files"][0]["pa_per_full_scale"].as_f64().unwrap());
+    let too_long = json!({"observer_m": [0.0, 0.0, -100.0], "seconds": 120.0});
+    let (status, _, problem) =
+        Server::send(server.post(&format!("/v1/solutions/{solution}/listen")).json(&too_long)).await;
+    assert_eq!(status, StatusCode::UNPROCESSABLE_ENTITY, "{problem}");
+    server.kill();
+}
+
 /// Polls a job with `If-None-Match` until it succeeds: 304 while unchanged, and 304 after the
 /// final state too.
 async fn conditional_polls_until_done(server: &Server, job: &str) {
@@ -932,12 +1011,12 @@ fn openapi_file_is_current_and_documents_problems() {
                 }
             }
             let secured = op.get("security").is_some();
-            let mutating = method != "get" && !path.ends_with("/evaluations");
+            let mutating = method != "get" && !path.ends_with("/evaluations") && !path.ends_with("/listen");
             assert_eq!(secured, mutating, "{method} {path}: security");
             if secured {
                 assert!(op["responses"]["401"].is_object(), "{method} {path}: 401 documented");
             }
         }
     }
-    assert_eq!(operations, 22);
+    assert_eq!(operations, 24);
 }
