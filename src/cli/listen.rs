@@ -11,8 +11,11 @@ use rotorphase::report::sound;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-/// Spectrogram window [samples] (46 ms at 44.1 kHz).
-const WINDOW: usize = 2048;
+/// Spectrogram window [samples]: four blade-passing periods or more, so neighbouring harmonics
+/// fall in separate bins.
+fn window(rate_hz: f64, bpf_hz: f64) -> usize {
+    ((4.0 * rate_hz / bpf_hz).ceil() as usize).next_power_of_two().clamp(1024, 16_384)
+}
 
 #[derive(Debug, clap::Args)]
 pub struct ListenArgs {
@@ -120,7 +123,11 @@ fn write_records(out: &Path, l: &Listening) -> Result<Vec<(PathBuf, f64)>, Failu
         let top = l.tones.last().map_or(5000.0, |t| 1.2 * t.frequency_hz);
         let picture = sound::spectrogram_svg(
             &format!("{}: {title}", wav.file_name().map(|n| n.to_string_lossy()).unwrap_or_default()),
-            &sound::spectrogram(record, rate as f64, WINDOW),
+            &sound::spectrogram(
+                record,
+                rate as f64,
+                window(rate as f64, l.tones.first().map_or(100.0, |t| t.frequency_hz)),
+            ),
             top,
             60.0,
         );

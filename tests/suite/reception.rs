@@ -83,10 +83,13 @@ fn a_microphone_on_hard_ground_hears_six_decibels_more() {
     let free = solve_received(&p, &Propagation::default()).unwrap().remove(0).harmonics.unwrap().total;
     let ground = Propagation { absorption: None, ground: Some(hard(-150.0)) };
     let both = solve_received(&p, &ground).unwrap().remove(0).harmonics.unwrap().total;
+    let mut worst = 0.0f64;
     for n in (2..=40).step_by(2) {
         let gain = order_db(&both, n) - order_db(&free, n);
+        worst = worst.max((gain - 20.0 * 2f64.log10()).abs());
         assert!((gain - 6.0206).abs() < 0.05, "order {n}: {gain} dB");
     }
+    println!("on the ground: every harmonic within {worst:.1e} dB of 20·log10 2");
 }
 
 #[test]
@@ -140,6 +143,7 @@ fn doppler_factor_and_emission_ray_match_the_reception_times() {
         let h = 1e-6;
         let slope = (reception(o, tau + h) - reception(o, tau - h)) / (2.0 * h);
         let factor = doppler_factor(ray, velocity, C);
+        println!("{o:?}: Doppler factor {factor:.9}, 1/t' {:.9}", 1.0 / slope);
         assert!((factor * slope - 1.0).abs() < 1e-6, "{o:?}: factor {factor}, 1/t' {}", 1.0 / slope);
     }
 }
