@@ -1,5 +1,6 @@
 //! Any phase vector's field by phase factors alone: Σ_k P_{k,n}(x)·e^{i·n·ΔΨ_k}. Harmonics are
-//! packed order-major, rotor, then observer in f32 so the sum vectorises across observers.
+//! packed in f32 by blocks of 16 observers, order then rotor within a block, so one block's sums
+//! stay in registers across every rotor and order and the sweep reads memory in one stream.
 
 use super::PhasingError;
 use super::field::RotorField;
@@ -83,6 +84,13 @@ impl SectorMetric {
     }
 }
 
+/// Observers per block of the packed harmonics: two AVX2 registers of f32.
+const LANES: usize = 16;
+
+/// One rotor's harmonic of one order at the observers of a block: real parts, then imaginary
+/// parts [Pa].
+type Lanes = [[f32; LANES]; 2];
+
 /// Phase superposition over the rotor fields of one grid.
 #[derive(Debug, Clone)]
 pub struct PhaseEvaluator {
@@ -91,9 +99,9 @@ pub struct PhaseEvaluator {
     blades: usize,
     orders: Vec<usize>,
     fundamental_hz: f64,
-    /// `re[(m·rotors + k)·observers + i]`, likewise `im` [Pa].
-    re: Vec<f32>,
-    im: Vec<f32>,
+    /// `packed[(b·orders + m)·rotors + k]`: rotor k's order-m harmonic at the observers
+    /// b·LANES.. of block b, zero past the last observer [Pa].
+    packed: Vec<Lanes>,
     /// Unsynchronised mean square Σ_n 2 Σ_k |P_{k,n}|² per observer [Pa²], flat weighting.
     baseline: Vec<f64>,
     truncation_loss: f64,
@@ -102,11 +110,38 @@ pub struct PhaseEvaluator {
 /// Working space of one evaluation; reuse it to evaluate without allocating.
 #[derive(Debug, Clone, Default)]
 pub struct Scratch {
+    /// Per observer, padded to whole blocks [Pa²].
     mean_square: Vec<f32>,
-    /// Per rotor: e^{i·B·ΔΨ}, its running power e^{i·n·ΔΨ}, and that power in f32.
+    /// Per rotor: e^{i·B·(ΔΨ_k − ΔΨ_1)} and its running power e^{i·n·(ΔΨ_k − ΔΨ_1)}.
     steps: Vec<Complex64>,
     powers: Vec<Complex64>,
-    phasors: Vec<(f32, f32)>,
+    /// Per weighted order and rotor, the phase factor c + i·d as (c, c + d, d − c).
+    factors: Vec<[f32; 3]>,
+    /// The orders of non-zero weight: (order index, weight).
+    active: Vec<(usize, f32)>,
+    /// Sweep the blocks last to first next time: a sweep then starts where the previous one
+    /// ended, on harmonics still in cache when they exceed it a little (the hexa's front
+    /// sector: 537 kB).
+    reverse: bool,
+}
+
+/// Harmonics `harmonic(m, k, i)` of `orders` × `rotors` × `observers` in blocks of [`LANES`].
+fn pack(
+    rotors: usize,
+    orders: usize,
+    observers: usize,
+    harmonic: impl Fn(usize, usize, usize) -> (f32, f32),
+) -> Vec<Lanes> {
+    let mut packed = vec![[[0.0; LANES]; 2]; observers.div_ceil(LANES) * orders * rotors];
+    for i in 0..observers {
+        for m in 0..orders {
+            for k in 0..rotors {
+                let h = &mut packed[((i / LANES) * orders + m) * rotors + k];
+                (h[0][i % LANES], h[1][i % LANES]) = harmonic(m, k, i);
+            }
+        }
+    }
+    packed
 }
 
 impl PhaseEvaluator {
@@ -126,27 +161,20 @@ impl PhaseEvaluator {
             }
         }
         let (rotors, observers, orders) = (fields.len(), first.observers, first.orders.len());
-        let mut re = vec![0.0f32; orders * rotors * observers];
-        let mut im = vec![0.0f32; orders * rotors * observers];
-        let mut baseline = vec![0.0f64; observers];
-        for m in 0..orders {
-            for (k, f) in fields.iter().enumerate() {
-                for i in 0..observers {
-                    let p = f.at(i, m);
-                    re[(m * rotors + k) * observers + i] = p.re as f32;
-                    im[(m * rotors + k) * observers + i] = p.im as f32;
-                    baseline[i] += 2.0 * p.norm_sqr();
-                }
-            }
-        }
+        let baseline = (0..observers)
+            .map(|i| (0..orders).flat_map(|m| fields.iter().map(move |f| 2.0 * f.at(i, m).norm_sqr())).sum())
+            .collect();
+        let packed = pack(rotors, orders, observers, |m, k, i| {
+            let p = fields[k].at(i, m);
+            (p.re as f32, p.im as f32)
+        });
         Ok(PhaseEvaluator {
             rotors,
             observers,
             blades: first.blades,
             orders: first.orders.clone(),
             fundamental_hz: first.fundamental_hz,
-            re,
-            im,
+            packed,
             baseline,
             truncation_loss: fields.iter().map(|f| f.truncation_loss).fold(0.0, f64::max),
         })
@@ -154,25 +182,22 @@ impl PhaseEvaluator {
 
     /// The same evaluator on a subset of its observers (a sector), in the order given.
     pub fn restrict(&self, indices: &[usize]) -> PhaseEvaluator {
-        let n = indices.len();
-        let blocks = self.orders.len() * self.rotors;
-        let pick = |v: &[f32]| {
-            (0..blocks)
-                .flat_map(|b| indices.iter().map(move |&i| (b, i)))
-                .map(|(b, i)| v[b * self.observers + i])
-                .collect()
-        };
         PhaseEvaluator {
             rotors: self.rotors,
-            observers: n,
+            observers: indices.len(),
             blades: self.blades,
             orders: self.orders.clone(),
             fundamental_hz: self.fundamental_hz,
-            re: pick(&self.re),
-            im: pick(&self.im),
+            packed: pack(self.rotors, self.orders.len(), indices.len(), |m, k, i| self.harmonic(m, k, indices[i])),
             baseline: indices.iter().map(|&i| self.baseline[i]).collect(),
             truncation_loss: self.truncation_loss,
         }
+    }
+
+    /// Rotor k's order-m harmonic at observer i as packed, (re, im) [Pa].
+    fn harmonic(&self, m: usize, k: usize, i: usize) -> (f32, f32) {
+        let h = &self.packed[((i / LANES) * self.orders.len() + m) * self.rotors + k];
+        (h[0][i % LANES], h[1][i % LANES])
     }
 
     /// Number of rotors, the length of every phase vector.
@@ -237,33 +262,35 @@ impl PhaseEvaluator {
     }
 
     /// Mean-square pressure per observer for phases ΔΨ [rad] (SPEC §1: rotor k advanced by ΔΨ_k
-    /// in its own sense), into `scratch.mean_square` [Pa²].
+    /// in its own sense), into `scratch.mean_square[..observers]` [Pa²].
     fn evaluate_into(&self, phases_rad: &[f64], weighting: Weighting, scratch: &mut Scratch) {
-        let obs = self.observers;
-        let Scratch { mean_square, steps, powers, phasors } = scratch;
-        mean_square.clear();
-        mean_square.resize(obs, 0.0);
-        // e^{i·n·ΔΨ} for the kept orders n = B, 2B, … by repeated multiplication (f64: the
+        let Scratch { mean_square, steps, powers, factors, active, reverse } = scratch;
+        active.clear();
+        active.extend((0..self.orders.len()).map(|m| (m, self.weight(m, weighting))).filter(|&(_, w)| w != 0.0));
+        // |Σ_k P_k z_k|² = |Σ_k P_k z_k z̄_1|²: relative to rotor 1 its factor is 1, a product
+        // saved. The powers e^{i·n·ΔΨ} for n = B, 2B, … by repeated multiplication (f64: the
         // recurrence loses n·ε, far below the f32 of the packed harmonics).
+        let (blades, reference) = (self.blades as f64, phases_rad[0]);
         steps.clear();
-        steps.extend(phases_rad.iter().map(|&p| Complex64::from_polar(1.0, (self.blades as f64 * p).rem_euclid(TAU))));
+        steps
+            .extend(phases_rad.iter().map(|&p| Complex64::from_polar(1.0, (blades * (p - reference)).rem_euclid(TAU))));
         powers.clone_from(steps);
-        phasors.resize(self.rotors, (0.0, 0.0));
+        factors.clear();
+        let mut weighted = active.iter().map(|&(m, _)| m).peekable();
         for (m, &n) in self.orders.iter().enumerate() {
             debug_assert_eq!(n, (m + 1) * self.blades, "orders are the BPF harmonics");
-            let weight = self.weight(m, weighting);
-            if weight != 0.0 {
-                for (z, w) in phasors.iter_mut().zip(powers.iter()) {
-                    *z = (w.re as f32, w.im as f32);
-                }
-                let base = m * self.rotors * obs;
-                let block = base..base + self.rotors * obs;
-                kernel::order_sum(&self.re[block.clone()], &self.im[block], phasors, weight, mean_square);
+            if weighted.next_if_eq(&m).is_some() {
+                factors.extend(powers.iter().map(|w| [w.re as f32, (w.re + w.im) as f32, (w.im - w.re) as f32]));
             }
             for (w, s) in powers.iter_mut().zip(steps.iter()) {
                 *w *= s;
             }
         }
+        mean_square.clear();
+        mean_square.resize(self.observers.div_ceil(LANES) * LANES, 0.0);
+        let blocks = kernel::Blocks { harmonics: &self.packed, orders: self.orders.len(), rotors: self.rotors };
+        kernel::sweep(blocks, factors, active, *reverse, mean_square);
+        *reverse = !*reverse;
     }
 
     /// Mean-square pressure at every observer [Pa²].
@@ -271,7 +298,7 @@ impl PhaseEvaluator {
         self.check(phases_rad)?;
         let mut scratch = Scratch::default();
         self.evaluate_into(phases_rad, weighting, &mut scratch);
-        Ok(scratch.mean_square.iter().map(|&v| v as f64).collect())
+        Ok(scratch.mean_square[..self.observers].iter().map(|&v| v as f64).collect())
     }
 
     /// Level at every observer, 10·log10(p²/p_ref²) [dB].
@@ -304,8 +331,8 @@ impl PhaseEvaluator {
     ) -> Result<(f64, Vec<f64>), PhasingError> {
         self.check(phases_rad)?;
         self.evaluate_into(phases_rad, metric.weighting(), scratch);
-        let value = metric.of_mean_squares(&scratch.mean_square);
-        Ok((value, scratch.mean_square.iter().map(|&v| (v as f64).max(1e-30)).collect()))
+        let mean_square = &scratch.mean_square[..self.observers];
+        Ok((metric.of_mean_squares(mean_square), mean_square.iter().map(|&v| (v as f64).max(1e-30)).collect()))
     }
 
     /// `metric` over the observers at phases ΔΨ [dB].
@@ -317,7 +344,7 @@ impl PhaseEvaluator {
     ) -> Result<f64, PhasingError> {
         self.check(phases_rad)?;
         self.evaluate_into(phases_rad, metric.weighting(), scratch);
-        Ok(metric.of_mean_squares(&scratch.mean_square))
+        Ok(metric.of_mean_squares(&scratch.mean_square[..self.observers]))
     }
 
     /// `metric` of the unsynchronised rotors: per observer the incoherent sum of every rotor's
@@ -331,10 +358,9 @@ impl PhaseEvaluator {
                 continue;
             }
             for k in 0..self.rotors {
-                let base = (m * self.rotors + k) * obs;
                 for (i, s) in sum.iter_mut().enumerate() {
-                    let (re, im) = (self.re[base + i] as f64, self.im[base + i] as f64);
-                    *s += w * (re * re + im * im);
+                    let (re, im) = self.harmonic(m, k, i);
+                    *s += w * ((re as f64).powi(2) + (im as f64).powi(2));
                 }
             }
         }
@@ -352,9 +378,9 @@ impl PhaseEvaluator {
         for m in 0..self.orders.len() {
             sum.iter_mut().for_each(|v| *v = 0.0);
             for k in 0..self.rotors {
-                let base = (m * self.rotors + k) * obs;
                 for (i, s) in sum.iter_mut().enumerate() {
-                    *s += (self.re[base + i] as f64).hypot(self.im[base + i] as f64);
+                    let (re, im) = self.harmonic(m, k, i);
+                    *s += (re as f64).hypot(im as f64);
                 }
             }
             for (b, s) in bound.iter_mut().zip(&sum) {
@@ -379,9 +405,8 @@ impl PhaseEvaluator {
 
     /// Rotor k's harmonic of order index m at `observer`, with its phase applied.
     pub fn rotor_harmonic(&self, observer: usize, m: usize, k: usize, phase_rad: f64) -> Complex64 {
-        let at = (m * self.rotors + k) * self.observers + observer;
-        Complex64::new(self.re[at] as f64, self.im[at] as f64)
-            * Complex64::from_polar(1.0, self.orders[m] as f64 * phase_rad)
+        let (re, im) = self.harmonic(m, k, observer);
+        Complex64::new(re as f64, im as f64) * Complex64::from_polar(1.0, self.orders[m] as f64 * phase_rad)
     }
 
     /// Pressure of each rotor and of their sum at `observer` over one revolution from t = 0,
@@ -431,25 +456,43 @@ pub fn mean_square_of_level(level_db: f64) -> f64 {
     P_REF_PA * P_REF_PA * 10f64.powf(level_db / 10.0)
 }
 
-/// Mean of 10·log10(x_i/p_ref²) without a logarithm per value: the product of the values is
-/// carried as mantissa × 2^exponent, renormalised every few factors.
+/// Mean of 10·log10(x_i/p_ref²) without a logarithm per value, x_i floored at 1e-30: each
+/// value's binary exponent is summed exactly and its mantissa in [1, 2) multiplied into one of
+/// eight products (eight so the loop vectorises), renormalised before 2^1024.
 fn mean_of_levels_db(mean_square: &[f32]) -> f64 {
-    let mut mantissa = 1.0f64;
-    let mut exponent: i64 = 0;
-    for chunk in mean_square.chunks(16) {
-        for &v in chunk {
-            mantissa *= (v as f64).max(1e-30);
+    const WAYS: usize = 8;
+    let mut mantissa = [1.0f64; WAYS];
+    let mut exponent = [0i64; WAYS];
+    let factor = |mantissa: &mut f64, exponent: &mut i64, v: f32| {
+        let bits = v.max(1e-30).to_bits();
+        *exponent += (bits >> 23) as i64 - 127;
+        *mantissa *= f32::from_bits((bits & 0x007f_ffff) | (127 << 23)) as f64;
+    };
+    // at most 512 factors in [1, 2) per product between renormalisations
+    for run in mean_square.chunks(512 * WAYS) {
+        let (chunks, tail) = run.as_chunks::<WAYS>();
+        for chunk in chunks {
+            for ((m, e), &v) in mantissa.iter_mut().zip(exponent.iter_mut()).zip(chunk) {
+                factor(m, e, v);
+            }
         }
-        let bits = mantissa.to_bits();
-        exponent += ((bits >> 52) & 0x7ff) as i64 - 1023;
-        mantissa = f64::from_bits((bits & !(0x7ff << 52)) | (1023 << 52));
+        for ((m, e), &v) in mantissa.iter_mut().zip(exponent.iter_mut()).zip(tail) {
+            factor(m, e, v);
+        }
+        for (m, e) in mantissa.iter_mut().zip(exponent.iter_mut()) {
+            let bits = m.to_bits();
+            *e += ((bits >> 52) & 0x7ff) as i64 - 1023;
+            *m = f64::from_bits((bits & !(0x7ff << 52)) | (1023 << 52));
+        }
     }
+    let log2_product: f64 = mantissa.iter().zip(&exponent).map(|(m, &e)| m.log2() + e as f64).sum();
     let n = mean_square.len() as f64;
-    let log10_sum = mantissa.log10() + exponent as f64 * std::f64::consts::LOG10_2;
-    10.0 * log10_sum / n - 10.0 * (P_REF_PA * P_REF_PA).log10()
+    10.0 * std::f64::consts::LOG10_2 * log2_product / n - 10.0 * (P_REF_PA * P_REF_PA).log10()
 }
 
 mod kernel {
+    use super::{LANES, Lanes};
+
     /// How `a·b + c` is formed: fused where the CPU has FMA (one rounding), plain elsewhere. The
     /// choice is made once per CPU, so results repeat exactly on a machine; across machines
     /// they may differ in the last f32 bit.
@@ -474,54 +517,93 @@ mod kernel {
         }
     }
 
-    /// Adds `weight·|Σ_k P_k z_k|²` for one order to `ms`, with P_k the rotors'
-    /// packed harmonics (rotor-major, then observer) and z_k their phase factors.
-    pub fn order_sum(re: &[f32], im: &[f32], phasors: &[(f32, f32)], weight: f32, ms: &mut [f32]) {
+    /// The packed harmonics of an evaluator, [`LANES`] observers at a time.
+    #[derive(Clone, Copy)]
+    pub struct Blocks<'a> {
+        pub harmonics: &'a [Lanes],
+        pub orders: usize,
+        pub rotors: usize,
+    }
+
+    /// Σ_m w_m |Σ_k P_{k,m} z_{k,m}|² per observer into `ms` (whole blocks), for the weighted
+    /// orders `active` (index, w_m) and their factors z = c + i·d as (c, c + d, d − c),
+    /// `rotors` per order, rotor 1's being 1. Each block is summed alone, so the result does
+    /// not depend on the direction of the sweep.
+    pub fn sweep(blocks: Blocks, factors: &[[f32; 3]], active: &[(usize, f32)], reverse: bool, ms: &mut [f32]) {
         #[cfg(target_arch = "x86_64")]
         if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
             // SAFETY: the CPU supports AVX2 and FMA, checked just above.
-            unsafe { order_sum_avx2_fma(re, im, phasors, weight, ms) };
+            unsafe { sweep_avx2_fma(blocks, factors, active, reverse, ms) };
             return;
         }
-        order_sum_generic::<Plain>(re, im, phasors, weight, ms);
+        sweep_generic::<Plain>(blocks, factors, active, reverse, ms);
     }
 
     /// Eight observers per instruction with fused multiply-adds.
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,fma")]
-    fn order_sum_avx2_fma(re: &[f32], im: &[f32], phasors: &[(f32, f32)], weight: f32, ms: &mut [f32]) {
-        order_sum_generic::<Fused>(re, im, phasors, weight, ms);
+    fn sweep_avx2_fma(blocks: Blocks, factors: &[[f32; 3]], active: &[(usize, f32)], reverse: bool, ms: &mut [f32]) {
+        sweep_generic::<Fused>(blocks, factors, active, reverse, ms);
     }
 
-    /// Observers per register block: the partial sums stay in registers across the rotors.
-    const BLOCK: usize = 16;
-
     #[inline(always)]
-    fn order_sum_generic<M: MulAdd>(re: &[f32], im: &[f32], phasors: &[(f32, f32)], weight: f32, ms: &mut [f32]) {
-        let n = ms.len();
-        let full = n / BLOCK * BLOCK;
-        for start in (0..full).step_by(BLOCK) {
-            let (mut sr, mut si) = ([0.0f32; BLOCK], [0.0f32; BLOCK]);
-            for (k, &(zr, zi)) in phasors.iter().enumerate() {
-                let pr = &re[k * n + start..k * n + start + BLOCK];
-                let pi = &im[k * n + start..k * n + start + BLOCK];
-                for l in 0..BLOCK {
-                    sr[l] = M::mul_add(pr[l], zr, M::mul_add(-pi[l], zi, sr[l]));
-                    si[l] = M::mul_add(pr[l], zi, M::mul_add(pi[l], zr, si[l]));
-                }
-            }
-            for l in 0..BLOCK {
-                ms[start + l] = M::mul_add(weight, M::mul_add(sr[l], sr[l], si[l] * si[l]), ms[start + l]);
+    fn sweep_generic<M: MulAdd>(
+        blocks: Blocks,
+        factors: &[[f32; 3]],
+        active: &[(usize, f32)],
+        reverse: bool,
+        ms: &mut [f32],
+    ) {
+        let Blocks { harmonics, orders, rotors } = blocks;
+        // one weight for all (flat, BPF band): applied once per observer instead of per order
+        let common = active.first().map(|&(_, w)| w).filter(|&w| active.iter().all(|&(_, v)| v == w));
+        let per_block = orders * rotors;
+        let outs = ms.as_chunks_mut::<LANES>().0;
+        let n = outs.len();
+        // plain loops, no closures: a closure would not inherit the caller's target features
+        for j in 0..n {
+            let b = if reverse { n - 1 - j } else { j };
+            let h = &harmonics[b * per_block..(b + 1) * per_block];
+            match common {
+                Some(w) => block::<M, true>(h, rotors, factors, active, w, &mut outs[b]),
+                None => block::<M, false>(h, rotors, factors, active, 1.0, &mut outs[b]),
             }
         }
-        for i in full..n {
-            let (mut sr, mut si) = (0.0f32, 0.0f32);
-            for (k, &(zr, zi)) in phasors.iter().enumerate() {
-                let (pr, pi) = (re[k * n + i], im[k * n + i]);
-                sr = M::mul_add(pr, zr, M::mul_add(-pi, zi, sr));
-                si = M::mul_add(pr, zi, M::mul_add(pi, zr, si));
+    }
+
+    /// One block: per order the three-multiplication complex product, Σ_k (P_k z_k) =
+    /// (R + S) + i·(I + S) with S = Σ c(a + b), R = Σ −b(c + d), I = Σ a(d − c) for P = a + i·b,
+    /// one multiplication in four saved; the partial sums stay in registers.
+    #[inline(always)]
+    fn block<M: MulAdd, const COMMON: bool>(
+        harmonics: &[Lanes],
+        rotors: usize,
+        factors: &[[f32; 3]],
+        active: &[(usize, f32)],
+        common: f32,
+        out: &mut [f32; LANES],
+    ) {
+        let (mut xx, mut yy) = ([0.0f32; LANES], [0.0f32; LANES]);
+        for (&(m, w), z) in active.iter().zip(factors.chunks_exact(rotors)) {
+            let h = &harmonics[m * rotors..(m + 1) * rotors];
+            let [mut r, mut i] = h[0];
+            let mut s = [0.0f32; LANES];
+            for ([a, b], &[c, c_plus_d, d_minus_c]) in h[1..].iter().zip(&z[1..]) {
+                for l in 0..LANES {
+                    s[l] = M::mul_add(c, a[l] + b[l], s[l]);
+                    r[l] = M::mul_add(-b[l], c_plus_d, r[l]);
+                    i[l] = M::mul_add(a[l], d_minus_c, i[l]);
+                }
             }
-            ms[i] = M::mul_add(weight, M::mul_add(sr, sr, si * si), ms[i]);
+            for l in 0..LANES {
+                let (x, y) = (r[l] + s[l], i[l] + s[l]);
+                let (wx, wy) = if COMMON { (x, y) } else { (w * x, w * y) };
+                xx[l] = M::mul_add(wx, x, xx[l]);
+                yy[l] = M::mul_add(wy, y, yy[l]);
+            }
+        }
+        for l in 0..LANES {
+            out[l] = common * (xx[l] + yy[l]);
         }
     }
 }
