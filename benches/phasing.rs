@@ -1,12 +1,15 @@
 //! Phase superposition throughput on the trimmed hexa of cases/hexa_forward.toml with 20 BPF
 //! harmonics: the front-sector objective and the full 5551-point ground map per phase vector (one
 //! thread), and building every rotor field of the hexa on the ground plane and the hemisphere.
+//! The per-rotor cost of one front-sector objective at 4–18 rotors, on synthetic fields.
 
-use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
+use rand::{RngExt, SeedableRng, rngs::StdRng};
 use rotorphase::acoustics::{HemisphereResolution, ObserverGrid, Sector};
 use rotorphase::aero::Bemt;
 use rotorphase::case::shipped;
-use rotorphase::phasing::{Configuration, FieldCache, FieldOptions, PhaseEvaluator, Scratch, Weighting};
+use rotorphase::phasing::{Configuration, FieldCache, FieldOptions, PhaseEvaluator, RotorField, Scratch, Weighting};
+use rustfft::num_complex::Complex64;
 use std::hint::black_box;
 
 fn phasing(c: &mut Criterion) {
@@ -44,5 +47,43 @@ fn phasing(c: &mut Criterion) {
     build.finish();
 }
 
-criterion_group!(benches, phasing);
+/// `rotors` two-bladed rotors with 20 BPF harmonics of random phase at `observers`, amplitudes
+/// falling as 1/m with the harmonic number m.
+fn synthetic_fields(rotors: usize, observers: usize, rng: &mut StdRng) -> Vec<RotorField> {
+    let orders: Vec<usize> = (1..=20).map(|m| 2 * m).collect();
+    (0..rotors)
+        .map(|_| RotorField {
+            grid_name: "synthetic".into(),
+            blades: 2,
+            fundamental_hz: 40.0,
+            harmonics: (0..observers)
+                .flat_map(|_| (1..=orders.len()).map(|m| m as f64).collect::<Vec<_>>())
+                .map(|m| Complex64::from_polar(rng.random_range(0.5..1.0) / m, rng.random_range(-3.2..3.2)))
+                .collect(),
+            orders: orders.clone(),
+            observers,
+            truncation_loss: 0.0,
+        })
+        .collect()
+}
+
+/// One sector objective at 4, 6, 8, 12 and 18 rotors on as many observers as the front sector
+/// of the 5 m ground grid; throughput in rotors, so criterion prints rotor-evaluations per second.
+fn per_rotor(c: &mut Criterion) {
+    let observers = Sector::FRONT.select(&ObserverGrid::thesis_ground()).len();
+    let mut rng = StdRng::seed_from_u64(21);
+    let mut group = c.benchmark_group("phasing_per_rotor");
+    for rotors in [4usize, 6, 8, 12, 18] {
+        let evaluator = PhaseEvaluator::new(&synthetic_fields(rotors, observers, &mut rng)).unwrap();
+        let phases: Vec<f64> = (0..rotors).map(|k| if k == 0 { 0.0 } else { rng.random_range(-1.5..1.5) }).collect();
+        let mut scratch = Scratch::default();
+        group.throughput(Throughput::Elements(rotors as u64));
+        group.bench_function(BenchmarkId::new(format!("sector_objective_{observers}_obs"), rotors), |b| {
+            b.iter(|| evaluator.mean_level_db(black_box(&phases), &mut scratch).unwrap())
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, phasing, per_rotor);
 criterion_main!(benches);
