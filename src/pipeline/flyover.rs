@@ -18,6 +18,8 @@ pub const DEFAULT_SPACING_M: f64 = 10.0;
 pub const DEFAULT_HALF_WIDTH_M: f64 = 150.0;
 /// Height of the vehicle above the microphones unless given: the thesis' ground plane [m].
 pub const DEFAULT_HEIGHT_M: f64 = 150.0;
+/// Highest pass above the microphones [m].
+pub const MAX_HEIGHT_M: f64 = 10_000.0;
 /// Segments of an optimised schedule unless given [-].
 pub const DEFAULT_SEGMENTS: usize = 6;
 /// Most segments of a schedule [-].
@@ -64,7 +66,8 @@ pub struct FlyoverRequest {
     /// Microphones from −half_width to +half_width across the track [m] (default 150).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub half_width_m: Option<f64>,
-    /// Height of the vehicle centre above the microphones [m] (default 150, the thesis' plane).
+    /// Height of the vehicle centre above the microphones [m], 1 to 10 000 (default 150, the
+    /// thesis' plane). A case's ground stays at its `height_m` in the vehicle frame.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub height_m: Option<f64>,
     /// A ground area whose mean SEL the report gives, and that `optimise_segments` minimises.
@@ -103,8 +106,12 @@ impl FlyoverRequest {
         if !(1.0..=50.0).contains(&spacing_m) {
             return Err(InputError::new("spacing_m", format!("{spacing_m} m outside 1 to 50 m")));
         }
+        let height_m = positive("height_m", self.height_m.unwrap_or(DEFAULT_HEIGHT_M))?;
+        if !(1.0..=MAX_HEIGHT_M).contains(&height_m) {
+            return Err(InputError::new("height_m", format!("{height_m} m outside 1 to {MAX_HEIGHT_M} m")));
+        }
         let geometry = FlyoverGeometry {
-            height_m: positive("height_m", self.height_m.unwrap_or(DEFAULT_HEIGHT_M))?,
+            height_m,
             length_m: positive("length_m", self.length_m.unwrap_or(DEFAULT_LENGTH_M))?,
             spacing_m,
             half_width_m: self.half_width_m.unwrap_or(DEFAULT_HALF_WIDTH_M),

@@ -16,6 +16,10 @@ use serde::{Deserialize, Serialize};
 pub const DEFAULT_SECONDS: f64 = 10.0;
 /// Sample rate of every record [Hz].
 pub const SAMPLE_RATE_HZ: u32 = 44_100;
+/// Farthest observer from the vehicle centre in any coordinate [m].
+pub const MAX_OBSERVER_DISTANCE_M: f64 = 100_000.0;
+/// Shortest record [s].
+pub const MIN_SECONDS: f64 = 0.1;
 /// Vehicle travel between the field points of a pass [m]: the slow phase of the highest kept
 /// harmonic changes well under π between them.
 const PASS_STEP_M: f64 = 0.5;
@@ -28,9 +32,10 @@ pub struct ListenRequest {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub phases_deg: Option<Vec<f64>>,
     /// The observer relative to the vehicle centre, local horizontal frame (x forward, y left, z
-    /// up) [m]; in a pass, where it is when the vehicle is half-way through the record.
+    /// up), each coordinate within 100 km [m]; in a pass, where it is when the vehicle is half-way
+    /// through the record.
     pub observer_m: [f64; 3],
-    /// Record length [s] (default 10; the service: at most 30).
+    /// Record length [s], at least 0.1 (default 10; the service: at most 30).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub seconds: Option<f64>,
     /// A microphone fixed on the ground while the vehicle passes (forward flight), instead of an
@@ -67,12 +72,18 @@ impl ListenRequest {
                 ));
             }
         };
-        if !self.observer_m.iter().all(|v| v.is_finite()) {
-            return Err(InputError::new("observer_m", "coordinates must be finite"));
+        if !self.observer_m.iter().all(|v| v.is_finite() && v.abs() <= MAX_OBSERVER_DISTANCE_M) {
+            return Err(InputError::new(
+                "observer_m",
+                format!("coordinates must be finite and within {MAX_OBSERVER_DISTANCE_M} m"),
+            ));
         }
         let seconds = self.seconds.unwrap_or(DEFAULT_SECONDS);
-        if !(seconds.is_finite() && seconds > 0.0 && seconds <= limits.max_record_s) {
-            return Err(InputError::new("seconds", format!("{seconds} s outside (0, {}] s", limits.max_record_s)));
+        if !(seconds.is_finite() && (MIN_SECONDS..=limits.max_record_s).contains(&seconds)) {
+            return Err(InputError::new(
+                "seconds",
+                format!("{seconds} s outside {MIN_SECONDS} to {} s", limits.max_record_s),
+            ));
         }
         Ok(ValidListen { phases_rad, observer_m: Vector3::from(self.observer_m), seconds, pass: self.pass })
     }

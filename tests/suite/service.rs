@@ -393,10 +393,15 @@ async fn flyover_jobs_and_wav_downloads_match_the_cli() {
     ]);
     assert_eq!(wav.as_ref(), std::fs::read(&out).unwrap().as_slice(), "the download is the CLI's file");
     assert_eq!(scale, summary["files"][0]["pa_per_full_scale"].as_f64().unwrap());
-    let too_long = json!({"observer_m": [0.0, 0.0, -100.0], "seconds": 120.0});
-    let (status, _, problem) =
-        Server::send(server.post(&format!("/v1/solutions/{solution}/listen")).json(&too_long)).await;
-    assert_eq!(status, StatusCode::UNPROCESSABLE_ENTITY, "{problem}");
+    for bad in [
+        json!({"observer_m": [0.0, 0.0, -100.0], "seconds": 120.0}),
+        json!({"observer_m": [0.0, 0.0, -100.0], "seconds": 1e-9}),
+        json!({"observer_m": [1e300, 0.0, -100.0], "seconds": 1.0}),
+    ] {
+        let (status, _, problem) =
+            Server::send(server.post(&format!("/v1/solutions/{solution}/listen")).json(&bad)).await;
+        assert_eq!(status, StatusCode::UNPROCESSABLE_ENTITY, "{bad}: {problem}");
+    }
     server.kill();
 }
 

@@ -60,7 +60,8 @@ pub struct JobEvent {
 pub struct JobProgress {
     pub evaluations: i64,
     pub budget: i64,
-    /// `search`, or `confirm` while the full confirm runs (then `confirm` tells where it is).
+    /// `search`, or `confirm` while the full confirm runs (then `confirm` tells where it is);
+    /// `flyover` for a flyover job.
     pub phase: &'static str,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub confirm: Option<ConfirmProgress>,
