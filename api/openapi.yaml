@@ -1637,7 +1637,9 @@ components:
           - number
           - 'null'
           format: double
-          description: Height of the vehicle centre above the microphones [m] (default 150, the thesis' plane).
+          description: |-
+            Height of the vehicle centre above the microphones [m], 1 to 10 000 (default 150, the
+            thesis' plane). A case's ground stays at its `height_m` in the vehicle frame.
         area:
           oneOf:
           - $ref: '#/components/schemas/AreaSpec'
@@ -1956,7 +1958,9 @@ components:
           format: int64
         phase:
           type: string
-          description: '`search`, or `confirm` while the full confirm runs (then `confirm` tells where it is).'
+          description: |-
+            `search`, or `confirm` while the full confirm runs (then `confirm` tells where it is);
+            `flyover` for a flyover job.
         confirm:
           oneOf:
           - $ref: '#/components/schemas/ConfirmProgress'
@@ -2293,13 +2297,14 @@ components:
             format: double
           description: |-
             The observer relative to the vehicle centre, local horizontal frame (x forward, y left, z
-            up) [m]; in a pass, where it is when the vehicle is half-way through the record.
+            up), each coordinate within 100 km [m]; in a pass, where it is when the vehicle is half-way
+            through the record.
         seconds:
           type:
           - number
           - 'null'
           format: double
-          description: 'Record length [s] (default 10; the service: at most 30).'
+          description: 'Record length [s], at least 0.1 (default 10; the service: at most 30).'
         pass:
           type: boolean
           description: |-
