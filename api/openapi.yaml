@@ -2299,6 +2299,8 @@ components:
             The observer relative to the vehicle centre, local horizontal frame (x forward, y left, z
             up), each coordinate within 100 km [m]; in a pass, where it is when the vehicle is half-way
             through the record.
+          maxItems: 3
+          minItems: 3
         seconds:
           type:
           - number

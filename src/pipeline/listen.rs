@@ -34,6 +34,7 @@ pub struct ListenRequest {
     /// The observer relative to the vehicle centre, local horizontal frame (x forward, y left, z
     /// up), each coordinate within 100 km [m]; in a pass, where it is when the vehicle is half-way
     /// through the record.
+    #[schema(min_items = 3, max_items = 3)]
     pub observer_m: [f64; 3],
     /// Record length [s], at least 0.1 (default 10; the service: at most 30).
     #[serde(default, skip_serializing_if = "Option::is_none")]
