@@ -175,3 +175,17 @@ pub fn phases(text: &str, rotors: usize, what: &str) -> Result<Vec<f64>, Failure
     }
     Ok(values.iter().map(|v| v.to_radians()).collect())
 }
+
+/// The fast configuration of `case` with the default grid's solution options (the solution id a
+/// command reports) and the field options of its harmonics: what `flyover` and `listen` compute
+/// their own fields from.
+pub fn fast_solution(
+    case: &Case,
+    bpf_harmonics: Option<u32>,
+    rotor_model: Option<FastRotorModel>,
+) -> Result<(rotorphase::pipeline::request::ValidSolution, Configuration, FieldOptions), Failure> {
+    let solution = SolutionOptions { grids: None, bpf_harmonics, rotor_model }.validate().map_err(input_failure)?;
+    let (config, _) = pipeline::fast_configuration(case, solution.rotor_model).map_err(pipeline_failure)?;
+    let options = FieldOptions::for_harmonics(solution.bpf_harmonics, config.blades());
+    Ok((solution, config, options))
+}

@@ -4,7 +4,6 @@
 
 use super::{Failure, common};
 use anyhow::Context;
-use rotorphase::phasing::FieldOptions;
 use rotorphase::phasing::flyover::FlyoverPoint;
 use rotorphase::pipeline::flyover::{AreaSpec, FlyoverReport, FlyoverRequest, ScheduleSpec};
 use rotorphase::pipeline::request::{Layout, Limits};
@@ -102,15 +101,7 @@ pub fn run(args: FlyoverArgs) -> Result<(), Failure> {
         seed: args.seed,
     };
     let valid = request.validate(layout, &Limits::UNBOUNDED).map_err(common::input_failure)?;
-    let solution = pipeline::request::SolutionOptions {
-        grids: None,
-        bpf_harmonics: args.bpf_harmonics,
-        rotor_model: args.rotor_model,
-    }
-    .validate()
-    .map_err(common::input_failure)?;
-    let (config, _) = pipeline::fast_configuration(&case, solution.rotor_model).map_err(common::pipeline_failure)?;
-    let options = FieldOptions::for_harmonics(solution.bpf_harmonics, config.blades());
+    let (solution, config, options) = common::fast_solution(&case, args.bpf_harmonics, args.rotor_model)?;
     let bar = common::progress(args.json, "flyover fields");
     let report =
         pipeline::flyover::flyover(&solution.id(&case), &case.name, &config, options, &valid, &|done, total| {

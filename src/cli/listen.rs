@@ -3,7 +3,6 @@
 
 use super::{Failure, common};
 use anyhow::Context;
-use rotorphase::phasing::FieldOptions;
 use rotorphase::pipeline::listen::{ListenRequest, Listening};
 use rotorphase::pipeline::request::{Layout, Limits};
 use rotorphase::pipeline::{self, FastRotorModel};
@@ -73,15 +72,7 @@ pub fn run(args: ListenArgs) -> Result<(), Failure> {
     let request =
         ListenRequest { phases_deg, observer_m: observer(&args.observer)?, seconds: args.seconds, pass: args.pass };
     let valid = request.validate(layout, &Limits::UNBOUNDED).map_err(common::input_failure)?;
-    let solution = pipeline::request::SolutionOptions {
-        grids: None,
-        bpf_harmonics: args.bpf_harmonics,
-        rotor_model: args.rotor_model,
-    }
-    .validate()
-    .map_err(common::input_failure)?;
-    let (config, _) = pipeline::fast_configuration(&case, solution.rotor_model).map_err(common::pipeline_failure)?;
-    let options = FieldOptions::for_harmonics(solution.bpf_harmonics, config.blades());
+    let (_, config, options) = common::fast_solution(&case, args.bpf_harmonics, args.rotor_model)?;
     let spinner = common::spinner(args.json, "fields and synthesis");
     let listening = pipeline::listen::listen(&config, options, &valid).map_err(common::pipeline_failure)?;
     spinner.finish_and_clear();

@@ -200,22 +200,7 @@ impl FlyoverField {
         let points = geometry.strip();
         let grid =
             ObserverGrid { name: "flyover_strip".into(), points_m: points.clone(), panels: None, angles_deg: None };
-        let axes = config.placement.body_axes();
-        let mut fields: Vec<Arc<RotorField>> = Vec::with_capacity(config.rotors());
-        for k in 0..config.rotors() {
-            let rotor = place(&config.loads[k], &config.placement.hubs[k], &axes, velocity, 0.0);
-            let free = RotorField::compute(&rotor, &grid, velocity, config.medium, options)?;
-            let paths = Paths {
-                hub_m: rotor.motion.hub_m,
-                points_m: &grid.points_m,
-                velocity_m_s: velocity,
-                medium: config.medium,
-                receiver: Receiver::Fixed,
-                a_weighted,
-            };
-            fields.push(Arc::new(received_field(&rotor, &grid, free, &paths, &config.propagation, options)?));
-            progress(k + 1, config.rotors());
-        }
+        let fields = fixed_microphone_fields(config, &grid, options, a_weighted, progress)?;
         let c = config.medium.speed_of_sound_m_s;
         let travelled_m = points.iter().map(|&x| (emission_ray(x, velocity, c) - x).x).collect();
         Ok(FlyoverField {
@@ -322,6 +307,38 @@ impl FlyoverField {
         let mics = self.geometry.microphones();
         (0..mics.len()).filter(|&i| (mics[i].0 - x_m).powi(2) + (mics[i].1 - y_m).powi(2) <= r2).collect()
     }
+}
+
+/// Every rotor's field at microphones fixed in the air (`grid` in the vehicle's local frame,
+/// observers moving with it, which in steady flight is the same envelope), received through the
+/// configuration's propagation at each point's Doppler-shifted frequencies; `progress(done,
+/// total)` per rotor.
+pub fn fixed_microphone_fields(
+    config: &Configuration,
+    grid: &ObserverGrid,
+    options: FieldOptions,
+    a_weighted: bool,
+    progress: &dyn Fn(usize, usize),
+) -> Result<Vec<Arc<RotorField>>, PhasingError> {
+    let velocity = config.placement.velocity_m_s();
+    let axes = config.placement.body_axes();
+    (0..config.rotors())
+        .map(|k| {
+            let rotor = place(&config.loads[k], &config.placement.hubs[k], &axes, velocity, 0.0);
+            let free = RotorField::compute(&rotor, grid, velocity, config.medium, options)?;
+            let paths = Paths {
+                hub_m: rotor.motion.hub_m,
+                points_m: &grid.points_m,
+                velocity_m_s: velocity,
+                medium: config.medium,
+                receiver: Receiver::Fixed,
+                a_weighted,
+            };
+            let field = received_field(&rotor, grid, free, &paths, &config.propagation, options)?;
+            progress(k + 1, config.rotors());
+            Ok(Arc::new(field))
+        })
+        .collect()
 }
 
 /// LAmax [dB], SEL [dB] and the 10 dB-down duration [s] of mean squares sampled every `dt_s`; the

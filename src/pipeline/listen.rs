@@ -4,10 +4,9 @@
 use super::*;
 use crate::acoustics::ObserverGrid;
 use crate::acoustics::signal::tone_spl_db;
-use crate::phasing::config::received_field;
-use crate::phasing::propagate::{Paths, Receiver};
+use crate::phasing::flyover::fixed_microphone_fields;
 use crate::phasing::synthesis::{self, Pass, Phasing};
-use crate::phasing::{Configuration, FieldCache, FieldOptions, PhaseEvaluator, RotorField, place};
+use crate::phasing::{Configuration, FieldCache, FieldOptions, PhaseEvaluator};
 use nalgebra::Vector3;
 use request::{InputError, Layout, Limits};
 use serde::{Deserialize, Serialize};
@@ -147,22 +146,7 @@ pub fn listen(config: &Configuration, options: FieldOptions, valid: &ValidListen
     let points: Vec<Vector3<f64>> =
         (0..positions).map(|j| valid.observer_m - velocity * (j as f64 * step_s - mid)).collect();
     let grid = ObserverGrid { name: "pass".into(), points_m: points.clone(), panels: None, angles_deg: None };
-    let axes = config.placement.body_axes();
-    let fields = (0..config.rotors())
-        .map(|k| {
-            let rotor = place(&config.loads[k], &config.placement.hubs[k], &axes, velocity, 0.0);
-            let free = RotorField::compute(&rotor, &grid, velocity, config.medium, options)?;
-            let paths = Paths {
-                hub_m: rotor.motion.hub_m,
-                points_m: &grid.points_m,
-                velocity_m_s: velocity,
-                medium: config.medium,
-                receiver: Receiver::Fixed,
-                a_weighted: false,
-            };
-            received_field(&rotor, &grid, free, &paths, &config.propagation, options)
-        })
-        .collect::<Result<Vec<_>, _>>()?;
+    let fields = fixed_microphone_fields(config, &grid, options, false, &|_, _| {})?;
     let e = PhaseEvaluator::new(&fields)?;
     let pass = Pass {
         evaluator: &e,

@@ -5,6 +5,7 @@
 //! the caller (a file, an HTTP download). The chart helpers of [`super::svg`] are private to that
 //! module, so the spectrogram picture draws its own axes and colour bar in their style.
 
+use super::svg::{cell_edges, colormap, esc, n};
 use crate::acoustics::signal::level_db;
 use rustfft::{FftPlanner, num_complex::Complex64};
 use std::f64::consts::TAU;
@@ -127,21 +128,6 @@ pub fn spectrogram(pressure_pa: &[f64], sample_rate_hz: f64, window: usize) -> S
     Spectrogram { times_s, frequencies_hz, levels_db }
 }
 
-/// Viridis, the level map of the ground charts (11 stops, dark to light).
-const VIRIDIS: [[u8; 3]; 11] = [
-    [0x44, 0x01, 0x54],
-    [0x48, 0x24, 0x75],
-    [0x41, 0x44, 0x87],
-    [0x35, 0x5f, 0x8d],
-    [0x2a, 0x78, 0x8e],
-    [0x21, 0x91, 0x8c],
-    [0x22, 0xa8, 0x84],
-    [0x44, 0xbf, 0x70],
-    [0x7a, 0xd1, 0x51],
-    [0xbd, 0xdf, 0x26],
-    [0xfd, 0xe7, 0x25],
-];
-
 /// Most cells drawn along time and along frequency: longer spectrograms are pooled to their
 /// maximum level so tones stay visible and the file stays small.
 const MAX_COLUMNS: usize = 600;
@@ -150,8 +136,8 @@ const MAX_ROWS: usize = 400;
 /// An SVG picture of a spectrogram (time on x, frequency on y up to `max_frequency_hz`, colour =
 /// level over a `range_db` dynamic range with a legend).
 ///
-/// Drawn in the style of the [`super::svg`] charts (their viridis map, fonts and `title`,
-/// `cells`, `colour-bar` classes), whose helpers are private to that module. The colour bar spans
+/// Drawn in the style of the [`super::svg`] charts, with their viridis map, cell edges and text
+/// helpers (fonts and `title`, `cells`, `colour-bar` classes). The colour bar spans
 /// the loudest shown level down by `range_db` (at least 1 dB); quieter cells take the darkest
 /// colour and cells with no finite level are left blank. Beyond 600 frames or 400 bins, blocks
 /// of cells are drawn at their loudest level.
@@ -190,8 +176,8 @@ pub fn spectrogram_svg(title: &str, s: &Spectrogram, max_frequency_hz: f64, rang
     let range = if range_db.is_finite() && range_db >= 1.0 { range_db } else { 1.0 };
     let bottom = top - range;
 
-    let t_edges = edges(&s.times_s[..frames]);
-    let f_edges = edges(&s.frequencies_hz[..shown_bins]);
+    let t_edges = cell_edges(&s.times_s[..frames]);
+    let f_edges = cell_edges(&s.frequencies_hz[..shown_bins]);
     let (t_lo, t_hi) = span(&t_edges).unwrap_or((0.0, 1.0));
     let (f_lo, f_hi) = span(&f_edges).unwrap_or((0.0, 1.0));
     let (f_lo, f_hi) = (f_lo.max(0.0), if max_frequency_hz.is_finite() { f_hi.min(max_frequency_hz) } else { f_hi });
@@ -212,12 +198,12 @@ pub fn spectrogram_svg(title: &str, s: &Spectrogram, max_frequency_hz: f64, rang
             let _ = writeln!(
                 out,
                 r#"<rect x="{}" y="{}" width="{}" height="{}" fill="{}"/>"#,
-                num(x0),
-                num(y0),
+                n(x0),
+                n(y0),
                 // A pixel of overlap keeps pixel snapping from opening seams between neighbours.
-                num(x1 - x0 + 1.0),
-                num(y1 - y0 + 1.0),
-                viridis((level - bottom) / range)
+                n(x1 - x0 + 1.0),
+                n(y1 - y0 + 1.0),
+                colormap((level - bottom) / range, false)
             );
         }
     }
@@ -225,41 +211,41 @@ pub fn spectrogram_svg(title: &str, s: &Spectrogram, max_frequency_hz: f64, rang
     let _ = writeln!(
         out,
         r##"<rect x="{}" y="{}" width="{}" height="{}" fill="none" stroke="#000000"/>"##,
-        num(plot.0),
-        num(plot.1),
-        num(plot.2 - plot.0),
-        num(plot.3 - plot.1)
+        n(plot.0),
+        n(plot.1),
+        n(plot.2 - plot.0),
+        n(plot.3 - plot.1)
     );
     for t in ticks(t_lo, t_hi, 8.0) {
-        let x = num(px(t.0));
+        let x = n(px(t.0));
         let _ = writeln!(
             out,
             r##"<line x1="{x}" y1="{}" x2="{x}" y2="{}" stroke="#000000"/><text class="tick-label" x="{x}" y="{}" font-size="12" text-anchor="middle">{}</text>"##,
-            num(plot.3),
-            num(plot.3 + 5.0),
-            num(plot.3 + 19.0),
+            n(plot.3),
+            n(plot.3 + 5.0),
+            n(plot.3 + 19.0),
             t.1
         );
     }
     for f in ticks(f_lo, f_hi, 8.0) {
-        let y = num(py(f.0));
+        let y = n(py(f.0));
         let _ = writeln!(
             out,
             r##"<line x1="{}" y1="{y}" x2="{}" y2="{y}" stroke="#000000"/><text class="tick-label" x="{}" y="{}" font-size="12" text-anchor="end">{}</text>"##,
-            num(plot.0 - 5.0),
-            num(plot.0),
-            num(plot.0 - 8.0),
-            num(py(f.0) + 4.0),
+            n(plot.0 - 5.0),
+            n(plot.0),
+            n(plot.0 - 8.0),
+            n(py(f.0) + 4.0),
             f.1
         );
     }
     let _ = writeln!(
         out,
         r#"<text class="axis-label" x="{}" y="{}" font-size="14" text-anchor="middle">time [s]</text>"#,
-        num((plot.0 + plot.2) / 2.0),
-        num(plot.3 + 42.0)
+        n((plot.0 + plot.2) / 2.0),
+        n(plot.3 + 42.0)
     );
-    let (ax, ay) = (num(plot.0 - 62.0), num((plot.1 + plot.3) / 2.0));
+    let (ax, ay) = (n(plot.0 - 62.0), n((plot.1 + plot.3) / 2.0));
     let _ = writeln!(
         out,
         r#"<text class="axis-label" x="{ax}" y="{ay}" font-size="14" text-anchor="middle" transform="rotate(-90 {ax} {ay})">frequency [Hz]</text>"#
@@ -268,60 +254,39 @@ pub fn spectrogram_svg(title: &str, s: &Spectrogram, max_frequency_hz: f64, rang
     // Colour bar: the legend of the levels.
     let bar = (plot.2 + 28.0, plot.1, plot.2 + 46.0, plot.3);
     out.push_str(r#"<defs><linearGradient id="spectrogram-colour-bar" x1="0" y1="1" x2="0" y2="0">"#);
-    for (k, c) in VIRIDIS.iter().enumerate() {
-        let _ = write!(
-            out,
-            r##"<stop offset="{}" stop-color="#{:02x}{:02x}{:02x}"/>"##,
-            num(k as f64 / (VIRIDIS.len() - 1) as f64),
-            c[0],
-            c[1],
-            c[2]
-        );
+    for k in 0..=10 {
+        let t = k as f64 / 10.0;
+        let _ = write!(out, r#"<stop offset="{}" stop-color="{}"/>"#, n(t), colormap(t, false));
     }
     out.push_str("</linearGradient></defs>\n");
     let _ = writeln!(
         out,
         r##"<rect class="colour-bar" x="{}" y="{}" width="{}" height="{}" fill="url(#spectrogram-colour-bar)" stroke="#000000"/>"##,
-        num(bar.0),
-        num(bar.1),
-        num(bar.2 - bar.0),
-        num(bar.3 - bar.1)
+        n(bar.0),
+        n(bar.1),
+        n(bar.2 - bar.0),
+        n(bar.3 - bar.1)
     );
     for l in ticks(bottom, top, 8.0) {
         let y = bar.3 - (l.0 - bottom) / range * (bar.3 - bar.1);
         let _ = writeln!(
             out,
             r##"<line x1="{}" y1="{y}" x2="{}" y2="{y}" stroke="#000000"/><text class="tick-label" x="{}" y="{}" font-size="12" text-anchor="start">{}</text>"##,
-            num(bar.2),
-            num(bar.2 + 4.0),
-            num(bar.2 + 7.0),
-            num(y + 4.0),
+            n(bar.2),
+            n(bar.2 + 4.0),
+            n(bar.2 + 7.0),
+            n(y + 4.0),
             l.1,
-            y = num(y)
+            y = n(y)
         );
     }
-    let (lx, ly) = (num(bar.2 + 62.0), num((bar.1 + bar.3) / 2.0));
+    let (lx, ly) = (n(bar.2 + 62.0), n((bar.1 + bar.3) / 2.0));
     let _ = writeln!(
         out,
         r#"<text class="colour-bar-label" x="{lx}" y="{ly}" font-size="14" text-anchor="middle" transform="rotate(-90 {lx} {ly})">level [dB re 20 µPa]</text>"#
     );
     out.push_str("</svg>\n");
     out
-}
-
-/// Cell boundaries around monotonic centres: midpoints inside, half a spacing beyond the ends.
-fn edges(c: &[f64]) -> Vec<f64> {
-    match c.len() {
-        0 => Vec::new(),
-        1 => vec![c[0] - 0.5, c[0] + 0.5],
-        n => {
-            let mut e = Vec::with_capacity(n + 1);
-            e.push(c[0] - 0.5 * (c[1] - c[0]));
-            e.extend(c.windows(2).map(|w| 0.5 * (w[0] + w[1])));
-            e.push(c[n - 1] + 0.5 * (c[n - 1] - c[n - 2]));
-            e
-        }
-    }
 }
 
 /// First and last of `e` when both are finite and distinct.
@@ -346,38 +311,6 @@ fn ticks(lo: f64, hi: f64, target: f64) -> Vec<(f64, String)> {
             (v, format!("{v:.decimals$}").replace('-', "\u{2212}"))
         })
         .collect()
-}
-
-fn viridis(t: f64) -> String {
-    let u = t.clamp(0.0, 1.0) * (VIRIDIS.len() - 1) as f64;
-    let k = (u.floor() as usize).min(VIRIDIS.len() - 2);
-    let f = u - k as f64;
-    let mix = |c: usize| (f64::from(VIRIDIS[k][c]) * (1.0 - f) + f64::from(VIRIDIS[k + 1][c]) * f).round() as u8;
-    format!("#{:02x}{:02x}{:02x}", mix(0), mix(1), mix(2))
-}
-
-/// A pixel coordinate with two decimals at most.
-fn num(v: f64) -> String {
-    let s = format!("{:.2}", if v.is_finite() { v } else { 0.0 });
-    let s = s.trim_end_matches('0').trim_end_matches('.');
-    if s == "-0" { "0".to_string() } else { s.to_string() }
-}
-
-/// Text for XML content; characters XML 1.0 forbids are dropped.
-fn esc(s: &str) -> String {
-    let mut out = String::with_capacity(s.len());
-    for c in s.chars() {
-        match c {
-            '&' => out.push_str("&amp;"),
-            '<' => out.push_str("&lt;"),
-            '>' => out.push_str("&gt;"),
-            '"' => out.push_str("&quot;"),
-            '\t' | '\n' | '\r' => out.push(c),
-            c if (c as u32) < 0x20 || c == '\u{fffe}' || c == '\u{ffff}' => {}
-            c => out.push(c),
-        }
-    }
-    out
 }
 
 #[cfg(test)]

@@ -32,7 +32,7 @@ pub(super) const BLUE_WHITE_RED: [[u8; 3]; 11] = [
     [0x67, 0x00, 0x1f],
 ];
 
-pub(super) fn colormap(t: f64, diverging: bool) -> String {
+pub(crate) fn colormap(t: f64, diverging: bool) -> String {
     let stops = if diverging { &BLUE_WHITE_RED } else { &VIRIDIS };
     let u = t.clamp(0.0, 1.0) * (stops.len() - 1) as f64;
     let k = (u.floor() as usize).min(stops.len() - 2);

@@ -43,7 +43,7 @@ pub(super) fn text_width(s: &str, size: f64) -> f64 {
 }
 
 /// A pixel coordinate with two decimals at most; non-finite values never reach here.
-pub(super) fn n(v: f64) -> String {
+pub(crate) fn n(v: f64) -> String {
     debug_assert!(v.is_finite());
     let v = if v.is_finite() { v } else { 0.0 };
     let s = format!("{v:.2}");
@@ -52,7 +52,7 @@ pub(super) fn n(v: f64) -> String {
 }
 
 /// Text for XML content and attribute values; characters XML 1.0 forbids are dropped.
-pub(super) fn esc(s: &str) -> String {
+pub(crate) fn esc(s: &str) -> String {
     let mut out = String::with_capacity(s.len());
     for c in s.chars() {
         match c {

@@ -362,7 +362,7 @@ pub fn contour_map(title: &str, map: &Heatmap, overlay: &Overlay) -> String {
 }
 
 /// Cell boundaries around grid centres: midpoints inside, half a spacing beyond the ends.
-fn cell_edges(c: &[f64]) -> Vec<f64> {
+pub(crate) fn cell_edges(c: &[f64]) -> Vec<f64> {
     match c.len() {
         0 => Vec::new(),
         1 => vec![c[0] - 0.5, c[0] + 0.5],

@@ -18,7 +18,11 @@ mod series;
 mod testing;
 
 pub use axes::{Axis, Scale};
+// shared with report::sound's spectrogram picture
 pub use cartesian::{line_chart, stem_chart};
+pub(crate) use colour::colormap;
+pub(crate) use document::{esc, n};
+pub(crate) use ground::cell_edges;
 pub use ground::{Heatmap, Marker, Overlay, SectorOutline, contour_map, heatmap};
 pub use polar::polar_chart;
 pub use series::Series;
