@@ -2019,9 +2019,9 @@ components:
           - 'null'
           format: int64
           description: |-
-            Most evaluations (default: gp, gp_scalar, rbf 15·(N−1), random/de 1000·(N−1), exhaustive
-            the 2° grid, multistart 100 000); the service allows at most 500 for the surrogates (gp,
-            gp_scalar, rbf) and 1 000 000 otherwise.
+            Most evaluations (default: gp, gp_scalar, gp_harmonics, rbf 15·(N−1), random/de 1000·(N−1),
+            exhaustive the 2° grid, multistart 100 000, lbfgs 20 000); the service allows at most 500
+            for the surrogates (gp, gp_scalar, gp_harmonics, rbf) and 1 000 000 otherwise.
           minimum: 1
         seed:
           type:
@@ -2326,6 +2326,8 @@ components:
       - de
       - exhaustive
       - multistart
+      - lbfgs
+      - gp_harmonics
     Metrics:
       type: object
       description: The metrics of one phase vector (field names are a contract).
@@ -2548,9 +2550,9 @@ components:
           - 'null'
           format: int64
           description: |-
-            Most evaluations (default: gp, gp_scalar, rbf 15·(N−1), random/de 1000·(N−1), exhaustive
-            the 2° grid, multistart 100 000); the service allows at most 500 for the surrogates (gp,
-            gp_scalar, rbf) and 1 000 000 otherwise.
+            Most evaluations (default: gp, gp_scalar, gp_harmonics, rbf 15·(N−1), random/de 1000·(N−1),
+            exhaustive the 2° grid, multistart 100 000, lbfgs 20 000); the service allows at most 500
+            for the surrogates (gp, gp_scalar, gp_harmonics, rbf) and 1 000 000 otherwise.
           minimum: 1
         seed:
           type:

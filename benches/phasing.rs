@@ -1,14 +1,17 @@
 //! Phase superposition throughput on the trimmed hexa of cases/hexa_forward.toml with 20 BPF
 //! harmonics: the front-sector objective and the full 5551-point ground map per phase vector (one
 //! thread), and building every rotor field of the hexa on the ground plane and the hemisphere.
-//! The per-rotor cost of one front-sector objective at 4–18 rotors, on synthetic fields.
+//! The per-rotor cost of one front-sector objective at 4–18 rotors, on synthetic fields, alone and
+//! with its gradient (the L-BFGS step).
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use rand::{RngExt, SeedableRng, rngs::StdRng};
 use rotorphase::acoustics::{HemisphereResolution, ObserverGrid, Sector};
 use rotorphase::aero::Bemt;
 use rotorphase::case::shipped;
-use rotorphase::phasing::{Configuration, FieldCache, FieldOptions, PhaseEvaluator, RotorField, Scratch, Weighting};
+use rotorphase::phasing::{
+    Configuration, FieldCache, FieldOptions, PhaseEvaluator, RotorField, Scratch, SectorMetric, Weighting,
+};
 use rustfft::num_complex::Complex64;
 use std::hint::black_box;
 
@@ -80,6 +83,9 @@ fn per_rotor(c: &mut Criterion) {
         group.throughput(Throughput::Elements(rotors as u64));
         group.bench_function(BenchmarkId::new(format!("sector_objective_{observers}_obs"), rotors), |b| {
             b.iter(|| evaluator.mean_level_db(black_box(&phases), &mut scratch).unwrap())
+        });
+        group.bench_function(BenchmarkId::new(format!("sector_objective_and_gradient_{observers}_obs"), rotors), |b| {
+            b.iter(|| evaluator.metric_db_with_gradient(black_box(&phases), SectorMetric::Mean, &mut scratch).unwrap())
         });
     }
     group.finish();

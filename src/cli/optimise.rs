@@ -28,12 +28,14 @@ pub struct OptimiseArgs {
     /// The solution: grid, harmonics, rotor model
     #[command(flatten)]
     pub solution: common::SolutionArgs,
-    /// gp (default; a process per observer), gp_scalar (one on the sector mean), rbf, random, de,
-    /// exhaustive (2° grid) or multistart (compass search)
+    /// gp (default; a process per observer), gp_scalar (one on the sector mean), gp_harmonics (a
+    /// process per observer and harmonic on the pressure, linear in the rotors' phase factors: for
+    /// 8+ rotors), rbf, random, de, exhaustive (2° grid), multistart (compass search) or lbfgs
+    /// (multi-start L-BFGS on the analytic gradient); the last two take no constraints or trade-off
     #[arg(long, value_parser = common::enum_parser::<Method>())]
     pub method: Option<Method>,
-    /// Most objective evaluations [default: gp, gp_scalar, rbf 15·(N−1), random/de 1000·(N−1), exhaustive the
-    /// whole grid, multistart 100 000]
+    /// Most objective evaluations [default: gp, gp_scalar, gp_harmonics, rbf 15·(N−1), random/de 1000·(N−1), exhaustive the
+    /// whole grid, multistart 100 000, lbfgs 20 000]
     #[arg(long)]
     pub budget: Option<u64>,
     /// Seed of every random choice (default 0); the same seed gives the same history

@@ -181,6 +181,21 @@ impl<'a> Driver<'a> {
         let full_outputs = objective.constraints() > 0
             || objective.extra_objectives() > 0
             || (optimizer.wants_components() && objective.has_components());
+        let harmonics = optimizer.wants_harmonics();
+        if harmonics && (objective.constraints() > 0 || objective.extra_objectives() > 0 || !objective.has_harmonics())
+        {
+            return Err(OptimError::Invalid(
+                "this method needs an objective composed from phase-linear outputs, without constraints or a second objective".into(),
+            ));
+        }
+        let full_outputs = full_outputs || harmonics;
+        let gradients = optimizer.wants_gradients();
+        if gradients && full_outputs {
+            return Err(OptimError::Invalid("this method takes neither constraints nor a second objective".into()));
+        }
+        if gradients && !objective.has_gradient() {
+            return Err(OptimError::Invalid("this method needs the objective's gradient, which it has not".into()));
+        }
         let best_feasible_value = |history: &[Record], best: Option<usize>| {
             best.map(|i| &history[i]).filter(|r| r.feasible()).and_then(|r| r.value.as_ref().ok().copied())
         };
@@ -202,9 +217,30 @@ impl<'a> Driver<'a> {
                 self.space.check(history.len() + i, p)?;
                 self.space.wrap(p);
             }
-            let (values, outputs): (Vec<_>, Vec<_>) = if full_outputs {
-                objective
-                    .evaluate_batch_outputs(&points)
+            let mut told_gradients = Vec::new();
+            let (values, outputs): (Vec<_>, Vec<_>) = if gradients {
+                let values = objective
+                    .evaluate_batch_gradients(&points)
+                    .into_iter()
+                    .map(|r| match r {
+                        Ok((v, g)) => {
+                            told_gradients.push(Some(g));
+                            Ok(v)
+                        }
+                        Err(e) => {
+                            told_gradients.push(None);
+                            Err(e)
+                        }
+                    })
+                    .collect();
+                (values, vec![None; points.len()])
+            } else if full_outputs {
+                let outputs = if harmonics {
+                    objective.evaluate_batch_harmonics(&points)
+                } else {
+                    objective.evaluate_batch_outputs(&points)
+                };
+                outputs
                     .into_iter()
                     .map(|r| match r {
                         Ok((v, o)) => (Ok(v), Some(o)),
@@ -244,6 +280,9 @@ impl<'a> Driver<'a> {
                 told.push(record.penalised());
                 told_outputs.push(out);
                 history.push(record);
+            }
+            if gradients {
+                optimizer.tell_gradients(&points, &told_gradients);
             }
             optimizer.tell(&self.space, &points, &told)?;
             if full_outputs {

@@ -6,6 +6,7 @@ use super::doe::{default_size, maximin_latin_hypercube};
 use super::driver::Record;
 use super::ei::log_expected_improvement;
 use super::gp::{Gp, GpOptions, Hyper, Interactions};
+use super::lbfgs::LbfgsSearch;
 use super::local::nelder_mead;
 use super::objective::Outputs;
 use super::rbf::Rbf;
@@ -23,6 +24,21 @@ pub trait Optimizer {
     /// that models constraints reads them from [`tell_outputs`](Optimizer::tell_outputs).
     fn tell(&mut self, _space: &Space, _points: &[Vec<f64>], _values: &[Option<f64>]) -> Result<(), OptimError> {
         Ok(())
+    }
+
+    /// Whether the optimiser needs the objective's gradient ([`Optimizer::tell_gradients`] before
+    /// each [`Optimizer::tell`]).
+    fn wants_gradients(&self) -> bool {
+        false
+    }
+
+    /// The gradients at the points about to be told (`None` where the evaluation failed).
+    fn tell_gradients(&mut self, _points: &[Vec<f64>], _gradients: &[Option<Vec<f64>>]) {}
+
+    /// Whether the optimiser models the complex outputs of an objective that has them
+    /// ([`Objective::has_harmonics`]), told through [`Optimizer::tell_outputs`].
+    fn wants_harmonics(&self) -> bool {
+        false
     }
 
     /// Whether the optimiser models the components of a composite objective.
@@ -60,6 +76,11 @@ pub enum Method {
     Exhaustive,
     /// [`CompassSearch`].
     Multistart,
+    /// [`LbfgsSearch`]: multi-start L-BFGS on the objective's analytic gradient.
+    Lbfgs,
+    /// A process per observer and harmonic on the complex pressure, linear in the rotors' phase
+    /// factors (`phasing::HarmonicSearch`, built on a sector's evaluator).
+    GpHarmonics,
 }
 }
 
@@ -80,7 +101,7 @@ impl Method {
     /// Whether the method fits a surrogate to its history (each infill refits it, so its cost
     /// grows with the history): the budget caps tell these apart.
     pub fn is_surrogate(self) -> bool {
-        matches!(self, Method::Gp | Method::GpScalar | Method::Rbf)
+        matches!(self, Method::Gp | Method::GpScalar | Method::Rbf | Method::GpHarmonics)
     }
 
     /// The optimiser with its defaults; `batch` points per surrogate or random iteration (≥ 1).
@@ -112,6 +133,12 @@ impl Method {
             Method::De => Box::new(DifferentialEvolution::new(space, seed)),
             Method::Exhaustive => Box::new(Exhaustive::new(space, 90)?),
             Method::Multistart => Box::new(CompassSearch::new(seed)),
+            Method::Lbfgs => Box::new(LbfgsSearch::new(seed)),
+            Method::GpHarmonics => {
+                return Err(OptimError::Invalid(
+                    "gp_harmonics is built on a sector's evaluator (phasing::HarmonicSearch)".into(),
+                ));
+            }
         })
     }
 }
@@ -450,6 +477,11 @@ impl SurrogateSearch {
             cycle: 0,
             started: false,
         }
+    }
+
+    /// Goes straight to the infill: the points told are another search's design.
+    pub fn skip_design(&mut self) {
+        self.started = true;
     }
 
     /// Random candidates: uniform, and Gaussian perturbations (σ = 5 % of a period) of the best points.

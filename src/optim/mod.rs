@@ -12,6 +12,7 @@ pub mod doe;
 pub mod driver;
 pub mod ei;
 pub mod gp;
+pub mod lbfgs;
 pub mod local;
 pub mod methods;
 pub mod objective;
@@ -20,6 +21,7 @@ pub mod rbf;
 pub mod robust;
 
 pub use driver::{Driver, Event, Outcome, Record, StopRules, Termination};
+pub use lbfgs::LbfgsSearch;
 pub use methods::{
     CompassSearch, DifferentialEvolution, Exhaustive, Method, Optimizer, RandomSearch, SurrogateKind, SurrogateSearch,
 };

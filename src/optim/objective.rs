@@ -1,5 +1,7 @@
 //! The problem side of ask-and-tell: a function to minimise over a [`Space`](super::Space).
 
+use rustfft::num_complex::Complex64;
+
 /// Why one point could not be evaluated; the driver records it and carries on.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error("{0}")]
@@ -28,6 +30,31 @@ pub trait Objective {
     /// The values with their components, in order (empty components unless `has_components`).
     fn evaluate_batch_components(&self, points: &[Vec<f64>]) -> Vec<Result<(f64, Vec<f64>), ObjectiveError>> {
         self.evaluate_batch(points).into_iter().map(|r| r.map(|v| (v, Vec::new()))).collect()
+    }
+
+    /// Whether [`Objective::evaluate_batch_gradients`] returns the gradient of the value.
+    fn has_gradient(&self) -> bool {
+        false
+    }
+
+    /// The values with their gradients with respect to every variable, in order (only where
+    /// `has_gradient`; an error for every point otherwise).
+    fn evaluate_batch_gradients(&self, points: &[Vec<f64>]) -> Vec<Result<(f64, Vec<f64>), ObjectiveError>> {
+        points.iter().map(|_| Err(ObjectiveError("the objective has no gradient".into()))).collect()
+    }
+
+    /// Whether the value is composed from complex outputs each linear in the phase factors
+    /// e^{i·h·2πx_j/P_j} of the variables (a reference variable at 0 included) for its own
+    /// harmonic number h, and [`Objective::evaluate_batch_harmonics`] returns them: the sound of
+    /// superposed sources whose phases are the variables.
+    fn has_harmonics(&self) -> bool {
+        false
+    }
+
+    /// The values with their components and complex outputs ([`Outputs::components`],
+    /// [`Outputs::harmonics`]), in order (an error for every point unless `has_harmonics`).
+    fn evaluate_batch_harmonics(&self, points: &[Vec<f64>]) -> Vec<Result<(f64, Outputs), ObjectiveError>> {
+        points.iter().map(|_| Err(ObjectiveError("the objective has no harmonic outputs".into()))).collect()
     }
 
     /// Number of constraints the problem carries ([`Outputs::constraints`]).
@@ -63,6 +90,11 @@ pub struct Outputs {
     pub constraints: Vec<Vec<f64>>,
     /// Per further objective its value and its components (empty unless composite).
     pub objectives: Vec<(f64, Vec<f64>)>,
+    /// Gradient of the value with respect to every variable (empty unless asked for).
+    pub gradient: Vec<f64>,
+    /// Complex outputs the value is composed from, linear in the variables' phase factors
+    /// ([`Objective::has_harmonics`]; empty unless asked for).
+    pub harmonics: Vec<Complex64>,
 }
 
 impl Outputs {

@@ -347,6 +347,126 @@ impl PhaseEvaluator {
         Ok(metric.of_mean_squares(&scratch.mean_square[..self.observers]))
     }
 
+    /// `metric` over the observers at phases ΔΨ with its gradient ∂/∂ΔΨ_k for every rotor k
+    /// ([dB], [dB/rad]; the gradient sums to zero, a common shift changing nothing).
+    ///
+    /// With S_i = Σ_n w_n |p_{i,n}|², p_{i,n} = Σ_k u_{i,n,k}, u = P_{k,n} e^{i·n·ΔΨ_k}:
+    /// ∂S_i/∂ΔΨ_k = −2 Σ_n w_n·n·Im(p̄_{i,n} u_{i,n,k}), and the metric's derivative is
+    /// Σ_i c_i ∂S_i/S_i with c_i = 10/(ln 10·I) for a mean, 10/ln 10 times the soft maximum's
+    /// weight of observer i for `Max`. One sweep for the mean squares, one for the gradient:
+    /// about twice an evaluation, where a finite-difference gradient costs N.
+    pub fn metric_db_with_gradient(
+        &self,
+        phases_rad: &[f64],
+        metric: SectorMetric,
+        scratch: &mut Scratch,
+    ) -> Result<(f64, Vec<f64>), PhasingError> {
+        self.check(phases_rad)?;
+        let weighting = metric.weighting();
+        self.evaluate_into(phases_rad, weighting, scratch);
+        let mean_square = &scratch.mean_square[..self.observers];
+        let value = metric.of_mean_squares(mean_square);
+        let db = 10.0 / std::f64::consts::LN_10;
+        // c_i / S_i per observer, zero in the padding past the last observer
+        let mut q = vec![0.0f32; self.observers.div_ceil(LANES) * LANES];
+        let floor = |v: f32| (v as f64).max(1e-30);
+        match metric {
+            SectorMetric::Max => {
+                let levels: Vec<f64> = mean_square.iter().map(|&v| level_db(v as f64)).collect();
+                let top = levels.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+                let t = SOFT_MAX_TEMPERATURE_DB;
+                let weights: Vec<f64> = levels.iter().map(|l| ((l - top) / t).exp()).collect();
+                let total: f64 = weights.iter().sum();
+                for (i, (&w, &s)) in weights.iter().zip(mean_square).enumerate() {
+                    q[i] = (db * w / total / floor(s)) as f32;
+                }
+            }
+            _ => {
+                let c = db / self.observers as f64;
+                for (qi, &s) in q.iter_mut().zip(mean_square) {
+                    *qi = (c / floor(s)) as f32;
+                }
+            }
+        }
+        let (blades, reference) = (self.blades as f64, phases_rad[0]);
+        let orders = self.orders.len();
+        // e^{i·n·(ΔΨ_k − ΔΨ_1)} per order and rotor by repeated multiplication, as in an evaluation
+        let steps: Vec<Complex64> = phases_rad
+            .iter()
+            .map(|&p| Complex64::from_polar(1.0, (blades * (p - reference)).rem_euclid(TAU)))
+            .collect();
+        let mut powers = steps.clone();
+        let mut factors = Vec::with_capacity(orders * self.rotors);
+        let mut scale = Vec::with_capacity(orders);
+        for (m, &n) in self.orders.iter().enumerate() {
+            debug_assert_eq!(n, (m + 1) * self.blades, "orders are the BPF harmonics");
+            scale.push((self.weight(m, weighting) as f64 * n as f64) as f32);
+            factors.extend(powers.iter().map(|w| (w.re as f32, w.im as f32)));
+            for (w, s) in powers.iter_mut().zip(&steps) {
+                *w *= s;
+            }
+        }
+        // per rotor and lane Σ w_n·n·(c_i/S_i)·Im(p̄u), summed over blocks and orders; lanes add up last
+        let mut sums = vec![[0.0f32; LANES]; self.rotors];
+        let blocks = kernel::Blocks { harmonics: &self.packed, orders, rotors: self.rotors };
+        kernel::gradient(blocks, &factors, &scale, &q, &mut sums);
+        let gradient = sums.iter().map(|s| -2.0 * s.iter().map(|&v| v as f64).sum::<f64>()).collect();
+        Ok((value, gradient))
+    }
+
+    /// `metric` over the observers at phases ΔΨ with the weighted mean squares it summarises and
+    /// the summed harmonics Σ_k P_{k,n} e^{i·n·(ΔΨ_k − ΔΨ_1)} of every observer and kept order
+    /// (`[observer · orders + m]`, relative to rotor 1's phase) ([dB], [Pa²], [Pa]).
+    pub fn metric_db_with_harmonics(
+        &self,
+        phases_rad: &[f64],
+        metric: SectorMetric,
+        scratch: &mut Scratch,
+    ) -> Result<(f64, Vec<f64>, Vec<Complex64>), PhasingError> {
+        let (value, mean_squares) = self.metric_db_with_mean_squares(phases_rad, metric, scratch)?;
+        let orders = self.orders.len();
+        let factors: Vec<Complex64> = (0..orders)
+            .flat_map(|m| {
+                let n = self.orders[m] as f64;
+                phases_rad.iter().map(move |&p| Complex64::from_polar(1.0, (n * (p - phases_rad[0])).rem_euclid(TAU)))
+            })
+            .collect();
+        let mut harmonics = vec![Complex64::new(0.0, 0.0); self.observers * orders];
+        for (i, slot) in harmonics.chunks_exact_mut(orders).enumerate() {
+            for (m, h) in slot.iter_mut().enumerate() {
+                for k in 0..self.rotors {
+                    let (re, im) = self.harmonic(m, k, i);
+                    *h += Complex64::new(re as f64, im as f64) * factors[m * self.rotors + k];
+                }
+            }
+        }
+        Ok((value, mean_squares, harmonics))
+    }
+
+    /// An evaluator of the same rotors, observers, orders and weighting with other harmonics:
+    /// `harmonic(m, k, i)` is rotor k's order-m harmonic at observer i relative to rotor 1's
+    /// phase [Pa] (a fitted model of this evaluator's, say).
+    pub fn with_harmonics(&self, harmonic: impl Fn(usize, usize, usize) -> Complex64) -> PhaseEvaluator {
+        let (rotors, orders, observers) = (self.rotors, self.orders.len(), self.observers);
+        let baseline = (0..observers)
+            .map(|i| {
+                (0..orders)
+                    .flat_map(|m| (0..rotors).map(move |k| (m, k)))
+                    .map(|(m, k)| 2.0 * harmonic(m, k, i).norm_sqr())
+                    .sum()
+            })
+            .collect();
+        PhaseEvaluator {
+            packed: pack(rotors, orders, observers, |m, k, i| {
+                let h = harmonic(m, k, i);
+                (h.re as f32, h.im as f32)
+            }),
+            baseline,
+            orders: self.orders.clone(),
+            ..*self
+        }
+    }
+
     /// `metric` of the unsynchronised rotors: per observer the incoherent sum of every rotor's
     /// weighted mean square [dB].
     pub fn baseline_metric_db(&self, metric: SectorMetric) -> f64 {
@@ -571,6 +691,74 @@ mod kernel {
         }
     }
 
+    /// Per rotor and lane, Σ over blocks and orders of scale_m·q_i·Im(p̄_{i,m}·u_{i,m,k}) with
+    /// u = P·z (factors z = (c, d) per order and rotor) and p = Σ_k u, into `sums`.
+    pub fn gradient(blocks: Blocks, factors: &[(f32, f32)], scale: &[f32], q: &[f32], sums: &mut [[f32; LANES]]) {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
+            // SAFETY: the CPU supports AVX2 and FMA, checked just above.
+            unsafe { gradient_avx2_fma(blocks, factors, scale, q, sums) };
+            return;
+        }
+        gradient_generic::<Plain>(blocks, factors, scale, q, sums);
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    fn gradient_avx2_fma(blocks: Blocks, factors: &[(f32, f32)], scale: &[f32], q: &[f32], sums: &mut [[f32; LANES]]) {
+        gradient_generic::<Fused>(blocks, factors, scale, q, sums);
+    }
+
+    #[inline(always)]
+    fn gradient_generic<M: MulAdd>(
+        blocks: Blocks,
+        factors: &[(f32, f32)],
+        scale: &[f32],
+        q: &[f32],
+        sums: &mut [[f32; LANES]],
+    ) {
+        let Blocks { harmonics, orders, rotors } = blocks;
+        let mut u = vec![[[0.0f32; LANES]; 2]; rotors];
+        let per_block = orders * rotors;
+        let n = harmonics.len() / per_block;
+        for b in 0..n {
+            let qb = &q[b * LANES..(b + 1) * LANES];
+            for m in 0..orders {
+                if scale[m] == 0.0 {
+                    continue;
+                }
+                let h = &harmonics[b * per_block + m * rotors..b * per_block + (m + 1) * rotors];
+                let z = &factors[m * rotors..(m + 1) * rotors];
+                let (mut pr, mut pi) = ([0.0f32; LANES], [0.0f32; LANES]);
+                for k in 0..rotors {
+                    let (c, d) = z[k];
+                    let [a, bb] = &h[k];
+                    let uk = &mut u[k];
+                    for l in 0..LANES {
+                        let re = M::mul_add(a[l], c, -bb[l] * d);
+                        let im = M::mul_add(a[l], d, bb[l] * c);
+                        uk[0][l] = re;
+                        uk[1][l] = im;
+                        pr[l] += re;
+                        pi[l] += im;
+                    }
+                }
+                let mut w = [0.0f32; LANES];
+                for l in 0..LANES {
+                    w[l] = qb[l] * scale[m];
+                }
+                for k in 0..rotors {
+                    let uk = &u[k];
+                    let sum = &mut sums[k];
+                    for l in 0..LANES {
+                        let cross = M::mul_add(pr[l], uk[1][l], -pi[l] * uk[0][l]);
+                        sum[l] = M::mul_add(w[l], cross, sum[l]);
+                    }
+                }
+            }
+        }
+    }
+
     /// One block: per order the three-multiplication complex product, Σ_k (P_k z_k) =
     /// (R + S) + i·(I + S) with S = Σ c(a + b), R = Σ −b(c + d), I = Σ a(d − c) for P = a + i·b,
     /// one multiplication in four saved; the partial sums stay in registers.
@@ -617,5 +805,53 @@ mod tests {
         let values: Vec<f32> = (0..1000).map(|i| 1e-6 * (1.0 + i as f32).powf(1.7)).collect();
         let direct = values.iter().map(|&v| level_db(v as f64)).sum::<f64>() / values.len() as f64;
         assert!((mean_of_levels_db(&values) - direct).abs() < 1e-9);
+    }
+
+    /// Seven rotors (two blades, 20 BPF orders falling as 1/m) at 37 observers, three blocks with
+    /// padding: the analytic gradient of every metric against central differences of the value
+    /// (h = 1e-3 rad, the f32 harmonics' rounding: 2e-3 dB/rad or 0.5 %), summing to zero.
+    #[test]
+    fn gradient_matches_central_differences() {
+        let (rotors, observers) = (7, 37);
+        let orders: Vec<usize> = (1..=20).map(|m| 2 * m).collect();
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut uniform = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let fields: Vec<RotorField> = (0..rotors)
+            .map(|_| RotorField {
+                grid_name: "synthetic".into(),
+                blades: 2,
+                fundamental_hz: 40.0,
+                harmonics: (0..observers * orders.len())
+                    .map(|j| Complex64::from_polar((0.5 + 0.5 * uniform()) / (1 + j % 20) as f64, TAU * uniform()))
+                    .collect(),
+                orders: orders.clone(),
+                observers,
+                truncation_loss: 0.0,
+            })
+            .collect();
+        let e = PhaseEvaluator::new(&fields).unwrap();
+        let phases: Vec<f64> = (0..rotors).map(|_| 3.0 * uniform()).collect();
+        let mut scratch = Scratch::default();
+        for metric in [SectorMetric::Mean, SectorMetric::MeanA, SectorMetric::Bpf, SectorMetric::Max] {
+            let (value, gradient) = e.metric_db_with_gradient(&phases, metric, &mut scratch).unwrap();
+            assert!((value - e.metric_db(&phases, metric, &mut scratch).unwrap()).abs() < 1e-12);
+            assert!(gradient.iter().sum::<f64>().abs() < 1e-3, "{metric}: {gradient:?}");
+            let h = 1e-3;
+            for k in 0..rotors {
+                let mut at = |d: f64| {
+                    let mut p = phases.clone();
+                    p[k] += d;
+                    e.metric_db(&p, metric, &mut scratch).unwrap()
+                };
+                let fd = (at(h) - at(-h)) / (2.0 * h);
+                let tolerance = 2e-3 + 5e-3 * fd.abs();
+                assert!((gradient[k] - fd).abs() < tolerance, "{metric} rotor {k}: {} against {fd}", gradient[k]);
+            }
+        }
     }
 }

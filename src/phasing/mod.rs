@@ -8,6 +8,7 @@ pub mod config;
 pub mod evaluator;
 pub mod field;
 pub mod flyover;
+pub mod harmonic_search;
 pub mod metrics;
 pub mod objective;
 pub mod propagate;
@@ -16,6 +17,7 @@ pub mod synthesis;
 pub use config::{Configuration, FieldCache};
 pub use evaluator::{PhaseEvaluator, SOFT_MAX_TEMPERATURE_DB, Scratch, SectorMetric, TimeSeries, Weighting, level_db};
 pub use field::{FieldOptions, Placement, RotorField, kept_mean_square, medium_of, place};
+pub use harmonic_search::HarmonicSearch;
 pub use objective::{
     AllPhasesObjective, MetricObjective, PhaseConstraint, RobustObjective, SectorObjective, SectorProblem,
 };

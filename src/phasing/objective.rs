@@ -54,6 +54,22 @@ impl Objective for SectorObjective<'_> {
     fn evaluate_batch_components(&self, points: &[Vec<f64>]) -> Vec<Result<(f64, Vec<f64>), ObjectiveError>> {
         self.metric().evaluate_batch_components(points)
     }
+
+    fn has_gradient(&self) -> bool {
+        true
+    }
+
+    fn evaluate_batch_gradients(&self, points: &[Vec<f64>]) -> Vec<Result<(f64, Vec<f64>), ObjectiveError>> {
+        self.metric().evaluate_batch_gradients(points)
+    }
+
+    fn has_harmonics(&self) -> bool {
+        true
+    }
+
+    fn evaluate_batch_harmonics(&self, points: &[Vec<f64>]) -> Vec<Result<(f64, Outputs), ObjectiveError>> {
+        self.metric().evaluate_batch_harmonics(points)
+    }
 }
 
 /// The sector objective over all N phases (rotor 1 included), for perturbing every rotor's phase
@@ -140,6 +156,32 @@ impl Objective for MetricObjective<'_> {
     fn evaluate_batch_components(&self, points: &[Vec<f64>]) -> Vec<Result<(f64, Vec<f64>), ObjectiveError>> {
         self.batch(points, |phases, scratch| self.evaluator.metric_db_with_mean_squares(phases, self.metric, scratch))
     }
+
+    fn has_gradient(&self) -> bool {
+        true
+    }
+
+    // the observers' summed harmonics, order m the (m + 1)-th harmonic of the phases' period 2π/B
+    fn has_harmonics(&self) -> bool {
+        true
+    }
+
+    fn evaluate_batch_harmonics(&self, points: &[Vec<f64>]) -> Vec<Result<(f64, Outputs), ObjectiveError>> {
+        self.batch(points, |phases, scratch| {
+            let (value, mean_squares, harmonics) =
+                self.evaluator.metric_db_with_harmonics(phases, self.metric, scratch)?;
+            let components = if self.metric.is_mean() { mean_squares } else { Vec::new() };
+            Ok((value, Outputs { components, harmonics, ..Outputs::default() }))
+        })
+    }
+
+    // the relative phases are ΔΨ_2.. with ΔΨ_1 = 0: their gradient is the phases' from rotor 2 on
+    fn evaluate_batch_gradients(&self, points: &[Vec<f64>]) -> Vec<Result<(f64, Vec<f64>), ObjectiveError>> {
+        self.batch(points, |phases, scratch| {
+            let (v, g) = self.evaluator.metric_db_with_gradient(phases, self.metric, scratch)?;
+            Ok((v, g[1..].to_vec()))
+        })
+    }
 }
 
 /// A sector metric under phase-controller error: the mean over fixed error draws ε_s of the
@@ -199,6 +241,33 @@ impl Objective for RobustObjective<'_> {
     // each value depends on its point alone and the output keeps the input order
     fn evaluate_batch(&self, points: &[Vec<f64>]) -> Vec<Result<f64, ObjectiveError>> {
         points.par_iter().map_init(Scratch::default, |scratch, x| self.value(x, scratch)).collect()
+    }
+
+    fn has_gradient(&self) -> bool {
+        true
+    }
+
+    // the mean over the draws of the metric's gradient at each perturbed phase vector
+    fn evaluate_batch_gradients(&self, points: &[Vec<f64>]) -> Vec<Result<(f64, Vec<f64>), ObjectiveError>> {
+        points
+            .par_iter()
+            .map_init(Scratch::default, |scratch, x| {
+                let phases = SectorObjective::phases(x);
+                let (mut value, mut gradient) = (0.0, vec![0.0; x.len()]);
+                for draw in &self.draws {
+                    let perturbed: Vec<f64> = phases.iter().zip(draw).map(|(p, e)| p + e).collect();
+                    let (v, g) = self
+                        .evaluator
+                        .metric_db_with_gradient(&perturbed, self.metric, scratch)
+                        .map_err(|e| ObjectiveError(e.to_string()))?;
+                    value += v;
+                    gradient.iter_mut().zip(&g[1..]).for_each(|(a, b)| *a += b);
+                }
+                let n = self.draws.len() as f64;
+                gradient.iter_mut().for_each(|v| *v /= n);
+                Ok((value / n, gradient))
+            })
+            .collect()
     }
 }
 
@@ -280,7 +349,7 @@ impl SectorProblem<'_> {
             Some(s) if s.metric.is_mean() => vec![s.evaluator.metric_db_with_mean_squares(&phases, s.metric, scratch)?],
             Some(s) => vec![(s.evaluator.metric_db(&phases, s.metric, scratch)?, Vec::new())],
         };
-        Ok((value, Outputs { components, constraints, objectives }))
+        Ok((value, Outputs { components, constraints, objectives, ..Outputs::default() }))
     }
 }
 
@@ -303,6 +372,22 @@ impl Objective for SectorProblem<'_> {
 
     fn evaluate_batch_components(&self, points: &[Vec<f64>]) -> Vec<Result<(f64, Vec<f64>), ObjectiveError>> {
         self.objective.evaluate_batch_components(points)
+    }
+
+    fn has_gradient(&self) -> bool {
+        self.constraints.is_empty() && self.second.is_none()
+    }
+
+    fn has_harmonics(&self) -> bool {
+        self.constraints.is_empty() && self.second.is_none()
+    }
+
+    fn evaluate_batch_harmonics(&self, points: &[Vec<f64>]) -> Vec<Result<(f64, Outputs), ObjectiveError>> {
+        self.objective.evaluate_batch_harmonics(points)
+    }
+
+    fn evaluate_batch_gradients(&self, points: &[Vec<f64>]) -> Vec<Result<(f64, Vec<f64>), ObjectiveError>> {
+        self.objective.evaluate_batch_gradients(points)
     }
 
     fn constraints(&self) -> usize {

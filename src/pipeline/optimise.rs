@@ -22,8 +22,8 @@ use std::sync::atomic::{AtomicBool, Ordering};
 pub struct OptimiseSettings {
     /// The optimiser.
     pub method: Method,
-    /// Most objective evaluations; `None`: gp/rbf 15·(N−1), random/de 1000·(N−1), exhaustive the
-    /// grid, multistart 100 000.
+    /// Most objective evaluations; `None`: gp/gp_harmonics/rbf 15·(N−1), random/de 1000·(N−1),
+    /// exhaustive the grid, multistart 100 000, lbfgs 20 000.
     pub budget: Option<usize>,
     /// Seed of every random choice: the optimiser's proposals and the robustness samples [-].
     pub seed: u64,
@@ -83,15 +83,29 @@ impl RobustSettings {
     }
 }
 
+/// The optimiser of `settings` on the sector `in_sector` (whose shape `gp_harmonics` models).
+pub(super) fn search_optimizer(
+    settings: &OptimiseSettings,
+    in_sector: &phasing::PhaseEvaluator,
+    metric: SectorMetric,
+) -> Result<Box<dyn crate::optim::Optimizer + Send>, PipelineError> {
+    let space = SectorObjective { evaluator: in_sector }.space()?;
+    Ok(match settings.method {
+        Method::GpHarmonics => Box::new(phasing::HarmonicSearch::new(in_sector, metric, settings.seed, Some(WARP_DB))?),
+        m => m.optimizer(&space, settings.seed, settings.batch, Some(WARP_DB))?,
+    })
+}
+
 impl OptimiseSettings {
     /// The budget used for `d` variables.
     pub fn budget_for(&self, d: usize) -> usize {
         self.budget.unwrap_or(match self.method {
             Method::Gp if self.pareto.is_some() => 40 * d,
-            Method::Gp | Method::GpScalar | Method::Rbf => 15 * d,
+            Method::Gp | Method::GpScalar | Method::Rbf | Method::GpHarmonics => 15 * d,
             Method::Random | Method::De => 1000 * d,
             Method::Exhaustive => 90usize.saturating_pow(d as u32),
             Method::Multistart => 100_000,
+            Method::Lbfgs => 20_000,
         })
     }
 }
@@ -211,7 +225,7 @@ pub fn optimise(
     };
     let space = SectorObjective { evaluator: &in_sector }.space()?;
     let budget = settings.budget_for(space.dim());
-    let mut optimizer = settings.method.optimizer(&space, settings.seed, settings.batch, Some(WARP_DB))?;
+    let mut optimizer = search_optimizer(settings, &in_sector, metric)?;
     let stop = AtomicBool::new(hooks.cancel.is_some_and(|c| c.load(Ordering::Relaxed)) && hooks.replay.is_empty());
     let recording = Recording {
         inner: objective,

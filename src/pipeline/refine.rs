@@ -548,7 +548,7 @@ fn free_wake_search(
     let objective = SectorObjective { evaluator: &in_sector };
     let space = objective.space()?;
     let budget = settings.budget_for(space.dim());
-    let mut optimizer = settings.method.optimizer(&space, settings.seed, settings.batch, Some(WARP_DB))?;
+    let mut optimizer = super::optimise::search_optimizer(settings, &in_sector, crate::phasing::SectorMetric::Mean)?;
     let mut driver = Driver::new(space, StopRules::budget(budget));
     driver.cancel = cancel;
     let outcome = driver.run(&objective, optimizer.as_mut(), &mut |_| {})?;

@@ -31,12 +31,21 @@ pub(super) struct RecordingState<'h> {
 /// A value with its other outputs (empty when not asked for), or why the point failed.
 pub(super) type Evaluated = Result<(f64, Outputs), ObjectiveError>;
 
+/// What a batch evaluation returns beside the values.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Wanted {
+    Values,
+    Outputs,
+    Gradients,
+    Harmonics,
+}
+
 impl Recording<'_, '_> {
     /// Values (and, with `outputs`, the components, constraints and further objectives) of a
     /// batch: recorded trials replayed while the optimiser follows them, fresh points evaluated
     /// once and reported before they are returned. Replayed points' outputs, which are not
     /// recorded, come from the objective.
-    fn record(&self, points: &[Vec<f64>], outputs: bool) -> Vec<Evaluated> {
+    fn record(&self, points: &[Vec<f64>], wanted: Wanted) -> Vec<Evaluated> {
         let mut state = self.state.borrow_mut();
         state.iteration += 1;
         let start = state.done;
@@ -63,9 +72,9 @@ impl Recording<'_, '_> {
             }
         }
         let (replayed, fresh): (Vec<usize>, Vec<usize>) = (0..points.len()).partition(|&i| values[i].is_some());
-        if outputs && !replayed.is_empty() {
+        if wanted != Wanted::Values && !replayed.is_empty() {
             let batch: Vec<Vec<f64>> = replayed.iter().map(|&i| points[i].clone()).collect();
-            for (&i, c) in replayed.iter().zip(self.inner.evaluate_batch_outputs(&batch)) {
+            for (&i, c) in replayed.iter().zip(self.evaluate(&batch, wanted)) {
                 if let (Some(Ok((_, slot))), Ok((_, c))) = (values[i].as_mut(), c) {
                     *slot = c;
                 }
@@ -73,11 +82,7 @@ impl Recording<'_, '_> {
         }
         if !fresh.is_empty() {
             let batch: Vec<Vec<f64>> = fresh.iter().map(|&i| points[i].clone()).collect();
-            let computed: Vec<Evaluated> = if outputs {
-                self.inner.evaluate_batch_outputs(&batch)
-            } else {
-                self.inner.evaluate_batch(&batch).into_iter().map(|r| r.map(|v| (v, Outputs::default()))).collect()
-            };
+            let computed = self.evaluate(&batch, wanted);
             let trials: Vec<Trial> = fresh
                 .iter()
                 .zip(&computed)
@@ -106,6 +111,24 @@ impl Recording<'_, '_> {
     }
 }
 
+impl Recording<'_, '_> {
+    fn evaluate(&self, batch: &[Vec<f64>], wanted: Wanted) -> Vec<Evaluated> {
+        match wanted {
+            Wanted::Values => {
+                self.inner.evaluate_batch(batch).into_iter().map(|r| r.map(|v| (v, Outputs::default()))).collect()
+            }
+            Wanted::Outputs => self.inner.evaluate_batch_outputs(batch),
+            Wanted::Harmonics => self.inner.evaluate_batch_harmonics(batch),
+            Wanted::Gradients => self
+                .inner
+                .evaluate_batch_gradients(batch)
+                .into_iter()
+                .map(|r| r.map(|(v, gradient)| (v, Outputs { gradient, ..Outputs::default() })))
+                .collect(),
+        }
+    }
+}
+
 impl Objective for Recording<'_, '_> {
     fn dim(&self) -> usize {
         self.inner.dim()
@@ -116,7 +139,7 @@ impl Objective for Recording<'_, '_> {
     }
 
     fn evaluate_batch(&self, points: &[Vec<f64>]) -> Vec<Result<f64, ObjectiveError>> {
-        self.record(points, false).into_iter().map(|r| r.map(|(v, _)| v)).collect()
+        self.record(points, Wanted::Values).into_iter().map(|r| r.map(|(v, _)| v)).collect()
     }
 
     fn has_components(&self) -> bool {
@@ -124,7 +147,23 @@ impl Objective for Recording<'_, '_> {
     }
 
     fn evaluate_batch_components(&self, points: &[Vec<f64>]) -> Vec<Result<(f64, Vec<f64>), ObjectiveError>> {
-        self.record(points, true).into_iter().map(|r| r.map(|(v, o)| (v, o.components))).collect()
+        self.record(points, Wanted::Outputs).into_iter().map(|r| r.map(|(v, o)| (v, o.components))).collect()
+    }
+
+    fn has_gradient(&self) -> bool {
+        self.inner.has_gradient()
+    }
+
+    fn has_harmonics(&self) -> bool {
+        self.inner.has_harmonics()
+    }
+
+    fn evaluate_batch_harmonics(&self, points: &[Vec<f64>]) -> Vec<Result<(f64, Outputs), ObjectiveError>> {
+        self.record(points, Wanted::Harmonics)
+    }
+
+    fn evaluate_batch_gradients(&self, points: &[Vec<f64>]) -> Vec<Result<(f64, Vec<f64>), ObjectiveError>> {
+        self.record(points, Wanted::Gradients).into_iter().map(|r| r.map(|(v, o)| (v, o.gradient))).collect()
     }
 
     fn constraints(&self) -> usize {
@@ -136,6 +175,6 @@ impl Objective for Recording<'_, '_> {
     }
 
     fn evaluate_batch_outputs(&self, points: &[Vec<f64>]) -> Vec<Result<(f64, Outputs), ObjectiveError>> {
-        self.record(points, true)
+        self.record(points, Wanted::Outputs)
     }
 }

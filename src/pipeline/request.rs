@@ -342,9 +342,9 @@ pub struct OptimiseRequest {
     /// The optimiser (default `gp`, a process per observer).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub method: Option<Method>,
-    /// Most evaluations (default: gp, gp_scalar, rbf 15·(N−1), random/de 1000·(N−1), exhaustive
-    /// the 2° grid, multistart 100 000); the service allows at most 500 for the surrogates (gp,
-    /// gp_scalar, rbf) and 1 000 000 otherwise.
+    /// Most evaluations (default: gp, gp_scalar, gp_harmonics, rbf 15·(N−1), random/de 1000·(N−1),
+    /// exhaustive the 2° grid, multistart 100 000, lbfgs 20 000); the service allows at most 500
+    /// for the surrogates (gp, gp_scalar, gp_harmonics, rbf) and 1 000 000 otherwise.
     #[serde(default, deserialize_with = "integer", skip_serializing_if = "Option::is_none")]
     #[schema(minimum = 1)]
     pub budget: Option<u64>,
@@ -487,6 +487,19 @@ impl OptimiseRequest {
         }
         for c in &constraints {
             c.check(solution)?;
+        }
+        // the gradient and harmonic searches see the objective alone
+        if matches!(method, Method::Lbfgs | Method::GpHarmonics) && (!constraints.is_empty() || self.pareto.is_some()) {
+            return Err(InputError::new("method", format!("{method} takes neither constraints nor a trade-off")));
+        }
+        if method == Method::GpHarmonics && robust.is_some() {
+            return Err(InputError::new(
+                "method",
+                "gp_harmonics models the nominal harmonics, not the robust objective's expectation",
+            ));
+        }
+        if method == Method::GpHarmonics && batch != 1 {
+            return Err(InputError::new("batch", format!("{batch}: gp_harmonics proposes one point per iteration")));
         }
         if robust.is_some() && !constraints.is_empty() {
             return Err(InputError::new("constraints", "constraints are not built for the robust objective"));

@@ -195,6 +195,50 @@ fn constrained_searches_reach_the_exhaustive_feasible_optimum() {
     }
 }
 
+/// The gradient and harmonic searches through the request path, on the quad's front sector
+/// against the exhaustive 2° grid's best: `gp_harmonics` at the GP's budget 15·(N−1) = 45 and
+/// `lbfgs` at 2000 end at most 0.01 dB above it (below it between the nodes) for 5 seeds each,
+/// their reports checked by direct evaluation; `gp_harmonics` says the data were phase-linear
+/// by giving no warning. Both refuse constraints and a trade-off, `gp_harmonics` the robust
+/// objective and batches, naming the field.
+#[test]
+fn gradient_and_harmonic_searches_reach_the_exhaustive_optimum() {
+    use rotorphase::optim::Method;
+    let q = quad();
+    let front = sector(q, "front");
+    let best = q.exhaustive.iter().map(|p| p.front_db).fold(f64::INFINITY, f64::min);
+    for (method, budget) in [(Method::GpHarmonics, 45), (Method::Lbfgs, 2000)] {
+        for seed in 0..5 {
+            let request = OptimiseRequest {
+                sector: Some("front".into()),
+                method: Some(method),
+                seed: Some(seed),
+                budget: Some(budget),
+                ..OptimiseRequest::default()
+            };
+            let r = optimise(q, request);
+            let check = direct(q, &deg_to_rad(&r.best_phases_deg), &front, &front, &outside_front(q));
+            assert!((check.front_db - r.sector_mean_oaspl_db).abs() < 1e-3);
+            let gap = r.sector_mean_oaspl_db - best;
+            eprintln!("{} seed {seed}: {gap:+.4} dB from the grid's best {best:.3} dB", method.name());
+            assert!(gap <= 0.01, "{} seed {seed}: {gap} dB", method.name());
+            assert!(r.warnings.is_empty(), "{:?}", r.warnings);
+        }
+    }
+    let layout = Layout::of_case(&q.case);
+    let with = |method: Method| OptimiseRequest { method: Some(method), ..OptimiseRequest::default() };
+    for (request, field) in [
+        (OptimiseRequest { method: Some(Method::Lbfgs), ..constrained("power:0", 0, 10) }, "method"),
+        (OptimiseRequest { method: Some(Method::GpHarmonics), ..constrained("power:0", 0, 10) }, "method"),
+        (OptimiseRequest { pareto: Some("port".into()), ..with(Method::GpHarmonics) }, "method"),
+        (OptimiseRequest { robust_sigma_deg: Some(5.0), ..with(Method::GpHarmonics) }, "method"),
+        (OptimiseRequest { batch: Some(2), ..with(Method::GpHarmonics) }, "batch"),
+    ] {
+        let e = request.validate(layout, &q.solution, &Limits::UNBOUNDED).unwrap_err();
+        assert_eq!(e.field, field, "{e:?}");
+    }
+}
+
 fn deg_to_rad(deg: &[f64]) -> Vec<f64> {
     deg.iter().map(|d| d.to_radians()).collect()
 }

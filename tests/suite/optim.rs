@@ -127,6 +127,18 @@ fn quad() -> &'static Quad {
     })
 }
 
+fn hexa() -> &'static Quad {
+    static HEXA: OnceLock<Quad> = OnceLock::new();
+    HEXA.get_or_init(|| {
+        let case = shipped::case("hexa_forward").unwrap().unwrap();
+        let (config, _) = Configuration::from_case(&case, &Bemt { options: case.model }).unwrap();
+        let grid = ObserverGrid::ground(450.0, 300.0, 150.0, 10.0).unwrap();
+        let fields = config.fields(&grid, OPTIONS, &FieldCache::default(), &|_, _| {}).unwrap();
+        let evaluator = PhaseEvaluator::new(&fields).unwrap();
+        Quad { grid, evaluator }
+    })
+}
+
 /// Same seed, same history — bit for bit — with the objective's batches and the infill starts on 1
 /// or 2 threads; another seed, another history. Batches of 2, and for the GP also single points
 /// (its component path).
@@ -136,7 +148,7 @@ fn histories_are_reproducible_whatever_the_thread_count() {
     let sector = q.evaluator.restrict(&Sector::FRONT.select(&q.grid));
     let obj = SectorObjective { evaluator: &sector };
     let space = obj.space().unwrap();
-    for (method, batch) in [(Method::Gp, 1), (Method::Gp, 2), (Method::Rbf, 2), (Method::De, 2)] {
+    for (method, batch) in [(Method::Gp, 1), (Method::Gp, 2), (Method::Rbf, 2), (Method::De, 2), (Method::Lbfgs, 1)] {
         let on = |threads: usize, seed: u64| {
             let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
             pool.install(|| {
@@ -177,6 +189,37 @@ fn gp_on_the_quad_front_sector_comes_within_half_a_decibel_of_the_exhaustive_opt
         .collect();
     assert!(gaps.iter().all(|g| *g > -1e-3), "nothing beats the reference: {gaps:?}");
     assert!(gaps.iter().filter(|g| **g <= 0.5).count() >= 8, "gaps {gaps:?} dB");
+}
+
+/// Multi-start L-BFGS on the analytic gradient reaches the quad front sector's exhaustive optimum
+/// (3° grid polished by Nelder–Mead, 216 000 + 2000 evaluations) within 0.01 dB in 2000
+/// evaluations for each of three seeds, and on the hexa (5 free phases, no grid possible) it
+/// ends at or below a 50 000-evaluation compass multi-start with 5000.
+#[test]
+fn lbfgs_reaches_the_reference_optima() {
+    let q = quad();
+    let sector = q.evaluator.restrict(&Sector::FRONT.select(&q.grid));
+    let obj = SectorObjective { evaluator: &sector };
+    let space = obj.space().unwrap();
+    let mut grid = Exhaustive::new(&space, 60).unwrap();
+    let exhaustive = Driver::new(space.clone(), StopRules::budget(300_000)).run(&obj, &mut grid, &mut |_| {}).unwrap();
+    let mut f = |x: &[f64]| obj.evaluate(x).unwrap();
+    let polished = nelder_mead(&mut f, &exhaustive.best_point.unwrap(), &[0.02; 3], 2000, 1e-9);
+    let reference = polished.value.min(exhaustive.best_value.unwrap());
+    for seed in 0..3 {
+        let out = drive(&space, &obj, Method::Lbfgs, seed, 1, StopRules::budget(2000));
+        let gap = out.best_value.unwrap() - reference;
+        eprintln!("quad front, lbfgs seed {seed}: {gap:+.4} dB from the reference {reference:.3} dB");
+        assert!(gap < 0.01, "seed {seed}: {gap} dB");
+    }
+    let h = hexa();
+    let sector = h.evaluator.restrict(&Sector::FRONT.select(&h.grid));
+    let obj = SectorObjective { evaluator: &sector };
+    let space = obj.space().unwrap();
+    let lbfgs = drive(&space, &obj, Method::Lbfgs, 0, 1, StopRules::budget(5000)).best_value.unwrap();
+    let compass = drive(&space, &obj, Method::Multistart, 0, 1, StopRules::budget(50_000)).best_value.unwrap();
+    eprintln!("hexa front: lbfgs 5000 {lbfgs:.3} dB, compass 50 000 {compass:.3} dB");
+    assert!(lbfgs <= compass + 1e-6, "lbfgs {lbfgs} against compass {compass} dB");
 }
 
 /// The sector objective's components are its observers' flat mean squares, and the value that
