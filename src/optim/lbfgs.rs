@@ -49,6 +49,10 @@ pub struct LbfgsSearch {
     pub value_tolerance: f64,
     /// A start ends after this many accepted steps [500].
     pub most_steps: usize,
+    /// Every other start, once a descent has ended, a kick of the lowest end so far instead of a
+    /// uniform point: every variable moved by N(0, (kick·period)²) [None: uniform starts only].
+    /// Good optima of rugged landscapes lie near other good ones (basin hopping).
+    pub kick: Option<f64>,
     descent: Option<Descent>,
     pending: Option<Vec<f64>>,
     gradients: Vec<Option<Vec<f64>>>,
@@ -63,6 +67,7 @@ impl LbfgsSearch {
             first_step: 0.05,
             value_tolerance: 1e-9,
             most_steps: 500,
+            kick: None,
             descent: None,
             pending: None,
             gradients: Vec::new(),
@@ -74,6 +79,11 @@ impl LbfgsSearch {
     /// universal cover: wrap before comparing points).
     pub fn ends(&self) -> &[(Vec<f64>, f64)] {
         &self.ends
+    }
+
+    /// Counts `x` (value `value`) as an end already found: kicks may start from it.
+    pub fn add_end(&mut self, x: Vec<f64>, value: f64) {
+        self.ends.push((x, value));
     }
 
     fn finish(&mut self) {
@@ -132,8 +142,20 @@ impl Optimizer for LbfgsSearch {
         let point = match &self.descent {
             Some(d) => LbfgsSearch::trial(d),
             None => {
-                let u: Vec<f64> = (0..space.dim()).map(|_| self.rng.random::<f64>()).collect();
-                space.from_unit(&u)
+                let lowest = self.ends.iter().min_by(|a, b| a.1.total_cmp(&b.1));
+                match (self.kick, lowest) {
+                    (Some(kick), Some((x, _))) if self.ends.len() % 2 == 1 => {
+                        let x = x.clone();
+                        x.iter()
+                            .zip(space.periods())
+                            .map(|(v, p)| v + kick * p * super::robust::gaussian(&mut self.rng))
+                            .collect()
+                    }
+                    _ => {
+                        let u: Vec<f64> = (0..space.dim()).map(|_| self.rng.random::<f64>()).collect();
+                        space.from_unit(&u)
+                    }
+                }
             }
         };
         self.pending = Some(point.clone());

@@ -8,8 +8,9 @@
 //! are told it is the superposition itself, whatever N, where a process on each observer's mean
 //! square (`gp`) spans all N² pairwise differences and in 7–17 dimensions does not resolve them
 //! from 15·(N−1) points. The sector objective of the posterior mean is an evaluator like any other
-//! ([`PhaseEvaluator::with_harmonics`]), minimised by multi-start L-BFGS on its analytic gradient;
-//! each infill proposes the lowest descent end not yet evaluated.
+//! ([`PhaseEvaluator::with_harmonics`]), minimised by multi-start L-BFGS on its analytic gradient,
+//! every other descent from a kick of the best point so far (basin hopping); each infill proposes
+//! the lowest descent end not yet evaluated.
 //!
 //! The process is checked on every point before it learns it: its prediction of the point's
 //! harmonics against the evaluation, relative in mean square. Above [`LINEAR_TOLERANCE`] (rotors
@@ -37,10 +38,6 @@ use std::f64::consts::TAU;
 /// far above the f32 rounding of the fast model's harmonics (about 1e-13), far below any
 /// interaction worth modelling (a 0.01 dB change is 2e-3).
 pub const LINEAR_TOLERANCE: f64 = 1e-6;
-/// L-BFGS evaluations of the fitted model at the first infill, when it first becomes exact.
-const FIRST_INNER_BUDGET: usize = 10_000;
-/// L-BFGS evaluations of the fitted model at every later infill (a few more descents each).
-const INNER_BUDGET: usize = 500;
 /// Ridge nugget relative to the Gram matrix's mean diagonal.
 const NUGGET: f64 = 1e-10;
 
@@ -56,6 +53,18 @@ pub struct HarmonicSearch {
     /// Points of the initial maximin Latin hypercube [N + 1: one more than the unknowns of each
     /// harmonic, so the last is already predicted].
     pub doe_size: usize,
+    /// L-BFGS evaluations of the fitted model at the first infill, when it first becomes exact
+    /// [10 000].
+    pub first_inner_budget: usize,
+    /// L-BFGS evaluations of the fitted model at every later infill: a few more descents each [500].
+    pub inner_budget: usize,
+    /// A descent on the model ends when a step gains less than this [1e-9 dB].
+    pub inner_tolerance_db: f64,
+    /// The inner search's kicks, as a fraction of the period ([`LbfgsSearch::kick`]): every other
+    /// descent starts from the lowest point told so far (or the infill's lowest end) moved by
+    /// N(0, (0.1·period)²) per phase [0.1]. ring18 front, 4 seeds: 4/4 within 0.5 dB of the
+    /// reference with it, 0/4 at 0.05; uniform starts alone: 4 of 20.
+    pub inner_kick: Option<f64>,
     started: bool,
     /// Per order: Σ conj(f)fᵀ over the told points, N × N.
     gram: Vec<DMatrix<Complex64>>,
@@ -64,6 +73,8 @@ pub struct HarmonicSearch {
     /// Per order: the posterior mean's coefficients, N × observers (once N points are told).
     coefficients: Option<Vec<DMatrix<Complex64>>>,
     told: Vec<Vec<f64>>,
+    /// The lowest value told so far and its point.
+    best: Option<(Vec<f64>, f64)>,
     /// The worst relative prediction error so far and the evaluation it was at.
     worst_error: Option<(f64, usize)>,
     linear: bool,
@@ -92,11 +103,16 @@ impl HarmonicSearch {
             seed,
             rng: StdRng::seed_from_u64(seed),
             doe_size: n + 1,
+            first_inner_budget: 10_000,
+            inner_budget: 500,
+            inner_tolerance_db: 1e-9,
+            inner_kick: Some(0.1),
             started: false,
             gram: vec![DMatrix::zeros(n, n); orders],
             cross: vec![DMatrix::zeros(n, observers); orders],
             coefficients: None,
             told: Vec::new(),
+            best: None,
             worst_error: None,
             linear: true,
             fallback,
@@ -182,8 +198,13 @@ impl HarmonicSearch {
     fn infill(&mut self, space: &Space, coefficients: &[DMatrix<Complex64>]) -> Result<Vec<f64>, OptimError> {
         let model = self.model(coefficients);
         let objective = MetricObjective { evaluator: &model, metric: self.metric };
-        let budget = if self.infills == 0 { FIRST_INNER_BUDGET } else { INNER_BUDGET };
+        let budget = if self.infills == 0 { self.first_inner_budget } else { self.inner_budget };
         let mut inner = LbfgsSearch::new(self.seed ^ (0x5eed_0000 + self.infills as u64));
+        inner.value_tolerance = self.inner_tolerance_db;
+        inner.kick = self.inner_kick;
+        if let (Some(_), Some((x, v))) = (self.inner_kick, &self.best) {
+            inner.add_end(x.clone(), *v);
+        }
         Driver::new(space.clone(), StopRules::budget(budget)).run(&objective, &mut inner, &mut |_| {})?;
         self.infills += 1;
         let mut ends: Vec<(Vec<f64>, f64)> = inner
@@ -228,6 +249,13 @@ impl Optimizer for HarmonicSearch {
     }
 
     fn tell(&mut self, space: &Space, points: &[Vec<f64>], values: &[Option<f64>]) -> Result<(), OptimError> {
+        for (x, v) in points.iter().zip(values) {
+            if let Some(v) = *v
+                && self.best.as_ref().is_none_or(|(_, b)| v < *b)
+            {
+                self.best = Some((x.clone(), v));
+            }
+        }
         self.fallback.tell(space, points, values)
     }
 
