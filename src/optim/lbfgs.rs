@@ -4,8 +4,8 @@
 //! On the torus of phases the objective is smooth and periodic, so the search runs on the
 //! universal cover (the driver wraps every point it evaluates). Each start descends until the
 //! gradient or the decrease vanishes, or a line search fails, then the next start is drawn. In
-//! 7–17 phases a step costs one evaluation of value and gradient (about two evaluations), where a
-//! compass poll costs 2·d.
+//! 7–17 phases a step costs one evaluation of value and gradient (about four evaluations of the
+//! sector objective), where a compass poll costs 2·d.
 //!
 //! Written here rather than taken from `argmin`: its solvers own the loop, while the driver's
 //! budget, cancellation, progress and history need the ask-and-tell shape.

@@ -354,7 +354,7 @@ impl PhaseEvaluator {
     /// ∂S_i/∂ΔΨ_k = −2 Σ_n w_n·n·Im(p̄_{i,n} u_{i,n,k}), and the metric's derivative is
     /// Σ_i c_i ∂S_i/S_i with c_i = 10/(ln 10·I) for a mean, 10/ln 10 times the soft maximum's
     /// weight of observer i for `Max`. One sweep for the mean squares, one for the gradient:
-    /// about twice an evaluation, where a finite-difference gradient costs N.
+    /// about four evaluations (benchmark `phasing_per_rotor`), where central differences cost 2N.
     pub fn metric_db_with_gradient(
         &self,
         phases_rad: &[f64],
