@@ -238,8 +238,12 @@ impl Optimizer for HarmonicSearch {
         if !self.linear {
             return self.fallback.ask(space, history, max);
         }
-        match self.coefficients.clone() {
-            Some(c) => Ok(vec![self.infill(space, &c)?]),
+        match self.coefficients.take() {
+            Some(c) => {
+                let point = self.infill(space, &c);
+                self.coefficients = Some(c);
+                Ok(vec![point?])
+            }
             // fewer successful points than unknowns: explore
             None => {
                 let u: Vec<f64> = (0..space.dim()).map(|_| self.rng.random::<f64>()).collect();

@@ -41,10 +41,10 @@ enum Wanted {
 }
 
 impl Recording<'_, '_> {
-    /// Values (and, with `outputs`, the components, constraints and further objectives) of a
-    /// batch: recorded trials replayed while the optimiser follows them, fresh points evaluated
-    /// once and reported before they are returned. Replayed points' outputs, which are not
-    /// recorded, come from the objective.
+    /// Values (and what else is `wanted`: the components, constraints and further objectives,
+    /// the gradients, or the harmonics) of a batch: recorded trials replayed while the optimiser
+    /// follows them, fresh points evaluated once and reported before they are returned. Replayed
+    /// points' outputs, which are not recorded, come from the objective.
     fn record(&self, points: &[Vec<f64>], wanted: Wanted) -> Vec<Evaluated> {
         let mut state = self.state.borrow_mut();
         state.iteration += 1;
@@ -74,7 +74,7 @@ impl Recording<'_, '_> {
         let (replayed, fresh): (Vec<usize>, Vec<usize>) = (0..points.len()).partition(|&i| values[i].is_some());
         if wanted != Wanted::Values && !replayed.is_empty() {
             let batch: Vec<Vec<f64>> = replayed.iter().map(|&i| points[i].clone()).collect();
-            for (&i, c) in replayed.iter().zip(self.evaluate(&batch, wanted)) {
+            for (&i, c) in replayed.iter().zip(self.evaluate_wanted(&batch, wanted)) {
                 if let (Some(Ok((_, slot))), Ok((_, c))) = (values[i].as_mut(), c) {
                     *slot = c;
                 }
@@ -82,7 +82,7 @@ impl Recording<'_, '_> {
         }
         if !fresh.is_empty() {
             let batch: Vec<Vec<f64>> = fresh.iter().map(|&i| points[i].clone()).collect();
-            let computed = self.evaluate(&batch, wanted);
+            let computed = self.evaluate_wanted(&batch, wanted);
             let trials: Vec<Trial> = fresh
                 .iter()
                 .zip(&computed)
@@ -109,10 +109,8 @@ impl Recording<'_, '_> {
         }
         values.into_iter().map(|v| v.expect("every point has a value")).collect()
     }
-}
 
-impl Recording<'_, '_> {
-    fn evaluate(&self, batch: &[Vec<f64>], wanted: Wanted) -> Vec<Evaluated> {
+    fn evaluate_wanted(&self, batch: &[Vec<f64>], wanted: Wanted) -> Vec<Evaluated> {
         match wanted {
             Wanted::Values => {
                 self.inner.evaluate_batch(batch).into_iter().map(|r| r.map(|v| (v, Outputs::default()))).collect()

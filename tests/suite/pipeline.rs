@@ -116,15 +116,18 @@ fn run_on(
     (report, recorded)
 }
 
+/// A run cancelled halfway and resumed from its recorded trials equals the whole run bit for bit
+/// — gp (batches of 2), de, gp_harmonics and lbfgs —, and a record the optimiser does not propose
+/// again is evaluated afresh from there with a warning.
 #[test]
 fn replayed_trials_resume_a_run_exactly() {
     let quad = quad(20.0);
-    for method in [Method::Gp, Method::De] {
+    for method in [Method::Gp, Method::De, Method::GpHarmonics, Method::Lbfgs] {
         let settings = OptimiseSettings {
             method,
-            budget: Some(if method == Method::Gp { 24 } else { 300 }),
+            budget: Some(if method.is_surrogate() { 24 } else { 300 }),
             seed: 2,
-            batch: 2,
+            batch: if matches!(method, Method::Gp | Method::De) { 2 } else { 1 },
             phase_error_deg: None,
             samples: 1,
             confirm: None,
