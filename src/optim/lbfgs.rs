@@ -16,7 +16,7 @@
 
 use super::methods::Optimizer;
 use super::{OptimError, Record, Space};
-use rand::{RngExt, SeedableRng, rngs::StdRng};
+use rand::{SeedableRng, rngs::StdRng};
 use std::collections::VecDeque;
 
 /// Curvature pairs kept.
@@ -25,6 +25,10 @@ const MEMORY: usize = 8;
 const ARMIJO: f64 = 1e-4;
 /// Backtracking halvings before a start is given up.
 const MOST_HALVINGS: usize = 40;
+
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
 
 /// One descent in progress.
 #[derive(Debug, Clone)]
@@ -54,6 +58,8 @@ pub struct LbfgsSearch {
     /// Good optima of rugged landscapes lie near other good ones (basin hopping).
     pub kick: Option<f64>,
     descent: Option<Descent>,
+    /// The point asked for, unwrapped: the driver tells the wrapped one, and the curvature pairs
+    /// need differences on the universal cover.
     pending: Option<Vec<f64>>,
     gradients: Vec<Option<Vec<f64>>>,
     ends: Vec<(Vec<f64>, f64)>,
@@ -86,6 +92,18 @@ impl LbfgsSearch {
         self.ends.push((x, value));
     }
 
+    /// A failed line-search trial: half the step, and the start given up after
+    /// [`MOST_HALVINGS`].
+    fn backtrack(&mut self) {
+        if let Some(d) = &mut self.descent {
+            d.step /= 2.0;
+            d.halvings += 1;
+            if d.halvings > MOST_HALVINGS {
+                self.finish();
+            }
+        }
+    }
+
     fn finish(&mut self) {
         if let Some(d) = self.descent.take() {
             self.ends.push((d.x, d.value));
@@ -94,7 +112,6 @@ impl LbfgsSearch {
 
     /// −H·g by the two-loop recursion, H₀ = γI with γ = sᵀy/yᵀy of the newest pair.
     fn direction(pairs: &VecDeque<(Vec<f64>, Vec<f64>)>, g: &[f64]) -> Vec<f64> {
-        let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>();
         let mut q: Vec<f64> = g.to_vec();
         let mut alphas = Vec::with_capacity(pairs.len());
         for (s, y) in pairs.iter().rev() {
@@ -151,10 +168,7 @@ impl Optimizer for LbfgsSearch {
                             .map(|(v, p)| v + kick * p * super::robust::gaussian(&mut self.rng))
                             .collect()
                     }
-                    _ => {
-                        let u: Vec<f64> = (0..space.dim()).map(|_| self.rng.random::<f64>()).collect();
-                        space.from_unit(&u)
-                    }
+                    _ => space.random_point(&mut self.rng),
                 }
             }
         };
@@ -174,39 +188,23 @@ impl Optimizer for LbfgsSearch {
         let point = self.pending.take().ok_or_else(|| OptimError::Invalid("told before asked".into()))?;
         let gradient = std::mem::take(&mut self.gradients).into_iter().next().flatten();
         let value = values.first().copied().flatten();
-        let (value, gradient) = match (value, gradient) {
-            (Some(v), Some(g)) => (v, g),
-            // a failed evaluation: the trial counts as a failed line-search step
-            (Some(_) | None, None) | (None, Some(_)) => {
-                if let Some(d) = &mut self.descent {
-                    d.step /= 2.0;
-                    d.halvings += 1;
-                    if d.halvings > MOST_HALVINGS {
-                        self.finish();
-                    }
-                }
-                return Ok(());
-            }
+        let (Some(value), Some(gradient)) = (value, gradient) else {
+            // a failed evaluation counts as a failed trial
+            self.backtrack();
+            return Ok(());
         };
         let Some(d) = &mut self.descent else {
             self.descent = self.start(space, point, value, gradient);
             return Ok(());
         };
-        let slope: f64 = d.gradient.iter().zip(&d.direction).map(|(g, p)| g * p).sum();
-        if value > d.value + ARMIJO * d.step * slope {
-            d.step /= 2.0;
-            d.halvings += 1;
-            if d.halvings > MOST_HALVINGS {
-                self.finish();
-            }
+        if value > d.value + ARMIJO * d.step * dot(&d.gradient, &d.direction) {
+            self.backtrack();
             return Ok(());
         }
         let decrease = d.value - value;
         let s: Vec<f64> = point.iter().zip(&d.x).map(|(a, b)| a - b).collect();
         let y: Vec<f64> = gradient.iter().zip(&d.gradient).map(|(a, b)| a - b).collect();
-        let sy: f64 = s.iter().zip(&y).map(|(a, b)| a * b).sum();
-        let (ss, yy): (f64, f64) = (s.iter().map(|v| v * v).sum(), y.iter().map(|v| v * v).sum());
-        if sy > 1e-12 * (ss * yy).sqrt() {
+        if dot(&s, &y) > 1e-12 * (dot(&s, &s) * dot(&y, &y)).sqrt() {
             d.pairs.push_back((s, y));
             if d.pairs.len() > MEMORY {
                 d.pairs.pop_front();
@@ -217,7 +215,7 @@ impl Optimizer for LbfgsSearch {
         d.gradient = gradient;
         d.steps += 1;
         let mut direction = LbfgsSearch::direction(&d.pairs, &d.gradient);
-        if direction.iter().zip(&d.gradient).map(|(p, g)| p * g).sum::<f64>() >= 0.0 {
+        if dot(&direction, &d.gradient) >= 0.0 {
             d.pairs.clear();
             direction = d.gradient.iter().map(|g| -g).collect();
         }

@@ -143,11 +143,6 @@ impl Method {
     }
 }
 
-fn uniform(space: &Space, rng: &mut StdRng) -> Vec<f64> {
-    let u: Vec<f64> = (0..space.dim()).map(|_| rng.random::<f64>()).collect();
-    space.from_unit(&u)
-}
-
 /// The successful points and their values, penalised by any constraint violation.
 fn successes(history: &[Record]) -> (Vec<Vec<f64>>, Vec<f64>) {
     history.iter().filter_map(|r| r.penalised().map(|v| (r.point.clone(), v))).unzip()
@@ -209,7 +204,7 @@ impl RandomSearch {
 
 impl Optimizer for RandomSearch {
     fn ask(&mut self, space: &Space, _: &[Record], max: usize) -> Result<Vec<Vec<f64>>, OptimError> {
-        Ok((0..self.batch.min(max)).map(|_| uniform(space, &mut self.rng)).collect())
+        Ok((0..self.batch.min(max)).map(|_| space.random_point(&mut self.rng)).collect())
     }
 }
 
@@ -371,7 +366,7 @@ impl Optimizer for CompassSearch {
     fn ask(&mut self, space: &Space, _: &[Record], _max: usize) -> Result<Vec<Vec<f64>>, OptimError> {
         let Some((centre, _)) = &self.centre else {
             self.step = self.initial_step;
-            return Ok(vec![uniform(space, &mut self.rng)]);
+            return Ok(vec![space.random_point(&mut self.rng)]);
         };
         let mut polls = Vec::with_capacity(2 * space.dim());
         for (j, p) in space.periods().iter().enumerate() {
@@ -488,7 +483,7 @@ impl SurrogateSearch {
     fn candidates(&mut self, space: &Space, x: &[Vec<f64>], y: &[f64], count: usize) -> Vec<Vec<f64>> {
         let mut order: Vec<usize> = (0..y.len()).collect();
         order.sort_by(|&a, &b| y[a].total_cmp(&y[b]));
-        let mut out: Vec<Vec<f64>> = (0..count).map(|_| uniform(space, &mut self.rng)).collect();
+        let mut out: Vec<Vec<f64>> = (0..count).map(|_| space.random_point(&mut self.rng)).collect();
         for &i in order.iter().take(3) {
             for _ in 0..count / 4 {
                 let mut p = x[i].clone();
@@ -675,7 +670,7 @@ impl SurrogateSearch {
     /// The random candidate farthest from every point so far (exploration fallback).
     fn farthest(&mut self, space: &Space, taken: &[Vec<f64>]) -> Vec<f64> {
         (0..200)
-            .map(|_| uniform(space, &mut self.rng))
+            .map(|_| space.random_point(&mut self.rng))
             .map(|p| (taken.iter().map(|t| space.distance_sq(t, &p)).fold(f64::INFINITY, f64::min), p))
             .max_by(|a, b| a.0.total_cmp(&b.0))
             .map(|(_, p)| p)
@@ -701,7 +696,7 @@ impl Optimizer for SurrogateSearch {
             SurrogateKind::Rbf => 2 * space.dim() + 2,
         };
         if x.len() < needed {
-            return Ok((0..q).map(|_| uniform(space, &mut self.rng)).collect());
+            return Ok((0..q).map(|_| space.random_point(&mut self.rng)).collect());
         }
         let composite = self.kind == SurrogateKind::Gp
             && self.composite

@@ -139,6 +139,13 @@ impl Space {
         x
     }
 
+    /// A uniform random point of the torus (d draws of `rng`).
+    pub fn random_point<R: rand::Rng + ?Sized>(&self, rng: &mut R) -> Vec<f64> {
+        use rand::RngExt;
+        let u: Vec<f64> = (0..self.dim()).map(|_| rng.random::<f64>()).collect();
+        self.from_unit(&u)
+    }
+
     /// Squared distance on the torus with each coordinate scaled by its period (dimensionless).
     pub fn distance_sq(&self, a: &[f64], b: &[f64]) -> f64 {
         a.iter()

@@ -30,7 +30,7 @@ use crate::optim::{
     Driver, LbfgsSearch, OptimError, Optimizer, Outputs, Record, Space, StopRules, SurrogateKind, SurrogateSearch,
 };
 use nalgebra::DMatrix;
-use rand::{RngExt, SeedableRng, rngs::StdRng};
+use rand::{SeedableRng, rngs::StdRng};
 use rustfft::num_complex::Complex64;
 use std::f64::consts::TAU;
 
@@ -73,8 +73,6 @@ pub struct HarmonicSearch {
     /// Per order: the posterior mean's coefficients, N × observers (once N points are told).
     coefficients: Option<Vec<DMatrix<Complex64>>>,
     told: Vec<Vec<f64>>,
-    /// The lowest value told so far and its point.
-    best: Option<(Vec<f64>, f64)>,
     /// The worst relative prediction error so far and the evaluation it was at.
     worst_error: Option<(f64, usize)>,
     linear: bool,
@@ -112,7 +110,6 @@ impl HarmonicSearch {
             cross: vec![DMatrix::zeros(n, observers); orders],
             coefficients: None,
             told: Vec::new(),
-            best: None,
             worst_error: None,
             linear: true,
             fallback,
@@ -131,19 +128,19 @@ impl HarmonicSearch {
         self.worst_error
     }
 
-    /// Phase factors e^{i·n_m·(ΔΨ_k − ΔΨ_1)} of order index m at relative phases `x`.
-    fn features(&self, x: &[f64], m: usize) -> Vec<Complex64> {
-        let n = self.template.orders()[m] as f64;
-        SectorObjective::phases(x).iter().map(|&p| Complex64::from_polar(1.0, (n * p).rem_euclid(TAU))).collect()
+    /// Phase factors e^{i·n_m·(ΔΨ_k − ΔΨ_1)} at relative phases `x`, per order index m.
+    fn features(&self, x: &[f64]) -> Vec<Vec<Complex64>> {
+        let phases = SectorObjective::phases(x);
+        let factor = |n: f64| phases.iter().map(|&p| Complex64::from_polar(1.0, (n * p).rem_euclid(TAU))).collect();
+        self.template.orders().iter().map(|&n| factor(n as f64)).collect()
     }
 
-    /// Relative mean-square error of the current posterior mean at `x` against `harmonics`.
-    fn prediction_error(&self, coefficients: &[DMatrix<Complex64>], x: &[f64], harmonics: &[Complex64]) -> f64 {
-        let orders = self.template.orders().len();
+    /// Relative mean-square error of the current posterior mean at features `f` against `harmonics`.
+    fn prediction_error(coefficients: &[DMatrix<Complex64>], f: &[Vec<Complex64>], harmonics: &[Complex64]) -> f64 {
+        let orders = f.len();
         let (mut error, mut total) = (0.0, 0.0);
-        for (m, w) in coefficients.iter().enumerate() {
-            let f = self.features(x, m);
-            for i in 0..self.template.observers() {
+        for (w, (m, f)) in coefficients.iter().zip(f.iter().enumerate()) {
+            for i in 0..w.ncols() {
                 let predicted: Complex64 = (0..f.len()).map(|k| f[k] * w[(k, i)]).sum();
                 let y = harmonics[i * orders + m];
                 error += (y - predicted).norm_sqr();
@@ -153,10 +150,9 @@ impl HarmonicSearch {
         error / total.max(f64::MIN_POSITIVE)
     }
 
-    fn learn(&mut self, x: &[f64], harmonics: &[Complex64]) {
-        let orders = self.template.orders().len();
-        for m in 0..orders {
-            let f = self.features(x, m);
+    fn learn(&mut self, x: &[f64], features: &[Vec<Complex64>], harmonics: &[Complex64]) {
+        let orders = features.len();
+        for (m, f) in features.iter().enumerate() {
             let g = &mut self.gram[m];
             for (a, fa) in f.iter().enumerate() {
                 for (b, fb) in f.iter().enumerate() {
@@ -189,21 +185,22 @@ impl HarmonicSearch {
             .collect()
     }
 
-    /// The posterior mean as an evaluator of the sector's shape.
-    fn model(&self, coefficients: &[DMatrix<Complex64>]) -> PhaseEvaluator {
-        self.template.with_harmonics(|m, k, i| coefficients[m][(k, i)])
-    }
-
-    /// The lowest descent end of the model not yet evaluated (a uniform point if every end was).
-    fn infill(&mut self, space: &Space, coefficients: &[DMatrix<Complex64>]) -> Result<Vec<f64>, OptimError> {
-        let model = self.model(coefficients);
+    /// The lowest descent end of the posterior mean not yet evaluated (a uniform point if every
+    /// end was); kicks start from `best`, the lowest point told.
+    fn infill(
+        &mut self,
+        space: &Space,
+        coefficients: &[DMatrix<Complex64>],
+        best: Option<(&[f64], f64)>,
+    ) -> Result<Vec<f64>, OptimError> {
+        let model = self.template.with_harmonics(|m, k, i| coefficients[m][(k, i)]);
         let objective = MetricObjective { evaluator: &model, metric: self.metric };
         let budget = if self.infills == 0 { self.first_inner_budget } else { self.inner_budget };
         let mut inner = LbfgsSearch::new(self.seed ^ (0x5eed_0000 + self.infills as u64));
         inner.value_tolerance = self.inner_tolerance_db;
         inner.kick = self.inner_kick;
-        if let (Some(_), Some((x, v))) = (self.inner_kick, &self.best) {
-            inner.add_end(x.clone(), *v);
+        if let (Some(_), Some((x, v))) = (self.inner_kick, best) {
+            inner.add_end(x.to_vec(), v);
         }
         Driver::new(space.clone(), StopRules::budget(budget)).run(&objective, &mut inner, &mut |_| {})?;
         self.infills += 1;
@@ -218,13 +215,7 @@ impl HarmonicSearch {
             .collect();
         ends.sort_by(|a, b| a.1.total_cmp(&b.1));
         let fresh = ends.into_iter().find(|(p, _)| self.told.iter().all(|q| space.distance_sq(q, p) > 1e-12));
-        Ok(match fresh {
-            Some((p, _)) => p,
-            None => {
-                let u: Vec<f64> = (0..space.dim()).map(|_| self.rng.random::<f64>()).collect();
-                space.from_unit(&u)
-            }
-        })
+        Ok(fresh.map_or_else(|| space.random_point(&mut self.rng), |(p, _)| p))
     }
 }
 
@@ -238,28 +229,22 @@ impl Optimizer for HarmonicSearch {
         if !self.linear {
             return self.fallback.ask(space, history, max);
         }
+        let best = history
+            .iter()
+            .filter_map(|r| r.value.as_ref().ok().map(|v| (r.point.as_slice(), *v)))
+            .min_by(|a, b| a.1.total_cmp(&b.1));
         match self.coefficients.take() {
             Some(c) => {
-                let point = self.infill(space, &c);
+                let point = self.infill(space, &c, best);
                 self.coefficients = Some(c);
                 Ok(vec![point?])
             }
             // fewer successful points than unknowns: explore
-            None => {
-                let u: Vec<f64> = (0..space.dim()).map(|_| self.rng.random::<f64>()).collect();
-                Ok(vec![space.from_unit(&u)])
-            }
+            None => Ok(vec![space.random_point(&mut self.rng)]),
         }
     }
 
     fn tell(&mut self, space: &Space, points: &[Vec<f64>], values: &[Option<f64>]) -> Result<(), OptimError> {
-        for (x, v) in points.iter().zip(values) {
-            if let Some(v) = *v
-                && self.best.as_ref().is_none_or(|(_, b)| v < *b)
-            {
-                self.best = Some((x.clone(), v));
-            }
-        }
         self.fallback.tell(space, points, values)
     }
 
@@ -277,12 +262,13 @@ impl Optimizer for HarmonicSearch {
             outputs.iter().map(|o| o.as_ref().map(|o| Outputs { harmonics: Vec::new(), ..o.clone() })).collect();
         self.fallback.tell_outputs(points, &stripped);
         for (x, o) in points.iter().zip(outputs) {
-            let Some(o) = o else { continue };
             if !self.linear {
-                continue;
+                break;
             }
+            let Some(o) = o else { continue };
+            let features = self.features(x);
             if let Some(c) = &self.coefficients {
-                let error = self.prediction_error(c, x, &o.harmonics);
+                let error = HarmonicSearch::prediction_error(c, &features, &o.harmonics);
                 let evaluation = self.told.len() + 1;
                 if self.worst_error.is_none_or(|(w, _)| error > w) {
                     self.worst_error = Some((error, evaluation));
@@ -296,7 +282,7 @@ impl Optimizer for HarmonicSearch {
                     continue;
                 }
             }
-            self.learn(x, &o.harmonics);
+            self.learn(x, &features, &o.harmonics);
         }
     }
 
@@ -312,6 +298,7 @@ mod tests {
     use super::*;
     use crate::optim::{Method, Objective, ObjectiveError};
     use crate::phasing::RotorField;
+    use rand::RngExt;
 
     /// `rotors` two-bladed rotors with 8 BPF orders (amplitudes falling as 1/m, random phases) at
     /// 40 observers.

@@ -374,22 +374,6 @@ impl Objective for SectorProblem<'_> {
         self.objective.evaluate_batch_components(points)
     }
 
-    fn has_gradient(&self) -> bool {
-        self.constraints.is_empty() && self.second.is_none()
-    }
-
-    fn has_harmonics(&self) -> bool {
-        self.constraints.is_empty() && self.second.is_none()
-    }
-
-    fn evaluate_batch_harmonics(&self, points: &[Vec<f64>]) -> Vec<Result<(f64, Outputs), ObjectiveError>> {
-        self.objective.evaluate_batch_harmonics(points)
-    }
-
-    fn evaluate_batch_gradients(&self, points: &[Vec<f64>]) -> Vec<Result<(f64, Vec<f64>), ObjectiveError>> {
-        self.objective.evaluate_batch_gradients(points)
-    }
-
     fn constraints(&self) -> usize {
         self.constraints.len()
     }
