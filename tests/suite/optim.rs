@@ -115,28 +115,24 @@ struct Quad {
     evaluator: PhaseEvaluator,
 }
 
+/// `name`'s trimmed fields on the 10 m ground grid at the test resolution.
+fn solved(name: &str) -> Quad {
+    let case = shipped::case(name).unwrap().unwrap();
+    let (config, _) = Configuration::from_case(&case, &Bemt { options: case.model }).unwrap();
+    let grid = ObserverGrid::ground(450.0, 300.0, 150.0, 10.0).unwrap();
+    let fields = config.fields(&grid, OPTIONS, &FieldCache::default(), &|_, _| {}).unwrap();
+    let evaluator = PhaseEvaluator::new(&fields).unwrap();
+    Quad { grid, evaluator }
+}
+
 fn quad() -> &'static Quad {
     static QUAD: OnceLock<Quad> = OnceLock::new();
-    QUAD.get_or_init(|| {
-        let case = shipped::case("quad_forward").unwrap().unwrap();
-        let (config, _) = Configuration::from_case(&case, &Bemt { options: case.model }).unwrap();
-        let grid = ObserverGrid::ground(450.0, 300.0, 150.0, 10.0).unwrap();
-        let fields = config.fields(&grid, OPTIONS, &FieldCache::default(), &|_, _| {}).unwrap();
-        let evaluator = PhaseEvaluator::new(&fields).unwrap();
-        Quad { grid, evaluator }
-    })
+    QUAD.get_or_init(|| solved("quad_forward"))
 }
 
 fn hexa() -> &'static Quad {
     static HEXA: OnceLock<Quad> = OnceLock::new();
-    HEXA.get_or_init(|| {
-        let case = shipped::case("hexa_forward").unwrap().unwrap();
-        let (config, _) = Configuration::from_case(&case, &Bemt { options: case.model }).unwrap();
-        let grid = ObserverGrid::ground(450.0, 300.0, 150.0, 10.0).unwrap();
-        let fields = config.fields(&grid, OPTIONS, &FieldCache::default(), &|_, _| {}).unwrap();
-        let evaluator = PhaseEvaluator::new(&fields).unwrap();
-        Quad { grid, evaluator }
-    })
+    HEXA.get_or_init(|| solved("hexa_forward"))
 }
 
 /// Same seed, same history — bit for bit — with the objective's batches and the infill starts on 1
