@@ -1,6 +1,6 @@
 //! Phase superposition throughput on the trimmed hexa of cases/hexa_forward.toml with 20 BPF
 //! harmonics: the front-sector objective and the full 5551-point ground map per phase vector (one
-//! thread), and building every rotor field of the hexa on the ground plane and the hemisphere.
+//! thread; the objective also in batches of phase vectors sharing one sweep), and building every rotor field of the hexa on the ground plane and the hemisphere.
 //! The per-rotor cost of one front-sector objective at 4–18 rotors, on synthetic fields, alone and
 //! with its gradient (the L-BFGS step).
 
@@ -32,6 +32,19 @@ fn phasing(c: &mut Criterion) {
     group.bench_function(format!("hexa_front_sector_objective_{}_obs", sector.observers()), |b| {
         b.iter(|| sector.mean_level_db(black_box(&phases), &mut scratch).unwrap())
     });
+    // batches of phase vectors sharing a sweep; throughput per vector
+    let mut rng = StdRng::seed_from_u64(8);
+    for size in [2usize, 4, 8, 16] {
+        let batch: Vec<Vec<f64>> = (0..size)
+            .map(|_| (0..6).map(|k| if k == 0 { 0.0 } else { rng.random_range(-1.5..1.5) }).collect())
+            .collect();
+        group.throughput(Throughput::Elements(size as u64));
+        group.bench_function(
+            BenchmarkId::new(format!("hexa_front_sector_objective_batch_{}_obs", sector.observers()), size),
+            |b| b.iter(|| sector.metric_db_batch(black_box(&batch), SectorMetric::Mean, &mut scratch).unwrap()),
+        );
+    }
+    group.throughput(Throughput::Elements(1));
     group.bench_function("hexa_ground_map_5551_obs", |b| {
         b.iter(|| map.mean_square(black_box(&phases), Weighting::Flat).unwrap())
     });

@@ -87,6 +87,11 @@ impl SectorMetric {
 /// Observers per block of the packed harmonics: two AVX2 registers of f32.
 const LANES: usize = 16;
 
+/// Phase vectors per sweep of [`PhaseEvaluator::metric_db_batch`]: enough that a block's loads
+/// are a small part of its work (benchmark `phasing`: 2, 4, 8 and 16 measured), few enough
+/// that their mean squares stay in L1 beside the block.
+pub const BATCH: usize = 8;
+
 /// One rotor's harmonic of one order at the observers of a block: real parts, then imaginary
 /// parts [Pa].
 type Lanes = [[f32; LANES]; 2];
@@ -261,12 +266,23 @@ impl PhaseEvaluator {
         }
     }
 
-    /// Mean-square pressure per observer for phases ΔΨ [rad] (SPEC §1: rotor k advanced by ΔΨ_k
-    /// in its own sense), into `scratch.mean_square[..observers]` [Pa²].
-    fn evaluate_into(&self, phases_rad: &[f64], weighting: Weighting, scratch: &mut Scratch) {
-        let Scratch { mean_square, steps, powers, factors, active, reverse } = scratch;
+    /// The weighted orders of `weighting` into `active`: (order index, weight), zero weights
+    /// left out.
+    fn active_orders(&self, weighting: Weighting, active: &mut Vec<(usize, f32)>) {
         active.clear();
         active.extend((0..self.orders.len()).map(|m| (m, self.weight(m, weighting))).filter(|&(_, w)| w != 0.0));
+    }
+
+    /// The phase factors of phases ΔΨ [rad] for the orders `active`, appended to `factors` as
+    /// the kernel takes them: per active order and rotor, z = c + i·d as (c, c + d, d − c).
+    fn push_factors(
+        &self,
+        phases_rad: &[f64],
+        active: &[(usize, f32)],
+        steps: &mut Vec<Complex64>,
+        powers: &mut Vec<Complex64>,
+        factors: &mut Vec<[f32; 3]>,
+    ) {
         // |Σ_k P_k z_k|² = |Σ_k P_k z_k z̄_1|²: relative to rotor 1 its factor is 1, a product
         // saved. The powers e^{i·n·ΔΨ} for n = B, 2B, … by repeated multiplication (f64: the
         // recurrence loses n·ε, far below the f32 of the packed harmonics).
@@ -275,7 +291,6 @@ impl PhaseEvaluator {
         steps
             .extend(phases_rad.iter().map(|&p| Complex64::from_polar(1.0, (blades * (p - reference)).rem_euclid(TAU))));
         powers.clone_from(steps);
-        factors.clear();
         let mut weighted = active.iter().map(|&(m, _)| m).peekable();
         for (m, &n) in self.orders.iter().enumerate() {
             debug_assert_eq!(n, (m + 1) * self.blades, "orders are the BPF harmonics");
@@ -286,11 +301,52 @@ impl PhaseEvaluator {
                 *w *= s;
             }
         }
+    }
+
+    /// Mean-square pressure per observer for phases ΔΨ [rad] (SPEC §1: rotor k advanced by ΔΨ_k
+    /// in its own sense), into `scratch.mean_square[..observers]` [Pa²].
+    fn evaluate_into(&self, phases_rad: &[f64], weighting: Weighting, scratch: &mut Scratch) {
+        let Scratch { mean_square, steps, powers, factors, active, reverse } = scratch;
+        self.active_orders(weighting, active);
+        factors.clear();
+        self.push_factors(phases_rad, active, steps, powers, factors);
         mean_square.clear();
         mean_square.resize(self.observers.div_ceil(LANES) * LANES, 0.0);
         let blocks = kernel::Blocks { harmonics: &self.packed, orders: self.orders.len(), rotors: self.rotors };
         kernel::sweep(blocks, factors, active, *reverse, mean_square);
         *reverse = !*reverse;
+    }
+
+    /// `metric` over the observers at each of several phase vectors [dB], equal bit for bit to
+    /// [`PhaseEvaluator::metric_db`] of each. Up to [`BATCH`] vectors share one sweep: a block of
+    /// harmonics is read from memory once and from L1 for the others, where one vector's sweep
+    /// streams every block from L2 or L3 (the hexa's front sector, 537 kB, exceeds a 512 kB L2),
+    /// so the sweep is bound by the multiply-adds instead of the loads (benchmark `phasing`).
+    pub fn metric_db_batch<P: AsRef<[f64]>>(
+        &self,
+        phases_rad: &[P],
+        metric: SectorMetric,
+        scratch: &mut Scratch,
+    ) -> Result<Vec<f64>, PhasingError> {
+        for p in phases_rad {
+            self.check(p.as_ref())?;
+        }
+        let Scratch { mean_square, steps, powers, factors, active, .. } = scratch;
+        self.active_orders(metric.weighting(), active);
+        let padded = self.observers.div_ceil(LANES) * LANES;
+        let blocks = kernel::Blocks { harmonics: &self.packed, orders: self.orders.len(), rotors: self.rotors };
+        let mut values = Vec::with_capacity(phases_rad.len());
+        for group in phases_rad.chunks(BATCH) {
+            factors.clear();
+            for p in group {
+                self.push_factors(p.as_ref(), active, steps, powers, factors);
+            }
+            mean_square.clear();
+            mean_square.resize(group.len() * padded, 0.0);
+            kernel::sweep_batch(blocks, factors, active, mean_square);
+            values.extend(mean_square.chunks_exact(padded).map(|ms| metric.of_mean_squares(&ms[..self.observers])));
+        }
+        Ok(values)
     }
 
     /// Mean-square pressure at every observer [Pa²].
@@ -691,6 +747,46 @@ mod kernel {
         }
     }
 
+    /// [`sweep`] for several phase vectors: `factors` holds each vector's in turn and `ms` its
+    /// mean squares (whole blocks) in turn. Each block is read once for all of them.
+    pub fn sweep_batch(blocks: Blocks, factors: &[[f32; 3]], active: &[(usize, f32)], ms: &mut [f32]) {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
+            // SAFETY: the CPU supports AVX2 and FMA, checked just above.
+            unsafe { sweep_batch_avx2_fma(blocks, factors, active, ms) };
+            return;
+        }
+        sweep_batch_generic::<Plain>(blocks, factors, active, ms);
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    fn sweep_batch_avx2_fma(blocks: Blocks, factors: &[[f32; 3]], active: &[(usize, f32)], ms: &mut [f32]) {
+        sweep_batch_generic::<Fused>(blocks, factors, active, ms);
+    }
+
+    #[inline(always)]
+    fn sweep_batch_generic<M: MulAdd>(blocks: Blocks, factors: &[[f32; 3]], active: &[(usize, f32)], ms: &mut [f32]) {
+        let Blocks { harmonics, orders, rotors } = blocks;
+        let common = active.first().map(|&(_, w)| w).filter(|&w| active.iter().all(|&(_, v)| v == w));
+        let per_block = orders * rotors;
+        let n = harmonics.len() / per_block;
+        let per_vector = active.len() * rotors;
+        let vectors = factors.len() / per_vector.max(1);
+        let outs = ms.as_chunks_mut::<LANES>().0;
+        for b in 0..n {
+            let h = &harmonics[b * per_block..(b + 1) * per_block];
+            for v in 0..vectors {
+                let z = &factors[v * per_vector..(v + 1) * per_vector];
+                let out = &mut outs[v * n + b];
+                match common {
+                    Some(w) => block::<M, true>(h, rotors, z, active, w, out),
+                    None => block::<M, false>(h, rotors, z, active, 1.0, out),
+                }
+            }
+        }
+    }
+
     /// Per rotor and lane, Σ over blocks and orders of scale_m·q_i·Im(p̄_{i,m}·u_{i,m,k}) with
     /// u = P·z (factors z = (c, d) per order and rotor) and p = Σ_k u, into `sums`.
     pub fn gradient(blocks: Blocks, factors: &[(f32, f32)], scale: &[f32], q: &[f32], sums: &mut [[f32; LANES]]) {
@@ -807,20 +903,9 @@ mod tests {
         assert!((mean_of_levels_db(&values) - direct).abs() < 1e-9);
     }
 
-    /// Seven rotors (two blades, 20 BPF orders falling as 1/m) at 37 observers, three blocks with
-    /// padding: the analytic gradient of every metric against central differences of the value
-    /// (h = 1e-3 rad, the f32 harmonics' rounding: 2e-3 dB/rad or 0.5 %), summing to zero.
-    #[test]
-    fn gradient_matches_central_differences() {
-        let (rotors, observers) = (7, 37);
+    /// `rotors` two-bladed rotors with 20 BPF orders of random phase falling as 1/m, at `observers`.
+    fn synthetic(rotors: usize, observers: usize, uniform: &mut impl FnMut() -> f64) -> PhaseEvaluator {
         let orders: Vec<usize> = (1..=20).map(|m| 2 * m).collect();
-        let mut state = 0x2545_f491_4f6c_dd1du64;
-        let mut uniform = move || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            (state >> 11) as f64 / (1u64 << 53) as f64
-        };
         let fields: Vec<RotorField> = (0..rotors)
             .map(|_| RotorField {
                 grid_name: "synthetic".into(),
@@ -834,7 +919,44 @@ mod tests {
                 truncation_loss: 0.0,
             })
             .collect();
-        let e = PhaseEvaluator::new(&fields).unwrap();
+        PhaseEvaluator::new(&fields).unwrap()
+    }
+
+    fn xorshift(mut state: u64) -> impl FnMut() -> f64 {
+        move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        }
+    }
+
+    /// A batch of 19 phase vectors (two full sweeps of [`BATCH`] and a partial one) at 37
+    /// observers: every metric equal bit for bit to the vectors evaluated one at a time.
+    #[test]
+    fn batch_equals_single_evaluations() {
+        let mut uniform = xorshift(0x9e37_79b9_7f4a_7c15);
+        let e = synthetic(7, 37, &mut uniform);
+        let batch: Vec<Vec<f64>> = (0..19).map(|_| (0..7).map(|_| 6.0 * uniform() - 3.0).collect()).collect();
+        let mut scratch = Scratch::default();
+        for metric in [SectorMetric::Mean, SectorMetric::MeanA, SectorMetric::Bpf, SectorMetric::Max] {
+            let values = e.metric_db_batch(&batch, metric, &mut scratch).unwrap();
+            assert_eq!(values.len(), batch.len());
+            for (p, v) in batch.iter().zip(&values) {
+                assert_eq!(v.to_bits(), e.metric_db(p, metric, &mut scratch).unwrap().to_bits(), "{metric}");
+            }
+        }
+        assert!(e.metric_db_batch(&[vec![0.0; 6]], SectorMetric::Mean, &mut scratch).is_err());
+    }
+
+    /// Seven rotors (two blades, 20 BPF orders falling as 1/m) at 37 observers, three blocks with
+    /// padding: the analytic gradient of every metric against central differences of the value
+    /// (h = 1e-3 rad, the f32 harmonics' rounding: 2e-3 dB/rad or 0.5 %), summing to zero.
+    #[test]
+    fn gradient_matches_central_differences() {
+        let (rotors, observers) = (7, 37);
+        let mut uniform = xorshift(0x2545_f491_4f6c_dd1d);
+        let e = synthetic(rotors, observers, &mut uniform);
         let phases: Vec<f64> = (0..rotors).map(|_| 3.0 * uniform()).collect();
         let mut scratch = Scratch::default();
         for metric in [SectorMetric::Mean, SectorMetric::MeanA, SectorMetric::Bpf, SectorMetric::Max] {

@@ -1,6 +1,7 @@
 //! The sector objective as an `optim::Objective`: the variables are the N − 1 relative phases
 //! ΔΨ_2..ΔΨ_N [rad] (rotor 1 the reference at 0), each periodic with period 2π/B (SPEC §6).
 
+use super::evaluator::BATCH;
 use super::{PhaseEvaluator, PhasingError, Scratch, SectorMetric};
 use crate::optim::{Objective, ObjectiveError, OptimError, Outputs, Space};
 use rayon::prelude::*;
@@ -145,8 +146,26 @@ impl Objective for MetricObjective<'_> {
             .map_err(|e| ObjectiveError(e.to_string()))
     }
 
+    // in parallel over groups of phase vectors sharing a sweep, each value equal bit for bit to
+    // its point's alone; a group with a bad point is evaluated point by point, so only that
+    // point fails
     fn evaluate_batch(&self, points: &[Vec<f64>]) -> Vec<Result<f64, ObjectiveError>> {
-        self.batch(points, |phases, scratch| self.evaluator.metric_db(phases, self.metric, scratch))
+        points
+            .par_chunks(BATCH)
+            .map_init(Scratch::default, |scratch, group| {
+                let phases: Vec<Vec<f64>> = group.iter().map(|x| SectorObjective::phases(x)).collect();
+                match self.evaluator.metric_db_batch(&phases, self.metric, scratch) {
+                    Ok(values) => values.into_iter().map(Ok).collect(),
+                    Err(_) => phases
+                        .iter()
+                        .map(|p| {
+                            self.evaluator.metric_db(p, self.metric, scratch).map_err(|e| ObjectiveError(e.to_string()))
+                        })
+                        .collect::<Vec<_>>(),
+                }
+            })
+            .flatten()
+            .collect()
     }
 
     fn has_components(&self) -> bool {
@@ -217,15 +236,13 @@ impl<'a> RobustObjective<'a> {
 
     fn value(&self, x: &[f64], scratch: &mut Scratch) -> Result<f64, ObjectiveError> {
         let phases = SectorObjective::phases(x);
-        let mut sum = 0.0;
-        for draw in &self.draws {
-            let perturbed: Vec<f64> = phases.iter().zip(draw).map(|(p, e)| p + e).collect();
-            sum += self
-                .evaluator
-                .metric_db(&perturbed, self.metric, scratch)
-                .map_err(|e| ObjectiveError(e.to_string()))?;
-        }
-        Ok(sum / self.draws.len() as f64)
+        let perturbed: Vec<Vec<f64>> =
+            self.draws.iter().map(|draw| phases.iter().zip(draw).map(|(p, e)| p + e).collect()).collect();
+        let values = self
+            .evaluator
+            .metric_db_batch(&perturbed, self.metric, scratch)
+            .map_err(|e| ObjectiveError(e.to_string()))?;
+        Ok(values.iter().sum::<f64>() / self.draws.len() as f64)
     }
 }
 
