@@ -931,6 +931,31 @@ mod tests {
         }
     }
 
+    /// Mean squares of 1 to 8 rotors (both parities of the kernel's two sums, a rotor alone)
+    /// at 37 observers against Σ_n w_n |Σ_k P_k e^{i·n·ΔΨ_k}|² in f64 from the spectra, for the
+    /// flat and A weightings (relative 1e-5: f32 sums of 20 orders).
+    #[test]
+    fn mean_squares_equal_the_spectra() {
+        let mut uniform = xorshift(0x0dd_ba11_cafe_f00d);
+        for rotors in 1..=8 {
+            let e = synthetic(rotors, 37, &mut uniform);
+            let phases: Vec<f64> = (0..rotors).map(|_| 6.0 * uniform() - 3.0).collect();
+            for weighting in [Weighting::Flat, Weighting::A] {
+                let fast = e.mean_square(&phases, weighting).unwrap();
+                for (i, v) in fast.iter().enumerate() {
+                    let direct: f64 = e
+                        .spectrum(i, &phases)
+                        .unwrap()
+                        .iter()
+                        .enumerate()
+                        .map(|(m, p)| e.weight(m, weighting) as f64 * p.norm_sqr())
+                        .sum();
+                    assert!((v - direct).abs() < 1e-5 * direct, "{rotors} rotors, observer {i}: {v} against {direct}");
+                }
+            }
+        }
+    }
+
     /// A batch of 19 phase vectors (two full sweeps of [`BATCH`] and a partial one) at 37
     /// observers: every metric equal bit for bit to the vectors evaluated one at a time.
     #[test]
