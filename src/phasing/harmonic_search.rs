@@ -9,8 +9,8 @@
 //! square (`gp`) spans all N² pairwise differences and in 7–17 dimensions does not resolve them
 //! from 15·(N−1) points. The sector objective of the posterior mean is an evaluator like any other
 //! ([`PhaseEvaluator::with_harmonics`]), minimised by multi-start L-BFGS on its analytic gradient,
-//! every other descent from a kick of the best point so far (basin hopping); each infill proposes
-//! the lowest descent end not yet evaluated.
+//! every other descent from a kick of the best point so far (basin hopping), in independent
+//! chains run in parallel; each infill proposes the lowest descent end not yet evaluated.
 //!
 //! The process is checked on every point before it learns it: its prediction of the point's
 //! harmonics against the evaluation, relative in mean square. Above [`LINEAR_TOLERANCE`] (rotors
@@ -31,6 +31,7 @@ use crate::optim::{
 };
 use nalgebra::DMatrix;
 use rand::{SeedableRng, rngs::StdRng};
+use rayon::prelude::*;
 use rustfft::num_complex::Complex64;
 use std::f64::consts::TAU;
 
@@ -53,18 +54,24 @@ pub struct HarmonicSearch {
     /// Points of the initial maximin Latin hypercube [N + 1: one more than the unknowns of each
     /// harmonic, so the last is already predicted].
     pub doe_size: usize,
-    /// L-BFGS evaluations of the fitted model at the first infill, when it first becomes exact
-    /// [10 000].
+    /// L-BFGS evaluations of the fitted model at the first infill, when it first becomes exact,
+    /// per chain [40 000].
     pub first_inner_budget: usize,
-    /// L-BFGS evaluations of the fitted model at every later infill: a few more descents each [500].
+    /// L-BFGS evaluations of the fitted model at every later infill, per chain: a few more
+    /// descents each [500].
     pub inner_budget: usize,
     /// A descent on the model ends when a step gains less than this [1e-9 dB].
     pub inner_tolerance_db: f64,
     /// The inner search's kicks, as a fraction of the period ([`LbfgsSearch::kick`]): every other
     /// descent starts from the lowest point told so far (or the infill's lowest end) moved by
-    /// N(0, (0.1·period)²) per phase [0.1]. ring18 front, 4 seeds: 4/4 within 0.5 dB of the
-    /// reference with it, 0/4 at 0.05; uniform starts alone: 4 of 20.
+    /// N(0, (0.2·period)²) per phase [0.2]. ring18 starboard, 20 seeds, one chain: 15/20 within
+    /// 0.5 dB of the reference with 0.2 and a first budget of 40 000, 6/20 with 0.1 and 10 000
+    /// (docs/validation.md, "Eight to eighteen rotors").
     pub inner_kick: Option<f64>,
+    /// Independent inner searches per infill, each with the inner budgets and its own seed, run
+    /// in parallel; their ends are pooled, so the proposal does not depend on the threads [2]. The
+    /// deepest basins of 17 phases are rare: ring18 starboard 20/20 with two chains, 15/20 with one.
+    pub inner_chains: usize,
     started: bool,
     /// Per order: Σ conj(f)fᵀ over the told points, N × N.
     gram: Vec<DMatrix<Complex64>>,
@@ -101,10 +108,11 @@ impl HarmonicSearch {
             seed,
             rng: StdRng::seed_from_u64(seed),
             doe_size: n + 1,
-            first_inner_budget: 10_000,
+            first_inner_budget: 40_000,
             inner_budget: 500,
             inner_tolerance_db: 1e-9,
-            inner_kick: Some(0.1),
+            inner_kick: Some(0.2),
+            inner_chains: 2,
             started: false,
             gram: vec![DMatrix::zeros(n, n); orders],
             cross: vec![DMatrix::zeros(n, observers); orders],
@@ -196,17 +204,24 @@ impl HarmonicSearch {
         let model = self.template.with_harmonics(|m, k, i| coefficients[m][(k, i)]);
         let objective = MetricObjective { evaluator: &model, metric: self.metric };
         let budget = if self.infills == 0 { self.first_inner_budget } else { self.inner_budget };
-        let mut inner = LbfgsSearch::new(self.seed ^ (0x5eed_0000 + self.infills as u64));
-        inner.value_tolerance = self.inner_tolerance_db;
-        inner.kick = self.inner_kick;
-        if let (Some(_), Some((x, v))) = (self.inner_kick, best) {
-            inner.add_end(x.to_vec(), v);
-        }
-        Driver::new(space.clone(), StopRules::budget(budget)).run(&objective, &mut inner, &mut |_| {})?;
+        // independent chains, each its own seed: the same ends whatever the threads
+        let chains: Vec<LbfgsSearch> = (0..self.inner_chains.max(1) as u64)
+            .into_par_iter()
+            .map(|chain| {
+                let mut inner = LbfgsSearch::new(self.seed ^ (0x5eed_0000 + self.infills as u64) ^ (chain << 40));
+                inner.value_tolerance = self.inner_tolerance_db;
+                inner.kick = self.inner_kick;
+                if let (Some(_), Some((x, v))) = (self.inner_kick, best) {
+                    inner.add_end(x.to_vec(), v);
+                }
+                Driver::new(space.clone(), StopRules::budget(budget)).run(&objective, &mut inner, &mut |_| {})?;
+                Ok(inner)
+            })
+            .collect::<Result<_, OptimError>>()?;
         self.infills += 1;
-        let mut ends: Vec<(Vec<f64>, f64)> = inner
-            .ends()
+        let mut ends: Vec<(Vec<f64>, f64)> = chains
             .iter()
+            .flat_map(|inner| inner.ends())
             .map(|(x, v)| {
                 let mut w = x.clone();
                 space.wrap(&mut w);
