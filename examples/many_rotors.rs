@@ -1,19 +1,23 @@
 //! The eVTOL-scale optimiser table: for the octa and the ring cases on the thesis ground plane
 //! (5 m grid, 20 BPF harmonics), sectors front, port and starboard, a reference optimum by
-//! multi-start L-BFGS whose budget is doubled until two doublings in a row change it by less than
+//! multi-start L-BFGS with basin hopping (every other start a kick of 0.2 period from the lowest
+//! end so far) whose budget is doubled until two doublings in a row change it by less than
 //! 0.05 dB, the compass multi-start at its default 100 000 evaluations beside it, then runs of
 //! each method at 15·(N−1) evaluations: how many end within 0.5 dB of the reference, the median
-//! evaluations to get there, the gaps, and each run's search wall time on one thread (the field
-//! build excluded; two runs share the two cores).
+//! evaluations to get there, the gaps, the median search wall time of the runs (the field build
+//! excluded; the runs share the two cores) and that of seed 0 run alone on both.
 //!
 //! `cargo run --release --example many_rotors [-- --cases octa_forward,ring12_forward]
-//! [--sectors front,port] [--methods gp_harmonics:20,gp:1] [--reference-only]`
+//! [--sectors front,port] [--methods gp_harmonics:20,gp:1] [--reference-only] [--reference DB]`
+//!
+//! `--reference DB` takes a known optimum (of every sector asked) instead of the ladder, for a
+//! floor found otherwise: uniform-start L-BFGS, say, where it went lower than the kicked one.
 
 use rayon::prelude::*;
 use rotorphase::acoustics::{ObserverGrid, Sector};
 use rotorphase::aero::Bemt;
 use rotorphase::case::shipped;
-use rotorphase::optim::{Driver, Method, Optimizer, Outcome, StopRules};
+use rotorphase::optim::{Driver, LbfgsSearch, Method, Optimizer, Outcome, StopRules};
 use rotorphase::phasing::{
     Configuration, FieldCache, FieldOptions, HarmonicSearch, PhaseEvaluator, SectorMetric, SectorObjective,
 };
@@ -42,6 +46,16 @@ fn run(sector: &PhaseEvaluator, method: Method, seed: u64, rules: StopRules) -> 
     (out, started.elapsed().as_secs_f64())
 }
 
+/// Multi-start L-BFGS, every other start kicked by N(0, (0.2·period)²) from the lowest end so
+/// far: on ring18 it finds the starboard optimum (45.22 dB) and its mirror image in the port
+/// sector, where uniform starts alone stopped at 45.47 dB on port after 640 000 evaluations.
+fn reference(sector: &PhaseEvaluator, budget: usize) -> Outcome {
+    let obj = SectorObjective { evaluator: sector };
+    let mut search = LbfgsSearch::new(0);
+    search.kick = Some(0.2);
+    Driver::new(obj.space().unwrap(), StopRules::budget(budget)).run(&obj, &mut search, &mut |_| {}).unwrap()
+}
+
 fn arg<'a>(args: &'a [String], name: &str) -> Option<&'a str> {
     args.iter().position(|a| a == name).map(|i| args[i + 1].as_str())
 }
@@ -64,11 +78,12 @@ fn main() {
         })
         .collect();
     let reference_only = args.iter().any(|a| a == "--reference-only");
+    let given: Option<f64> = arg(&args, "--reference").map(|v| v.parse().expect("a level in dB"));
     let grid = ObserverGrid::thesis_ground();
     println!(
-        "| case | sector | baseline [dB] | reference (lbfgs) [dB] | its budget | last two doublings [dB] | compass 100 000 [dB] | method | budget | within 0.5 dB | median evals to 0.5 dB | median gap [dB] | worst gap [dB] | median search wall [s] |"
+        "| case | sector | baseline [dB] | reference (lbfgs, kicked) [dB] | its budget | last two doublings [dB] | compass 100 000 [dB] | method | budget | within 0.5 dB | median evals to 0.5 dB | median gap [dB] | worst gap [dB] | median search wall [s] | seed 0 alone [s] |"
     );
-    println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     for name in cases.split(',') {
         let case = shipped::case(name).expect("a shipped case").expect("it parses");
         let start = Instant::now();
@@ -76,45 +91,57 @@ fn main() {
         let fields = config.fields(&grid, FieldOptions::default(), &FieldCache::default(), &|_, _| {}).unwrap();
         eprintln!("{name}: trim and {} fields in {:.1} s", fields.len(), start.elapsed().as_secs_f64());
         let e = PhaseEvaluator::new(&fields).unwrap();
-        for sname in sectors.split(',') {
-            let sector = match sname {
-                "front" => Sector::FRONT,
-                "port" => Sector::PORT,
-                "starboard" => Sector::STARBOARD,
-                other => panic!("unknown sector {other}"),
-            };
-            let sec = e.restrict(&sector.select(&grid));
-            let d = sec.rotors() - 1;
-            let mut budget = FIRST_REFERENCE_BUDGET;
-            let mut best = run(&sec, Method::Lbfgs, 0, StopRules::budget(budget)).0;
-            let mut changes: Vec<f64> = Vec::new();
-            while budget < MOST_REFERENCE_BUDGET {
-                let doubled = run(&sec, Method::Lbfgs, 0, StopRules::budget(2 * budget)).0;
-                let change = doubled.best_value.unwrap() - best.best_value.unwrap();
-                budget *= 2;
-                eprintln!("{name} {sname}: lbfgs {budget} → {:.3} dB ({change:+.3})", doubled.best_value.unwrap());
-                best = doubled;
-                changes.push(change);
-                if changes.len() >= 2 && changes[changes.len() - 2..].iter().all(|c| c.abs() < 0.05) {
-                    break;
+        // the sectors' references in parallel: each doubling ladder is sequential
+        let names: Vec<&str> = sectors.split(',').collect();
+        let references: Vec<(PhaseEvaluator, String, f64)> = names
+            .par_iter()
+            .map(|&sname| {
+                let sector = match sname {
+                    "front" => Sector::FRONT,
+                    "port" => Sector::PORT,
+                    "starboard" => Sector::STARBOARD,
+                    other => panic!("unknown sector {other}"),
+                };
+                let sec = e.restrict(&sector.select(&grid));
+                let baseline = sec.baseline_mean_level_db();
+                if let Some(r) = given {
+                    let head = format!("| {name} | {sname} | {baseline:.2} | {r:.2} (given) | — | — | — |");
+                    return (sec, head, r);
                 }
-            }
-            let r = best.best_value.unwrap();
-            let last = changes[changes.len().saturating_sub(2)..]
-                .iter()
-                .map(|c| format!("{c:+.3}"))
-                .collect::<Vec<_>>()
-                .join(", ");
-            let compass = run(&sec, Method::Multistart, 0, StopRules::budget(COMPASS_BUDGET)).0.best_value.unwrap();
-            let baseline = sec.baseline_mean_level_db();
-            let deg: Vec<String> = SectorObjective::phases(best.best_point.as_ref().unwrap())
-                .iter()
-                .map(|p| format!("{:.1}", p.to_degrees()))
-                .collect();
-            eprintln!("{name} {sname}: reference {r:.3} dB at [{}] deg", deg.join(", "));
-            let head = format!("| {name} | {sname} | {baseline:.2} | {r:.2} | {budget} | {last} | {compass:.2} |");
+                let mut budget = FIRST_REFERENCE_BUDGET;
+                let mut best = reference(&sec, budget);
+                let mut changes: Vec<f64> = Vec::new();
+                while budget < MOST_REFERENCE_BUDGET {
+                    let doubled = reference(&sec, 2 * budget);
+                    let change = doubled.best_value.unwrap() - best.best_value.unwrap();
+                    budget *= 2;
+                    eprintln!("{name} {sname}: lbfgs {budget} → {:.3} dB ({change:+.3})", doubled.best_value.unwrap());
+                    best = doubled;
+                    changes.push(change);
+                    if changes.len() >= 2 && changes[changes.len() - 2..].iter().all(|c| c.abs() < 0.05) {
+                        break;
+                    }
+                }
+                let r = best.best_value.unwrap();
+                let last = changes[changes.len().saturating_sub(2)..]
+                    .iter()
+                    .map(|c| format!("{c:+.3}"))
+                    .collect::<Vec<_>>()
+                    .join(", ");
+                let compass = run(&sec, Method::Multistart, 0, StopRules::budget(COMPASS_BUDGET)).0.best_value.unwrap();
+                let deg: Vec<String> = SectorObjective::phases(best.best_point.as_ref().unwrap())
+                    .iter()
+                    .map(|p| format!("{:.1}", p.to_degrees()))
+                    .collect();
+                eprintln!("{name} {sname}: reference {r:.3} dB at [{}] deg", deg.join(", "));
+                let head = format!("| {name} | {sname} | {baseline:.2} | {r:.2} | {budget} | {last} | {compass:.2} |");
+                (sec, head, r)
+            })
+            .collect();
+        for (sec, head, r) in references {
+            let d = sec.rotors() - 1;
             if reference_only {
-                println!("{head} — | — | — | — | — | — | — |");
+                println!("{head} — | — | — | — | — | — | — | — |");
                 continue;
             }
             let small = 15 * d;
@@ -131,8 +158,9 @@ fn main() {
                     n => n.to_string(),
                 };
                 let wall = median(runs.iter().map(|(_, w)| *w).collect());
+                let alone = run(&sec, method, 0, StopRules::budget(small)).1;
                 println!(
-                    "{head} {} | {small} | {success}/{seeds} | {evals} | {:.2} | {worst:.2} | {wall:.1} |",
+                    "{head} {} | {small} | {success}/{seeds} | {evals} | {:.2} | {worst:.2} | {wall:.1} | {alone:.1} |",
                     method.name(),
                     median(gaps)
                 );
