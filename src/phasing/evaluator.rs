@@ -343,7 +343,7 @@ impl PhaseEvaluator {
             }
             mean_square.clear();
             mean_square.resize(group.len() * padded, 0.0);
-            kernel::sweep_batch(blocks, factors, active, mean_square);
+            kernel::sweep(blocks, factors, active, false, mean_square);
             values.extend(mean_square.chunks_exact(padded).map(|ms| metric.of_mean_squares(&ms[..self.observers])));
         }
         Ok(values)
@@ -703,8 +703,10 @@ mod kernel {
 
     /// Σ_m w_m |Σ_k P_{k,m} z_{k,m}|² per observer into `ms` (whole blocks), for the weighted
     /// orders `active` (index, w_m) and their factors z = c + i·d as (c, c + d, d − c),
-    /// `rotors` per order, rotor 1's being 1. Each block is summed alone, so the result does
-    /// not depend on the direction of the sweep.
+    /// `rotors` per order, rotor 1's being 1; for one phase vector or several, `factors` holding
+    /// each vector's in turn and `ms` its mean squares in turn, every block read once for all.
+    /// Each block is summed alone, so the result depends neither on the direction of the sweep
+    /// nor on the other vectors.
     pub fn sweep(blocks: Blocks, factors: &[[f32; 3]], active: &[(usize, f32)], reverse: bool, ms: &mut [f32]) {
         #[cfg(target_arch = "x86_64")]
         if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
@@ -734,47 +736,13 @@ mod kernel {
         // one weight for all (flat, BPF band): applied once per observer instead of per order
         let common = active.first().map(|&(_, w)| w).filter(|&w| active.iter().all(|&(_, v)| v == w));
         let per_block = orders * rotors;
-        let outs = ms.as_chunks_mut::<LANES>().0;
-        let n = outs.len();
-        // plain loops, no closures: a closure would not inherit the caller's target features
-        for j in 0..n {
-            let b = if reverse { n - 1 - j } else { j };
-            let h = &harmonics[b * per_block..(b + 1) * per_block];
-            match common {
-                Some(w) => block::<M, true>(h, rotors, factors, active, w, &mut outs[b]),
-                None => block::<M, false>(h, rotors, factors, active, 1.0, &mut outs[b]),
-            }
-        }
-    }
-
-    /// [`sweep`] for several phase vectors: `factors` holds each vector's in turn and `ms` its
-    /// mean squares (whole blocks) in turn. Each block is read once for all of them.
-    pub fn sweep_batch(blocks: Blocks, factors: &[[f32; 3]], active: &[(usize, f32)], ms: &mut [f32]) {
-        #[cfg(target_arch = "x86_64")]
-        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
-            // SAFETY: the CPU supports AVX2 and FMA, checked just above.
-            unsafe { sweep_batch_avx2_fma(blocks, factors, active, ms) };
-            return;
-        }
-        sweep_batch_generic::<Plain>(blocks, factors, active, ms);
-    }
-
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2,fma")]
-    fn sweep_batch_avx2_fma(blocks: Blocks, factors: &[[f32; 3]], active: &[(usize, f32)], ms: &mut [f32]) {
-        sweep_batch_generic::<Fused>(blocks, factors, active, ms);
-    }
-
-    #[inline(always)]
-    fn sweep_batch_generic<M: MulAdd>(blocks: Blocks, factors: &[[f32; 3]], active: &[(usize, f32)], ms: &mut [f32]) {
-        let Blocks { harmonics, orders, rotors } = blocks;
-        let common = active.first().map(|&(_, w)| w).filter(|&w| active.iter().all(|&(_, v)| v == w));
-        let per_block = orders * rotors;
         let n = harmonics.len() / per_block;
         let per_vector = active.len() * rotors;
         let vectors = factors.len() / per_vector.max(1);
         let outs = ms.as_chunks_mut::<LANES>().0;
-        for b in 0..n {
+        // plain loops, no closures: a closure would not inherit the caller's target features
+        for j in 0..n {
+            let b = if reverse { n - 1 - j } else { j };
             let h = &harmonics[b * per_block..(b + 1) * per_block];
             for v in 0..vectors {
                 let z = &factors[v * per_vector..(v + 1) * per_vector];
